@@ -1,0 +1,41 @@
+"""Errors a user can cause. Each prints as one line naming file, component and field."""
+
+
+class AnalogsimError(Exception):
+    """Base of every error that the command line turns into a one-line message and exit 2."""
+
+    def __init__(self, message, *, file=None, line=None, component=None, field=None):
+        self.message = message
+        self.file = file
+        self.line = line
+        self.component = component
+        self.field = field
+        super().__init__(self.one_line())
+
+    def one_line(self):
+        where = []
+        if self.file:
+            where.append(f"{self.file}:{self.line}" if self.line else str(self.file))
+        if self.component:
+            where.append(f"component {self.component}")
+        if self.field:
+            where.append(f"field {self.field}")
+        head = ": ".join(where)
+        text = " ".join(str(self.message).split())
+        return f"{head}: {text}" if head else text
+
+
+class PatchError(AnalogsimError):
+    """A patch file that cannot be loaded or does not validate."""
+
+
+class MachineError(AnalogsimError):
+    """A patch that does not fit the machine description, or a bad description."""
+
+
+class LoopError(AnalogsimError):
+    """An algebraic loop that did not converge; names its members."""
+
+
+class RunError(AnalogsimError):
+    """A run that failed: NaN/inf signals, a bad mode sequence."""
