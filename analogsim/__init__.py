@@ -1,0 +1,40 @@
+"""analogsim: an emulated EAI PACE 231-R analog computer.
+
+From Python (notebooks)::
+
+    import analogsim
+    patch = analogsim.load("patches/examples/oscillator.yaml", set={"omega": 2})
+    report = analogsim.check(patch)          # inventory, loops, static check
+    result = analogsim.run(patch)            # traces as numpy arrays
+    x = result.signal("I01")                 # volts
+"""
+from .errors import AnalogsimError, LoopError, MachineError, PatchError, RunError
+
+__version__ = "0.1.0"
+
+
+def load(path, set=None):  # noqa: A002  (the CLI's --set)
+    """Load and validate a patch file; ``set`` overrides named parameters."""
+    from .patch import load_patch
+    return load_patch(path, overrides=set)
+
+
+def compile(patch):  # noqa: A001
+    """Compile a loaded patch to a Program (graph, loops, order, state layout)."""
+    from .engine import compile_patch
+    return compile_patch(patch)
+
+
+def check(patch):
+    """Inventory against the machine, algebraic loops, and the static check (RESET values)."""
+    from .checking import check_patch
+    return check_patch(patch)
+
+
+def run(patch, method=None, step=None):
+    """Compile and run a patch; returns a Result (``result.t``, ``result.signal(name)``)."""
+    return compile(patch).run(method=method, step=step)
+
+
+__all__ = ["load", "compile", "check", "run", "AnalogsimError", "PatchError", "MachineError",
+           "LoopError", "RunError"]

@@ -149,6 +149,8 @@ class Component:
         self.feedthrough: frozenset[str] = frozenset()
         self.limits: dict[str, float] = {}
         self.state_limits: tuple[tuple[float, float], ...] = ()
+        #: The output port each limited state drives (its overload lamp), one per state.
+        self.state_outputs: tuple[str, ...] = ()
         #: Input conductances (1/ohm, relative to a 1-megohm gain-1 input) loading each output:
         #: filled by the compile step from the wiring, for the loading models of later issues.
         self.loads: dict[str, float] = {}
@@ -189,6 +191,21 @@ class Component:
 
     def check_wiring(self):
         """Raise (``self.fail``) if the cords present cannot work; default accepts anything."""
+
+    def rate_hint(self):
+        """Fastest rate (1/machine-second) its states can move at; the engine sizes RK4 steps
+        from the largest of these. Integrators return their time scale times the sum of their
+        connected input gains; memoryless parts return 0."""
+        return 0.0
+
+    def set_param(self, key, value):
+        """Change one setting between runs (rep-op, sweeps): checked like the patch value."""
+        if key not in self.PARAMS:
+            self.fail(f"unknown parameter {key!r} for a {self.type_name}", field=key)
+        self.params[key] = self.PARAMS[key].check(value, component=self.name, field_name=key)
+        self._setup()
+        self.index = {p: i for i, p in enumerate(self.inputs)}
+        self.check_wiring()
 
     # -- helpers ------------------------------------------------------------------------------
     def fail(self, message, field=None):

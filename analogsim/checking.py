@@ -1,0 +1,54 @@
+"""``analogsim check``: what the programmer checks before the first run.
+
+* the inventory: each resource the patch uses against the machine description;
+* the algebraic loops patched on purpose (members of each);
+* the static check: every amplifier output in RESET (IC) at t = 0, the values programmers
+  computed by hand and read back on the DVM to prove the patch.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass
+class CheckReport:
+    inventory: list  # [(resource, used, available)]
+    fits: bool
+    loops: list  # [str]
+    static: dict  # "A01.out" -> volts in RESET
+    overloaded: list = field(default_factory=list)  # signals beyond the limit in RESET
+
+    def lines(self):
+        out = ["Inventory (used / machine):"]
+        for res, used, avail in self.inventory:
+            mark = "" if avail is None or used <= avail else "   <-- does not fit"
+            avail_s = "-" if avail is None else str(avail)
+            pct = f" ({100.0 * used / avail:5.1f} %)" if avail else ""
+            out.append(f"  {res:<20s} {used:5d} / {avail_s:>5s}{pct}{mark}")
+        out.append("Algebraic loops: " + (str(len(self.loops)) if self.loops else "none"))
+        for i, loop in enumerate(self.loops, 1):
+            out.append(f"  loop {i}: {loop}")
+        out.append("Static check (RESET, t = 0), volts:")
+        for name, v in self.static.items():
+            flag = "   OVERLOAD" if name in self.overloaded else ""
+            out.append(f"  {name:<16s} {v:+10.4f}{flag}")
+        return out
+
+
+def check_patch(patch):
+    """Run the checks on a loaded patch (does not refuse a patch that does not fit: the
+    caller decides; ``fits`` says)."""
+    from .engine import compile_patch, describe_loops
+
+    rows = patch.machine.inventory(patch)
+    fits = all(avail is None or used <= avail for _, used, avail in rows)
+    program = compile_patch(patch)
+    values = program.static_check()
+    limited = {}
+    for b in program.blocks:
+        for port, lim in zip(b.comp.outputs, b.limits):
+            limited[f"{b.name}.{port}"] = lim
+    static = {k: v for k, v in values.items() if k in limited and limited[k] != float("inf")}
+    raw = {n: float(program.raw[i]) for i, n in enumerate(program.slot_names) if i}
+    overloaded = [k for k in static if abs(raw[k]) > limited[k]]
+    return CheckReport(rows, fits, describe_loops(program), static, overloaded)

@@ -1,0 +1,130 @@
+"""Compile step: a checked patch becomes a Program (slots, graph, loops, order, state).
+
+What happens here is what an analog programmer does before pressing RESET: follow every cord
+(signal slots), find which amplifiers see each other within the same instant (the feedthrough
+graph), find the implicit loops patched on purpose (strongly connected components of that
+graph), put the rest in an order where each part's inputs are ready before it, and give every
+integrator capacitor its place in the state vector. Nothing here integrates; see ``runner``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from .. import defaults
+from ..errors import LoopError, PatchError
+
+
+@dataclass
+class Block:
+    """One component bound to the program: where its inputs, outputs and states live."""
+
+    comp: object
+    in_slots: np.ndarray  # signal slot read by each input port (0 = ground)
+    out_slots: np.ndarray  # signal slot written by each output port
+    limits: np.ndarray  # per output: limit volts (inf where the output does not limit)
+    x0: int  # first state index
+    nx: int  # number of states
+
+    @property
+    def name(self):
+        return self.comp.name
+
+    @property
+    def xs(self):
+        return slice(self.x0, self.x0 + self.nx)
+
+
+@dataclass
+class Group:
+    """One step of the evaluation order: a single block, or an algebraic loop of blocks."""
+
+    blocks: list
+    loop: bool
+
+    @property
+    def names(self):
+        return [b.name for b in self.blocks]
+
+
+def _edge_ports(comp, port):
+    return port in comp.feedthrough
+
+
+def compile_patch(patch):
+    """Turn a loaded (validated) patch into a Program ready to run."""
+    from .runner import Program
+
+    comps = patch.components
+    # -- signal slots: 0 is ground, then every output port of every component --------------
+    slot_of = {}
+    names = ["GND"]
+    for comp in comps.values():
+        for port in comp.outputs:
+            slot_of[(comp.name, port)] = len(names)
+            names.append(f"{comp.name}.{port}")
+
+    driven = {}
+    for w in patch.wires:
+        key = (w.dst, w.dst_port)
+        if key in driven:
+            raise PatchError(f"input {w.dst}.{w.dst_port} is driven by two cords",
+                             file=patch.file, line=getattr(w, "line", None), component=w.dst,
+                             field=w.dst_port)
+        if (w.src, w.src_port) not in slot_of:
+            raise PatchError(f"no output {w.src}.{w.src_port}", file=patch.file,
+                             line=getattr(w, "line", None), component=w.src, field=w.src_port)
+        driven[key] = slot_of[(w.src, w.src_port)]
+
+    # -- blocks and state binding ------------------------------------------------------------
+    blocks = {}
+    nstate = 0
+    for comp in comps.values():
+        connected = {p for p in comp.inputs if (comp.name, p) in driven}
+        comp.bind_wiring(connected)
+        in_slots = np.array([driven.get((comp.name, p), 0) for p in comp.inputs], dtype=np.intp)
+        out_slots = np.array([slot_of[(comp.name, p)] for p in comp.outputs], dtype=np.intp)
+        limits = np.array([comp.limits.get(p, np.inf) for p in comp.outputs], dtype=float)
+        blocks[comp.name] = Block(comp, in_slots, out_slots, limits, nstate, comp.nstates)
+        nstate += comp.nstates
+
+    # -- loads: each output sees the input conductances of the ports it drives ---------------
+    for w in patch.wires:
+        dst = comps[w.dst]
+        gain = 1.0
+        gains = dst.params.get("gains") if isinstance(dst.params.get("gains"), dict) else None
+        if gains:
+            gain = float(gains.get(w.dst_port, 1.0))
+        src = comps[w.src]
+        src.loads[w.src_port] = src.loads.get(w.src_port, 0.0) + gain
+
+    # -- feedthrough graph, loops, order -----------------------------------------------------
+    graph = nx.DiGraph()
+    graph.add_nodes_from(comps)
+    for w in patch.wires:
+        if _edge_ports(comps[w.dst], w.dst_port):
+            graph.add_edge(w.src, w.dst, port=w.dst_port)
+    cond = nx.condensation(graph)
+    groups = []
+    for node in nx.topological_sort(cond):
+        members = cond.nodes[node]["members"]
+        is_loop = len(members) > 1 or any(graph.has_edge(m, m) for m in members)
+        # keep patch order inside a group, for repeatable reports
+        ordered = [blocks[n] for n in comps if n in members]
+        groups.append(Group(ordered, is_loop))
+
+    return Program(patch=patch, blocks=list(blocks.values()), groups=groups,
+                   slot_names=names, nstate=nstate, graph=graph)
+
+
+def describe_loops(program):
+    """One line per algebraic loop: its members (for check and error messages)."""
+    return [", ".join(g.names) for g in program.groups if g.loop]
+
+
+def loop_error(group, t, residual):
+    return LoopError(f"algebraic loop did not converge at t={t:.6g} s "
+                     f"(residual {residual:.3g} V after {defaults.LOOP_MAX_ITER} iterations); "
+                     f"members: {', '.join(group.names)}", component=group.names[0])
