@@ -1,0 +1,106 @@
+"""Integrators (summer-integrators with an initial-condition network)."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..component import Component, Param, register
+from .amplifiers import _GAINS, GainedInputs
+
+
+def per_state(values, x):
+    """Stack one value per state, each broadcast to the shape of the matching ``x[j]``."""
+    out = []
+    for j, value in enumerate(values):
+        shape = np.broadcast_shapes(np.shape(value), np.shape(x[j]))
+        out.append(np.broadcast_to(np.asarray(value, dtype=float), shape))
+    return np.array(out, dtype=float)
+
+
+@register
+class Integrator(GainedInputs, Component):
+    """An integrator of the PACE 231-R: an amplifier with a feedback capacitor.
+
+    The input network ``in1``..``inN`` (gain 1 or 10 each) charges the capacitor; the
+    time-scale switch (time-scale programming: switched capacitors) multiplies every rate by
+    k = 1 or 10. Like every amplifier it inverts. In RESET (IC) the capacitor is charged from
+    the initial-condition network: the output is driven to ``-IC``, where IC is either the
+    ``ic`` parameter (volts) or the voltage wired to the ``ic`` input (usually a pot on the
+    reference). HOLD freezes it. The state is the output voltage::
+
+        out = x,   dx/dt = -k * sum(g_i * in_i),   RESET: x = -IC
+
+    i.e. ``out = -(IC + k * integral(sum(g_i * in_i)) dt)``. The output and the state limit at
+    the reference (the capacitor cannot charge past the amplifier's swing).
+
+    ``ic`` has no feedthrough: the ic input matters only in RESET, which the engine handles by
+    calling ``reset_state`` until the IC networks settle.
+    """
+
+    type_name = "integrator"
+    PARAMS = {
+        "gains": _GAINS,
+        "ic": Param("float", default=None,
+                    doc="initial condition volts; the output resets to -ic (or wire .ic)"),
+        "time_scale": Param("float", default=None,
+                            doc="time-scale switch (rate multiplier), one of the machine's"),
+    }
+    resources = {"amplifier": 1, "integrator": 1}
+    default_output = "out"
+    default_input = "in1"
+    nstates = 1
+    mode_controlled = True
+
+    def _setup(self):
+        v_ref = self.machine.v_ref
+        ports = self._sum_port_names()
+        self._setup_gains(ports)
+        ic = self.params["ic"]
+        if ic is not None and not -v_ref <= ic <= v_ref:
+            self.fail(f"initial condition {ic:g} V is beyond the reference (+-{v_ref:g} V)",
+                      field="ic")
+        self.ic = ic
+        scale = self.params["time_scale"]
+        if scale is None:
+            scale = self.machine.time_scale
+        elif not any(abs(scale - s) < 1e-12 for s in self.machine.time_scales):
+            allowed = " or ".join(f"{s:g}" for s in self.machine.time_scales)
+            self.fail(f"time scale {scale:g} is not one the machine has ({allowed})",
+                      field="time_scale")
+        self.time_scale = float(scale)
+        self.inputs = ports + ("ic",)
+        self.outputs = ("out",)
+        self.feedthrough = frozenset()
+        self.limits = self.amplifier_limits("out")
+        self.state_limits = ((-v_ref, v_ref),)
+        self.resources = {"amplifier": 1, "integrator": 1}
+
+    def check_wiring(self):
+        wired = "ic" in self.connected
+        if self.ic is None and not wired:
+            self.fail("missing IC: give ic: volts or wire a pot to .ic", field="ic")
+        if self.ic is not None and wired:
+            self.fail("IC given twice: both ic: volts and a cord to .ic; keep one", field="ic")
+
+    def output(self, t, u, x):
+        return [x[0]]
+
+    def deriv(self, t, u, x):
+        return per_state([-self.time_scale * self.weighted_sum(u)], x)
+
+    def reset_state(self, t, u, x):
+        ic = self.ic if self.ic is not None else u[self.index["ic"]]
+        return per_state([-ic], x)
+
+    def initial_state(self):
+        return np.zeros(self.nstates)
+
+    def static_values(self):
+        parts = []
+        if self.ic is not None:
+            parts.append(f"ic={self.ic:g}")
+        gains = self.gains_label()
+        if gains:
+            parts.append(gains)
+        if self.time_scale != self.machine.time_scale:
+            parts.append(f"k={self.time_scale:g}")
+        return " ".join(parts)
