@@ -72,6 +72,7 @@ class Integrator(GainedInputs, Component):
         self.feedthrough = frozenset()
         self.limits = self.amplifier_limits("out")
         self.state_limits = ((-v_ref, v_ref),)
+        self.state_outputs = ("out",)
         self.resources = {"amplifier": 1, "integrator": 1}
 
     def check_wiring(self):
@@ -80,6 +81,10 @@ class Integrator(GainedInputs, Component):
             self.fail("missing IC: give ic: volts or wire a pot to .ic", field="ic")
         if self.ic is not None and wired:
             self.fail("IC given twice: both ic: volts and a cord to .ic; keep one", field="ic")
+
+    def rate_hint(self):
+        """k * (sum of the gains of the wired summing inputs), 1/machine-second."""
+        return self.time_scale * sum(self.gains[p] for p in self.sum_ports if p in self.connected)
 
     def output(self, t, u, x):
         return [x[0]]

@@ -20,6 +20,7 @@ def test_ports_and_contract():
     assert i.nstates == 1 and i.mode_controlled is True
     assert i.limits == {"out": 100.0}
     assert i.state_limits == ((-100.0, 100.0),)
+    assert i.state_outputs == ("out",)
     assert i.resources == {"amplifier": 1, "integrator": 1}
     np.testing.assert_array_equal(i.initial_state(), [0.0])
 
@@ -117,3 +118,19 @@ def test_static_values():
     i = integ({"ic": -100.0, "gains": {"in1": 10}})
     i.bind_wiring({"in1"})
     assert i.static_values() == "ic=-100 x10"
+
+
+def test_rate_hint():
+    i = integ({"ic": 0.0, "gains": {"in2": 10}, "time_scale": 10})
+    i.bind_wiring({"in1", "in2"})
+    assert i.rate_hint() == pytest.approx(10 * (1 + 10))
+
+
+def test_set_param_reruns_setup_and_wiring_check():
+    i = integ({"ic": 0.0})
+    i.bind_wiring({"in1"})
+    i.set_param("ic", -50.0)
+    np.testing.assert_allclose(i.reset_state(0.0, [0.0] * 7, np.array([0.0])), [50.0])
+    with pytest.raises(PatchError) as err:
+        i.set_param("ic", 500.0)
+    assert "field ic" in err.value.one_line()

@@ -67,3 +67,11 @@ def test_batch():
 
 def test_static_values():
     assert pot(setting=0.5).static_values() == "0.5000"
+
+
+def test_set_param():
+    p = pot(setting=0.5)
+    p.set_param("setting", 0.1)
+    assert p.output(0.0, [100.0, 0.0], [])[0] == pytest.approx(10.0)
+    with pytest.raises(PatchError):
+        p.set_param("setting", 1.5)
