@@ -156,7 +156,12 @@ class Program:
                 self._eval_block(g.blocks[0], t, x, s, raw)
         return s
 
-    def _loop_residual(self, g, slots, z, t, x, s, raw):
+    def _loop_residual(self, g, slots, z, t, x, s, raw, fixed):
+        """z - G(z) for the loop members' outputs; saturated members are held at the limit.
+
+        Newton works on the unlimited loop (a limit would zero the Jacobian and stall it);
+        members whose solution lies beyond their limit are then fixed at the limit, as a real
+        amplifier saturates, and the rest re-solved (an active-set iteration)."""
         s[slots] = z
         new = np.empty_like(z)
         pos = 0
@@ -164,17 +169,34 @@ class Program:
             vals = np.asarray(b.comp.output(t, s[b.in_slots], x[b.xs]), dtype=float).reshape(-1)
             n = len(vals)
             raw[b.out_slots] = vals
-            new[pos:pos + n] = np.clip(vals, -b.limits, b.limits)
+            new[pos:pos + n] = vals
             pos += n
-        s[slots] = z
+        new = np.where(np.isnan(fixed), new, fixed)
         return z - new
 
     def _solve_loop(self, g, t, x, s, raw):
         """Newton on the loop members' outputs, with the Jacobian kept between calls."""
         slots = np.concatenate([b.out_slots for b in g.blocks])
-        z = s[slots].copy()
-        r = self._loop_residual(g, slots, z, t, x, s, raw)
-        jac = self._loop_jac.get(id(g))
+        limits = np.concatenate([b.limits for b in g.blocks])
+        fixed = np.full(len(slots), np.nan)
+        z = np.clip(s[slots], -limits, limits)
+        for _ in range(len(slots) + 2):
+            z = self._newton(g, slots, z, t, x, s, raw, fixed)
+            g_raw = raw[slots].copy()  # what each member asks for, given the others
+            over = np.abs(g_raw) > limits
+            new_fixed = np.where(over, np.sign(g_raw) * limits, np.nan)
+            if np.array_equal(np.isnan(new_fixed), np.isnan(fixed)) and \
+                    np.all((new_fixed == fixed) | np.isnan(fixed)):
+                s[slots] = np.clip(z, -limits, limits)
+                return
+            fixed = new_fixed
+            z = np.clip(z, -limits, limits)
+        s[slots] = np.clip(z, -limits, limits)
+
+    def _newton(self, g, slots, z, t, x, s, raw, fixed):
+        key = (id(g), tuple(np.isnan(fixed)))
+        r = self._loop_residual(g, slots, z, t, x, s, raw, fixed)
+        jac = self._loop_jac.get(key)
         fresh = False
         n = len(z)
         for _ in range(defaults.LOOP_MAX_ITER):
@@ -184,21 +206,23 @@ class Program:
                 for j in range(n):
                     zp = z.copy()
                     zp[j] += h[j]
-                    jac[:, j] = (self._loop_residual(g, slots, zp, t, x, s, raw) - r) / h[j]
+                    jac[:, j] = (self._loop_residual(g, slots, zp, t, x, s, raw, fixed) - r) / h[j]
                 fresh = True
-                self._loop_jac[id(g)] = jac
+                self._loop_jac[key] = jac
             try:
                 dz = np.linalg.solve(jac, -r)
             except np.linalg.LinAlgError:
                 dz = np.linalg.lstsq(jac, -r, rcond=None)[0]
             z = z + dz
-            r_new = self._loop_residual(g, slots, z, t, x, s, raw)
+            r_new = self._loop_residual(g, slots, z, t, x, s, raw, fixed)
             small = np.max(np.abs(dz)) <= defaults.LOOP_TOL * (1.0 + np.max(np.abs(z)))
             if small or np.max(np.abs(r_new)) <= defaults.LOOP_TOL:
-                s[slots] = z - r_new  # the members' own outputs at the converged point
-                return
+                return z - r_new  # the members' own outputs at the converged point
+            if not np.all(np.isfinite(r_new)):
+                break
             if not fresh and np.max(np.abs(r_new)) > 0.25 * np.max(np.abs(r)):
                 jac = None  # the kept Jacobian no longer contracts: take a fresh one
+            fresh = False
             r = r_new
         raise loop_error(g, t, float(np.max(np.abs(r))))
 
@@ -274,12 +298,13 @@ class Program:
         raise RunError(f"signal became NaN or infinite at t={t:.6g} s")
 
     def _rk4(self, t, x, h, hold, lamps):
-        def f(tt, xx):
+        def f(tt, xx, first=False):
             d = self.deriv(tt, xx, hold)
             lamps.stage(tt, self.raw)
+            if first:
+                lamps.state_push(tt, xx, d, h)
             return self._clamp_deriv(xx, d, lamps)
-        k1 = f(t, x)
-        lamps.state_push(t, x, k1, h)
+        k1 = f(t, x, True)
         k2 = f(t + h / 2, self._clamp_state(x + h / 2 * k1, lamps))
         k3 = f(t + h / 2, self._clamp_state(x + h / 2 * k2, lamps))
         k4 = f(t + h, self._clamp_state(x + h * k3, lamps))
@@ -305,10 +330,12 @@ class Program:
             ti = t + self._DP_C[i] * h
             d = self.deriv(ti, xi, hold)
             lamps.stage(ti, self.raw)
+            if i == 0:
+                d0 = d.copy()
             ks.append(self._clamp_deriv(xi, d, lamps))
         xn = x + h * sum(b * k for b, k in zip(self._DP_B, ks))
         err = h * sum(e * k for e, k in zip(self._DP_E, ks))
-        return self._clamp_state(xn, lamps), err, ks[0]
+        return self._clamp_state(xn, lamps), err, d0
 
     def _segment(self, t0, x, duration, hold, lamps, rec, method, h, watch=None):
         """Integrate one mode segment from t0 for ``duration``; record on the record grid."""
