@@ -927,3 +927,78 @@ def tension_table(run: PeriodicRun, b: int = 0, which=None) -> list[dict]:
                      "min_lb": float(Tt.min()), "max_lb": float(Tt.max()),
                      "amplitude_lb": float((Tt.max() - Tt.min()) / 2)})
     return rows
+
+
+# --------------------------------------------------------------------------------------------
+# Comparison with the report's "Motions of nodes" (node_motions.csv)
+# --------------------------------------------------------------------------------------------
+def load_node_motions(case=None, path=None) -> list[dict]:
+    """Rows of ``node_motions.csv`` (numbers as floats, NaN where empty)."""
+    import csv
+    from .rest_state import data_dir
+    path = Path(path) if path else data_dir() / "node_motions.csv"
+    out = []
+    with open(path, newline="") as fh:
+        for r in csv.DictReader(fh):
+            if case and r["case"] != case:
+                continue
+            row = {"case": r["case"], "node": int(r["node"]), "cw": r["cw"].strip().upper() == "X",
+                   "flag": r["flag"]}
+            for k in ("wave_height_ft", "wave_period_s", "rope_angle_deg", "major_axis_angle_deg",
+                      "major_axis_ft", "minor_axis_ft"):
+                try:
+                    row[k] = float(r[k])
+                except ValueError:
+                    row[k] = float("nan")
+            out.append(row)
+    return out
+
+
+def simulate_runs(cm: CaseModel, combos, **kw) -> dict:
+    """Motion and tension tables for (height, period) combos; heights of one period are batched."""
+    by_p = {}
+    for H, P in combos:
+        by_p.setdefault(float(P), []).append(float(H))
+    out = {}
+    for P, Hs in sorted(by_p.items()):
+        run = run_periodic(cm.with_excitation(height=np.array(Hs), period=P), **kw)
+        for b, H in enumerate(Hs):
+            out[(H, P)] = {"motions": motions_table(run, b), "tensions": tension_table(run, b),
+                           "converged": bool(run.converged[b])}
+    return out
+
+
+def compare_case(case, cm: CaseModel | None = None, runs=None, **kw) -> dict:
+    """Model vs. node_motions.csv for one case.
+
+    Returns per-row comparisons and the summary the acceptance uses: the median relative
+    error of the major axes (rows with a legible, non-zero, unflagged-suspect major axis), the
+    median absolute error of the minor axes (ft), sense agreement."""
+    ref = load_node_motions(case)
+    if not ref:
+        raise KeyError(f"no node motions for case {case}")
+    cm = cm or build_case_model(case)
+    combos = sorted({(r["wave_height_ft"], r["wave_period_s"]) for r in ref})
+    runs = runs or simulate_runs(cm, combos, **kw)
+    rows = []
+    for r in ref:
+        sim = runs[(r["wave_height_ft"], r["wave_period_s"])]["motions"][r["node"] - 1]
+        rows.append({**r, "sim_major_ft": sim["major_axis_ft"], "sim_minor_ft": sim["minor_axis_ft"],
+                     "sim_angle_deg": sim["major_axis_angle_deg"], "sim_cw": sim["cw"]})
+    use = [x for x in rows if np.isfinite(x["major_axis_ft"]) and x["major_axis_ft"] > 0
+           and "suspect:major" not in x["flag"]]
+    rel = np.array([x["sim_major_ft"] / x["major_axis_ft"] - 1 for x in use])
+    mins = [x for x in rows if np.isfinite(x["minor_axis_ft"])]
+    dmin = np.array([x["sim_minor_ft"] - x["minor_axis_ft"] for x in mins])
+    rmin = np.array([(x["sim_minor_ft"] - x["minor_axis_ft"]) / max(x["minor_axis_ft"], 0.1 * x["major_axis_ft"]
+                                                                       if np.isfinite(x["major_axis_ft"]) else 1.0)
+                     for x in mins])
+    sense = [x["sim_cw"] == x["cw"] for x in rows]
+    return {"case": case, "rows": rows, "runs": runs,
+            "major_median_rel_err": float(np.median(np.abs(rel))),
+            "major_median_bias": float(np.median(rel)),
+            "major_rms_log": float(np.sqrt(np.mean(np.log1p(rel) ** 2))),
+            "minor_median_abs_err_ft": float(np.median(np.abs(dmin))),
+            "minor_median_rel_err": float(np.median(np.abs(rmin))),
+            "minor_median_bias_ft": float(np.median(dmin)),
+            "sense_agreement": float(np.mean(sense)), "n_major": len(use), "n_minor": len(mins)}
