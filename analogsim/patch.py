@@ -514,16 +514,6 @@ def _short(value, limit=60):
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
-def _matches_type(instance, type_name):
-    return {
-        "object": isinstance(instance, dict), "array": isinstance(instance, list),
-        "string": isinstance(instance, str), "null": instance is None,
-        "boolean": isinstance(instance, bool),
-        "number": _is_real(instance),
-        "integer": _is_real(instance) and float(instance).is_integer(),
-    }.get(type_name, False)
-
-
 def _describe_schema_error(err):
     """(message, path) for one jsonschema error; path locates the line and the field."""
     path = list(err.absolute_path)
@@ -793,16 +783,6 @@ class _ParamScope:
     @property
     def names(self):
         return list(self.local) + [n for n in self.params if n not in self.local]
-
-
-class _Origin:
-    """Where generated things came from, for messages."""
-
-    def __init__(self, text=""):
-        self.text = text
-
-    def suffix(self):
-        return f" (from {self.text})" if self.text else ""
 
 
 class _PatchLoader:
