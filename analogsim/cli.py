@@ -167,6 +167,12 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("analogsim: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `analogsim check ... | head`
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 0
 
 
 if __name__ == "__main__":

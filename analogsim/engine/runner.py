@@ -135,25 +135,45 @@ class Program:
             if b.comp.mode_controlled:
                 self.mode_mask[b.xs] = True
         self._loop_jac = {}
+        self._last_key = None
+        for b in blocks:
+            b.xslice = b.xs
+            b.single = len(b.out_slots) == 1
+            b.slot = int(b.out_slots[0]) if b.single else -1
+            b.lim = float(b.limits[0]) if b.single else 0.0
         self.s = np.zeros(self.nslot)
         self.raw = np.zeros(self.nslot)
         self.v_ref = float(getattr(getattr(patch, "machine", None), "v_ref", defaults.V_REF))
 
     # -- one evaluation of every output -------------------------------------------------------
     def _eval_block(self, b, t, x, s, raw):
-        out = b.comp.output(t, s[b.in_slots], x[b.xs])
-        vals = np.asarray(out, dtype=float).reshape(-1)
-        raw[b.out_slots] = vals
-        s[b.out_slots] = np.clip(vals, -b.limits, b.limits)
+        out = b.comp.output(t, s[b.in_slots], x[b.xslice])
+        if b.single:
+            v = float(out[0])
+            slot = b.slot
+            raw[slot] = v
+            lim = b.lim
+            s[slot] = v if -lim <= v <= lim else (lim if v > 0 else -lim)
+        else:
+            vals = np.asarray(out, dtype=float).reshape(-1)
+            raw[b.out_slots] = vals
+            s[b.out_slots] = np.minimum(np.maximum(vals, -b.limits), b.limits)
 
     def evaluate(self, t, x):
-        """Every signal at time t and state x (limited values in ``self.s``, raw in ``raw``)."""
+        """Every signal at time t and state x (limited values in ``self.s``, raw in ``raw``).
+
+        The last evaluation is remembered: RK4's first stage, the lamps' step point and the
+        recorder all ask for the same (t, x) and get it once."""
+        key = (t, x.tobytes())
+        if key == self._last_key:
+            return self.s
         s, raw = self.s, self.raw
         for g in self.groups:
             if g.loop:
                 self._solve_loop(g, t, x, s, raw)
             else:
                 self._eval_block(g.blocks[0], t, x, s, raw)
+        self._last_key = key
         return s
 
     def _loop_residual(self, g, slots, z, t, x, s, raw, fixed):
@@ -166,7 +186,7 @@ class Program:
         new = np.empty_like(z)
         pos = 0
         for b in g.blocks:
-            vals = np.asarray(b.comp.output(t, s[b.in_slots], x[b.xs]), dtype=float).reshape(-1)
+            vals = np.asarray(b.comp.output(t, s[b.in_slots], x[b.xslice]), dtype=float).reshape(-1)
             n = len(vals)
             raw[b.out_slots] = vals
             new[pos:pos + n] = vals
@@ -184,7 +204,7 @@ class Program:
             z = self._newton(g, slots, z, t, x, s, raw, fixed)
             g_raw = raw[slots].copy()  # what each member asks for, given the others
             over = np.abs(g_raw) > limits
-            new_fixed = np.where(over, np.sign(g_raw) * limits, np.nan)
+            new_fixed = np.where(over, np.sign(g_raw) * np.where(over, limits, 0.0), np.nan)
             if np.array_equal(np.isnan(new_fixed), np.isnan(fixed)) and \
                     np.all((new_fixed == fixed) | np.isnan(fixed)):
                 s[slots] = np.clip(z, -limits, limits)
@@ -231,7 +251,7 @@ class Program:
         s = self.evaluate(t, x)
         dx = np.zeros(self.nstate)
         for b in self.stateful:
-            dx[b.xs] = b.comp.deriv(t, s[b.in_slots], x[b.xs])
+            dx[b.xslice] = b.comp.deriv(t, s[b.in_slots], x[b.xslice])
         if hold:
             dx[self.mode_mask] = 0.0
         return dx
@@ -277,15 +297,38 @@ class Program:
         return {name: float(self.s[i]) for i, name in enumerate(self.slot_names) if i}
 
     # -- stepping ---------------------------------------------------------------------------------
-    def auto_step(self):
+    def auto_step(self, x=None):
+        """The fixed RK4 step: from the fastest rate of the patched circuit at its RESET state
+        (spectral radius of the finite-difference Jacobian), so that h * rate stays near
+        1 / RK4_STEPS_PER_TIME_CONSTANT; the components' own rate hints bound it when the
+        Jacobian cannot be formed. Capped at RK4_MAX_STEP."""
         run = self.patch.run
         if getattr(run, "step", None):
             return float(run.step)
-        rate = max([b.comp.rate_hint() for b in self.stateful] + [0.0])
+        rate = 0.0
+        if self.nstate:
+            x = self.reset(0.0) if x is None else x
+            try:
+                rate = self.spectral_radius(0.0, x)
+            except Exception:  # a loop that fails here fails again, with its message, in run
+                rate = max([b.comp.rate_hint() for b in self.stateful] + [0.0])
         h = defaults.RK4_MAX_STEP
         if rate > 0:
             h = min(h, 1.0 / (defaults.RK4_STEPS_PER_TIME_CONSTANT * rate))
         return h
+
+    def spectral_radius(self, t, x):
+        """Largest |eigenvalue| of d(dx/dt)/dx at (t, x), by finite differences."""
+        f0 = self.deriv(t, x)
+        n = len(x)
+        jac = np.empty((n, n))
+        for j in range(n):
+            d = defaults.LOOP_FD_STEP * max(1.0, abs(x[j])) * 100.0
+            d = -d if x[j] > 0 else d  # perturb away from the nearer limit
+            xp = x.copy()
+            xp[j] += d
+            jac[:, j] = (self.deriv(t, xp) - f0) / d
+        return float(np.max(np.abs(np.linalg.eigvals(jac)))) if n else 0.0
 
     def _check_finite(self, t, x):
         if np.all(np.isfinite(x)) and np.all(np.isfinite(self.s)):
@@ -432,6 +475,7 @@ class Program:
                 cname, field = key.split(".", 1)
                 patch.components[cname].set_param(field, values[cycle % len(values)])
             self._loop_jac.clear()
+            self._last_key = None
             x = self.reset(t, x if cycle else None)
             lamps.prev_raw = None
 
