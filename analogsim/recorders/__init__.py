@@ -175,7 +175,23 @@ def xy_specs(result):
                                   "scale": pen.get("y_scale"), "unit": pen.get("y_unit"),
                                   "full_scale": pen.get("y_full_scale", pen.get("full_scale"))})
         out.append((dict(pen, label=label), x, y))
+    if out and cfg_charts(result):
+        # a pen without a scale takes the one its signal has on a strip chart
+        known = {}
+        for _, group in stripchart_specs(result):
+            for ch in group:
+                known.setdefault(ch.ref, ch)
+        for _, x, y in out:
+            for ch in (x, y):
+                k = known.get(ch.ref)
+                if k is not None and ch.scale is None and k.scale is not None:
+                    ch.scale, ch.unit = k.scale, ch.unit or k.unit
+                    ch.label = ch.label or k.label
     return out
+
+
+def cfg_charts(result):
+    return bool(recorder_config(result).get("stripchart"))
 
 
 def printout_spec(result):

@@ -59,7 +59,7 @@ def traces_table(result):
 
 
 def _fmt(v):
-    return format(float(v), ".9g")
+    return format(float(v) + 0.0, ".9g")  # + 0.0: no "-0"
 
 
 def write_traces_csv(result, path):

@@ -114,3 +114,12 @@ def test_failed_write_leaves_no_file(tmp_path, monkeypatch):
         write_xy(fake_result({"xy": PENS}), target)
     assert target.read_bytes() == b"old plot"
     assert [p.name for p in tmp_path.iterdir()] == ["xy.png"]
+
+
+def test_pen_without_scale_takes_the_strip_chart_one():
+    r = fake_result({"stripchart": {"channels": [{"signal": "I01", "label": "x", "scale": 0.1,
+                                                  "unit": "ft"}]},
+                     "xy": [{"x": "I01", "y": "I02"}]})
+    (_, x, y), = xy_specs(r)
+    assert (x.scale, x.unit, x.label) == (0.1, "ft", "x")
+    assert y.scale is None
