@@ -1,0 +1,566 @@
+#!/usr/bin/env python3
+"""Fit the lost Phase I constants of TR65-79 on the printed static pages.
+
+The report's Table 5 (rope properties), Tables 2-3 (buoy drag) and Figure 2 (current profiles)
+are illegible; this tool reconstructs them from the transcribed "Cable configurations and
+tensions" pages (``static_pages.csv``) with the model of :mod:`analogsim.mooring.statics`:
+
+* rope weight in water per foot, one per rope (``STEEL_0.5``, ``NYLON_0.5``, ``GLASS_0.5``,
+  ``NYLON_2``);
+* the two basic current profiles, piecewise linear in depth (knots ``--knots-a``/``--knots-b``);
+  profiles 3, 4, 5 share basic profile A (the report: their storm surface increase is lumped
+  into buoy drag), profile 2 uses B;
+* buoy drag D_B, parametrised by ``--buoy-drag``:
+  ``group``   one value per (profile, rope, depth) group on the pages;
+  ``rope``    one value per (profile, rope), the same at every depth;
+  ``strength`` ``D_B = r_profile * S_eff(rope)``: one ratio per profile and an effective rope
+  strength per rope (steel 20,000 lb and nylon 7,200 lb fixed, the others fitted) - the report's
+  "proportional to rope strength" with the strength the pot was actually computed from;
+* pot settings carried over from another depth's set-up (``--carry``), e.g. the rope-weight pot
+  left from the 6,000-ft set-up on the 1,800-ft runs (factor 6000/1800 on w).
+
+Residuals (weighted least squares): y as percent of the page's maximum offset, tensions as
+percent of T1, angles in degrees, lengths as percent of the rope length; values flagged
+``guess``/``checkfail``/``table4`` are down-weighted (x0.3), ``physics`` x0.7, illegible ones
+are ignored. The fitted constants are written to ``analogsim/mooring/data/constants.yaml`` with
+provenance comments, and a per-page residual table is printed (computed with the direct solver
+``statics.solve`` on each page, not with the fitting shortcut).
+
+Usage::
+
+    python tools/fit_constants.py                      # fit, print the table, write the yaml
+    python tools/fit_constants.py --no-write --buoy-drag group --t1 printed
+    python tools/fit_constants.py --report-only        # evaluate the current constants.yaml
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from analogsim.mooring import statics as st  # noqa: E402
+
+ROPES = ("STEEL_0.5", "NYLON_0.5", "GLASS_0.5", "NYLON_2")
+STATED_STRENGTH = {"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0, "GLASS_0.5": 32300.0,
+                   "NYLON_2": 7200.0 * 16.0}
+KNOTS_A = (0, 50, 150, 300, 600, 900, 1500, 2250, 3000, 4500, 6000, 9000, 18000)
+KNOTS_B = (0, 500, 1000, 3000, 9000, 18000)
+FLAG_WEIGHT = {"guess": 0.3, "checkfail": 0.3, "table4": 0.3, "physics": 0.7}
+PROFILES = {2: dict(basic="B", skin_kn=0.5, wind_kn=20),
+            3: dict(basic="A", skin_kn=3.0, wind_kn=20),
+            4: dict(basic="A", skin_kn=6.0, wind_kn=50),
+            5: dict(basic="A", skin_kn=10.0, wind_kn=100)}
+
+
+def flag_weight(page, row, fld):
+    w = 1.0
+    for word in page.flag_words(row, fld):
+        w = min(w, FLAG_WEIGHT.get(word, 1.0))
+    return w
+
+
+class Model:
+    """Parameter vector <-> constants, and the batched residuals over the pages."""
+
+    def __init__(self, pages, args):
+        self.pages = pages
+        self.args = args
+        self.knots_a = np.asarray(args.knots_a, float)
+        self.knots_b = np.asarray(args.knots_b, float)
+        self.groups = sorted({self.gkey(p) for p in pages})
+        self.prof_ropes = sorted({(p.profile, p.rope) for p in pages})
+        self.carry = parse_carry(args.carry)
+        names = [f"w:{r}" for r in ROPES]
+        names += [f"A:{k:g}" for k in self.knots_a]
+        if not args.fix_b:
+            names += [f"B:{k:g}" for k in self.knots_b]
+        if args.buoy_drag == "group":
+            names += ["DB:%d/%s/%d" % g for g in self.groups]
+        elif args.buoy_drag == "rope":
+            names += ["DB:%d/%s" % g for g in self.prof_ropes]
+        else:
+            names += [f"r:{p}" for p in sorted({p.profile for p in pages})]
+            names += ["S:GLASS_0.5", "S:NYLON_2"]
+        for i, c in enumerate(self.carry):
+            if c.get("fit"):
+                names.append(f"carry:{i}")
+        self.names = names
+
+    def gkey(self, p):
+        return (p.profile, p.rope, int(round(p.depth_ft)))
+
+    # ---- parameters -------------------------------------------------------------------------
+    def initial(self):
+        v = []
+        for n in self.names:
+            kind, _, key = n.partition(":")
+            if kind == "w":
+                v.append(np.log({"STEEL_0.5": 0.4, "NYLON_0.5": 0.01, "GLASS_0.5": 0.08,
+                                 "NYLON_2": 0.15}[key]))
+            elif kind == "A":
+                x = float(key)
+                v.append(np.sqrt(np.interp(x, [0, 300, 900, 2250, 4500, 18000],
+                                           [3.0, 2.9, 1.8, 0.8, 0.05, 0.0])))
+            elif kind == "B":
+                v.append(np.sqrt(0.5 if float(key) <= 500 else 0.05))
+            elif kind == "DB":
+                parts = key.split("/")
+                sel = [p for p in self.pages if str(p.profile) == parts[0] and p.rope == parts[1]
+                       and (len(parts) < 3 or int(round(p.depth_ft)) == int(parts[2]))]
+                hs = [p.t1_lb * np.sin(np.radians(p.theta_deg[1])) for p in sel
+                      if np.isfinite(p.theta_deg[1])]
+                v.append(np.log(max(np.mean(hs) if hs else 300.0, 1.0)))
+            elif kind == "r":
+                v.append(np.log({2: 0.005, 3: 0.022, 4: 0.11, 5: 0.43}[int(key)]))
+            elif kind == "S":
+                v.append(np.log(20000.0 if key == "GLASS_0.5" else 108000.0))
+            elif kind == "carry":
+                v.append(np.log(self.carry[int(key)]["factor"]))
+        return np.array(v)
+
+    def unpack(self, p):
+        d = dict(zip(self.names, p))
+        w = {r: float(np.exp(d[f"w:{r}"])) for r in ROPES}
+        va = np.array([d[f"A:{k:g}"] ** 2 for k in self.knots_a])
+        if self.args.fix_b:
+            kb, vb = fixed_b(self.args.fix_b)
+        else:
+            kb, vb = self.knots_b, np.array([d[f"B:{k:g}"] ** 2 for k in self.knots_b])
+        carry = [dict(c) for c in self.carry]
+        for i, c in enumerate(carry):
+            if c.get("fit"):
+                c["factor"] = float(np.exp(d[f"carry:{i}"]))
+        out = dict(w=w, A=(self.knots_a, va), B=(np.asarray(kb, float), np.asarray(vb, float)),
+                   carry=carry)
+        if self.args.buoy_drag == "group":
+            out["db"] = {g: float(np.exp(d["DB:%d/%s/%d" % g])) for g in self.groups}
+        elif self.args.buoy_drag == "rope":
+            out["db"] = {g: float(np.exp(d["DB:%d/%s" % g])) for g in self.prof_ropes}
+        else:
+            out["ratio"] = {int(n[2:]): float(np.exp(v)) for n, v in d.items()
+                            if n.startswith("r:")}
+            out["s_eff"] = {"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0,
+                            "GLASS_0.5": float(np.exp(d["S:GLASS_0.5"])),
+                            "NYLON_2": float(np.exp(d["S:NYLON_2"]))}
+        return out
+
+    def constants(self, p):
+        """A :class:`statics.Constants` for parameter vector ``p``."""
+        u = self.unpack(p)
+        c = st.Constants()
+        for r in ROPES:
+            mat, dia = r.split("_")
+            c.ropes[r] = dict(diameter_in=float(dia), strength_lb=STATED_STRENGTH[r],
+                              weight_lb_ft=u["w"][r])
+        c.currents["A"] = st.CurrentProfile(tuple(u["A"][0]), tuple(u["A"][1]))
+        c.currents["B"] = st.CurrentProfile(tuple(u["B"][0]), tuple(u["B"][1]))
+        c.profiles = {k: dict(v) for k, v in PROFILES.items()}
+        if "db" in u:
+            if self.args.buoy_drag == "group":
+                c.buoy_drag = dict(groups={"%d/%s/%d" % g: v for g, v in u["db"].items()})
+            else:
+                c.buoy_drag = dict(groups={}, model=dict(ratio=1.0, strength_lb={},
+                                                         by_rope={"%d/%s" % g: v for g, v in
+                                                                  u["db"].items()}))
+        else:
+            c.buoy_drag = dict(model=dict(ratio=u["ratio"], strength_lb=u["s_eff"]))
+        c.carryover = dict(entries=u["carry"])
+        return c
+
+    def d_b(self, c, p):
+        """Buoy drag of page ``p`` under constants ``c`` (handles the fit-only 'rope' mode)."""
+        by_rope = c.buoy_drag.get("model", {}).get("by_rope")
+        if by_rope is not None:
+            return by_rope["%d/%s" % (p.profile, p.rope)]
+        return None
+
+    # ---- evaluation (fast path: drag integrals as quadratic forms in the knot speeds) -------
+    def _prepare(self):
+        """Per-page matrices so that ``U = v^T MU v`` etc. (exact for piecewise-linear V)."""
+        if hasattr(self, "_prep"):
+            return self._prep
+        a = self.args
+        base = st.Constants()
+        kn2 = st.KNOT_FT_S ** 2
+        mk = st.meter_drag_per_v2(base)
+        prep = dict(MU=[], ML=[], PHI=[], basic=[], x=[], rk=[], t1=[], wfac_idx=[])
+        for pg in self.pages:
+            basic = PROFILES[pg.profile]["basic"]
+            knots = self.knots_a if basic == "A" else (
+                np.asarray(fixed_b(a.fix_b)[0], float) if a.fix_b else self.knots_b)
+            x = st.grid(pg.depth_ft)
+            top, bot = x[:-1], x[1:]
+            mid = 0.5 * (top + bot)
+            prep["MU"].append(np.array([hat_gram(knots, lo, hi) for lo, hi in zip(top, mid)]))
+            prep["ML"].append(np.array([hat_gram(knots, lo, hi) for lo, hi in zip(mid, bot)]))
+            prep["PHI"].append(hat_values(knots, x))
+            prep["basic"].append(basic)
+            prep["x"].append(x)
+            prep["rk"].append(st.rope_drag_per_v2(base, pg.diameter_in) * kn2)
+            prep["t1"].append(pg.case(a.t1).t1_lb)
+        prep["mk"] = mk * kn2
+        prep["x"] = np.array(prep["x"])
+        prep["t1"] = np.array(prep["t1"])
+        mask = np.zeros(11)
+        mask[1:-1] = 1.0
+        prep["mask"] = mask
+        # observations, scales and weights, (pages, 11) arrays
+        P = len(self.pages)
+        obs = {k: np.full((P, 11), np.nan) for k in ("y", "tension", "theta", "length")}
+        wts = {k: np.zeros((P, 11)) for k in obs}
+        anc = {k: np.full(P, np.nan) for k in ("ta", "tha")}
+        awt = {k: np.zeros(P) for k in anc}
+        scale = np.zeros((P, 4))
+        for i, pg in enumerate(self.pages):
+            pw = a.page_weight.get(pg.page, 1.0)
+            total = pg.length[0] if np.isfinite(pg.length[0]) else np.nanmax(pg.length)
+            scale[i] = (pg.max_offset / 100.0, pg.t1_lb / 100.0, 1.0, total / 100.0)
+            for n in range(11):
+                for k, arr, fw, lim in (("y", pg.y, 1.0, n < 10),
+                                        ("tension", pg.tension, a.w_tension, n > 0 or a.fit_buoy_row),
+                                        ("theta", pg.theta_deg, a.w_theta, n > 0 or a.fit_buoy_row),
+                                        ("length", pg.length, a.w_length, n < 10)):
+                    if lim and np.isfinite(arr[n]):
+                        obs[k][i, n] = arr[n]
+                        wts[k][i, n] = pw * fw * flag_weight(pg, n, k)
+            if np.isfinite(pg.t_anchor):
+                anc["ta"][i] = pg.t_anchor
+                awt["ta"][i] = pw * a.w_tension * flag_weight(pg, "anchor", "tension")
+            if np.isfinite(pg.theta_anchor_deg):
+                anc["tha"][i] = pg.theta_anchor_deg
+                awt["tha"][i] = pw * a.w_theta * flag_weight(pg, "anchor", "theta")
+        prep.update(obs=obs, wts=wts, anc=anc, awt=awt, scale=scale)
+        self._prep = prep
+        return prep
+
+    def batch(self, p):
+        """Stacked :class:`statics.Coefficients` of all pages for parameter vector ``p``."""
+        u = self.unpack(p)
+        prep = self._prepare()
+        Us, Ls, ws, dbs = [], [], [], []
+        c = None
+        for i, pg in enumerate(self.pages):
+            v = u["A"][1] if prep["basic"][i] == "A" else u["B"][1]
+            U = prep["rk"][i] * np.einsum("skl,k,l->s", prep["MU"][i], v, v)
+            L = prep["rk"][i] * np.einsum("skl,k,l->s", prep["ML"][i], v, v)
+            dcm = prep["mk"] * (prep["PHI"][i] @ v) ** 2 * prep["mask"]
+            U = U + 0.5 * dcm[:-1]
+            L = L + 0.5 * dcm[1:]
+            w = np.full(10, u["w"][pg.rope])
+            db = self.page_d_b(u, pg)
+            for e in u["carry"]:
+                if int(e["applies"]["depth_ft"]) == int(round(pg.depth_ft)):
+                    if e["quantity"] == "weight":
+                        w = w * e["factor"]
+                    elif e["quantity"] == "drag":
+                        U, L = U * e["factor"], L * e["factor"]
+                    elif e["quantity"] == "buoy_drag":
+                        db = db * e["factor"]
+            Us.append(U)
+            Ls.append(L)
+            ws.append(w)
+            dbs.append(db)
+        x = prep["x"]
+        w_obj = np.zeros(x.shape)
+        w_obj[:, 1:-1] = 30.0
+        coef = st.Coefficients(x=x, dh=np.diff(x, axis=1), w=np.array(ws), w_obj=w_obj,
+                               U=np.array(Us), L=np.array(Ls), d_b=np.array(dbs),
+                               qx_lower_sign=float(self.args.qx_lower_sign))
+        return coef, prep["t1"]
+
+    def page_d_b(self, u, pg):
+        if self.args.buoy_drag == "group":
+            return u["db"][self.gkey(pg)]
+        if self.args.buoy_drag == "rope":
+            return u["db"][(pg.profile, pg.rope)]
+        return u["ratio"][pg.profile] * u["s_eff"][pg.rope]
+
+    def d_b(self, c, p):
+        """Buoy drag of page ``p`` under constants ``c`` (handles the fit-only 'rope' mode)."""
+        by_rope = c.buoy_drag.get("model", {}).get("by_rope")
+        if by_rope is not None:
+            return by_rope["%d/%s" % (p.profile, p.rope)]
+        return None
+
+    def tables(self, p):
+        coef, t1 = self.batch(p)
+        y = st.march(coef, t1, slack="clip")
+        f = st.forces(y, coef, t1)
+        s = f["s"]
+        length = np.concatenate([np.cumsum(s[:, ::-1], 1)[:, ::-1], np.zeros((len(t1), 1))], 1)
+        H0 = f["H"][:, 0] if self.args.buoy_row == "printed" else f["H0"]
+        tension = np.concatenate([np.hypot(H0, f["V0"])[:, None], f["T"]], 1)
+        theta = np.degrees(np.concatenate([np.arctan2(H0, f["V0"])[:, None],
+                                           np.arctan2(f["H"], f["V"])], 1))
+        return dict(y=y, length=length, tension=tension, theta=theta,
+                    ta=np.hypot(f["HA"], f["VA"]), tha=np.degrees(np.arctan2(f["HA"], f["VA"])))
+
+    def residuals(self, p):
+        t = self.tables(p)
+        prep = self._prepare()
+        obs, wts, sc = prep["obs"], prep["wts"], prep["scale"]
+        r = []
+        for j, k in enumerate(("y", "tension", "theta", "length")):
+            m = wts[k] > 0
+            r.append((wts[k] * (t[k] - np.nan_to_num(obs[k])) / sc[:, j:j + 1])[m])
+        for k, j in (("ta", 1), ("tha", 2)):
+            m = prep["awt"][k] > 0
+            r.append((prep["awt"][k] * (t[k] - np.nan_to_num(prep["anc"][k])) / sc[:, j])[m])
+        r = np.concatenate(r)
+        return np.where(np.isfinite(r), r, 1e3)
+
+
+def hat_values(knots, x):
+    """Values of the piecewise-linear hat basis of ``knots`` at ``x``: (len(x), K)."""
+    K = len(knots)
+    return np.array([st.CurrentProfile(tuple(knots), tuple(np.eye(K)[k])).speed(x)
+                     for k in range(K)]).T
+
+
+def hat_gram(knots, a, b):
+    """``M_kl = int_a^b phi_k phi_l dx`` for the hat basis (3-point Gauss per knot interval)."""
+    knots = np.asarray(knots, float)
+    cuts = np.unique(np.clip(np.concatenate([[a, b], knots]), a, b))
+    g, gw = np.polynomial.legendre.leggauss(3)
+    M = np.zeros((len(knots), len(knots)))
+    for lo, hi in zip(cuts[:-1], cuts[1:]):
+        if hi <= lo:
+            continue
+        xs = 0.5 * (lo + hi) + 0.5 * (hi - lo) * g
+        # evaluate just inside the interval (steps are right-continuous)
+        phi = hat_values(knots, np.clip(xs, lo + 1e-9 * (hi - lo), hi - 1e-9 * (hi - lo)))
+        M += (phi * (0.5 * (hi - lo) * gw)[:, None]).T @ phi
+    return M
+
+
+def fixed_b(spec):
+    """``--fix-b 0.5:500`` -> the report's profile B: 0.5 kn over the upper 500 ft, none below."""
+    v, d = (float(s) for s in spec.split(":"))
+    return (0.0, d, d, 18000.0), (v, v, 0.0, 0.0)
+
+
+def parse_carry(specs):
+    """``quantity@depth=factor`` (``*`` suffix: fit the factor), e.g. ``weight@1800=3.3333``."""
+    out = []
+    for spec in specs or []:
+        lhs, _, fac = spec.partition("=")
+        q, _, depth = lhs.partition("@")
+        fit = fac.endswith("*")
+        fac = float(fac.rstrip("*"))
+        out.append(dict(quantity=q, applies=dict(depth_ft=int(depth)), factor=fac, fit=fit))
+    return out
+
+
+def least_squares(fun, x0, max_nfev=300):
+    """scipy's least_squares if available, else a small Levenberg-Marquardt in numpy."""
+    try:
+        from scipy.optimize import least_squares as ls
+        r = ls(fun, x0, x_scale="jac", max_nfev=max_nfev, method="trf")
+        return r.x, float(2 * r.cost)
+    except ImportError:
+        pass
+    x, lam = np.array(x0, float), 1e-3
+    f = fun(x)
+    for _ in range(max_nfev // (x.size + 1) + 1):
+        J = np.empty((f.size, x.size))
+        for j in range(x.size):
+            h = 1e-6 * max(1.0, abs(x[j]))
+            xp = x.copy()
+            xp[j] += h
+            J[:, j] = (fun(xp) - f) / h
+        A, g = J.T @ J, J.T @ f
+        while True:
+            step = np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-12), -g)
+            fn = fun(x + step)
+            if fn @ fn < f @ f:
+                x, f, lam = x + step, fn, lam / 3
+                break
+            lam *= 4
+            if lam > 1e12:
+                return x, float(f @ f)
+    return x, float(f @ f)
+
+
+# ---- report -------------------------------------------------------------------------------
+
+def page_report(pages, consts, args, out=sys.stdout):
+    """Per-page errors computed with the direct solver (statics.solve) for each page."""
+    rows = []
+    hdr = ("page mat   dia prof depth     T1   ymax | y max%  rms% | L max% | T max% | "
+           "thA err | TA err%  ok")
+    print(hdr, file=out)
+    for pg in pages:
+        case = pg.case(args.t1)
+        by_rope = consts.buoy_drag.get("model", {}).get("by_rope")
+        d_b = by_rope["%d/%s" % (pg.profile, pg.rope)] if by_rope else None
+        try:
+            sol = st.solve(st.coefficients(case, consts, d_b=d_b), case.t1_lb)
+        except st.StaticsError as e:
+            print(f"{pg.page:4d} {pg.material:5s} no solution: {e}", file=out)
+            rows.append(dict(page=pg.page, profile=pg.profile, y_max_pct=np.inf, ok=False))
+            continue
+        tab = st.reduce_table(sol, buoy_row=args.buoy_row)
+        cmp_ = st.compare(tab, pg)
+        bar = 10.0 if pg.profile == 2 else 2.0
+        ok = cmp_["y_max_pct"] <= bar
+        rows.append(dict(cmp_, profile=pg.profile, ok=ok, d_b=sol.coef.d_b))
+        print(f"{pg.page:4d} {pg.material:5s} {pg.diameter_in:3g} {pg.profile:4d} "
+              f"{pg.depth_ft:5.0f} {case.t1_lb:6.0f} {pg.max_offset:6.0f} | "
+              f"{cmp_['y_max_pct']:6.2f} {cmp_['y_rms_pct']:5.2f} | "
+              f"{cmp_['length_max_pct']:6.2f} | {cmp_['tension_max_pct']:6.2f} | "
+              f"{cmp_['theta_anchor_err_deg']:7.2f} | {cmp_['t_anchor_err_pct']:7.2f} "
+              f"{'yes' if ok else 'NO'}", file=out)
+    for label, sel in (("profile 2 (bar 10 %)", [r for r in rows if r["profile"] == 2]),
+                       ("profiles 3-5 (bar 2 %)", [r for r in rows if r["profile"] != 2])):
+        n_ok = sum(r["ok"] for r in sel)
+        print(f"{label}: {n_ok}/{len(sel)} pages meet the bar", file=out)
+    return rows
+
+
+# ---- yaml -----------------------------------------------------------------------------------
+
+def write_yaml(path, model, p, rows, cost, args):
+    u = model.unpack(p)
+    c = model.constants(p)
+    now = datetime.date.today().isoformat()
+    L = []
+    a = L.append
+    a("# Phase I constants of TR65-79, reconstructed by tools/fit_constants.py")
+    a(f"# Fitted {now} on {len(model.pages)} printed pages of static_pages.csv: "
+      + ", ".join(str(pg.page) for pg in model.pages))
+    a(f"# Options: buoy_drag={args.buoy_drag} t1={args.t1} buoy_row={args.buoy_row} "
+      f"carry={args.carry} fix_b={args.fix_b}; weighted cost {cost:.4g}")
+    a("# Per-page residuals (direct solver; y as % of the page's max offset):")
+    for r in rows:
+        if "y_max_pct" in r and np.isfinite(r.get("y_max_pct", np.nan)):
+            a(f"#   page {r['page']:3d} (profile {r['profile']}): y max {r['y_max_pct']:.2f} %,"
+              f" rms {r['y_rms_pct']:.2f} %; tension max {r['tension_max_pct']:.2f} % of T1;"
+              f" anchor angle {r['theta_anchor_err_deg']:+.2f} deg")
+        else:
+            a(f"#   page {r['page']:3d}: no solution")
+    a("# Equations and findings: docs/phase1-constants.md")
+    a("units: {length: ft, force: lb, speed: kn}")
+    a("water: {rho_slug_ft3: 1.99}   # stated ~64 lb/ft^3 sea water")
+    a("rope_drag: {cd_normal: 1.8, tangential_ratio: 0.02}   # tangential drag not used in statics")
+    a("meter:   # Geodyne/Woods Hole current meter at nodes 1..9 (stated)")
+    a("  length_in: 50.0")
+    a("  diameter_in: 7.0")
+    a("  wet_weight_lb: 30.0")
+    a("  cd_lateral: 0.8")
+    a("  cd_longitudinal: 1.0   # not used in statics (normal drag only)")
+    a("  cos_factor: 0.866      # cos^2 th ~ 0.866 cos th, constant 30-deg tilt (eq 15)")
+    a("ropes:   # weight_lb_ft fitted (Table 5 lost); strength_lb stated (2-in nylon: d^2 scaled)")
+    for r in ROPES:
+        mat, dia = r.split("_")
+        a(f"  {r}: {{diameter_in: {float(dia):g}, strength_lb: {STATED_STRENGTH[r]:.0f}, "
+          f"weight_lb_ft: {u['w'][r]:.5f}}}")
+    a("currents:   # basic profiles, piecewise linear speed (kn) against depth (ft), fitted")
+    for k in ("A", "B"):
+        d, v = u[k]
+        a(f"  {k}:")
+        a("    depth_ft: [" + ", ".join(f"{x:g}" for x in d) + "]")
+        a("    speed_kn: [" + ", ".join(f"{x:.4f}" for x in v) + "]")
+    a("profiles:   # Table 1; profiles 3-5 share basic A and differ only in buoy drag")
+    for k, v in PROFILES.items():
+        a(f"  {k}: {{basic: {v['basic']}, skin_kn: {v['skin_kn']}, wind_kn: {v['wind_kn']}}}")
+    a("buoy_drag:   # D_B (lb), horizontal at node 0; see buoy_drag() in statics.py")
+    bd = c.buoy_drag
+    if "groups" in bd and bd["groups"]:
+        a("  groups:")
+        for g, v in sorted(bd["groups"].items()):
+            a(f"    {g}: {{d_b_lb: {v:.1f}}}")
+    if "model" in bd and "ratio" in bd["model"] and isinstance(bd["model"]["ratio"], dict):
+        m = bd["model"]
+        a("  model:   # D_B = ratio[profile] * strength_lb[rope]")
+        a("    ratio: {" + ", ".join(f"{k}: {v:.5f}" for k, v in sorted(m["ratio"].items()))
+          + "}")
+        a("    strength_lb: {" + ", ".join(f"{k}: {v:.0f}" for k, v in m["strength_lb"].items())
+          + "}")
+    if "model" in bd and "by_rope" in bd["model"]:
+        a("  groups:")
+        for g, v in sorted(bd["model"]["by_rope"].items()):
+            for dep in (1800, 6000, 18000):
+                a(f"    {g}/{dep}: {{d_b_lb: {v:.1f}}}")
+    a("carryover:   # pot settings left from another depth's set-up")
+    a("  entries:")
+    for e in u["carry"]:
+        a(f"    - {{quantity: {e['quantity']}, applies: {{depth_ft: {e['applies']['depth_ft']}}},"
+          f" factor: {e['factor']:.4f}}}")
+    if not u["carry"]:
+        a("    []")
+    a("print_length_factors: {}")
+    a("grids:")
+    for k, v in st.GRIDS.items():
+        a(f"  {k}: [" + ", ".join(str(x) for x in v) + "]")
+    Path(path).write_text("\n".join(L) + "\n")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--pages-csv", default=None)
+    ap.add_argument("--out", default=str(st.CONSTANTS_PATH))
+    ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--report-only", action="store_true",
+                    help="evaluate the existing constants.yaml, no fit")
+    ap.add_argument("--buoy-drag", choices=("group", "rope", "strength"), default="strength")
+    ap.add_argument("--t1", choices=("header", "printed"), default="header")
+    ap.add_argument("--buoy-row", choices=("report", "printed"), default="printed")
+    ap.add_argument("--fit-buoy-row", action="store_true", help="fit the node-0 row too")
+    ap.add_argument("--carry", action="append", default=None,
+                    help="quantity@depth=factor[*], e.g. weight@1800=3.3333 (* = fit it)")
+    ap.add_argument("--knots-a", type=lambda s: [float(v) for v in s.split(",")],
+                    default=list(KNOTS_A))
+    ap.add_argument("--knots-b", type=lambda s: [float(v) for v in s.split(",")],
+                    default=list(KNOTS_B))
+    ap.add_argument("--fix-b", default=None, help="e.g. 0.5:500 (report's profile B)")
+    ap.add_argument("--exclude", type=lambda s: [int(v) for v in s.split(",")], default=[])
+    ap.add_argument("--only", type=lambda s: [int(v) for v in s.split(",")], default=None)
+    ap.add_argument("--page-weight", type=lambda s: {int(k): float(v) for k, v in
+                                                     (kv.split("=") for kv in s.split(","))},
+                    default={})
+    ap.add_argument("--w-tension", type=float, default=1.0)
+    ap.add_argument("--w-theta", type=float, default=0.5)
+    ap.add_argument("--w-length", type=float, default=0.3)
+    ap.add_argument("--qx-lower-sign", type=int, default=1, choices=(1, -1))
+    ap.add_argument("--max-nfev", type=int, default=300)
+    args = ap.parse_args(argv)
+    if args.carry is None:
+        args.carry = ["weight@1800=3.3333"]
+
+    allpages = st.load_pages(args.pages_csv)
+    pages = [pg for k, pg in sorted(allpages.items())
+             if k not in args.exclude and (args.only is None or k in args.only)]
+    if args.report_only:
+        page_report(pages, st.load_constants(args.out), args)
+        return 0
+    model = Model(pages, args)
+    x, cost = least_squares(model.residuals, model.initial(), args.max_nfev)
+    consts = model.constants(x)
+    u = model.unpack(x)
+    print("rope weight in water (lb/ft):", {k: round(v, 5) for k, v in u["w"].items()})
+    for k in ("A", "B"):
+        print(f"current {k}:", ", ".join(f"{d:g} ft {v:.3f} kn" for d, v in zip(*u[k])))
+    if "db" in u:
+        for g, v in sorted(u["db"].items()):
+            print("  D_B", g, round(v, 1))
+    else:
+        print("buoy-drag ratios:", {k: round(v, 5) for k, v in u["ratio"].items()},
+              "effective strengths:", {k: round(v) for k, v in u["s_eff"].items()})
+    for e in u["carry"]:
+        print("carry-over:", e)
+    print(f"weighted cost {cost:.4g}")
+    rows = page_report([pg for k, pg in sorted(allpages.items())], consts, args)
+    if not args.no_write:
+        write_yaml(args.out, model, x, rows, cost, args)
+        print("wrote", args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
