@@ -750,6 +750,8 @@ def run_periodic(cm: CaseModel, method="shooting", max_periods=40, min_periods=N
                  steps_per_period=None, safety=1.0, state0=None, newton_max=8, nrec=256) -> PeriodicRun:
     """Integrate (fixed-step RK4) to the steady periodic state and record its last period.
 
+    method='hb': harmonic balance (:func:`harmonic_balance`, ``steps_per_period`` collocation
+    points, default 64) - no time stepping, used for the fits.
     method='shooting' (default): ramp the excitation up (``ramp_periods``), run one more period,
     then solve Phi(z) = z for the state z at the start of a period by Newton's method, the
     Jacobian of the period map Phi by finite differences integrated as one batch; converged
@@ -793,6 +795,8 @@ def run_periodic(cm: CaseModel, method="shooting", max_periods=40, min_periods=N
             if k >= max_periods:
                 break
             prev = cur
+    elif method == "hb":
+        return run_hb(cm, nt=steps_per_period)
     elif method == "shooting":
         k0 = nramp + 1
         for _ in range(k0):
@@ -834,11 +838,144 @@ def run_periodic(cm: CaseModel, method="shooting", max_periods=40, min_periods=N
     return _record(cm, ts, ys, k, conv, change)
 
 
-def _record(cm, ts, ys, k, conv, change):
+def _fourier_diff(n: int) -> np.ndarray:
+    """Spectral differentiation matrix d/dtheta on n equispaced points of [0, 2 pi) (n even)."""
+    h = 2 * np.pi / n
+    j = np.arange(n)
+    dj = j[:, None] - j[None, :]
+    with np.errstate(divide="ignore"):
+        D = 0.5 * (-1.0) ** dj / np.tan(dj * h / 2)
+    D[dj == 0] = 0.0
+    return D
+
+
+def harmonic_balance(cm: CaseModel, nt: int = 64, tol: float = 1e-9, maxiter: int = 40, z0=None):
+    """Steady periodic state by time-spectral collocation (harmonic balance), Newton's method.
+
+    The same equations as :func:`rhs` (force form ``Mm u'' = Kint u + Kex e(t) + Q'(u') + E``,
+    E the node-1 higher-order forces) are enforced at ``nt`` equispaced instants of one period,
+    with u' = D u, u'' = D^2 u from the Fourier differentiation matrix: no time step, no
+    transient.  Returns (t, U) with U of shape (nt, 2M) in the order [y'_1..y'_M, x'_1..x'_M].
+    Cross-checked against the RK4 shooting solution in the tests."""
+    f = _fast_ops(cm)
+    M = cm.M
+    m2 = 2 * M
+    ex = cm.excitation
+    P = float(ex.period)
+    w = 2 * np.pi / P
+    t = np.arange(nt) * P / nt
+    x0, y0 = excitation(t, replace(ex, ramp_periods=0.0))
+    # tension forces F = Kfull @ [y0, y_1..y_M, x0, x_1..x_M] (probe of tension_forces, linear)
+    Kfull = np.linalg.solve(f["Minv"], f["L"])
+    iy = np.r_[1:M + 1, M + 2:2 * M + 2]
+    Kint = Kfull[:, iy]
+    Fex = np.outer(y0, Kfull[:, 0]) + np.outer(x0, Kfull[:, M + 1])   # (nt, 2M)
+    Mm = mass_matrix(cm)
+    D = w * _fourier_diff(nt)
+    D2 = D @ D
+    Lin = np.kron(D2, Mm) - np.kron(np.eye(nt), Kint)
+    sp, cp = np.sin(cm.phi), np.cos(cm.phi)
+    # drag in the [y, x] ordering: V = R2 @ [y.; x.] - V0
+    R2 = np.block([[np.diag(cp), np.diag(sp)], [np.diag(sp), np.diag(-cp)]])
+    V0 = f["V0"][:, 0]
+    kNT = f["kNT"][:, 0]
+    Rq = np.block([[np.diag(-cp), np.diag(-sp)], [np.diag(-sp), np.diag(cp)]])
+    Q0 = Rq @ (kNT * np.abs(-V0) * -V0)
+    k1, s1, sn1, cs1 = f["kap1"], f["s1"], f["sin1"], f["cos1"]
+
+    def resid(z, jac=True):
+        U = z.reshape(nt, m2)
+        Ud = (D @ U)
+        r = (Lin @ z).reshape(nt, m2) - Fex
+        Jm = Lin.copy() if jac else None
+        if cm.drag:
+            V = Ud @ R2.T - V0                                     # (nt, 2M)
+            Dg = kNT * np.abs(V) * V
+            Q = Dg @ Rq.T - Q0
+            r -= Q
+            if jac:
+                G = 2 * kNT * np.abs(V)                            # dD/dV
+                blocks = np.einsum("ik,tk,kj->tij", Rq, G, R2)     # dQ/dv at each instant
+                # d(Q_j)/d(U_k) = blocks_j * D_jk
+                Jm -= (D[:, None, :, None] * blocks[:, :, None, :]).reshape(nt * m2, nt * m2)
+        if cm.node1_higher_order:
+            dy = y0 - U[:, 0]
+            dx = U[:, M] - x0
+            extra = k1 * dy * dy / (2 * s1 * s1)
+            Tp1 = k1 * (dy * sn1 + dx * cs1) / s1 + extra
+            thp1 = (dy * cs1 - dx * sn1) / s1
+            r[:, 0] -= extra * sn1 + Tp1 * thp1 * cs1
+            r[:, M] -= -extra * cs1
+            if jac:
+                dTdy = k1 * sn1 / s1 + k1 * dy / s1 ** 2
+                dTdx = k1 * cs1 / s1
+                dFy_ddy = k1 * dy / s1 ** 2 * sn1 + cs1 * (dTdy * thp1 + Tp1 * cs1 / s1)
+                dFy_ddx = cs1 * (dTdx * thp1 - Tp1 * sn1 / s1)
+                dFx_ddy = -k1 * dy / s1 ** 2 * cs1
+                idx = np.arange(nt) * m2
+                # d/dy1 = -d/ddy, d/dx1 = +d/ddx
+                Jm[idx, idx] -= -dFy_ddy
+                Jm[idx, idx + M] -= dFy_ddx
+                Jm[idx + M, idx] -= -dFx_ddy
+        return r.ravel(), Jm
+
+    z = np.zeros(nt * m2) if z0 is None else np.array(z0, float).ravel()
+    scale = max(float(np.max(np.abs(Fex))), 1e-9)
+    r, Jm = resid(z)
+    nr = np.max(np.abs(r))
+    it = 0
+    for it in range(maxiter):
+        if nr <= tol * scale:
+            break
+        dz = np.linalg.solve(Jm, -r)
+        lam = 1.0
+        while True:                                                # backtracking line search
+            zn = z + lam * dz
+            rn, Jn = resid(zn)
+            nrn = np.max(np.abs(rn))
+            if nrn < nr or lam < 1e-3:
+                break
+            lam *= 0.5
+        z, r, Jm, nr = zn, rn, Jn, nrn
+    return t, z.reshape(nt, m2), {"iterations": it, "residual": nr / scale}
+
+
+def hb_points(period: float) -> int:
+    """Default collocation points: a power of two with sampling <= 0.25 s, 32..128."""
+    return int(min(128, max(32, 2 ** int(np.ceil(np.log2(period / 0.25))))))
+
+
+def run_hb(cm: CaseModel, nt: int | None = None, **kw) -> PeriodicRun:
+    """:func:`harmonic_balance` for each height of the batch, packed as a PeriodicRun."""
+    ex = cm.excitation
+    H = np.atleast_1d(np.asarray(ex.height, float))
+    M = cm.M
+    P = float(np.atleast_1d(np.asarray(ex.period, float))[0])
+    nt = int(nt) if nt else hb_points(P)
+    w = 2 * np.pi / P
+    Dm = w * _fourier_diff(nt)
+    ys = np.zeros((nt + 1, cm.nstate, H.size))
+    conv = np.zeros(H.size, bool)
+    change = np.zeros(H.size)
+    z0 = None
+    for b, h in enumerate(H):
+        t, U, info = harmonic_balance(cm.with_excitation(height=float(h), period=P), nt=nt, **kw)
+        Ud = Dm @ U
+        st = np.concatenate([U[:, M:], U[:, :M], Ud[:, M:], Ud[:, :M]], axis=1)   # [x, y, x., y.]
+        ys[:nt, :, b] = st
+        ys[nt, :, b] = st[0]
+        conv[b] = info["residual"] < 1e-6
+        change[b] = info["residual"]
+    ts = np.arange(nt + 1) * P / nt
+    return _record(cm, ts, ys, 0, conv, change, steady=True)
+
+
+def _record(cm, ts, ys, k, conv, change, steady=None):
     M = cm.M
     ex = cm.excitation
-    X0, Y0 = excitation(ts[:, None], replace(ex, ramp_periods=0.0)) if ts[0] >= ex.ramp_periods * float(
-        np.atleast_1d(ex.period)[0]) else excitation(ts[:, None], ex)
+    if steady is None:
+        steady = ts[0] >= ex.ramp_periods * float(np.atleast_1d(ex.period)[0])
+    X0, Y0 = excitation(ts[:, None], replace(ex, ramp_periods=0.0) if steady else ex)
     nt, _, Bn = ys.shape
     X = np.zeros((nt, cm.N + 1, Bn))
     Y = np.zeros_like(X)
@@ -968,7 +1105,7 @@ def simulate_runs(cm: CaseModel, combos, **kw) -> dict:
     return out
 
 
-def compare_case(case, cm: CaseModel | None = None, runs=None, **kw) -> dict:
+def compare_case(case, cm: CaseModel | None = None, runs=None, periods=None, **kw) -> dict:
     """Model vs. node_motions.csv for one case.
 
     Returns per-row comparisons and the summary the acceptance uses: the median relative
@@ -977,6 +1114,8 @@ def compare_case(case, cm: CaseModel | None = None, runs=None, **kw) -> dict:
     ref = load_node_motions(case)
     if not ref:
         raise KeyError(f"no node motions for case {case}")
+    if periods is not None:
+        ref = [r for r in ref if r["wave_period_s"] in set(float(p) for p in periods)]
     cm = cm or build_case_model(case)
     combos = sorted({(r["wave_height_ft"], r["wave_period_s"]) for r in ref})
     runs = runs or simulate_runs(cm, combos, **kw)
@@ -990,9 +1129,8 @@ def compare_case(case, cm: CaseModel | None = None, runs=None, **kw) -> dict:
     rel = np.array([x["sim_major_ft"] / x["major_axis_ft"] - 1 for x in use])
     mins = [x for x in rows if np.isfinite(x["minor_axis_ft"])]
     dmin = np.array([x["sim_minor_ft"] - x["minor_axis_ft"] for x in mins])
-    rmin = np.array([(x["sim_minor_ft"] - x["minor_axis_ft"]) / max(x["minor_axis_ft"], 0.1 * x["major_axis_ft"]
-                                                                       if np.isfinite(x["major_axis_ft"]) else 1.0)
-                     for x in mins])
+    rmin = np.array([(x["sim_minor_ft"] - x["minor_axis_ft"]) /
+                     max(x["minor_axis_ft"], 0.1 * np.nan_to_num(x["major_axis_ft"]), 0.05) for x in mins])
     sense = [x["sim_cw"] == x["cw"] for x in rows]
     return {"case": case, "rows": rows, "runs": runs,
             "major_median_rel_err": float(np.median(np.abs(rel))),

@@ -40,6 +40,7 @@ from __future__ import annotations
 import csv
 import os
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -145,10 +146,15 @@ class RestState:
         return np.degrees(0.5 * (th[1:-1] + th[2:]))
 
 
+@lru_cache(maxsize=8)
+def _all_rows(path: str):
+    with open(path, newline="") as fh:
+        return tuple(csv.DictReader(fh))
+
+
 def _page_rows(page: int, path: Path | None = None):
     path = Path(path) if path else data_dir() / "static_pages.csv"
-    with open(path, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if int(r["page"]) == int(page)]
+    rows = [dict(r) for r in _all_rows(str(path)) if int(r["page"]) == int(page)]
     if not rows:
         raise KeyError(f"page {page} not in {path}")
     return rows
