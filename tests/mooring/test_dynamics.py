@@ -185,9 +185,9 @@ def test_ellipse_reduction_conventions():
     assert e["angle_deg"] == pytest.approx(20.0, abs=1e-6)
     assert e["major_axis_ft"] == pytest.approx(10.0, rel=1e-3)
     assert e["minor_axis_ft"] == pytest.approx(2.0, rel=1e-3)
-    assert e["ccw"] is True                        # top -> moves to the left (upstream) first
+    assert e["ccw"] is False                       # upper end moves right (downstream): clockwise
     e2 = dyn.ellipse(-up[::-1], yy[::-1])
-    assert e2["ccw"] is False
+    assert e2["ccw"] is True
 
 
 # ---------------------------------------------------------------------- case A, node 1
