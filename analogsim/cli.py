@@ -147,6 +147,9 @@ def build_parser():
     sp.add_argument("-o", "--output", required=True, help="FILE.svg or FILE.png")
     sp.set_defaults(func=cmd_draw)
 
+    from .sweep import add_sweep_parser
+    add_sweep_parser(sub)
+
     try:
         from .mooring.cli import add_mooring_parser
     except ImportError:
