@@ -362,7 +362,7 @@ def forces_lagged_s(coef, t1, y, s_state, lagged):
 
 
 def relax(coef, t1, m, gamma, h, t_max, ref=None, tol_volts=None, scales=None, record=True,
-          sqrt_rate=None):
+          sqrt_rate=None, stop_rel=None):
     """The digital run of the machine's relaxation (problem units, RK4 with step ``h``):
 
     ``m_n v_n' = F_n(y) - gamma m_n v_n``, ``y_n' = v_n`` (y_N = 0), from the vertical rope at
@@ -371,6 +371,8 @@ def relax(coef, t1, m, gamma, h, t_max, ref=None, tol_volts=None, scales=None, r
     Returns dict(t, peaks (per quantity arrays of max |value|), settle time, final y).
     ``ref``: equilibrium y (for the settling test); ``tol_volts``/``scales`` = (ady, av, as):
     settled when ``|D_n - D_n*|``, ``|v_n| av_n`` and ``|S_n - S_n*|`` are all below tol.
+    ``stop_rel``: stop (peaks recorded so far) once every ``|dy_n - dy_n*|`` is below
+    ``stop_rel`` times the largest ``dy*``.
     """
     n = len(m)
     dh = np.asarray(coef.dh, float)
@@ -422,6 +424,11 @@ def relax(coef, t1, m, gamma, h, t_max, ref=None, tol_volts=None, scales=None, r
             return dict(t=t, peaks=peaks, settle=None, y=y, diverged=True, steps=steps)
         if record:
             upd(quantities(y, v, sl))
+        if ref is not None and stop_rel is not None:
+            yy = np.concatenate([y, [0.0]])
+            dref = ref[:-1] - ref[1:]
+            if np.max(np.abs((yy[:-1] - yy[1:]) - dref)) < stop_rel * np.max(np.abs(dref)):
+                break
         if ref is not None and scales is not None:
             ady, av, as_ = scales
             yy = np.concatenate([y, [0.0]])
@@ -430,7 +437,7 @@ def relax(coef, t1, m, gamma, h, t_max, ref=None, tol_volts=None, scales=None, r
             dS = np.where(lagged, np.abs(sl - s_ref) * as_, 0.0)
             if max(dD.max(), dv.max(), dS.max()) < tol_volts:
                 settle = t if settle is None else settle
-                if not record:
+                if not record or t > 1.3 * settle + 10 * h:
                     break
             else:
                 settle = None
@@ -477,7 +484,8 @@ def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DI
     h1 = STEP_OMEGA / math.sqrt(lmax)
     # digital run of the transient at omega0 = 1 (m = d): peaks of every variable
     ref = est.y
-    sim = relax(coef, t1, d, gamma1, h1, t_max=40.0 / math.sqrt(lmin), record=True)
+    sim = relax(coef, t1, d, gamma1, h1, t_max=40.0 / math.sqrt(lmin), record=True,
+                ref=est.y, stop_rel=1e-3)
     if sim["diverged"]:
         raise Phase1Error("the digital estimate of the relaxation diverged")
     pk = sim["peaks"]
@@ -503,8 +511,7 @@ def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DI
         if kinds[i] == "resolver":
             # inverse resolver: r = kt / cos theta <= 100 V; x input kt from a pot (<= 100 V)
             sec = s_pk[i] / dh[i]
-            kt = V_REF / nice_ceil(SIGNAL_MARGIN * max(sec, 1.0))
-            kt = min(kt, V_REF)
+            kt = min(nice_floor(V_REF / (SIGNAL_MARGIN * max(sec, 1.0)), SERIES_FINE), V_REF)
             seg = Segment(n, "resolver", dh[i], kt, 0.0, 100.0, -100.0, -kt / dh[i], aV)
         else:
             kt = V_REF / nice_ceil(SIGNAL_MARGIN * max(tan_pk[i], 1e-4))
@@ -1307,3 +1314,260 @@ def reduce_printout(text):
     return Table(node=list(range(N + 1)), x=x, y=y, length=length, tension=np.hypot(H, V),
                  theta_deg=np.degrees(np.arctan2(H, V)), t_anchor=float(math.hypot(HA, VA)),
                  theta_anchor_deg=float(math.degrees(math.atan2(HA, VA))), readings=v)
+
+
+# ==============================================================================================
+# Whole cases, the report's table, CSV, reference pages
+# ==============================================================================================
+
+def run_case(case, consts=None, *, shape="machine", pot_digits=POT_DIGITS, file="<phase1>"):
+    """A case on the machine, 10 or 4 segments (``case.segments``). The 4-segment circuit is
+    built from a 10-segment shape: ``shape="machine"`` runs the 10-segment circuit first (as
+    the report plotted its 10-segment solutions), ``"direct"`` takes the direct solve.
+    Returns the :class:`MachineRun` (with ``.shape_run`` for the 10-segment run, if any)."""
+    consts = consts or constants()
+    if int(case.segments) == 10:
+        dsg = design(case, consts, pot_digits=pot_digits)
+        run = run_design(dsg, file=file)
+        run.shape_run = None
+        return run
+    c10 = dataclasses.replace(case, segments=10)
+    shape_run = None
+    if shape == "machine":
+        shape_run = run_case(c10, consts, pot_digits=pot_digits, file=file)
+        sol = solution_from_table(shape_run.table, shape_run.design.coef, case.t1_lb)
+    elif shape == "direct":
+        sol = design_estimate(c10, consts)
+    else:
+        raise Phase1Error(f"shape {shape!r} is not machine or direct", field="--shape")
+    coef4, t14 = four_segment_coefficients(case, consts, sol)
+    dsg = design(case, consts, segments=4, coef=coef4, t1=t14, pot_digits=pot_digits)
+    run = run_design(dsg, file=file)
+    run.shape_run = shape_run
+    return run
+
+
+def design_estimate(case, consts):
+    coef = ten_segment_coefficients(case, consts)
+    try:
+        return st.solve(coef, case.t1_lb)
+    except st.StaticsError as exc:
+        raise Phase1Error(f"no static equilibrium for this case ({exc})") from None
+
+
+def solution_from_table(table, coef, t1):
+    """A :class:`statics.Solution`-like record of a machine-reduced table (for the 4-segment
+    construction from the machine's 10-segment shape): node offsets from the table, the
+    segment lengths and tensions from the print-out readings."""
+    v = table.readings
+    N = len(table.node) - 1
+    s = np.array([v[(n, "s")] for n in range(1, N + 1)])
+    T = np.array([math.hypot(v[(n, "tsin")], v[(n, "tcos")]) for n in range(1, N + 1)])
+    return st.Solution(y=np.asarray(table.y, float), coef=coef, t1=float(t1),
+                       forces=dict(s=s, T=T))
+
+
+def format_table(case, table, *, t1=None, segments=None):
+    """The reduced table in the report's layout ("Cable configurations and tensions")."""
+    t1 = case.t1_lb if t1 is None else t1
+    seg = segments or (len(table.node) - 1)
+    out = ["CABLE CONFIGURATIONS AND TENSIONS",
+           f"CABLE MATERIAL {case.material}  CABLE DIAMETER {case.diameter_in:g} IN  CURRENT "
+           f"PROFILE {case.profile}  OCEAN DEPTH {int(case.depth_ft)} FEET  T SUB(1) "
+           f"{t1:.0f} LBS" + ("" if seg == 10 else f"  ({seg} SEGMENTS)"),
+           "",
+           f"{'':8s}{'X SUB(N)':>10s}{'Y SUB(N)':>10s}{'CABLE':>10s}{'MEAN':>10s}"
+           f"{'THETA SUB(N)':>14s}",
+           f"{'':8s}{'BAR':>10s}{'BAR':>10s}{'LENGTH':>10s}{'TENSION':>10s}{'BAR':>14s}",
+           f"{'N':<8s}{'FEET':>10s}{'FEET':>10s}{'FEET':>10s}{'LBS':>10s}{'DEGREES':>14s}"]
+    for r in table.rows():
+        if r["node"] == "anchor":
+            out.append(f"{'ANCHOR':<8s}{'':>30s}{r['tension']:>10.0f}{r['theta_deg']:>14.1f}")
+        else:
+            out.append(f"{r['node']:<8d}{r['x']:>10.0f}{r['y']:>10.0f}{r['length']:>10.0f}"
+                       f"{r['tension']:>10.0f}{r['theta_deg']:>14.1f}")
+    return "\n".join(out) + "\n"
+
+
+CSV_COLUMNS = ("node", "x_ft", "y_ft", "length_ft", "tension_lb", "theta_deg")
+
+
+def table_csv(table):
+    """The table as CSV text: nodes 0..N, then the ``anchor`` row (tension and angle only)."""
+    buf = io.StringIO()
+    wr = csv.writer(buf, lineterminator="\n")
+    wr.writerow(CSV_COLUMNS)
+    for r in table.rows():
+        if r["node"] == "anchor":
+            wr.writerow(["anchor", "", "", "", f"{r['tension']:.6g}", f"{r['theta_deg']:.6g}"])
+        else:
+            wr.writerow([r["node"], f"{r['x']:.6g}", f"{r['y']:.6g}", f"{r['length']:.6g}",
+                         f"{r['tension']:.6g}", f"{r['theta_deg']:.6g}"])
+    return buf.getvalue()
+
+
+def machine_summary(run):
+    """One or two lines on the run: time, equilibrium, overloads, inventory, wall time."""
+    d = run.design
+    inv = _inventory_text(run.result.patch)
+    lamps = ("no overload" if not run.overloads else
+             "OVERLOAD " + ", ".join(o.signal for o in run.overloads))
+    state = "equilibrium" if run.converged else "NOT AT REST"
+    return (f"machine: {d.N} segments, HOLD at {float(run.result.t[-1]):.6g} machine s "
+            f"({state}, largest residual rate {run.residual_volts:.2g} V), {lamps}; "
+            f"{inv}; engine {run.seconds:.1f} s")
+
+
+def _inventory_text(patch):
+    parts = []
+    for row in patch.machine.inventory(patch):
+        if row.used and row.resource in ("amplifier", "integrator", "servo_multiplier",
+                                         "resolver", "pot", "squarer"):
+            parts.append(f"{row.resource.replace('_', ' ')} {row.used}/{row.available}")
+    return ", ".join(parts)
+
+
+# -- reference pages ---------------------------------------------------------------------------
+
+def _f(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def load_page(page, path=None):
+    """A printed reference page of ``static_pages.csv``: dict(case fields, rows, anchor)."""
+    from .rest_state import data_dir
+    try:
+        p = Path(path) if path else data_dir() / "static_pages.csv"
+    except FileNotFoundError as exc:
+        raise Phase1Error(str(exc)) from None
+    try:
+        with open(p, newline="") as fh:
+            rows = [r for r in csv.DictReader(fh) if r["page"].strip() == str(int(page))]
+    except (OSError, KeyError, ValueError) as exc:
+        raise Phase1Error(f"cannot read {p}: {exc}", file=str(p)) from None
+    if not rows:
+        raise Phase1Error(f"page {page} is not among the transcribed reference pages",
+                          file=str(p), field="--page")
+    r0 = rows[0]
+    nodes = sorted((r for r in rows if r["node"] != "anchor"), key=lambda r: int(r["node"]))
+    anchor = [r for r in rows if r["node"] == "anchor"]
+    return dict(page=int(page), material=r0["material"], diameter_in=_f(r0["diameter_in"]),
+                profile=int(r0["profile"]), depth_ft=_f(r0["depth_ft"]), t1_lb=_f(r0["t1_lb"]),
+                rows=[dict(node=int(r["node"]), x=_f(r["x_ft"]), y=_f(r["y_ft"]),
+                           length=_f(r["length_ft"]), tension=_f(r["tension_lb"]),
+                           theta_deg=_f(r["theta_deg"]), flag=r.get("flag", ""))
+                      for r in nodes],
+                anchor=dict(tension=_f(anchor[0]["tension_lb"]) if anchor else float("nan"),
+                            theta_deg=_f(anchor[0]["theta_deg"]) if anchor else float("nan")))
+
+
+def page_case(pg, segments=10):
+    return make_case(pg["material"], pg["diameter_in"], pg["profile"], pg["depth_ft"],
+                     pg["t1_lb"], segments)
+
+
+def format_page_comparison(pg, table):
+    """Computed (machine) beside printed (the reference page) with differences."""
+    def cell(v, fmt):
+        return f"{v:{fmt}}" if v is not None and math.isfinite(v) else ""
+
+    head = (f"REFERENCE PAGE {pg['page']}: {pg['material']} {pg['diameter_in']:g} IN, PROFILE "
+            f"{pg['profile']}, {int(pg['depth_ft'])} FT, T SUB(1) {pg['t1_lb']:.0f} LBS "
+            f"(MACHINE {len(table.node) - 1} SEGMENTS)")
+    cols = ("Y", "LENGTH", "TENSION", "THETA")
+    out = [head, "",
+           f"{'N':<7s}{'X':>7s}" + "".join(f"{c + ' MACH':>14s}{'PAGE':>8s}{'DIFF':>8s}"
+                                            for c in cols)]
+    printed = {r["node"]: r for r in pg["rows"]}
+    N = len(table.node) - 1
+    for r in table.rows():
+        if r["node"] == "anchor":
+            p = pg["anchor"]
+            line = f"{'ANCHOR':<7s}{'':>7s}" + " " * 60
+            for key, fmt in (("tension", ".0f"), ("theta_deg", ".1f")):
+                m, q = r[key], p[key]
+                line += (f"{cell(m, fmt):>14s}{cell(q, fmt):>8s}"
+                         f"{cell(m - q if math.isfinite(q) else float('nan'), '+' + fmt):>8s}")
+            out.append(line)
+            continue
+        n = r["node"]
+        # 4-segment machine nodes do not sit on the printed grid: compare by interpolation
+        p = printed.get(n) if N == 10 else None
+        line = f"{n:<7d}{r['x']:>7.0f}"
+        for key, fmt in (("y", ".0f"), ("length", ".0f"), ("tension", ".0f"),
+                         ("theta_deg", ".1f")):
+            m = r[key]
+            q = p[key] if p is not None else _interp_page(pg, key, r["x"])
+            line += (f"{cell(m, fmt):>14s}{cell(q, fmt):>8s}"
+                     f"{cell(m - q if math.isfinite(q) else float('nan'), '+' + fmt):>8s}")
+        out.append(line)
+    if N != 10:
+        out += ["", "(4-segment nodes are not on the printed depth grid: the PAGE columns are "
+                "the printed values interpolated in depth)"]
+    return "\n".join(out) + "\n"
+
+
+def _interp_page(pg, key, x):
+    xs = np.array([r["x"] for r in pg["rows"]])
+    vs = np.array([r[key] for r in pg["rows"]])
+    ok = np.isfinite(xs) & np.isfinite(vs)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.interp(x, xs[ok], vs[ok]))
+
+
+# -- files ---------------------------------------------------------------------------------------
+
+def write_outputs(run, folder, *, page=None):
+    """``--out DIR``: the patch used, the typewriter print-out, the table (text and CSV) and a
+    plot of the rope shape; each file written whole (temporary file + os.replace)."""
+    from ..recorders import atomic_write
+    folder = Path(folder)
+    N = run.design.N
+    written = []
+    files = {f"static_{N}seg.yaml": run.patch_text, "printout.txt": run.printout,
+             "table.txt": format_table(run.design.case, run.table, t1=run.design.t1),
+             "table.csv": table_csv(run.table)}
+    if getattr(run, "shape_run", None) is not None:
+        sr = run.shape_run
+        files["static_10seg_shape.yaml"] = sr.patch_text
+        files["printout_10seg_shape.txt"] = sr.printout
+    for name, text in files.items():
+        with atomic_write(folder / name) as fh:
+            fh.write(text)
+        written.append(folder / name)
+    written.append(plot_shape(run, folder / "shape.png", page=page))
+    return written
+
+
+def plot_shape(run, path, *, page=None):
+    """The rope shape (offset against depth, depth downward) from the reduced print-out."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+    from ..recorders import save_figure
+    t = run.table
+    case = run.design.case
+    fig = Figure(figsize=(6.5, 8.0))
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot(t.y, t.x, "o-", color="k", lw=1.2, ms=4, label=f"machine, {run.design.N} segments")
+    sr = getattr(run, "shape_run", None)
+    if sr is not None:
+        ax.plot(sr.table.y, sr.table.x, ".--", color="0.5", lw=0.8,
+                label="machine, 10 segments (the shape divided)")
+    if page is not None:
+        ys = [r["y"] for r in page["rows"]]
+        xs = [r["x"] for r in page["rows"]]
+        ax.plot(ys, xs, "x", color="tab:red", ms=7, label=f"printed, page {page['page']}")
+    ax.invert_yaxis()
+    ax.set_xlabel("horizontal offset from the point above the anchor, y (ft)")
+    ax.set_ylabel("depth, x (ft)")
+    ax.set_title(f"{case.material} {case.diameter_in:g} in, profile {case.profile}, "
+                 f"{int(case.depth_ft)} ft, T1 {run.design.t1:.0f} lb", fontsize=10)
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_xlim(left=min(0.0, float(np.min(t.y))) - 0.02 * max(1.0, float(np.max(t.y))))
+    return save_figure(fig, path)

@@ -1,0 +1,124 @@
+"""``analogsim mooring ...``: the TR65-79 mooring studies on the emulated machine.
+
+``analogsim mooring static``: Phase I, the static rope shape (Figure 24) on the PACE 231-R::
+
+    analogsim mooring static --material steel --diameter 0.5 --profile 3 --depth 18000 \\
+        --t1 10000 [--segments 10|4] [--csv PATH|-] [--out DIR]
+    analogsim mooring static --page 6 [--segments 4]
+
+prints the reduced print-out in the report's layout ("Cable configurations and tensions"), or,
+with ``--page``, the machine's table beside the printed reference page with the differences.
+Every mistake is one line and exit status 2 (``AnalogsimError``, caught by ``analogsim.cli``).
+"""
+from __future__ import annotations
+
+import sys
+
+from ..errors import AnalogsimError
+
+
+def add_mooring_parser(subparsers):
+    """Add ``mooring`` (with its ``static`` command) to the ``analogsim`` command line."""
+    mp = subparsers.add_parser("mooring", help="the TR65-79 buoy-mooring studies")
+    msub = mp.add_subparsers(dest="mooring_command", required=True)
+    sp = msub.add_parser(
+        "static", help="Phase I: the static rope shape on the machine (Figure 24)",
+        description="Generate the Figure 24 circuit for one case, run it to equilibrium on the "
+                    "emulated PACE 231-R, read the typewriter print-out and reduce it to the "
+                    "report's table.")
+    # values are checked by phase1.make_case (one-line errors), not by argparse choices
+    sp.add_argument("--material", help="steel, nylon or glass")
+    sp.add_argument("--diameter", help="rope diameter, inches: 0.5 or 2.0")
+    sp.add_argument("--profile", help="current profile: 2, 3, 4 or 5")
+    sp.add_argument("--depth", help="water depth, feet: 18000, 6000 or 1800")
+    sp.add_argument("--t1", help="T1, the tension at the midpoint of segment 1, lb")
+    sp.add_argument("--segments", default="10", help="10 (default) or 4")
+    sp.add_argument("--page", help="run the case of a reference page (static_pages.csv) and "
+                                   "print computed beside printed")
+    sp.add_argument("--csv", metavar="PATH|-", help="write the table as CSV (- for stdout)")
+    sp.add_argument("--out", metavar="DIR", help="also write the patch, the print-out, the "
+                                                  "table and a plot of the rope shape")
+    sp.add_argument("--shape", default="machine",
+                    help="4 segments: the 10-segment shape divided, from the machine "
+                         "(default) or the direct solve ('direct')")
+    sp.add_argument("--constants", metavar="PATH",
+                    help="fitted constants (default analogsim/mooring/data/constants.yaml)")
+    sp.add_argument("--printout", action="store_true",
+                    help="also print the typewriter print-out")
+    sp.set_defaults(func=cmd_static)
+    return mp
+
+
+def _segments(text):
+    from .phase1 import Phase1Error
+    try:
+        n = int(str(text))
+    except ValueError:
+        raise Phase1Error(f"segments must be 10 or 4, got {text!r}", field="--segments") from None
+    if n not in (10, 4):
+        raise Phase1Error(f"segments must be 10 or 4, got {text!r}", field="--segments")
+    return n
+
+
+def cmd_static(args):
+    from . import phase1 as p1
+    from ..recorders import atomic_write
+    segments = _segments(args.segments)
+    case_opts = {k: getattr(args, k) for k in ("material", "diameter", "profile", "depth", "t1")}
+    page = None
+    if args.page is not None:
+        given = [f"--{k}" for k, v in case_opts.items() if v is not None]
+        if given:
+            raise p1.Phase1Error(f"--page names the case; drop {', '.join(given)}",
+                                 field="--page")
+        try:
+            num = int(str(args.page))
+        except ValueError:
+            raise p1.Phase1Error(f"--page expects a page number, got {args.page!r}",
+                                 field="--page") from None
+        page = p1.load_page(num)
+        case = p1.page_case(page, segments)
+    else:
+        missing = [f"--{k}" for k, v in case_opts.items() if v is None]
+        if missing:
+            raise p1.Phase1Error(f"missing {', '.join(missing)} (or give --page N)",
+                                 field=missing[0])
+        case = p1.make_case(args.material, args.diameter, args.profile, args.depth, args.t1,
+                            segments)
+    if args.shape not in ("machine", "direct"):
+        raise p1.Phase1Error(f"--shape must be machine or direct, got {args.shape!r}",
+                             field="--shape")
+    consts = p1.constants(args.constants)
+    run = p1.run_case(case, consts, shape=args.shape, file=f"static_{segments}seg")
+    to_stdout_csv = args.csv == "-"
+    out = sys.stdout
+    if not to_stdout_csv:
+        if page is not None:
+            out.write(p1.format_page_comparison(page, run.table))
+        else:
+            out.write(p1.format_table(case, run.table, t1=run.design.t1, segments=segments))
+        if args.printout:
+            out.write("\n" + run.printout)
+        out.write("\n" + p1.machine_summary(run) + "\n")
+    else:
+        print(p1.machine_summary(run), file=sys.stderr)
+    if args.csv:
+        text = p1.table_csv(run.table)
+        if to_stdout_csv:
+            out.write(text)
+        else:
+            with atomic_write(args.csv) as fh:
+                fh.write(text)
+    if args.out:
+        try:
+            p1.write_outputs(run, args.out, page=page)
+        except OSError as exc:
+            raise p1.Phase1Error(f"cannot write into {args.out}: {exc}", file=args.out) from None
+    if not run.converged:
+        raise p1.Phase1Error(f"the machine was not at rest at HOLD (residual rate "
+                             f"{run.residual_volts:.3g} V); the table above is not an "
+                             f"equilibrium")
+    return 0
+
+
+__all__ = ["add_mooring_parser", "cmd_static", "AnalogsimError"]
