@@ -1085,17 +1085,17 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
     # -- recorders --------------------------------------------------------------------------
     add("recorders:")
     add("  stripchart:")
-    dys = [f"I{10 + n:02d}" for n in range(1, N + 1)]
-    vel = [f"I{n + 1:02d}" for n in range(0, N)]
-    charts = [(f"dy_n (segment projections)", dys[:8]),
-              ("dy_n, velocities", (dys[8:] + vel[::max(1, N // 4)])[:8])]
+    dys = [(f"I{10 + n:02d}", f"dy{n}", 1.0 / dsg.seg(n).ady, "ft") for n in range(1, N + 1)]
+    vel = [(f"I{n + 1:02d}", f"v{n}", -1.0 / dsg.nodes[n].av, "ft/s") for n in range(0, N)]
+    charts = [("dy_n (segment projections)", dys[:8]),
+              ("dy_n, node velocities", (dys[8:] + vel[::max(1, N // 4)])[:8])]
     for ttl, chans in charts:
         if not chans:
             continue
         add(f"    - title: {_yaml_str(ttl)}")
         add("      channels:")
-        for c in chans:
-            add(f"        - {{signal: {c}}}")
+        for sig, label, scale, unit in chans:
+            add(f"        - {{signal: {sig}, label: {label}, scale: {scale:.8g}, unit: {unit}}}")
     sigs = [sig for _, _, sig, _ in signals(dsg)]
     add("  printout:")
     add(f"    signals: [{', '.join(sigs)}]")
