@@ -305,6 +305,16 @@ def load_study(path) -> Study:
                 raise _study_error(f"{name} is both varied and fixed under set:", file, doc,
                                    vpath)
         vary[name] = _values(plain(raw), file, doc, vpath)
+        if dot:  # a setting out of range is a mistake in the study, not a failed case
+            import copy
+            trial = copy.deepcopy(comp)
+            for i, v in enumerate(vary[name]):
+                try:
+                    trial.set_param(fld, v)
+                except AnalogsimError as err:
+                    raise _study_error(err.message, file, doc,
+                                       vpath + ([i] if isinstance(raw, list) else [])) \
+                        from None
 
     design = doc.get("design", "factorial")
     if design == "zip":
@@ -872,12 +882,14 @@ def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
         for fut in as_completed(futures):
             on_chunk(fut.result())
     except BaseException:
-        ex.shutdown(wait=False, cancel_futures=True)
-        for proc in list(getattr(ex, "_processes", {}).values() or []):
+        # interrupted (or a row refused): stop the workers now, the finished rows are written
+        procs = list((getattr(ex, "_processes", None) or {}).values())
+        for proc in procs:
             try:
                 proc.terminate()
             except Exception:  # noqa: BLE001
                 pass
+        ex.shutdown(wait=False, cancel_futures=True)
         raise
     else:
         ex.shutdown(wait=True)
@@ -1098,8 +1110,9 @@ def add_sweep_parser(subparsers):
         description="Run every case of a study file; rows go to OUT/results.csv as cases "
                     "finish, and the same command resumes an interrupted study.")
     sp.add_argument("study", help="study file (YAML, docs/sweep-format.md)")
-    sp.add_argument("--out", help="folder for results.csv, study.yaml and manifest.json "
-                                  "(default runs/STUDY-NAME)")
+    sp.add_argument("--out", metavar="DIR",
+                    help="folder for results.csv, study.yaml and manifest.json "
+                         "(default runs/STUDY-NAME)")
     sp.add_argument("--jobs", type=_jobs, default=1, metavar="N",
                     help="run the cases on N processes (with --dask local: N workers)")
     sp.add_argument("--dask", metavar="ADDRESS|local",
