@@ -1,0 +1,201 @@
+"""Realistic operational amplifiers: junction offset, integrator drift, overload recovery.
+
+Offset (``amplifier_offset``): the summing junction of a real amplifier sits at a small offset
+e_j instead of 0 V. With inputs u_i through gains g_i (R_f / R_i) the output of a summer or an
+inverter is then::
+
+    out = -sum(g_i u_i) + (1 + G) e_j,   G = sum of the gains of the wired inputs
+
+(the "noise gain" 1 + G). A high-gain (open-loop) amplifier gives
+``out = -A (sum(g_i u_i) - G e_j)``: the implicit loop round it nulls ``sum(g_i u_i) - G e_j``.
+e_j is drawn per amplifier, uniform in [-max, max] (seeded), unless pinned in ``values:``.
+
+Drift (``integrator_drift``): an integrator's capacitor also charges from a constant
+equivalent input offset (junction offset and grid current together), a drift rate d V/s at time
+scale 1 drawn per integrator (uniform in [-max, max], seeded)::
+
+    dx/dt = -k sum(g_i u_i) + k d      (k = the time-scale switch)
+
+so with its inputs grounded an integrator ramps from its IC: ``out(t) = -IC + k d t``.
+
+Overload recovery (``overload_recovery``): a chopper-stabilised amplifier driven past its swing
+winds up (the stabiliser charges); once the drive returns within range it takes a while to
+recover. Each amplifier gets a state w (volts, the wound-up offset at its output)::
+
+    overloaded:     dw/dt = (w_target - w) / windup_time,
+                    w_target = sign * min(excess, max_windup)   (summers: excess = |ideal| - v_ref;
+                                                                integrators: max_windup)
+    otherwise:      dw/dt = -w / recovery_time
+    out = ideal + w          (the engine limits it at the reference, as before)
+
+so after an overload the output stays at the rail while |ideal + w| > v_ref (held), then
+approaches the ideal value with the time constant ``recovery_time`` (sluggish). The overload is
+judged on the ideal output alone, so w cannot hold itself up. Summer, inverter and high-gain
+states are not mode-controlled (an amplifier recovers in every mode); an integrator's w is part
+of the integrator (RESET clears it, HOLD freezes it).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..components.amplifiers import HighGain, Inverter, Summer
+from ..components.integrator import Integrator
+from .signals import stack
+
+
+class _Recovery:
+    """Mixin: the overload-recovery state w of an amplifier."""
+
+    def _setup_recovery(self):
+        rec = self.fx_recovery
+        if rec:
+            self.t_wind = float(rec["windup_time_s"])
+            self.t_rec = float(rec["recovery_time_s"])
+            self.w_max = float(rec["max_windup_v"])
+
+    def recovery_rate(self, ideal, w):
+        """dw/dt for an amplifier whose unlimited ideal output is ``ideal``."""
+        lim = self.machine.v_ref
+        if np.ndim(ideal) == 0 and np.ndim(w) == 0:  # scalar fast path
+            ideal, w = float(ideal), float(w)
+            excess = abs(ideal) - lim
+            if excess > 0:
+                return (math.copysign(min(excess, self.w_max), ideal) - w) / self.t_wind
+            return -w / self.t_rec
+        excess = np.abs(ideal) - lim
+        over = excess > 0
+        target = np.sign(ideal) * np.minimum(np.maximum(excess, 0.0), self.w_max)
+        return np.where(over, (target - w) / self.t_wind, -w / self.t_rec)
+
+
+def _connected_gain(comp):
+    return sum(comp.gains[p] for p in comp.sum_ports if p in comp.connected)
+
+
+class _RealSumming(_Recovery):
+    """Mixin for summers and high-gain amplifiers (GainedInputs) and inverters."""
+
+    def _init_fx(self, offset, recovery):
+        self.offset = float(offset or 0.0)  # junction offset e_j, volts
+        self.fx_recovery = recovery
+
+    def _setup_fx(self):
+        self._setup_recovery()
+        self.nstates = 1 if self.fx_recovery else 0
+        self.mode_controlled = False
+        self.state_limits = ()
+
+    def input_gain(self):
+        return _connected_gain(self)
+
+    def ideal(self, u):
+        raise NotImplementedError
+
+    def output(self, t, u, x):
+        v = self.ideal(u)
+        if self.fx_recovery:
+            v = v + x[0]
+        return [v]
+
+    def deriv(self, t, u, x):
+        if not self.fx_recovery:
+            return np.zeros(0)
+        return stack([self.recovery_rate(self.ideal(u), x[0])], x)
+
+    def initial_state(self):
+        return np.zeros(self.nstates)
+
+    def rate_hint(self):
+        return 1.0 / self.t_rec if self.fx_recovery else 0.0
+
+
+class RealSummer(_RealSumming, Summer):
+    def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
+                 recovery=None):
+        self._init_fx(offset, recovery)
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        self._setup_fx()
+
+    def ideal(self, u):
+        return -self.weighted_sum(u) + (1.0 + self.input_gain()) * self.offset
+
+
+class RealInverter(_RealSumming, Inverter):
+    def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
+                 recovery=None):
+        self._init_fx(offset, recovery)
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        self._setup_fx()
+
+    def input_gain(self):
+        return 1.0 if "in" in self.connected else 0.0
+
+    def ideal(self, u):
+        return -u[0] + (1.0 + self.input_gain()) * self.offset
+
+
+class RealHighGain(_RealSumming, HighGain):
+    def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
+                 recovery=None):
+        self._init_fx(offset, recovery)
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        self._setup_fx()
+
+    def ideal(self, u):
+        return -self.open_loop_gain * (self.weighted_sum(u) - self.input_gain() * self.offset)
+
+
+class RealIntegrator(_Recovery, Integrator):
+    """An integrator with ``integrator_drift`` (drift rate d, V/s at time scale 1) and
+    ``overload_recovery`` (a second state w)."""
+
+    def __init__(self, name, params=None, machine=None, file=None, *, drift=0.0, recovery=None):
+        self.drift = float(drift or 0.0)
+        self.fx_recovery = recovery
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        self._setup_recovery()
+        self.nstates = 2 if self.fx_recovery else 1
+        # only the capacitor (state 0) limits at the swing; w is an offset, unlimited
+        self.state_limits = ((-self.machine.v_ref, self.machine.v_ref),)
+        self.state_outputs = ("out",)
+
+    def capacitor_rate(self, u):
+        return -self.time_scale * self.weighted_sum(u) + self.time_scale * self.drift
+
+    def output(self, t, u, x):
+        if self.fx_recovery:
+            return [x[0] + x[1]]
+        return [x[0]]
+
+    def deriv(self, t, u, x):
+        dx = self.capacitor_rate(u)
+        if not self.fx_recovery:
+            return stack([dx], x)
+        lim = self.machine.v_ref
+        pushing = ((x[0] >= lim) & (dx > 0)) | ((x[0] <= -lim) & (dx < 0))
+        target = np.sign(dx) * self.w_max
+        dw = np.where(pushing, (target - x[1]) / self.t_wind, -x[1] / self.t_rec)
+        return stack([dx, dw], x)
+
+    def reset_state(self, t, u, x):
+        ic = self.ic if self.ic is not None else u[self.index["ic"]]
+        if self.fx_recovery:
+            return stack([-ic, 0.0 * ic], x)
+        return stack([-ic], x)
+
+    def initial_state(self):
+        return np.zeros(self.nstates)

@@ -1,0 +1,69 @@
+"""Running a realistic patch: the servos settle in RESET.
+
+The engine's RESET (``Program.reset``) drives only mode-controlled states (integrators) from
+``reset_state``; states that are not mode-controlled start from ``initial_state()`` (when zero)
+and keep running. A real servo shaft runs in every mode, so by the end of a RESET of any length
+it has settled on its input. ``settle(program)`` does what such a RESET does: it repeats the IC
+passes applying ``reset_state`` to the servo states too, then stores the settled shaft in each
+servo's ``preset`` so that the engine's RESET starts it there (``initial_state``). Use
+``compile``/``run`` here, or call ``settle`` on a compiled program before ``run``.
+
+If the engine's RESET learns to settle non-mode-controlled states itself, ``settle`` is
+harmless (it finds them settled).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import defaults
+from ..errors import RunError
+from .apply import apply
+
+
+def _settles(comp):
+    return getattr(comp, "settles_in_reset", False)
+
+
+def settle(program, t=0.0):
+    """Settle every servo state on its input at RESET; returns the settled state vector."""
+    blocks = [b for b in program.stateful if _settles(b.comp)]
+    for b in blocks:
+        b.comp.preset = None
+    if not blocks:
+        return None
+    x = np.zeros(program.nstate)
+    for b in program.stateful:
+        if not b.comp.mode_controlled:
+            x[b.xs] = b.comp.initial_state()
+    for _ in range(defaults.IC_MAX_PASSES):
+        program._last_key = None
+        s = program.evaluate(t, x)
+        new = x.copy()
+        for b in program.stateful:
+            if b.comp.mode_controlled or _settles(b.comp):
+                new[b.xs] = b.comp.reset_state(t, s[b.in_slots], x[b.xs])
+        if np.allclose(new, x, rtol=0.0, atol=defaults.IC_TOL * program.v_ref):
+            break
+        x = new
+    else:
+        raise RunError("RESET: the servos and integrators did not settle (a servo input depends"
+                       " on its own shaft through the IC networks)")
+    for b in blocks:
+        b.comp.preset = x[b.xs].copy()
+    program._last_key = None
+    return x
+
+
+def compile(patch, profile=None, seed=None):  # noqa: A001  (like analogsim.compile)
+    """apply (when a profile is given), compile, settle the servos: a Program ready to run."""
+    from ..engine import compile_patch
+    if profile is not None:
+        patch = apply(patch, profile, seed=seed)
+    program = compile_patch(patch)
+    settle(program)
+    return program
+
+
+def run(patch, profile=None, seed=None, method=None, step=None):
+    """``analogsim.run`` on the machine as it really was: apply, compile, settle, run."""
+    return compile(patch, profile, seed).run(method=method, step=step)

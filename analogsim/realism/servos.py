@@ -1,0 +1,301 @@
+"""Realistic servo multipliers and resolvers: shaft dynamics, static error, wiper noise.
+
+Servo dynamics (``servo_dynamics``, ``resolver_dynamics``): the shaft is a position servo with
+two states, shaft position p (volts: the follow-up pot's reading; for a resolver the angle in
+the resolver's volts) and shaft velocity w (V/s)::
+
+    dp/dt = clip(w, -w_max, w_max)
+    dw/dt = wn^2 e - 2 zeta wn w           (0 while |w| >= w_max and pushing outwards)
+
+with e the position error: for a servo multiplier and a forward resolver ``e = in - p`` (the
+shaft input less the follow-up pot); for an inverse resolver the servo nulls the component of
+(x, y) across the shaft, ``y cos(theta) - x sin(theta) = r sin(theta_true - theta)``, scaled so
+that at r = v_ref the small-signal loop has the same wn (the loop gain falls with r, as a
+resolver servo's does; ``radius_normalised: true`` divides by r instead, an AGC'd servo). The
+rate limit makes a large step a ramp at w_max (full scale, 100 V, in 0.1 s at 1000 V/s). Small
+signals see the linear 2nd-order response: a sine of angular frequency w lags by
+``atan2(2 zeta w/wn, 1 - (w/wn)^2)`` with gain ``1/sqrt((1 - (w/wn)^2)^2 + (2 zeta w/wn)^2)``.
+The cups multiply by the shaft position p, not by the input, so a machine run too fast shows
+servo lag. The shaft input leaves ``feedthrough`` (it acts through the states). These states
+are not mode-controlled: servos run in every mode; ``reset_state`` is the settled shaft (the
+input position, at rest) for an engine whose RESET settles non-mode-controlled states.
+
+An inverse resolver's shaft turns continuously; its ``theta`` output (the follow-up pot) reads
+the angle wrapped to (-180, 180] degrees, and ``r`` is the in-line component
+``x cos(theta) + y sin(theta)`` through the same (lagging) shaft.
+
+Static error (``multiplier_static_error``, ``resolver_static_error``): each cup's ratio has a
+seeded smooth error curve of the shaft position (``SmoothError``; zero at the winding ends) or of
+the angle (``PeriodicError``), of largest magnitude ``fraction_fs`` of the excitation.
+
+Wiper noise (``resolver_wiper_noise``): TR65-79 p. 41, "Noise in the system most likely arose
+from the wiper contacts of the resolvers". Every resolver pot output (sin, cos, cups; inverse:
+r, theta) gets independent band-limited noise of rms ``rms_fraction`` of its excitation (theta:
+of v_ref), seeded per component and output.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..components.resolver import Resolver
+from ..components.servo import ServoMultiplier
+from ..components.sources import SineCosine
+from .signals import BandNoise, PeriodicError, SmoothError, stack
+
+
+class ServoShaft:
+    """The 2nd-order rate-limited position servo shared by multipliers and resolvers."""
+
+    def __init__(self, natural_frequency_hz, damping, max_rate_v_per_s=None, **_):
+        self.wn = 2.0 * math.pi * float(natural_frequency_hz)
+        self.zeta = float(damping)
+        self.w_max = None if max_rate_v_per_s in (None, 0) else float(max_rate_v_per_s)
+
+    def deriv(self, err, p, w, gain=None):
+        """[dp/dt, dw/dt] for position error ``err`` (volts) and states p, w."""
+        k = self.wn * self.wn if gain is None else gain
+        acc = k * err - 2.0 * self.zeta * self.wn * w
+        if self.w_max is None:
+            return [w, acc]
+        wm = self.w_max
+        stop = ((w >= wm) & (acc > 0)) | ((w <= -wm) & (acc < 0))
+        return [np.clip(w, -wm, wm), np.where(stop, 0.0, acc)]
+
+    def phase_lag(self, omega):
+        """Small-signal phase lag (rad) of the shaft behind a sine of angular frequency omega."""
+        q = omega / self.wn
+        return math.atan2(2.0 * self.zeta * q, 1.0 - q * q)
+
+    def gain(self, omega):
+        q = omega / self.wn
+        return 1.0 / math.hypot(1.0 - q * q, 2.0 * self.zeta * q)
+
+
+class RealServoMultiplier(ServoMultiplier):
+    """A servo multiplier with ``servo_dynamics`` (dict or None) and
+    ``multiplier_static_error`` (dict with fraction_fs or None)."""
+
+    def __init__(self, name, params=None, machine=None, file=None, *, dynamics=None,
+                 static_error=None, seed=0):
+        self.fx_dynamics = dynamics
+        self.fx_static = static_error
+        self.seed = seed
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        self.shaft = ServoShaft(**self.fx_dynamics) if self.fx_dynamics else None
+        if self.shaft is not None:
+            self.nstates = 2
+            self.feedthrough = frozenset(self.cup_inputs)
+        else:
+            self.nstates = 0
+        self.settles_in_reset = self.shaft is not None
+        self.preset = None  # settled [position, velocity] (runtime.settle)
+        self.mode_controlled = False
+        self.state_limits = ()
+        self.errors = None
+        if self.fx_static:
+            self.errors = [SmoothError(self.seed, "multiplier_static_error", self.name, k)
+                           for k in range(len(self.cup_inputs))]
+            self.error_fraction = float(self.fx_static["fraction_fs"])
+
+    def shaft_position(self, u, x):
+        return x[0] if self.shaft is not None else u[0]
+
+    def output(self, t, u, x):
+        v_ref = self.machine.v_ref
+        pos = self.shaft_position(u, x) / v_ref
+        if self.errors is None:
+            return [pos * u[k] for k in range(1, len(self.inputs))]
+        f = self.error_fraction
+        out = []
+        for k, (port, e) in enumerate(zip(self.cup_inputs, self.errors), start=1):
+            out.append((pos + f * e(pos)) * u[k] if port in self.connected else pos * u[k])
+        return out
+
+    def deriv(self, t, u, x):
+        if self.shaft is None:
+            return np.zeros(0)
+        return stack(self.shaft.deriv(u[0] - x[0], x[0], x[1]), x)
+
+    def reset_state(self, t, u, x):
+        if self.shaft is None:
+            return x
+        return stack([u[0], 0.0 * u[0]], x)
+
+    def initial_state(self):
+        if self.preset is not None and len(self.preset) == self.nstates:
+            return np.array(self.preset, dtype=float)
+        return np.zeros(self.nstates)
+
+    def rate_hint(self):
+        return self.shaft.wn if self.shaft is not None else 0.0
+
+
+def _wrap_volts(theta_v, volts_per_degree):
+    half = 180.0 * volts_per_degree
+    return half - np.mod(half - theta_v, 2.0 * half)  # (-half, half]
+
+
+class _ResolverFunctions:
+    """sin/cos of the shaft angle with optional static error and wiper noise (per output)."""
+
+    def _setup_functions(self, n_channels):
+        st = self.fx_static
+        self.err_fraction = float(st["fraction_fs"]) if st else 0.0
+        # one error curve per pot: (channel, "sin"/"cos")
+        self.err_curves = {}
+        if st:
+            for ch in range(n_channels):
+                for fn in ("sin", "cos"):
+                    self.err_curves[(ch, fn)] = PeriodicError(self.seed, "resolver_static_error",
+                                                              self.name, ch, fn)
+        nz = self.fx_noise
+        self.noise_rms = float(nz["rms_fraction"]) if nz else 0.0
+        self.noises = {}
+        if nz:
+            for j, port in enumerate(self.outputs):
+                self.noises[port] = BandNoise(self.seed, "resolver_wiper_noise", self.name, port,
+                                              interval=nz["sample_interval_s"])
+
+    def sc(self, th, ch):
+        """(sin, cos) of angle th (rad) as pot pair ``ch`` gives them."""
+        s, c = np.sin(th), np.cos(th)
+        if self.err_curves:
+            f = self.err_fraction
+            s = s + f * self.err_curves[(ch, "sin")](th)
+            c = c + f * self.err_curves[(ch, "cos")](th)
+        return s, c
+
+    def noisy(self, t, port, value, excitation):
+        if not self.noises:
+            return value
+        return value + self.noise_rms * np.abs(excitation) * self.noises[port](t)
+
+
+class RealResolver(_ResolverFunctions, Resolver):
+    """A servo resolver with ``resolver_dynamics``, ``resolver_static_error``,
+    ``resolver_wiper_noise`` (each a dict or None)."""
+
+    def __init__(self, name, params=None, machine=None, file=None, *, dynamics=None,
+                 static_error=None, noise=None, seed=0):
+        self.fx_dynamics = dynamics
+        self.fx_static = static_error
+        self.fx_noise = noise
+        self.seed = seed
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        dyn = self.fx_dynamics
+        self.shaft = ServoShaft(**dyn) if dyn else None
+        self.radius_normalised = bool(dyn.get("radius_normalised")) if dyn else False
+        if self.shaft is not None:
+            self.nstates = 2
+            if self.mode == "forward":
+                self.feedthrough = frozenset(p for p in self.inputs if p != "theta")
+        else:
+            self.nstates = 0
+        self.settles_in_reset = self.shaft is not None
+        self.preset = None  # settled [angle, velocity] (runtime.settle)
+        self.mode_controlled = False
+        self.state_limits = ()
+        self._setup_functions(1 + len(self.cup_inputs))
+        # rad per volt of shaft angle
+        self.rad_per_volt = math.radians(1.0 / self.volts_per_degree)
+
+    def shaft_angle(self, u, x):
+        """Shaft angle in radians: the servo state when it has one, else the ideal angle."""
+        if self.shaft is not None:
+            return x[0] * self.rad_per_volt
+        return self.angle(u)
+
+    def output(self, t, u, x):
+        th = self.shaft_angle(u, x)
+        s, c = self.sc(th, 0)
+        if self.mode == "forward":
+            r = u[0]
+            main = [self.noisy(t, "sin", r * s, r), self.noisy(t, "cos", r * c, r)]
+        else:
+            y, xx = u[0], u[1]
+            if self.shaft is not None:
+                r = xx * c + y * s
+                theta_v = _wrap_volts(x[0], self.volts_per_degree)
+            else:
+                r = np.hypot(xx, y)
+                theta_v = np.rad2deg(th) * self.volts_per_degree
+            rad = np.hypot(xx, y)
+            main = [self.noisy(t, "r", r, rad),
+                    self.noisy(t, "theta", theta_v, self.machine.v_ref)]
+        n = len(self.main_inputs)
+        cups = []
+        for k in range(len(self.cup_inputs)):
+            ck = u[n + k]
+            sk, ck_c = self.sc(th, k + 1)
+            name = self.cup_inputs[k]
+            cups += [self.noisy(t, f"{name}_sin", ck * sk, ck),
+                     self.noisy(t, f"{name}_cos", ck * ck_c, ck)]
+        return main + cups
+
+    def _error(self, u, x):
+        """Position error in shaft volts (forward) or the servo's error with its gain."""
+        if self.mode == "forward":
+            return u[1] - x[0], None
+        y, xx = u[0], u[1]
+        th = x[0] * self.rad_per_volt
+        across = y * np.cos(th) - xx * np.sin(th)  # r sin(theta_true - theta), volts
+        # small signal: across = r * dtheta_rad = r * rad_per_volt * dtheta_volts
+        wn2 = self.shaft.wn ** 2
+        if self.radius_normalised:
+            rad = np.maximum(np.hypot(xx, y), 1e-3 * self.machine.v_ref)
+            return across, wn2 / (self.rad_per_volt * rad)
+        return across, wn2 / (self.rad_per_volt * self.machine.v_ref)
+
+    def deriv(self, t, u, x):
+        if self.shaft is None:
+            return np.zeros(0)
+        err, gain = self._error(u, x)
+        return stack(self.shaft.deriv(err, x[0], x[1], gain=gain), x)
+
+    def reset_state(self, t, u, x):
+        if self.shaft is None:
+            return x
+        if self.mode == "forward":
+            pos = u[1]
+        else:
+            pos = np.rad2deg(np.arctan2(u[0], u[1])) * self.volts_per_degree
+        return stack([pos, 0.0 * pos], x)
+
+    def initial_state(self):
+        if self.preset is not None and len(self.preset) == self.nstates:
+            return np.array(self.preset, dtype=float)
+        return np.zeros(self.nstates)
+
+    def rate_hint(self):
+        return self.shaft.wn if self.shaft is not None else 0.0
+
+
+class RealSineCosine(_ResolverFunctions, SineCosine):
+    """The constant-speed resolver with ``resolver_static_error`` and ``resolver_wiper_noise``
+    (its shaft is driven at constant speed: no servo lag)."""
+
+    def __init__(self, name, params=None, machine=None, file=None, *, static_error=None,
+                 noise=None, seed=0):
+        self.fx_static = static_error
+        self.fx_noise = noise
+        self.seed = seed
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        self._setup_functions(1)
+
+    def output(self, t, u, x):
+        angle = 2.0 * math.pi * self.frequency * np.asarray(t, dtype=float) + self.phase
+        a = u[0] if "r" in self.connected else self.amplitude
+        s, c = self.sc(angle, 0)
+        return [np.asarray(self.noisy(t, "sin", a * s, a))[()],
+                np.asarray(self.noisy(t, "cos", a * c, a))[()]]
