@@ -211,7 +211,7 @@ def _validate_study_document(doc, file):
     raise _study_error(msg, file, line=line or None, path=path)
 
 
-def _values(raw, file, doc, path):
+def _values(raw, file, doc, path, distinct=True):
     """One ``vary`` entry -> a list of plain numbers."""
     import numpy as np
     if isinstance(raw, list):
@@ -225,7 +225,7 @@ def _values(raw, file, doc, path):
     if bad:
         raise _study_error(f"{bad[0]!r} is not a finite number", file, doc, path)
     seen = {}
-    for i, v in enumerate(values):
+    for i, v in enumerate(values if distinct else []):
         key = _canon(v)
         if key in seen:
             raise _study_error(f"the value {v!r} appears twice (items {seen[key] + 1} and "
@@ -304,7 +304,8 @@ def load_study(path) -> Study:
             if name in fixed:
                 raise _study_error(f"{name} is both varied and fixed under set:", file, doc,
                                    vpath)
-        vary[name] = _values(plain(raw), file, doc, vpath)
+        vary[name] = _values(plain(raw), file, doc, vpath,
+                             distinct=doc.get("design", "factorial") == "factorial")
         if dot:  # a setting out of range is a mistake in the study, not a failed case
             import copy
             trial = copy.deepcopy(comp)
@@ -325,6 +326,13 @@ def load_study(path) -> Study:
             raise _study_error(f"a zip design needs one value per case in every list: {first} "
                                f"has {len(vary[first])}, {odd} has {len(vary[odd])}", file,
                                doc, ["vary", odd])
+        seen = {}
+        for i, case in enumerate(expand(vary, "zip")):
+            key = case_id(case)
+            if key in seen:
+                raise _study_error(f"cases {seen[key] + 1} and {i + 1} of the zip design have "
+                                   f"the same values", file, doc, ["vary"])
+            seen[key] = i
     count = math.prod(len(v) for v in vary.values()) if design == "factorial" \
         else len(next(iter(vary.values())))
     if count > MAX_CASES:
@@ -977,14 +985,14 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
         if header is not None and isinstance(old_manifest, dict) and \
                 old_manifest.get("fingerprint") not in (None, fp):
             raise StudyError(refuse, file=str(out))
-        done = {}
+        done, done_cells = {}, {}  # case id -> parsed row, and its cells as written
         for n, cells in old_rows:
             row = _parse_row(columns, cells)
             cid = row[CASE_COLUMN]
             if cid not in first_at:
                 raise StudyError(f"row of case {cid}, which is not a case of this study; "
                                  f"{refuse}", file=str(results_path), line=n)
-            done[cid] = row
+            done[cid], done_cells[cid] = row, cells  # a later row of a case wins
         if retry_failed:
             done = {k: r for k, r in done.items() if not r.get(ERROR_COLUMN)}
         resumed = len(done)
@@ -1035,7 +1043,7 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
                 fh.write(_csv_line(cells))
                 fh.flush()
                 os.fsync(fh.fileno())
-                done[cid] = _parse_row(columns, cells)
+                done[cid], done_cells[cid] = _parse_row(columns, cells), cells
                 ran += 1
                 bar.update(1, failed=1 if error else 0)
 
@@ -1057,8 +1065,7 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
         bar.close()
         rows = [done[cid] for cid in ids]
         # every case has its row: rewrite the file in case order, one row per case
-        body = _csv_line(columns) + "".join(
-            _csv_line([_format_value(r.get(c)) for c in columns]) for r in rows)
+        body = _csv_line(columns) + "".join(_csv_line(done_cells[cid]) for cid in ids)
         _atomic_write(results_path, body.encode("utf-8"))
         failed = sum(1 for r in rows if r.get(ERROR_COLUMN))
         write_manifest(True, failed)
