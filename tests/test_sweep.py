@@ -289,3 +289,12 @@ def test_chunks_go_to_the_engine_batch_runner_when_it_has_one(small_study, tmp_p
     report = sweep.run_study(study, tmp_path / "batch", progress=False)
     assert batches == [4] and report.ran == 4
     same_rows(report.rows, ref)
+
+
+def test_without_dask_the_error_is_one_line(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "dask", None)  # import dask -> ImportError
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)
+    with pytest.raises(StudyError) as exc:
+        sweep.run_cases([{"a": 1, "b": 2}], Logged(tmp_path / "log"), tmp_path / "o",
+                        dask="local", progress=False)
+    assert "pip install 'analogsim[dask]'" in exc.value.one_line()
