@@ -180,38 +180,69 @@ class Model:
             return by_rope["%d/%s" % (p.profile, p.rope)]
         return None
 
-    # ---- evaluation (fast path: drag integrals as quadratic forms in the knot speeds) -------
+    # ---- evaluation (batched: many parameter vectors at once) ------------------------------
     def _prepare(self):
-        """Per-page matrices so that ``U = v^T MU v`` etc. (exact for piecewise-linear V)."""
+        """Per-page constant arrays; drag integrals become quadratic forms in the knot speeds.
+
+        With ``V(x) = sum_k v_k phi_k(x)`` (hat basis of the knots), ``int V^2 dx`` over an
+        interval is ``v^T M v`` with ``M`` a Gram matrix: exact for piecewise-linear currents.
+        The speed vector is ``[v_A, v_B]`` so that every page uses one (P, 10, K, K) array.
+        """
         if hasattr(self, "_prep"):
             return self._prep
         a = self.args
         base = st.Constants()
         kn2 = st.KNOT_FT_S ** 2
-        mk = st.meter_drag_per_v2(base)
-        prep = dict(MU=[], ML=[], PHI=[], basic=[], x=[], rk=[], t1=[], wfac_idx=[])
-        for pg in self.pages:
+        kb = np.asarray(fixed_b(a.fix_b)[0], float) if a.fix_b else self.knots_b
+        self.kb_eff = kb
+        KA, KB = len(self.knots_a), len(kb)
+        P = len(self.pages)
+        MU = np.zeros((P, 10, KA + KB, KA + KB))
+        ML = np.zeros_like(MU)
+        PHI = np.zeros((P, 11, KA + KB))
+        x_all, rk, t1 = np.zeros((P, 11)), np.zeros(P), np.zeros(P)
+        for i, pg in enumerate(self.pages):
             basic = PROFILES[pg.profile]["basic"]
-            knots = self.knots_a if basic == "A" else (
-                np.asarray(fixed_b(a.fix_b)[0], float) if a.fix_b else self.knots_b)
+            knots, sl = (self.knots_a, slice(0, KA)) if basic == "A" else (kb, slice(KA, KA + KB))
             x = st.grid(pg.depth_ft)
             top, bot = x[:-1], x[1:]
             mid = 0.5 * (top + bot)
-            prep["MU"].append(np.array([hat_gram(knots, lo, hi) for lo, hi in zip(top, mid)]))
-            prep["ML"].append(np.array([hat_gram(knots, lo, hi) for lo, hi in zip(mid, bot)]))
-            prep["PHI"].append(hat_values(knots, x))
-            prep["basic"].append(basic)
-            prep["x"].append(x)
-            prep["rk"].append(st.rope_drag_per_v2(base, pg.diameter_in) * kn2)
-            prep["t1"].append(pg.case(a.t1).t1_lb)
-        prep["mk"] = mk * kn2
-        prep["x"] = np.array(prep["x"])
-        prep["t1"] = np.array(prep["t1"])
+            for j in range(10):
+                MU[i, j, sl, sl] = hat_gram(knots, top[j], mid[j])
+                ML[i, j, sl, sl] = hat_gram(knots, mid[j], bot[j])
+            PHI[i, :, sl] = hat_values(knots, x)
+            x_all[i] = x
+            rk[i] = st.rope_drag_per_v2(base, pg.diameter_in) * kn2
+            t1[i] = pg.case(a.t1).t1_lb
         mask = np.zeros(11)
         mask[1:-1] = 1.0
-        prep["mask"] = mask
+        idx = {n: i for i, n in enumerate(self.names)}
+        page_w = np.array([idx[f"w:{pg.rope}"] for pg in self.pages])
+        carry_fac = np.ones((P, 3))          # fixed factors: weight, drag, buoy_drag
+        carry_idx = [[], [], []]             # (page, param index) for fitted factors
+        for ci, e in enumerate(self.carry):
+            col = ("weight", "drag", "buoy_drag").index(e["quantity"])
+            for i, pg in enumerate(self.pages):
+                if int(e["applies"]["depth_ft"]) == int(round(pg.depth_ft)):
+                    if e.get("fit"):
+                        carry_idx[col].append((i, idx[f"carry:{ci}"]))
+                    else:
+                        carry_fac[i, col] *= e["factor"]
+        if a.buoy_drag == "group":
+            db_idx = np.array([idx["DB:%d/%s/%d" % self.gkey(pg)] for pg in self.pages])
+            db_s, db_sfix = None, None
+        elif a.buoy_drag == "rope":
+            db_idx = np.array([idx["DB:%d/%s" % (pg.profile, pg.rope)] for pg in self.pages])
+            db_s, db_sfix = None, None
+        else:
+            db_idx = np.array([idx[f"r:{pg.profile}"] for pg in self.pages])
+            db_s = np.array([idx.get(f"S:{pg.rope}", -1) for pg in self.pages])
+            db_sfix = np.array([{"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0}.get(pg.rope, 1.0)
+                                for pg in self.pages])
+        a_idx = np.array([idx[f"A:{k:g}"] for k in self.knots_a])
+        b_idx = None if a.fix_b else np.array([idx[f"B:{k:g}"] for k in self.knots_b])
+        b_fix = None if not a.fix_b else np.asarray(fixed_b(a.fix_b)[1], float)
         # observations, scales and weights, (pages, 11) arrays
-        P = len(self.pages)
         obs = {k: np.full((P, 11), np.nan) for k in ("y", "tension", "theta", "length")}
         wts = {k: np.zeros((P, 11)) for k in obs}
         anc = {k: np.full(P, np.nan) for k in ("ta", "tha")}
@@ -222,11 +253,12 @@ class Model:
             total = pg.length[0] if np.isfinite(pg.length[0]) else np.nanmax(pg.length)
             scale[i] = (pg.max_offset / 100.0, pg.t1_lb / 100.0, 1.0, total / 100.0)
             for n in range(11):
-                for k, arr, fw, lim in (("y", pg.y, 1.0, n < 10),
-                                        ("tension", pg.tension, a.w_tension, n > 0 or a.fit_buoy_row),
-                                        ("theta", pg.theta_deg, a.w_theta, n > 0 or a.fit_buoy_row),
-                                        ("length", pg.length, a.w_length, n < 10)):
-                    if lim and np.isfinite(arr[n]):
+                for k, arr, fw, use in (
+                        ("y", pg.y, 1.0, n < 10),
+                        ("tension", pg.tension, a.w_tension, n > 0 or a.fit_buoy_row),
+                        ("theta", pg.theta_deg, a.w_theta, n > 0 or a.fit_buoy_row),
+                        ("length", pg.length, a.w_length, n < 10)):
+                    if use and np.isfinite(arr[n]):
                         obs[k][i, n] = arr[n]
                         wts[k][i, n] = pw * fw * flag_weight(pg, n, k)
             if np.isfinite(pg.t_anchor):
@@ -235,44 +267,45 @@ class Model:
             if np.isfinite(pg.theta_anchor_deg):
                 anc["tha"][i] = pg.theta_anchor_deg
                 awt["tha"][i] = pw * a.w_theta * flag_weight(pg, "anchor", "theta")
-        prep.update(obs=obs, wts=wts, anc=anc, awt=awt, scale=scale)
-        self._prep = prep
-        return prep
+        self._prep = dict(MU=MU, ML=ML, PHI=PHI, x=x_all, rk=rk, t1=t1, mask=mask,
+                          mk=st.meter_drag_per_v2(base) * kn2, page_w=page_w,
+                          carry_fac=carry_fac, carry_idx=carry_idx, db_idx=db_idx, db_s=db_s,
+                          db_sfix=db_sfix, a_idx=a_idx, b_idx=b_idx, b_fix=b_fix,
+                          obs=obs, wts=wts, anc=anc, awt=awt, scale=scale)
+        return self._prep
 
     def batch(self, p):
-        """Stacked :class:`statics.Coefficients` of all pages for parameter vector ``p``."""
-        u = self.unpack(p)
-        prep = self._prepare()
-        Us, Ls, ws, dbs = [], [], [], []
-        c = None
-        for i, pg in enumerate(self.pages):
-            v = u["A"][1] if prep["basic"][i] == "A" else u["B"][1]
-            U = prep["rk"][i] * np.einsum("skl,k,l->s", prep["MU"][i], v, v)
-            L = prep["rk"][i] * np.einsum("skl,k,l->s", prep["ML"][i], v, v)
-            dcm = prep["mk"] * (prep["PHI"][i] @ v) ** 2 * prep["mask"]
-            U = U + 0.5 * dcm[:-1]
-            L = L + 0.5 * dcm[1:]
-            w = np.full(10, u["w"][pg.rope])
-            db = self.page_d_b(u, pg)
-            for e in u["carry"]:
-                if int(e["applies"]["depth_ft"]) == int(round(pg.depth_ft)):
-                    if e["quantity"] == "weight":
-                        w = w * e["factor"]
-                    elif e["quantity"] == "drag":
-                        U, L = U * e["factor"], L * e["factor"]
-                    elif e["quantity"] == "buoy_drag":
-                        db = db * e["factor"]
-            Us.append(U)
-            Ls.append(L)
-            ws.append(w)
-            dbs.append(db)
-        x = prep["x"]
+        """Stacked coefficients for parameter vectors ``p`` (M, nparam) -> arrays (M, P, ...)."""
+        q = self._prepare()
+        p = np.atleast_2d(p)
+        M, P = p.shape[0], len(self.pages)
+        vA = p[:, q["a_idx"]] ** 2
+        vB = (p[:, q["b_idx"]] ** 2 if q["b_idx"] is not None
+              else np.broadcast_to(q["b_fix"], (M, len(q["b_fix"]))))
+        v = np.concatenate([vA, vB], 1)                                   # (M, K)
+        U = q["rk"][None, :, None] * np.einsum("psij,mi,mj->mps", q["MU"], v, v)
+        L = q["rk"][None, :, None] * np.einsum("psij,mi,mj->mps", q["ML"], v, v)
+        dcm = q["mk"] * np.einsum("pnk,mk->mpn", q["PHI"], v) ** 2 * q["mask"]
+        U = U + 0.5 * dcm[..., :-1]
+        L = L + 0.5 * dcm[..., 1:]
+        fac = np.broadcast_to(q["carry_fac"], (M, P, 3)).copy()
+        for col, pairs in enumerate(q["carry_idx"]):
+            for i, j in pairs:
+                fac[:, i, col] *= np.exp(p[:, j])
+        w = np.exp(p[:, q["page_w"]]) * fac[..., 0]                        # (M, P)
+        U, L = U * fac[..., 1:2], L * fac[..., 1:2]
+        db = np.exp(p[:, q["db_idx"]])
+        if q["db_s"] is not None:
+            s_fit = np.where(q["db_s"] >= 0, np.exp(p[:, np.maximum(q["db_s"], 0)]), 1.0)
+            db = db * np.where(q["db_s"] >= 0, s_fit, q["db_sfix"])
+        db = db * fac[..., 2]
+        x = q["x"]
         w_obj = np.zeros(x.shape)
         w_obj[:, 1:-1] = 30.0
-        coef = st.Coefficients(x=x, dh=np.diff(x, axis=1), w=np.array(ws), w_obj=w_obj,
-                               U=np.array(Us), L=np.array(Ls), d_b=np.array(dbs),
+        coef = st.Coefficients(x=x, dh=np.diff(x, axis=1), w=np.repeat(w[..., None], 10, -1),
+                               w_obj=w_obj, U=U, L=L, d_b=db,
                                qx_lower_sign=float(self.args.qx_lower_sign))
-        return coef, prep["t1"]
+        return coef, q["t1"]
 
     def page_d_b(self, u, pg):
         if self.args.buoy_drag == "group":
@@ -293,27 +326,40 @@ class Model:
         y = st.march(coef, t1, slack="clip")
         f = st.forces(y, coef, t1)
         s = f["s"]
-        length = np.concatenate([np.cumsum(s[:, ::-1], 1)[:, ::-1], np.zeros((len(t1), 1))], 1)
-        H0 = f["H"][:, 0] if self.args.buoy_row == "printed" else f["H0"]
-        tension = np.concatenate([np.hypot(H0, f["V0"])[:, None], f["T"]], 1)
-        theta = np.degrees(np.concatenate([np.arctan2(H0, f["V0"])[:, None],
-                                           np.arctan2(f["H"], f["V"])], 1))
+        length = np.concatenate([np.cumsum(s[..., ::-1], -1)[..., ::-1],
+                                 np.zeros(s.shape[:-1] + (1,))], -1)
+        H0 = f["H"][..., 0] if self.args.buoy_row == "printed" else f["H0"]
+        tension = np.concatenate([np.hypot(H0, f["V0"])[..., None], f["T"]], -1)
+        theta = np.degrees(np.concatenate([np.arctan2(H0, f["V0"])[..., None],
+                                           np.arctan2(f["H"], f["V"])], -1))
         return dict(y=y, length=length, tension=tension, theta=theta,
                     ta=np.hypot(f["HA"], f["VA"]), tha=np.degrees(np.arctan2(f["HA"], f["VA"])))
 
-    def residuals(self, p):
+    def residuals_batch(self, p):
+        """Residual vectors for parameter vectors ``p`` (M, nparam) -> (M, nres)."""
         t = self.tables(p)
-        prep = self._prepare()
-        obs, wts, sc = prep["obs"], prep["wts"], prep["scale"]
+        q = self._prepare()
+        obs, wts, sc = q["obs"], q["wts"], q["scale"]
         r = []
         for j, k in enumerate(("y", "tension", "theta", "length")):
             m = wts[k] > 0
-            r.append((wts[k] * (t[k] - np.nan_to_num(obs[k])) / sc[:, j:j + 1])[m])
+            r.append((wts[k] * (t[k] - np.nan_to_num(obs[k])) / sc[:, j:j + 1])[:, m])
         for k, j in (("ta", 1), ("tha", 2)):
-            m = prep["awt"][k] > 0
-            r.append((prep["awt"][k] * (t[k] - np.nan_to_num(prep["anc"][k])) / sc[:, j])[m])
-        r = np.concatenate(r)
+            m = q["awt"][k] > 0
+            r.append((q["awt"][k] * (t[k] - np.nan_to_num(q["anc"][k])) / sc[:, j])[:, m])
+        r = np.concatenate(r, 1)
         return np.where(np.isfinite(r), r, 1e3)
+
+    def residuals(self, p):
+        return self.residuals_batch(np.asarray(p, float)[None, :])[0]
+
+    def jacobian(self, p):
+        """Forward-difference Jacobian, all perturbations in one batched evaluation."""
+        p = np.asarray(p, float)
+        h = 1e-6 * np.maximum(np.abs(p), 1e-2)
+        Pm = np.vstack([p, p + np.diag(h)])
+        R = self.residuals_batch(Pm)
+        return ((R[1:] - R[0]) / h[:, None]).T
 
 
 def hat_values(knots, x):
@@ -357,23 +403,19 @@ def parse_carry(specs):
     return out
 
 
-def least_squares(fun, x0, max_nfev=300):
+def least_squares(fun, x0, max_nfev=300, jac=None):
     """scipy's least_squares if available, else a small Levenberg-Marquardt in numpy."""
     try:
         from scipy.optimize import least_squares as ls
-        r = ls(fun, x0, x_scale="jac", max_nfev=max_nfev, method="trf")
+        r = ls(fun, x0, jac=jac if jac is not None else "2-point", x_scale="jac",
+               max_nfev=max_nfev, method="trf")
         return r.x, float(2 * r.cost)
     except ImportError:
         pass
     x, lam = np.array(x0, float), 1e-3
     f = fun(x)
-    for _ in range(max_nfev // (x.size + 1) + 1):
-        J = np.empty((f.size, x.size))
-        for j in range(x.size):
-            h = 1e-6 * max(1.0, abs(x[j]))
-            xp = x.copy()
-            xp[j] += h
-            J[:, j] = (fun(xp) - f) / h
+    for _ in range(max_nfev):
+        J = jac(x)
         A, g = J.T @ J, J.T @ f
         while True:
             step = np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-12), -g)
@@ -540,7 +582,7 @@ def main(argv=None):
         page_report(pages, st.load_constants(args.out), args)
         return 0
     model = Model(pages, args)
-    x, cost = least_squares(model.residuals, model.initial(), args.max_nfev)
+    x, cost = least_squares(model.residuals, model.initial(), args.max_nfev, model.jacobian)
     consts = model.constants(x)
     u = model.unpack(x)
     print("rope weight in water (lb/ft):", {k: round(v, 5) for k, v in u["w"].items()})

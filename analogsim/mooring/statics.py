@@ -511,9 +511,10 @@ def _node_angle(R, B, k, slack="nan"):
     """
     R, B, k = np.broadcast_arrays(np.asarray(R, float), np.asarray(B, float),
                                   np.asarray(k, float))
-    u = np.zeros(R.shape)
     ok = B > k
-    for _ in range(100):
+    # start at the weightless-segment root R/(B-k): f(u) <= u (B-k), so it lies below the root
+    u = np.where(ok, np.maximum(R, 0.0) / np.where(ok, B - k, 1.0), 0.0)
+    for _ in range(60):
         q = np.sqrt(1.0 + u * u)
         f = u * (B - k * q) - R
         fp = B - k * q - k * u * u / q
@@ -526,13 +527,13 @@ def _node_angle(R, B, k, slack="nan"):
     q = np.sqrt(1.0 + u * u)
     ok &= np.abs(u * (B - k * q) - R) <= 1e-8 * (1.0 + np.abs(R))
     if slack == "clip" and not np.all(ok):
-        lo, hi = np.zeros(R.shape), np.full(R.shape, 1e4)
-        for _ in range(80):                       # peak: d/du [u (B - k q)] = 0, bisection
-            mid = 0.5 * (lo + hi)
-            qm = np.sqrt(1.0 + mid * mid)
-            up = (B - k * qm - k * mid * mid / qm) > 0
-            lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
-        return np.where(ok, u, lo)
+        # peak of u (B - k q): B q = k (1 + 2u^2) -> 4k^2 z^2 + (4k^2 - B^2) z + k^2 - B^2 = 0
+        k2, B2 = k * k, B * B
+        bq = 4.0 * k2 - B2
+        disc = np.sqrt(np.maximum(bq * bq - 16.0 * k2 * (k2 - B2), 0.0))
+        z = np.where(k2 > 0, (-bq + disc) / np.where(k2 > 0, 8.0 * k2, 1.0), 0.0)
+        peak = np.where(B > k, np.sqrt(np.maximum(z, 0.0)), 0.0)
+        return np.where(ok, u, peak)
     return np.where(ok, u, np.nan)
 
 
