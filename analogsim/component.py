@@ -20,6 +20,26 @@ and offers ``output(t, u, x)`` and, when it has state, ``deriv(t, u, x)`` (bdsim
 trailing batch axis, so implementations use numpy operations that broadcast. ``output`` returns
 a sequence with one entry per output port, in order, *before* limiting: the engine applies
 ``limits`` so that every overload is seen.
+
+Compiled path (``analogsim.engine.codegen``), optional: a component may also offer
+
+* ``emit(ctx)``: one Python expression (source text) per output port, before limiting, the
+  same arithmetic as ``output`` written in terms of the names ``ctx`` hands out: ``ctx.u(port)``
+  (an input; ``"0.0"`` when unwired), ``ctx.x(j)`` (a state), ``ctx.t`` (machine time),
+  ``ctx.param(key, value)`` (a setting that may differ between the cases of a batch: pot
+  settings, ICs, ...), ``ctx.const(value)`` (a structural number: gains, the reference),
+  ``ctx.array(values)``, ``ctx.temp(expr)`` (a shared subexpression) and the functions
+  ``ctx.fn(name, *args)``, ``ctx.where``, ``ctx.clip``, ``ctx.interp``. The text must work on
+  plain floats when ``ctx.scalar`` is true and on numpy arrays with one entry per case
+  otherwise: use the ctx helpers, never ``if`` on a value;
+* ``emit_deriv(ctx)``: one expression per state (as ``deriv``);
+* ``emit_reset(ctx)``: one expression per state for the RESET value (as ``reset_state``);
+* ``linear_inputs``: the input ports in which all its outputs are jointly affine when the other
+  inputs are held (a summer's inputs, a pot's, a multiplier's cups but not its shaft). An
+  algebraic loop that enters each member only through such ports is solved exactly (linear).
+
+Each returns ``None`` (the default) when the component has no template: the compiled path then
+calls ``output``/``deriv``/``reset_state`` with the batch axis instead.
 """
 from __future__ import annotations
 
@@ -155,6 +175,8 @@ class Component:
         #: filled by the compile step from the wiring, for the loading models of later issues.
         self.loads: dict[str, float] = {}
         self.connected: frozenset[str] = frozenset()
+        #: Inputs in which every output is jointly affine (see the module notes; compiled path).
+        self.linear_inputs: frozenset[str] = frozenset()
         self._setup()
         self.index = {p: i for i, p in enumerate(self.inputs)}
 
@@ -178,6 +200,19 @@ class Component:
     def initial_state(self):
         """State before any mode has been applied."""
         return np.zeros(self.nstates)
+
+    # -- compiled path (optional templates; None: the engine calls output/deriv instead) ------
+    def emit(self, ctx):
+        """One expression (source text) per output port, before limiting; see module notes."""
+        return None
+
+    def emit_deriv(self, ctx):
+        """One expression per state: the state derivative, as ``deriv``."""
+        return None
+
+    def emit_reset(self, ctx):
+        """One expression per state: the RESET (IC) value, as ``reset_state``."""
+        return None
 
     def bind_wiring(self, connected):
         """Called once the wiring is known with the set of input ports that have a cord.

@@ -48,6 +48,18 @@ class GainedInputs:
             total = total + self.gains[port] * u[self.index[port]]
         return total
 
+    def emit_sum(self, ctx):
+        """Source text of ``weighted_sum`` for the compiled path: the wired inputs in port order
+        (an unwired input reads ground and adds an exact zero)."""
+        terms = []
+        for port in self.sum_ports:
+            u = ctx.u(port)
+            if u == "0.0":
+                continue
+            g = self.gains[port]
+            terms.append(u if g == 1.0 else f"{ctx.const(g)} * {u}")
+        return "(" + " + ".join(terms) + ")" if terms else "0.0"
+
     def gains_label(self):
         """``x1,x10``: the gains of the wired inputs (or of those the patch set), in port order."""
         ports = [p for p in self.sum_ports if p in self.connected or p in self.given_gains]
@@ -78,12 +90,16 @@ class Summer(GainedInputs, Component):
         self.inputs = ports
         self.outputs = ("out",)
         self.feedthrough = frozenset(ports)
+        self.linear_inputs = frozenset(ports)
         self.limits = self.amplifier_limits("out")
         self.state_limits = ()
         self.resources = {"amplifier": 1}
 
     def output(self, t, u, x):
         return [-self.weighted_sum(u)]
+
+    def emit(self, ctx):
+        return [f"-{self.emit_sum(ctx)}"]
 
     def static_values(self):
         return self.gains_label()
@@ -106,12 +122,16 @@ class Inverter(Component):
         self.inputs = ("in",)
         self.outputs = ("out",)
         self.feedthrough = frozenset({"in"})
+        self.linear_inputs = frozenset({"in"})
         self.limits = self.amplifier_limits("out")
         self.state_limits = ()
         self.resources = {"amplifier": 1}
 
     def output(self, t, u, x):
         return [-u[0]]
+
+    def emit(self, ctx):
+        return [f"-{ctx.u('in')}"]
 
     def static_values(self):
         return "-1"
@@ -148,12 +168,17 @@ class HighGain(GainedInputs, Component):
         self.inputs = ports
         self.outputs = ("out",)
         self.feedthrough = frozenset(ports)
+        self.linear_inputs = frozenset(ports)
         self.limits = self.amplifier_limits("out")
         self.state_limits = ()
         self.resources = {"amplifier": 1}
 
     def output(self, t, u, x):
         return [-self.open_loop_gain * self.weighted_sum(u)]
+
+    def emit(self, ctx):
+        a = ctx.param("gain", self.open_loop_gain)
+        return [f"(-{a}) * {self.emit_sum(ctx)}"]
 
     def static_values(self):
         label = f"A={self.open_loop_gain:.3g}"

@@ -48,6 +48,13 @@ class Squarer(Component):
             return [v * v / self.machine.v_ref]
         return [v * np.abs(v) / self.machine.v_ref]
 
+    def emit(self, ctx):
+        v = ctx.u("in")
+        vref = ctx.const(self.machine.v_ref)
+        if self.function == "square":
+            return [f"({v} * {v}) / {vref}"]
+        return [f"({v} * {ctx.fn('abs', v)}) / {vref}"]
+
     def static_values(self):
         return "x^2" if self.function == "square" else "x|x|"
 
@@ -108,6 +115,9 @@ class FunctionGenerator(Component):
         out = np.interp(u[0], self.xp, self.fp)
         return [out]
 
+    def emit(self, ctx):
+        return [ctx.interp(ctx.u("in"), ctx.array(self.xp), ctx.array(self.fp))]
+
     def static_values(self):
         return f"{len(self.xp)} pts"
 
@@ -148,6 +158,9 @@ class Limiter(Component):
 
     def output(self, t, u, x):
         return [np.clip(u[0], self.lo, self.hi)]
+
+    def emit(self, ctx):
+        return [ctx.clip(ctx.u("in"), ctx.param("lo", self.lo), ctx.param("hi", self.hi))]
 
     def static_values(self):
         return f"{self.lo:g}..{self.hi:g}"

@@ -99,6 +99,16 @@ class Integrator(GainedInputs, Component):
     def initial_state(self):
         return np.zeros(self.nstates)
 
+    def emit(self, ctx):
+        return [ctx.x(0)]
+
+    def emit_deriv(self, ctx):
+        return [f"{ctx.const(-self.time_scale)} * {self.emit_sum(ctx)}"]
+
+    def emit_reset(self, ctx):
+        ic = ctx.param("ic", self.ic) if self.ic is not None else ctx.u("ic")
+        return [f"-{ic}"]
+
     def static_values(self):
         parts = []
         if self.ic is not None:

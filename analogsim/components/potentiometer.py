@@ -42,6 +42,7 @@ class Potentiometer(Component):
         self.inputs = ("in", "low")
         self.outputs = ("out",)
         self.feedthrough = frozenset({"in", "low"})
+        self.linear_inputs = frozenset({"in", "low"})
         self.limits = {}
         self.state_limits = ()
         self.resources = {}
@@ -62,6 +63,14 @@ class Potentiometer(Component):
             return [a * top]
         low = u[1]
         return [low + a * (top - low)]
+
+    def emit(self, ctx):
+        a = ctx.param("setting", self.ratio())
+        top = ctx.u("in")
+        if self.grounded:
+            return [f"{a} * {top}"]
+        low = ctx.u("low")
+        return [f"{low} + {a} * ({top} - {low})"]
 
     def static_values(self):
         label = f"{self.setting:.{self.machine.pot_digits}f}"

@@ -32,5 +32,9 @@ class Reference(Component):
         v = self.machine.v_ref
         return [v, -v]
 
+    def emit(self, ctx):
+        v = self.machine.v_ref
+        return [ctx.const(v), ctx.const(-v)]
+
     def static_values(self):
         return f"\u00b1{self.machine.v_ref:g} V"

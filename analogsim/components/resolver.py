@@ -70,6 +70,9 @@ class Resolver(Component):
         self.inputs = self.main_inputs + self.cup_inputs
         self.outputs = self.main_outputs + cup_outputs
         self.feedthrough = frozenset(self.inputs)
+        # every output is linear in the cups (and, forward, in r) once the angle is held
+        self.linear_inputs = frozenset(self.cup_inputs + (("r",) if self.mode == "forward"
+                                                          else ()))
         self.limits = self.amplifier_limits(*self.main_outputs)
         self.state_limits = ()
         self.resources = {"resolver": 1}
@@ -99,6 +102,26 @@ class Resolver(Component):
         for k in range(len(self.cup_inputs)):
             ck = u[n + k]
             cups += [ck * s, ck * c]
+        return main + cups
+
+    def emit(self, ctx):
+        vpd = ctx.param("volts_per_degree", self.volts_per_degree)
+        if self.mode == "forward":
+            th = ctx.temp(f"({ctx.u('theta')} / {vpd}) * {ctx.const(np.pi / 180.0)}")
+        else:
+            th = ctx.temp(ctx.fn("atan2", ctx.u("y"), ctx.u("x")))
+        s = ctx.temp(ctx.fn("sin", th))
+        c = ctx.temp(ctx.fn("cos", th))
+        if self.mode == "forward":
+            r = ctx.u("r")
+            main = [f"{r} * {s}", f"{r} * {c}"]
+        else:
+            main = [ctx.fn("hypot", ctx.u("x"), ctx.u("y")),
+                    f"({th} * {ctx.const(180.0 / np.pi)}) * {vpd}"]
+        cups = []
+        for port in self.cup_inputs:
+            ck = ctx.u(port)
+            cups += [f"{ck} * {s}", f"{ck} * {c}"]
         return main + cups
 
     def static_values(self):

@@ -35,6 +35,7 @@ class ServoMultiplier(Component):
         self.inputs = ("shaft",) + self.cup_inputs
         self.outputs = tuple(f"out{k}" for k in range(1, cups + 1))
         self.feedthrough = frozenset(self.inputs)
+        self.linear_inputs = frozenset(self.cup_inputs)
         self.limits = {}
         self.state_limits = ()
         self.resources = {"servo_multiplier": 1}
@@ -46,6 +47,12 @@ class ServoMultiplier(Component):
     def output(self, t, u, x):
         pos = self.shaft_position(u, x) / self.machine.v_ref
         return [pos * u[k] for k in range(1, len(self.inputs))]
+
+    def emit(self, ctx):
+        if type(self).shaft_position is not ServoMultiplier.shaft_position:
+            return None  # a servo with its own shaft model: call output
+        pos = ctx.temp(f"{ctx.u('shaft')} / {ctx.const(self.machine.v_ref)}")
+        return [f"{pos} * {ctx.u(p)}" for p in self.cup_inputs]
 
     def static_values(self):
         return f"x{self.machine.servo_cups}"

@@ -43,5 +43,11 @@ class Comparator(Component):
         state = np.where(closed, v, -v)
         return [out[()], state[()]]
 
+    def emit(self, ctx):
+        closed = ctx.temp(f"({ctx.u('in1')} + {ctx.u('in2')}) >= {ctx.const(self.THRESHOLD)}")
+        v = self.machine.v_ref
+        return [ctx.where(closed, ctx.u("a"), ctx.u("b")),
+                ctx.where(closed, ctx.const(v), ctx.const(-v))]
+
     def static_values(self):
         return "a if in1+in2>=0"

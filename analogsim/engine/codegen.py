@@ -1,0 +1,812 @@
+"""Compiled execution path, part 1: a compiled Program becomes the source of one array program.
+
+The reference path (``runner.Program``) calls every component's ``output`` in the compiled order
+at every evaluation. Here the same order is written out once as Python source: each component
+contributes expressions for its outputs, state derivatives and RESET values through its
+``emit``/``emit_deriv``/``emit_reset`` templates (see ``analogsim/component.py``), and this module
+pastes them, with limiting, overload-lamp bookkeeping, state clamping and the RK4 /
+Dormand-Prince stage arithmetic of ``runner.py``, into a few functions:
+
+* ``evaluate(_t, X, P)`` -> (signals, raw limited outputs); ``evald`` adds the derivatives;
+  ``reset`` gives the RESET state;
+* ``seg_rk4_<hold>``: a whole fixed-step RK4 mode segment, record grid included;
+* ``rk4_one_<hold>``, ``dp_one_<hold>``, ``post``: one RK4 step, one Dormand-Prince step and
+  the step-point evaluation (lamps, NaN check) for the adaptive method and the HOLD watch.
+
+The text is generated from component templates (data), compiled once with ``compile`` and run
+with ``exec`` in a private namespace: no user text is ever executed.
+
+Two flavours: **scalar** (one case; every signal a plain float in a local variable, math module)
+and **batch** (N cases; every signal a numpy array of shape (N,), states and lamps 2-D
+arrays (n, N)). Settings that may differ between cases (pot settings, ICs, source amplitudes)
+are parameters ``p<i>`` read from the ``P`` argument; gains, the reference and wiring are
+structure, part of the text. Two cases can share one batch exactly when their texts (and their
+structural arrays) are equal.
+
+Variable names in the generated text: ``_t`` time of the evaluation, ``x<j>`` the state seen by
+the evaluation, ``s<slot>`` signal after limiting, ``r<slot>`` raw (unlimited) value of a
+limited output, ``p<i>`` parameters, ``b<j>``/``k<stage>_<j>``/``n<j>`` RK bookkeeping,
+``pk/fi/ov/pv<k>`` lamp peak, first time, time over and previous |raw| of limited output k,
+``sf/so<q>`` first time and time over of limited state q.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from ..errors import PatchError
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$|^-?[0-9.eE+-]+$")
+
+#: Dormand-Prince 5(4) tableau (the same numbers as runner.Program)
+DP_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
+DP_A = ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
+        (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+        (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+        (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84))
+DP_B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0)
+DP_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
+
+
+def lit(value):
+    """A float as source text (inf and nan through namespace names)."""
+    v = float(value)
+    if math.isnan(v):
+        return "_NAN"
+    if math.isinf(v):
+        return "_INF" if v > 0 else "(-_INF)"
+    return repr(v)
+
+
+# Functions a template may ask for: scalar (math) and batch (numpy) spellings.
+_FUNCS = {
+    "abs": ("abs", "_np.abs"), "sin": ("_m.sin", "_np.sin"), "cos": ("_m.cos", "_np.cos"),
+    "tan": ("_m.tan", "_np.tan"), "atan2": ("_m.atan2", "_np.arctan2"),
+    "hypot": ("_m.hypot", "_np.hypot"), "sqrt": ("_m.sqrt", "_np.sqrt"),
+    "exp": ("_m.exp", "_np.exp"), "log": ("_m.log", "_np.log"), "tanh": ("_m.tanh", "_np.tanh"),
+    "atan": ("_m.atan", "_np.arctan"), "asin": ("_m.asin", "_np.arcsin"),
+    "acos": ("_m.acos", "_np.arccos"), "floor": ("_m.floor", "_np.floor"),
+    "min": ("min", "_np.minimum"), "max": ("max", "_np.maximum"),
+}
+
+
+class EmitContext:
+    """What a component template sees: names of its inputs, states, parameters; helpers."""
+
+    def __init__(self, gen, block, bi, kind):
+        self._gen = gen
+        self._block = block
+        self._bi = bi
+        self._kind = kind
+        self.scalar = gen.scalar
+        self.t = "_t"
+        self.lines = []
+        self._ntemp = 0
+
+    @property
+    def component(self):
+        return self._block.comp
+
+    def u(self, port):
+        """The value on an input port: a signal name, or ``"0.0"`` (ground) when unwired."""
+        comp = self._block.comp
+        try:
+            i = comp.index[port]
+        except KeyError:
+            raise PatchError(f"template asks for input {port!r}, which a {comp.type_name} has "
+                             f"not", component=comp.name) from None
+        slot = int(self._block.in_slots[i])
+        return "0.0" if slot == 0 else f"s{slot}"
+
+    def x(self, j):
+        return f"x{self._block.x0 + j}"
+
+    def param(self, key, value):
+        return self._gen.param(self._block, key, value)
+
+    def const(self, value):
+        return lit(value)
+
+    def array(self, values):
+        return self._gen.array(self._block, values)
+
+    def temp(self, expr):
+        name = f"_e{self._bi}{self._kind}{self._ntemp}"
+        self._ntemp += 1
+        self.lines.append(f"{name} = {expr}")
+        return name
+
+    def _simple(self, expr):
+        return expr if _NAME.match(expr) else self.temp(expr)
+
+    def fn(self, name, *args):
+        scalar_name, batch_name = _FUNCS[name]
+        return f"{scalar_name if self.scalar else batch_name}({', '.join(args)})"
+
+    def where(self, cond, a, b):
+        if self.scalar:
+            return f"(({a}) if ({cond}) else ({b}))"
+        return f"_np.where({cond}, {a}, {b})"
+
+    def clip(self, v, lo, hi):
+        """np.clip semantics (NaN stays NaN)."""
+        if self.scalar:
+            v, lo, hi = self._simple(v), self._simple(lo), self._simple(hi)
+            return f"({hi} if {v} > {hi} else ({lo} if {v} < {lo} else {v}))"
+        return f"_np.minimum(_np.maximum({v}, {lo}), {hi})"
+
+    def interp(self, v, xp, fp):
+        """Piecewise-linear through (xp, fp), clamped ends (np.interp); xp, fp from array()."""
+        if self.scalar:
+            return f"_interp({v}, {xp}, {fp})"
+        return f"_np.interp({v}, {xp}, {fp})"
+
+
+class CodeGen:
+    """Source of the array program of one compiled Program (one case), scalar or batch."""
+
+    def __init__(self, program, scalar=True, nbatch=1, watch_slot=None):
+        self.prog = program
+        self.scalar = scalar
+        self.N = nbatch
+        self.watch = watch_slot
+        self.param_keys = []  # (component, key) of each p<i>
+        self.param_values = []
+        self._pindex = {}
+        self.arrays = {}  # name -> np.ndarray (structure)
+        self.fallback = {}  # "_C<bi>" -> component
+        self.loops = []  # (index, group, member slots, limits, linear)
+        self._layout()
+        self._emit_all()
+        self.source = self._functions()
+
+    # -- registries ----------------------------------------------------------------------------
+    def param(self, block, key, value):
+        k = (block.name, key)
+        if k not in self._pindex:
+            self._pindex[k] = len(self.param_keys)
+            self.param_keys.append(k)
+            self.param_values.append(float(value))
+        return f"p{self._pindex[k]}"
+
+    def array(self, block, values):
+        name = f"_A{len(self.arrays)}"
+        arr = np.array(values, dtype=float)
+        self.arrays[name] = tuple(arr.tolist()) if self.scalar else arr
+        return name
+
+    def structure_key(self):
+        """Text and structural arrays: equal keys run in one batch."""
+        arrays = tuple((k, tuple(np.asarray(v).tolist())) for k, v in sorted(self.arrays.items()))
+        fb = tuple((k, type(c).__name__) for k, c in sorted(self.fallback.items()))
+        return (self.source, arrays, fb)
+
+    # -- layout --------------------------------------------------------------------------------
+    def _layout(self):
+        prog = self.prog
+        self.nslot = prog.nslot
+        self.nstate = prog.nstate
+        self.bindex = {id(b): i for i, b in enumerate(prog.blocks)}
+        self.lim = []  # (slot, limit * OVERLOAD_FRACTION, clip limit) in _Lamps order
+        from .. import defaults
+        for b in prog.blocks:
+            for slot, lim in zip(b.out_slots, b.limits):
+                if np.isfinite(lim):
+                    self.lim.append((int(slot), float(lim) * defaults.OVERLOAD_FRACTION))
+        self.slim = []  # (state index, lo, hi) in _Lamps state order
+        for b in prog.blocks:
+            for j, (lo, hi) in enumerate(getattr(b.comp, "state_limits", ()) or ()):
+                self.slim.append((b.x0 + j, float(lo), float(hi)))
+        self.state_lo = [-math.inf] * self.nstate
+        self.state_hi = [math.inf] * self.nstate
+        for j, lo, hi in self.slim:
+            self.state_lo[j], self.state_hi[j] = lo, hi
+        self.limited_state = {j for j, _, _ in self.slim}
+        self.mode = [False] * self.nstate
+        for b in prog.stateful:
+            if b.comp.mode_controlled:
+                for j in range(b.x0, b.x0 + b.nx):
+                    self.mode[j] = True
+
+    # -- emission ------------------------------------------------------------------------------
+    def _ctx(self, b, kind):
+        return EmitContext(self, b, self.bindex[id(b)], kind)
+
+    def _u_list(self, b):
+        return "(" + "".join(("0.0" if int(s) == 0 else f"s{int(s)}") + ", "
+                             for s in b.in_slots) + ")"
+
+    def _x_list(self, b):
+        return "(" + "".join(f"x{j}, " for j in range(b.x0, b.x0 + b.nx)) + ")"
+
+    def _fallback(self, b, fname, kind):
+        bi = self.bindex[id(b)]
+        cname = f"_C{bi}"
+        self.fallback[cname] = b.comp
+        var = f"_f{bi}{kind}"
+        line = f"{var} = {fname}({cname}, _t, {self._u_list(b)}, {self._x_list(b)})"
+        n = len(b.out_slots) if kind == "o" else b.nx
+        return [line], [f"{var}[{k}]" for k in range(n)]
+
+    def _emit(self, b, kind):
+        """(lines, expressions) of a block's outputs ("o"), derivatives ("d"), resets ("r")."""
+        ctx = self._ctx(b, kind)
+        method = {"o": "emit", "d": "emit_deriv", "r": "emit_reset"}[kind]
+        exprs = getattr(b.comp, method)(ctx)
+        n = len(b.out_slots) if kind == "o" else b.nx
+        if exprs is None:
+            return self._fallback(b, {"o": "_fbo", "d": "_fbd", "r": "_fbr"}[kind], kind)
+        exprs = list(exprs)
+        if len(exprs) != n:
+            raise PatchError(f"{method} gave {len(exprs)} expressions for {n} "
+                             f"{'outputs' if kind == 'o' else 'states'}", component=b.name)
+        return ctx.lines, exprs
+
+    def _clip_line(self, slot, lim, single):
+        r, L = f"r{slot}", lit(lim)
+        if self.scalar:
+            if single:  # runner._eval_block's scalar path (NaN -> -lim)
+                return f"s{slot} = {r} if -{L} <= {r} <= {L} else ({L} if {r} > 0 else -{L})"
+            return f"s{slot} = {L} if {r} > {L} else (-{L} if {r} < -{L} else {r})"
+        if single:
+            return f"s{slot} = _np.fmin(_np.fmax({r}, -{L}), {L})"
+        return f"s{slot} = _np.minimum(_np.maximum({r}, -{L}), {L})"
+
+    def _emit_all(self):
+        prog = self.prog
+        body, gdefs = [], []
+        self.out_exprs = {}
+        for b in prog.blocks:
+            self.out_exprs[id(b)] = self._emit(b, "o")
+        for gi, g in enumerate(prog.groups):
+            if not g.loop:
+                b = g.blocks[0]
+                lines, exprs = self.out_exprs[id(b)]
+                body += lines
+                single = len(b.out_slots) == 1
+                for slot, lim, e in zip(b.out_slots, b.limits, exprs):
+                    slot = int(slot)
+                    if np.isfinite(lim):
+                        body.append(f"r{slot} = {e}")
+                        body.append(self._clip_line(slot, lim, single))
+                    else:
+                        body.append(f"s{slot} = {e}")
+                continue
+            # an algebraic loop. Its unknowns are the member outputs that members read (the
+            # reference iterates on every member output; the others follow from these, so the
+            # answer is the same): G(z) -> raw outputs, unknowns first, then the rest.
+            all_slots = [int(s) for b in g.blocks for s in b.out_slots]
+            all_lim = {int(s): float(v) for b in g.blocks for s, v in zip(b.out_slots, b.limits)}
+            member = set(all_slots)
+            read = {int(s) for b in g.blocks for s in b.in_slots if int(s) in member}
+            unknowns = [s for s in all_slots if s in read]
+            passive = [s for s in all_slots if s not in read]
+            slots = unknowns + passive
+            limits = [all_lim[s] for s in slots]
+            linear = True
+            for b in g.blocks:
+                for port, s in zip(b.comp.inputs, b.in_slots):
+                    if int(s) in member and port not in getattr(b.comp, "linear_inputs", ()):
+                        linear = False
+            self.loops.append((gi, g, slots, limits, linear, len(unknowns)))
+            n = len(slots)
+            gl = [f"def _G{gi}(_z):", "    " + "".join(f"s{s}, " for s in unknowns) + "= _z"]
+            for b in g.blocks:
+                lines, exprs = self.out_exprs[id(b)]
+                gl += ["    " + ln for ln in lines]
+                for slot, e in zip(b.out_slots, exprs):
+                    gl.append(f"    _g{int(slot)} = {e}")
+            outs = [f"_g{s}" for s in slots]
+            if self.scalar:
+                gl.append("    return (" + "".join(o + ", " for o in outs) + ")")
+            else:
+                gl.append(f"    _go = _np.empty(({n}, _N))")
+                gl += [f"    _go[{k}] = {o}" for k, o in enumerate(outs)]
+                gl.append("    return _go")
+            gdefs += gl
+            solver = f"_L{gi}.solve(_G{gi}, _t)"
+            if self.scalar:
+                gdefs += self._s_loop_solver(gi, len(unknowns), limits, linear, len(passive))
+                solver = f"_S{gi}(_t)"
+            body.append("(" + "".join(f"r{s}, " for s in slots) + "), (" +
+                        "".join(f"s{s}, " for s in slots) + f") = {solver}")
+        self.body = body
+        self.gdefs = gdefs
+        # derivatives and RESET values
+        dlines, dexpr = [], ["0.0"] * self.nstate
+        rlines, rexpr = [], [f"x{j}" for j in range(self.nstate)]
+        for b in prog.stateful:
+            lines, exprs = self._emit(b, "d")
+            dlines += lines
+            for j, e in enumerate(exprs):
+                dexpr[b.x0 + j] = e
+            if b.comp.mode_controlled:
+                lines, exprs = self._emit(b, "r")
+                rlines += lines
+                for j, e in enumerate(exprs):
+                    rexpr[b.x0 + j] = e
+        self.dlines, self.dexpr = dlines, dexpr
+        self.rlines, self.rexpr = rlines, rexpr
+        self.lim_slots = [s for s, _ in self.lim]
+
+    def _s_loop_solver(self, gi, n, limits, linear, npass):
+        """Unrolled Newton for loop gi with no unknown saturated (ScalarLoop's algorithm); an
+        unknown beyond its limit hands over to ScalarLoop._outer (the active-set iterations).
+        n unknowns, then npass outputs computed from them."""
+        from .. import defaults
+        R = range(n)
+        zt = self._tuple(f"z{i}" for i in R)
+        gall = self._tuple([f"g{i}" for i in R] + [f"w{i}" for i in range(npass)])
+        tol = lit(defaults.LOOP_TOL)
+        o = [f"def _S{gi}(_t):", f"    _LL = _L{gi}", f"    {zt} = _LL.z",
+             f"    {gall} = _G{gi}({zt})"]
+        o += [f"    r{i} = z{i} - g{i}" for i in R]
+        o.append("    _rm = max(" + ", ".join(f"abs(r{i})" for i in R) + (", 0.0)" if n == 1
+                                                                         else ")"))
+        o.append("    _J = None" if linear else "    _J = _LL.jac0")
+        o += ["    _fresh = False", f"    for _it in range({defaults.LOOP_MAX_ITER}):",
+              "        if _J is None:"]
+        for j in R:
+            step = "max(1.0, abs(z{}))".format(j)
+            if not linear:
+                step += f" * {lit(defaults.LOOP_FD_STEP)}"
+            o.append(f"            _h = {step}")
+            args = self._tuple(f"z{i} + _h" if i == j else f"z{i}" for i in R)
+            o.append(f"            {self._tuple(f'q{i}' for i in R)} = _G{gi}({args})[:{n}]")
+            for i in R:
+                zi = f"(z{i} + _h)" if i == j else f"z{i}"
+                o.append(f"            c{i}_{j} = ({zi} - q{i} - r{i}) / _h")
+        if n == 1:
+            o.append("            _J = c0_0")
+        elif n == 2:
+            o.append("            _J = (c0_0, c0_1, c1_0, c1_1, c0_0 * c1_1 - c0_1 * c1_0)")
+        else:
+            rows = ", ".join("[" + ", ".join(f"c{i}_{j}" for j in R) + "]" for i in R)
+            o.append(f"            _J = _factor([{rows}])")
+        o.append("            _fresh = True")
+        if not linear:
+            o.append("            _LL.jac0 = _J")
+        dz = self._tuple(f"d{i}" for i in R)
+        if n == 1:
+            o.append("        d0 = -r0 / _J if _J else 0.0")
+        elif n == 2:
+            o += ["        if _J[4]:",
+                  "            d0 = (-r0 * _J[3] + _J[1] * r1) / _J[4]",
+                  "            d1 = (-r1 * _J[0] + _J[2] * r0) / _J[4]",
+                  "        else:",
+                  "            d0, d1 = _lsq2(_J, r0, r1)"]
+        else:
+            o.append(f"        {dz} = _lsolve(_J, [" + ", ".join(f"-r{i}" for i in R) + "])")
+        o += [f"        z{i} = z{i} + d{i}" for i in R]
+        o.append(f"        {gall} = _G{gi}({zt})")
+        o += [f"        n{i} = z{i} - g{i}" for i in R]
+        o.append("        _rn = max(" + ", ".join(f"abs(n{i})" for i in R) +
+                 (", 0.0)" if n == 1 else ")"))
+        o.append("        if max(" + ", ".join(f"abs(d{i})" for i in R) + (", 0.0" if n == 1
+                                                                            else "") +
+                 f") <= {tol} * (1.0 + max(" + ", ".join(f"abs(z{i})" for i in R) +
+                 (", 0.0" if n == 1 else "") + f")) or _rn <= {tol}:")
+        o.append("            break")
+        o.append("        _c = " + " + ".join(f"n{i}" for i in R))
+        o.append("        if _c - _c != 0.0 and not _finite(" +
+                 self._tuple(f"n{i}" for i in R) + "):")
+        o.append("            raise _LL.fail(_t, _rm)")
+        o += ["        if not _fresh and _rn > 0.25 * _rm:", "            _J = None",
+              "        _fresh = False"]
+        o += [f"        r{i} = n{i}" for i in R]
+        o += ["        _rm = _rn", "    else:", "        raise _LL.fail(_t, _rm)"]
+        o += [f"    o{i} = z{i} - n{i}" for i in R]
+        lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
+        if lim:
+            o.append("    if " + " or ".join(f"abs(g{i}) > {L}" for i, L in lim) + ":")
+            o.append(f"        return _LL._outer(_G{gi}, [" + ", ".join(f"o{i}" for i in R) +
+                     f"], list({gall}), [None] * {n}, _t, 1)")
+        for i in R:
+            v = dict(lim).get(i)
+            if v:
+                o.append(f"    o{i} = {v} if o{i} > {v} else (-{v} if o{i} < -{v} else o{i})")
+        outs = [f"o{i}" for i in R]
+        for i in range(npass):
+            v = limits[n + i]
+            if math.isfinite(v):
+                v = lit(v)
+                o.append(f"    c{i} = {v} if w{i} > {v} else (-{v} if w{i} < -{v} else w{i})")
+                outs.append(f"c{i}")
+            else:
+                outs.append(f"w{i}")
+        o += [f"    _LL.z = {self._tuple(f'o{i}' for i in R)}",
+              f"    return {gall}, {self._tuple(outs)}"]
+        return o
+
+    # -- text helpers --------------------------------------------------------------------------
+    @staticmethod
+    def _tuple(names):
+        return "(" + "".join(f"{n}, " for n in names) + ")"
+
+    def _prologue(self, name, args):
+        out = [f"def {name}({args}):"]
+        if self.param_keys:
+            out.append("    " + "".join(f"p{i}, " for i in range(len(self.param_keys))) + "= P")
+        out += ["    " + ln for ln in self.gdefs]
+        return out
+
+    def _signals(self):
+        return self._tuple(["0.0"] + [f"s{i}" for i in range(1, self.nslot)])
+
+    def _raws(self):
+        return self._tuple([f"r{s}" for s in self.lim_slots])
+
+    def _derivs(self, hold, target):
+        """Lines computing the derivative of every state into ``target.format(j)``."""
+        out = list(self.dlines) if not (hold and all(self.mode)) else []
+        for j in range(self.nstate):
+            e = "0.0" if (hold and self.mode[j]) else self.dexpr[j]
+            out.append(f"{target.format(j)} = {e}")
+        return out
+
+    # -- scalar pieces -------------------------------------------------------------------------
+    def _s_lamps_load(self):
+        out = ["_PK, _FI, _OV, _PV, _SF, _SO = LS"]
+        n = len(self.lim)
+        if n:
+            for v, arr in (("pk", "_PK"), ("fi", "_FI"), ("ov", "_OV"), ("pv", "_PV")):
+                out.append("".join(f"{v}{k}, " for k in range(n)) + f"= {arr}")
+        m = len(self.slim)
+        if m:
+            for v, arr in (("sf", "_SF"), ("so", "_SO")):
+                out.append("".join(f"{v}{q}, " for q in range(m)) + f"= {arr}")
+        return out
+
+    def _s_lamps_store(self):
+        out = []
+        n = len(self.lim)
+        if n:
+            for v, arr in (("pk", "_PK"), ("fi", "_FI"), ("ov", "_OV"), ("pv", "_PV")):
+                out.append(f"{arr}[:] = " + self._tuple(f"{v}{k}" for k in range(n)))
+        m = len(self.slim)
+        if m:
+            for v, arr in (("sf", "_SF"), ("so", "_SO")):
+                out.append(f"{arr}[:] = " + self._tuple(f"{v}{q}" for q in range(m)))
+        return out
+
+    def _s_lamp_stage(self):
+        out = []
+        for k, (slot, lim) in enumerate(self.lim):
+            L = lit(lim)
+            out += [f"_a = abs(r{slot})",
+                    f"if _a > pk{k}:",
+                    f"    pk{k} = _a",
+                    f"    if _a > {L} and fi{k} != fi{k}:",
+                    f"        fi{k} = _t"]
+        return out
+
+    def _s_lamp_step(self, t0, t1):
+        out = []
+        for k, (slot, lim) in enumerate(self.lim):
+            L = lit(lim)
+            out += [f"_a = abs(r{slot})",
+                    f"if _a > {L} or pv{k} > {L}:",
+                    f"    ov{k}, fi{k} = _lstep(_a, pv{k}, {L}, {t0}, {t1}, ov{k}, fi{k})",
+                    f"pv{k} = _a"]
+        return out
+
+    def _s_clampx(self, j, expr, target):
+        if j in self.limited_state:
+            lo, hi = lit(self.state_lo[j]), lit(self.state_hi[j])
+            return [f"_v = {expr}",
+                    f"{target} = {hi} if _v > {hi} else ({lo} if _v < {lo} else _v)"]
+        return [f"{target} = {expr}"]
+
+    def _s_stage_derivs(self, stage, hold, push, save=False):
+        """k<stage>_<j> from the current evaluation, clamped; stage 1 also lamps the push;
+        ``save`` keeps the unclamped values in d<j>."""
+        out = self._derivs(hold, f"k{stage}_{{}}")
+        if save:
+            out += [f"d{j} = k{stage}_{j}" for j in range(self.nstate)]
+        slim_q = {j: q for q, (j, _, _) in enumerate(self.slim)}
+        for j in range(self.nstate):
+            if j not in self.limited_state or (hold and self.mode[j]):
+                continue
+            lo, hi = lit(self.state_lo[j]), lit(self.state_hi[j])
+            k = f"k{stage}_{j}"
+            out.append(f"if (x{j} >= {hi} and {k} > 0.0) or (x{j} <= {lo} and {k} < 0.0):")
+            if push:
+                q = slim_q[j]
+                out += [f"    if sf{q} != sf{q}:", f"        sf{q} = _t", f"    so{q} += hs"]
+            out.append(f"    {k} = 0.0")
+        return out
+
+    def _s_rk4_step(self, hold):
+        """One RK4 step from (t, b) with step hs (hh = hs/2, h6 = hs/6), signals valid at
+        (t, b) on entry; leaves the new state in n<j> and _t = t + hs."""
+        ns = self.nstate
+        out = []
+        out += self._s_lamp_stage()
+        out += self._s_stage_derivs(1, hold, True)
+        for stage, (tt, hname) in zip((2, 3, 4), (("t + hh", "hh"), (None, "hh"),
+                                                   ("t + hs", "hs"))):
+            if tt:
+                out.append(f"_t = {tt}")
+            for j in range(ns):
+                out += self._s_clampx(j, f"b{j} + {hname} * k{stage - 1}_{j}", f"x{j}")
+            out += self.body
+            out += self._s_lamp_stage()
+            out += self._s_stage_derivs(stage, hold, False)
+        for j in range(ns):
+            out += self._s_clampx(j, f"b{j} + h6 * (k1_{j} + 2 * k2_{j} + 2 * k3_{j} + k4_{j})",
+                                  f"n{j}")
+        return out
+
+    def _s_functions(self):
+        ns = self.nstate
+        bx = self._tuple(f"b{j}" for j in range(ns))
+        xs = self._tuple(f"x{j}" for j in range(ns))
+        ind = lambda lines, n: ["    " * n + ln for ln in lines]  # noqa: E731
+        src = []
+        # evaluate / evald / reset
+        for name, extra in (("evaluate", None), ("evald", "d"), ("reset", "r")):
+            f = self._prologue(name, "_t, X, P")
+            if ns:
+                f.append(f"    {xs} = X")
+            f += ind(self.body, 1)
+            ret = f"{self._signals()}, {self._raws()}"
+            if extra == "d":
+                f += ind(self._derivs(False, "d{}"), 1)
+                ret += ", " + self._tuple(f"d{j}" for j in range(ns))
+            elif extra == "r":
+                f += ind(self.rlines, 1)
+                for j in range(ns):
+                    f.append(f"    n{j} = {self.rexpr[j]}")
+                ret += ", " + self._tuple(f"n{j}" for j in range(ns))
+            f.append(f"    return {ret}")
+            src += f
+        for hold in (0, 1):
+            # a whole RK4 segment on the record grid
+            f = self._prologue(f"seg_rk4_{hold}", "t, grid, m, X, P, LS, REC, wprev")
+            f += ind(self._s_lamps_load(), 1)
+            if ns:
+                f.append(f"    {bx} = X")
+            f.append("    _t = t")
+            f += [f"    x{j} = b{j}" for j in range(ns)]
+            f += ind(self.body, 1)
+            f += ["    tp = t", "    t1 = t", "    for tg in grid:",
+                  "        hs = (tg - tp) / m", "        hh = hs / 2", "        h6 = hs / 6",
+                  "        for _i in range(m):"]
+            f += ind(self._s_rk4_step(hold), 3)
+            f.append("            t1 = _t")
+            f += [f"            x{j} = n{j}" for j in range(ns)]
+            f += ind(self.body, 3)
+            nb = [f"n{j}" for j in range(ns)]
+            chk = nb + [f"s{i}" for i in range(1, self.nslot)]
+            if chk:
+                f.append("            _c = " + " + ".join(chk))
+                f.append(f"            if _c - _c != 0.0 and not _finite({self._tuple(chk)}):")
+                f += ind(self._s_lamps_store(), 4)
+                f.append(f"                return 1, t1, {self._tuple(nb)}, wprev")
+            f += ind(self._s_lamp_step("t", "t1"), 3)
+            if self.watch is not None and not hold:
+                w = f"s{self.watch}"
+                f.append(f"            if {w} > 0 >= wprev:")
+                f += ind(self._s_lamps_store(), 4)
+                f.append(f"                return 2, t, {bx}, t1")
+                f.append(f"            wprev = {w}")
+            f.append("            t = t1")
+            f += [f"            b{j} = n{j}" for j in range(ns)]
+            f += ["        t = tg", "        if t != t1:", "            _t = t"]
+            f += [f"            x{j} = b{j}" for j in range(ns)]
+            f += ind(self.body, 3)
+            f.append("        REC.append((t, " + "".join(f"s{i}, " for i in range(1, self.nslot))
+                     + "))")
+            f.append("        tp = tg")
+            f += ind(self._s_lamps_store(), 1)
+            f.append(f"    return 0, t, {bx}, wprev")
+            src += f
+            # one RK4 step (the HOLD watch bisects with it)
+            f = self._prologue(f"rk4_one_{hold}", "t, hs, X, P, LS")
+            f += ind(self._s_lamps_load(), 1)
+            if ns:
+                f.append(f"    {bx} = X")
+            f += ["    _t = t"] + [f"    x{j} = b{j}" for j in range(ns)]
+            f += ind(self.body, 1)
+            f += ["    hh = hs / 2", "    h6 = hs / 6"]
+            f += ind(self._s_rk4_step(hold), 1)
+            f += ind(self._s_lamps_store(), 1)
+            f.append(f"    return {self._tuple(f'n{j}' for j in range(ns))}")
+            src += f
+            # one Dormand-Prince step
+            f = self._prologue(f"dp_one_{hold}", "t, h, X, P, LS")
+            f += ind(self._s_lamps_load(), 1)
+            if ns:
+                f.append(f"    {bx} = X")
+            for i in range(7):
+                for j in range(ns):
+                    expr = f"b{j}" + "".join(f" + h * {lit(a)} * k{m}_{j}"
+                                             for m, a in enumerate(DP_A[i]) if a)
+                    f += ind(self._s_clampx(j, expr, f"x{j}"), 1)
+                f.append(f"    _t = t + {lit(DP_C[i])} * h")
+                f += ind(self.body, 1)
+                f += ind(self._s_lamp_stage(), 1)
+                f += ind(self._s_stage_derivs(i, hold, False, save=(i == 0)), 1)
+            src += f
+            src += ind(self._dp_tail(), 0)
+        # the step-point evaluation after an accepted adaptive step
+        f = self._prologue("post", "t0, t1, X, P, LS")
+        f += ind(self._s_lamps_load(), 1)
+        if ns:
+            f.append(f"    {xs} = X")
+        f.append("    _t = t1")
+        f += ind(self.body, 1)
+        f += ind(self._s_lamp_step("t0", "t1"), 1)
+        f += ind(self._s_lamps_store(), 1)
+        f.append(f"    return {self._signals()}")
+        src += f
+        return src
+
+    def _dp_tail(self):
+        ns = self.nstate
+        out = []
+        for j in range(ns):
+            s = " + ".join(f"{lit(bb)} * k{m}_{j}" for m, bb in enumerate(DP_B) if bb)
+            out += ["    " + ln for ln in self._s_clampx(j, f"b{j} + h * ({s})", f"n{j}")]
+            e = " + ".join(f"{lit(ee)} * k{m}_{j}" for m, ee in enumerate(DP_E) if ee)
+            out.append(f"    e{j} = h * ({e})")
+        out += ["    " + ln for ln in self._s_lamps_store()]
+        out.append("    return " + self._tuple(f"n{j}" for j in range(ns)) + ", " +
+                   self._tuple(f"e{j}" for j in range(ns)) + ", " +
+                   self._tuple(f"d{j}" for j in range(ns)))
+        return out
+
+    # -- batch pieces --------------------------------------------------------------------------
+    def _b_lamp_stage(self):
+        if not self.lim:
+            return []
+        out = [f"_RL[{k}] = r{slot}" for k, (slot, _) in enumerate(self.lim)]
+        out += ["_np.abs(_RL, out=_AB)", "_np.maximum(_PK, _AB, out=_PK)",
+                "if _AB.max() > _LIMMIN:", "    _lfirst(_AB, _FI, _t)"]
+        return out
+
+    def _b_lamp_step(self, t0, t1, mask="None"):
+        if not self.lim:
+            return []
+        out = [f"_RL[{k}] = r{slot}" for k, (slot, _) in enumerate(self.lim)]
+        out += ["_np.abs(_RL, out=_AB)",
+                "if _AB.max() > _LIMMIN or _PV.max() > _LIMMIN:",
+                f"    _lstepb(_AB, _PV, _OV, _FI, {t0}, {t1}, {mask})"]
+        out.append("_np.copyto(_PV, _AB)" if mask == "None" else
+                   f"_np.copyto(_PV, _AB, where={mask})")
+        return out
+
+    def _b_unpack(self, arr):
+        ns = self.nstate
+        if not ns:
+            return []
+        return ["".join(f"x{j}, " for j in range(ns)) + f"= {arr}"]
+
+    def _b_derivs(self, hold, K):
+        out = list(self.dlines) if not (hold and all(self.mode)) else []
+        for j in range(self.nstate):
+            e = "0.0" if (hold and self.mode[j]) else self.dexpr[j]
+            out.append(f"{K}[{j}] = {e}")
+        return out
+
+    def _b_lamps_load(self):
+        return ["_PK, _FI, _OV, _PV, _SF, _SO = LS",
+                f"_RL = _np.empty(({len(self.lim)}, _N))",
+                f"_AB = _np.empty(({len(self.lim)}, _N))"]
+
+    def _b_rk4_step(self, hold):
+        ns = self.nstate
+        out = []
+        out += self._b_lamp_stage()
+        out += self._b_derivs(hold, "_K1")
+        if ns:
+            out.append("_spush(_B, _K1, hs, _t, _SF, _SO)")
+        for stage, (tt, hname) in zip((2, 3, 4), (("t + hh", "hh"), (None, "hh"),
+                                                   ("t + hs", "hs"))):
+            if tt:
+                out.append(f"_t = {tt}")
+            if ns:
+                out += [f"_np.multiply(_K{stage - 1}, {hname}, out=_XS)",
+                        "_np.add(_B, _XS, out=_XS)", "_clamp(_XS)"]
+                out += self._b_unpack("_XS")
+            out += self.body
+            out += self._b_lamp_stage()
+            out += self._b_derivs(hold, f"_K{stage}")
+            if ns:
+                out.append(f"_clampd(_XS, _K{stage})")
+        if ns:
+            out += ["_NB = _B + h6 * (_K1 + 2 * _K2 + 2 * _K3 + _K4)", "_clamp(_NB)"]
+        else:
+            out += ["_NB = _B"]
+        return out
+
+    def _b_functions(self):
+        ns = self.nstate
+        ind = lambda lines, n: ["    " * n + ln for ln in lines]  # noqa: E731
+        src = []
+        for name, extra in (("evaluate", None), ("evald", "d"), ("reset", "r")):
+            f = self._prologue(name, "_t, X, P")
+            f += ind(self._b_unpack("X"), 1)
+            f += ind(self.body, 1)
+            ret = f"{self._signals()}, {self._raws()}"
+            if extra == "d":
+                f += ind(self._derivs(False, "d{}"), 1)
+                ret += ", " + self._tuple(f"d{j}" for j in range(ns))
+            elif extra == "r":
+                f += ind(self.rlines, 1)
+                for j in range(ns):
+                    f.append(f"    n{j} = {self.rexpr[j]}")
+                ret += ", " + self._tuple(f"n{j}" for j in range(ns))
+            f.append(f"    return {ret}")
+            src += f
+        alloc = [f"_K{i} = _np.empty(({ns}, _N))" for i in range(1, 5)]
+        alloc.append(f"_XS = _np.empty(({ns}, _N))")
+        for hold in (0, 1):
+            f = self._prologue(f"seg_rk4_{hold}", "t, grid, hsteps, X, P, LS, REC")
+            f += ind(self._b_lamps_load() + alloc, 1)
+            f += ["    _B = X", "    _t = t"]
+            f += ind(self._b_unpack("_B"), 1)
+            f += ind(self.body, 1)
+            f += ["    t1 = t", "    for _gi in range(len(grid)):", "        tg = grid[_gi]",
+                  "        for hs in hsteps[_gi]:", "            hh = hs / 2",
+                  "            h6 = hs / 6"]
+            f += ind(self._b_rk4_step(hold), 3)
+            f.append("            t1 = _t")
+            f += ind(self._b_unpack("_NB"), 3)
+            f += ind(self.body, 3)
+            chk = [f"s{i}" for i in range(1, self.nslot)]
+            cond = "_np.isfinite(_NB).all()"
+            if chk:
+                f.append("            _c = " + " + ".join(chk))
+                cond = f"_np.isfinite(_c).all() and {cond}"
+            f.append(f"            if not ({cond}):")
+            f.append("                return 1, t1, _NB")
+            f += ind(self._b_lamp_step("t", "t1"), 3)
+            f += ["            t = t1", "            _B = _NB"]
+            f += ["        t = tg", "        if _differ(t1, tg):", "            _t = t"]
+            f += ind(self._b_unpack("_B"), 3)
+            f += ind(self.body, 3)
+            f.append("        REC.append(_rec(t, " +
+                     self._tuple(f"s{i}" for i in range(1, self.nslot)) + "))")
+            f.append("    return 0, t, _B")
+            src += f
+            # one Dormand-Prince step, per-case h
+            f = self._prologue(f"dp_one_{hold}", "t, h, X, P, LS")
+            f += ind(self._b_lamps_load(), 1)
+            f.append("    _B = X")
+            for i in range(7):
+                f.append("    _XS = _B.copy()")
+                for m, a in enumerate(DP_A[i]):
+                    if a:
+                        f.append(f"    _np.add(_XS, h * {lit(a)} * _K{m}, out=_XS)")
+                f.append("    _clamp(_XS)")
+                f.append(f"    _t = t + {lit(DP_C[i])} * h")
+                f += ind(self._b_unpack("_XS"), 1)
+                f += ind(self.body, 1)
+                f += ind(self._b_lamp_stage(), 1)
+                f.append(f"    _K{i} = _np.empty(({ns}, _N))")
+                f += ind(self._b_derivs(hold, f"_K{i}"), 1)
+                if i == 0:
+                    f.append("    _D0 = _K0.copy()")
+                if ns:
+                    f.append(f"    _clampd(_XS, _K{i})")
+            sb = " + ".join(f"{lit(bb)} * _K{m}" for m, bb in enumerate(DP_B) if bb)
+            se = " + ".join(f"{lit(ee)} * _K{m}" for m, ee in enumerate(DP_E) if ee)
+            f += [f"    _XN = _B + h * ({sb})", "    _clamp(_XN)", f"    _ER = h * ({se})",
+                  "    return _XN, _ER, _D0"]
+            src += f
+        f = self._prologue("post", "t0, t1, X, P, LS, mask")
+        f += ind(self._b_lamps_load(), 1)
+        f += ind(self._b_unpack("X"), 1)
+        f.append("    _t = t1")
+        f += ind(self.body, 1)
+        f += ind(self._b_lamp_step("t0", "t1", "mask"), 1)
+        f.append(f"    return {self._signals()}")
+        src += f
+        return src
+
+    def _functions(self):
+        lines = self._s_functions() if self.scalar else self._b_functions()
+        return "\n".join(lines) + "\n"
