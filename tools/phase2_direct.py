@@ -55,6 +55,40 @@ def _parse_scan(s):
     return np.arange(a, b + 1e-9, c)
 
 
+def fit_objective(res, min_ft=0.5):
+    """Mean |log(sim/report)| of the major axes >= ``min_ft`` (legible, not suspect)."""
+    v = [np.log(r["sim_major_ft"] / r["major_axis_ft"]) for r in res["rows"]
+         if np.isfinite(r["major_axis_ft"]) and r["major_axis_ft"] >= min_ft and "suspect:major" not in r["flag"]]
+    return float(np.mean(np.abs(v)))
+
+
+def fit_kappa(case, lo=2e4, hi=1e6, iters=9, method="hb", log=print):
+    """Best single spring constant (lb per unit strain) for a case: golden search in log(kappa)."""
+    g = (np.sqrt(5) - 1) / 2
+    a, b = np.log(lo), np.log(hi)
+    cache = {}
+
+    def f(lk):
+        if lk not in cache:
+            res = dyn.compare_case(case, cm=dyn.build_case_model(case, kappa=float(np.exp(lk))), method=method)
+            cache[lk] = (fit_objective(res), res["major_median_rel_err"])
+            log(f"  {case} kappa={np.exp(lk):9.0f}  mean|log| {cache[lk][0]:.4f}  median|rel| {cache[lk][1]:.4f}")
+        return cache[lk][0]
+
+    c, d = b - g * (b - a), a + g * (b - a)
+    for _ in range(iters):
+        if f(c) < f(d):
+            b = d
+        else:
+            a = c
+        c, d = b - g * (b - a), a + g * (b - a)
+    best = min(cache, key=lambda k: cache[k][0])
+    return {"case": case, "kappa_lb": float(np.exp(best)), "objective": cache[best][0],
+            "median_rel_err": cache[best][1],
+            "evaluations": [{"kappa_lb": float(np.exp(k)), "objective": v[0], "median_rel_err": v[1]}
+                            for k, v in sorted(cache.items())]}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("case", help="Table 9 case A-L (or a page number)")
@@ -63,13 +97,23 @@ def main(argv=None):
     ap.add_argument("--segments", type=int, default=None, help="override Table 9 (e.g. D with 10)")
     ap.add_argument("--kappa", type=float, default=None, help="spring constant override (lb per unit strain)")
     ap.add_argument("--meter-mass", type=float, default=None, help="current-meter mass (lb), default 105")
-    ap.add_argument("--method", choices=["shooting", "transient"], default="shooting")
+    ap.add_argument("--method", choices=["shooting", "transient", "hb"], default="shooting",
+                    help="RK4 + Newton shooting (default), plain RK4 transient, or harmonic balance")
     ap.add_argument("--no-node1-terms", action="store_true", help="drop the node-1 higher-order terms")
     ap.add_argument("--scan", default=None, metavar="A:B:STEP", help="period scan; prints node-1 tension")
     ap.add_argument("--compare", action="store_true", help="all (H, T) of node_motions.csv for the case")
     ap.add_argument("--coefficients", action="store_true", help="print I, J, K, a, b, c, k_N, V_c per node")
     ap.add_argument("--json", default=None, help="write the results as JSON")
+    ap.add_argument("--fit-kappa", action="store_true",
+                    help="fit the single spring constant that best reproduces node_motions.csv for the case")
     a = ap.parse_args(argv)
+    if a.fit_kappa:
+        out = fit_kappa(a.case)
+        print(json.dumps(out))
+        if a.json:
+            with open(a.json, "w") as fh:
+                json.dump(out, fh, indent=1)
+        return 0
 
     cm = dyn.build_case_model(a.case, a.segments, a.height, a.period, kappa=a.kappa,
                               meter_mass_lb=a.meter_mass, node1_higher_order=not a.no_node1_terms)

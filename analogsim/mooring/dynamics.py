@@ -170,9 +170,9 @@ def _c(name):
 _FIT_PATH = Path(__file__).resolve().parent / "data" / "dynamics.yaml"
 
 _DEFAULT_FIT = {
-    # nylon dynamic spring constant, Figure 7 reconstruction (see nylon_spring_constant)
-    "nylon": {"k_ref_lb": 40000.0, "T_ref_lb": 2000.0, "p": 1.0, "k0_lb": 0.0,
-              "beta": 0.0, "dT_ref_lb": 400.0},
+    # nylon dynamic spring constant, Figure 7 reconstruction (see nylon_spring_constant);
+    # values are overwritten by data/dynamics.yaml (fit.nylon)
+    "nylon": {"k_ref_lb": 120000.0, "T_ref_lb": 3600.0, "p": 1.0, "e_ref": 1.0e-3, "q": 0.5},
 }
 
 
@@ -186,7 +186,8 @@ def load_fitted(path: Path | None = None) -> dict:
             doc = yaml.safe_load(fh) or {}
         for k, v in (doc.get("fit") or {}).items():
             if isinstance(v, dict):
-                out.setdefault(k, {}).update({kk: vv for kk, vv in v.items() if not isinstance(vv, (dict, list, str))})
+                out.setdefault(k, {}).update({kk: vv for kk, vv in v.items()
+                                              if isinstance(vv, (int, float)) and not isinstance(vv, bool)})
     return out
 
 
@@ -194,40 +195,33 @@ def nylon_spring_constant(T_mean, strain_amplitude=None, dT=None, params: dict |
     """Dynamic spring constant of 1/2-in nylon rope, mu (lb per unit strain) - Figure 7, rebuilt.
 
     The report (Sect. II, "Elasticity of synthetic fibers"): the spring constant is the slope
-    between the extreme points of a stabilised hysteresis loop; Fig. 4 gives it against mean
-    tension (cycling +/-180 and +/-400 lb), Fig. 6 against cyclic amplitude at 2,000 lb mean on a
-    semi-log plot; "the semi-log plot of Figure 6 could be moved parallel to itself to produce
-    similar plots for different mean tensions" located by Fig. 4, and lines of equal strain
-    variation were added (Fig. 7).  The figures are lost; the law kept here has that structure::
+    between the extreme points of a stabilised hysteresis loop; it rises with mean tension
+    (Fig. 4, cycling +/-180 and +/-400 lb) and falls with cyclic amplitude (Fig. 6, 2,000 lb
+    mean); the amplitude curve "could be moved parallel to itself to produce similar plots for
+    different mean tensions", and lines of equal strain variation were added (Fig. 7).  The
+    figures are lost.  The law kept here has that structure, with the amplitude expressed by the
+    strain variation e (the report's choice: e = 7.5 ft / rope length)::
 
-        mu(T, dT) = k0 + k_ref (T / T_ref)^p  -  beta k_ref log10(dT / dT_ref)
+        mu(T, e) = k_ref (T / T_ref)^p (e / e_ref)^(-q)
 
-    (a mean-tension law along the reference amplitude dT_ref, shifted parallel in log amplitude)
-    and, for a given cyclic strain e (the report's 7.5 ft / rope length), the point on the line
-    of equal strain, dT = mu e, is found by fixed-point iteration.  Parameters in
-    ``data/dynamics.yaml`` (``fit.nylon``).
-    """
-    p = load_fitted()["nylon"] if params is None else params
-    T = np.asarray(T_mean, float)
-
-    def law(dTv):
-        base = p["k0_lb"] + p["k_ref_lb"] * (np.maximum(T, 1.0) / p["T_ref_lb"]) ** p["p"]
-        if p.get("beta", 0.0):
-            base = base - p["beta"] * p["k_ref_lb"] * np.log10(np.maximum(dTv, 1e-3) / p["dT_ref_lb"])
-        return np.maximum(base, 0.05 * p["k_ref_lb"])
-
+    log mu is linear in log e at fixed T (the curve of one mean tension), and the family is
+    shifted parallel with T.  Equivalently, in the tension variation dT = mu e,
+    mu ~ dT^(-q/(1-q)).  k_ref and q are fitted to the node motions of Cases G and I (both
+    T = 3,600 lb, e = 3.2e-4 and 9.9e-4); p = 1 (stiffness proportional to mean tension) is
+    an assumption the shared data cannot test (``data/dynamics.yaml``).  ``dT`` may be given
+    instead of ``e`` (solved for the point on the line of equal strain)."""
+    p = load_fitted()["nylon"] if params is None else {**_DEFAULT_FIT["nylon"], **params}
+    T = np.maximum(np.asarray(T_mean, float), 1.0)
+    base = p["k_ref_lb"] * (T / p["T_ref_lb"]) ** p["p"]
     if dT is not None:
-        return law(np.asarray(dT, float))
+        # on the line of equal strain e = dT / mu:  mu = (base (dT / e_ref)^(-q))^(1/(1-q))
+        q = p["q"]
+        dT = np.asarray(dT, float)
+        return (base * (dT / p["e_ref"]) ** (-q)) ** (1.0 / (1.0 - q))
     if strain_amplitude is None:
-        return law(np.asarray(p["dT_ref_lb"], float))
+        return base
     e = np.asarray(strain_amplitude, float)
-    mu = law(np.asarray(p["dT_ref_lb"], float))
-    for _ in range(60):
-        mu_new = law(mu * e)
-        if np.all(np.abs(mu_new - mu) <= 1e-9 * np.abs(mu)):
-            break
-        mu = 0.5 * (mu + mu_new)
-    return mu
+    return base * (e / p["e_ref"]) ** (-p["q"])
 
 
 # --------------------------------------------------------------------------------------------
@@ -941,8 +935,8 @@ def harmonic_balance(cm: CaseModel, nt: int = 64, tol: float = 1e-9, maxiter: in
 
 
 def hb_points(period: float) -> int:
-    """Default collocation points: a power of two with sampling <= 0.25 s, 32..128."""
-    return int(min(128, max(32, 2 ** int(np.ceil(np.log2(period / 0.25))))))
+    """Default collocation points: a power of two with sampling <= 0.125 s, 32..128."""
+    return int(min(128, max(32, 2 ** int(np.ceil(np.log2(period / 0.125))))))
 
 
 def run_hb(cm: CaseModel, nt: int | None = None, **kw) -> PeriodicRun:
