@@ -203,14 +203,17 @@ def test_case_a_node1_convention():
 
 # ----------------------------------------------------------- agreement with node_motions.csv
 # subset used in the fast test: one or two periods per case (all heights of those periods)
-FAST_SUBSET = {"A": [8.0], "C": [8.0, 16.0], "G": [16.0], "I": [8.0]}
+FAST_SUBSET = {"A": [8.0], "C": [8.0, 16.0], "G": [16.0], "I": [16.0]}
 # what the full comparison achieves (docs/phase2-model.md); the fast subset must do as well
 MAJOR_LIMIT = {"A": 0.10, "C": 0.10, "G": 0.10, "I": 0.10}
 
 
 @pytest.mark.parametrize("case", ["A", "C", "G", "I"])
 def test_agreement_with_report_node_motions(case):
-    res = dyn.compare_case(case, periods=None if SLOW else FAST_SUBSET[case], method="hb")
+    if SLOW:   # every combination, default collocation (docs/phase2-model.md, section 7)
+        res = dyn.compare_case(case, method="hb")
+    else:      # a subset, 32 collocation points
+        res = dyn.compare_case(case, periods=FAST_SUBSET[case], method="hb", steps_per_period=32)
     rows = res["rows"]
     use = [r for r in rows if np.isfinite(r["major_axis_ft"]) and r["major_axis_ft"] > 0
            and "suspect:major" not in r["flag"]]
