@@ -51,6 +51,12 @@ STATED_STRENGTH = {"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0, "GLASS_0.5": 32300
                    "NYLON_2": 7200.0 * 16.0}
 KNOTS_A = (0, 50, 150, 300, 600, 900, 1500, 2250, 3000, 4500, 6000, 9000, 18000)
 KNOTS_B = (0, 500, 1000, 3000, 9000, 18000)
+#: Pot settings carried over from another depth's set-up (docs/phase1-constants.md): the
+#: rope-weight pot of the 1,800-ft steel runs was left at the 6,000-ft steel set-up (lengths
+#: scaled by depth: factor 6000/1800), that of the 6,000-ft profile-2 nylon runs at the
+#: 18,000-ft nylon set-up (factor 18000/6000).
+DEFAULT_CARRY = ("weight@depth_ft=1800,material=STEEL:3.33333",
+                 "weight@depth_ft=6000,material=NYLON,profile=2:3.0")
 FLAG_WEIGHT = {"guess": 0.3, "checkfail": 0.3, "table4": 0.3, "physics": 0.7}
 PROFILES = {2: dict(basic="B", skin_kn=0.5, wind_kn=20),
             3: dict(basic="A", skin_kn=3.0, wind_kn=20),
@@ -223,7 +229,7 @@ class Model:
         for ci, e in enumerate(self.carry):
             col = ("weight", "drag", "buoy_drag").index(e["quantity"])
             for i, pg in enumerate(self.pages):
-                if int(e["applies"]["depth_ft"]) == int(round(pg.depth_ft)):
+                if _carry_applies(e, pg):
                     if e.get("fit"):
                         carry_idx[col].append((i, idx[f"carry:{ci}"]))
                     else:
@@ -347,11 +353,20 @@ class Model:
         for k, j in (("ta", 1), ("tha", 2)):
             m = q["awt"][k] > 0
             r.append((q["awt"][k] * (t[k] - np.nan_to_num(q["anc"][k])) / sc[:, j])[:, m])
-        r = np.concatenate(r, 1)
+        r = np.concatenate(r + [self.regularisation(p)], 1)
         return np.where(np.isfinite(r), r, 1e3)
 
     def residuals(self, p):
         return self.residuals_batch(np.asarray(p, float)[None, :])[0]
+
+    def regularisation(self, p):
+        """Second differences of the knot speeds (kn), times ``--smooth``: (M, n)."""
+        q = self._prepare()
+        p = np.atleast_2d(p)
+        parts = [np.diff(p[:, q["a_idx"]] ** 2, 2, axis=1)]
+        if q["b_idx"] is not None:
+            parts.append(np.diff(p[:, q["b_idx"]] ** 2, 2, axis=1))
+        return self.args.smooth * np.concatenate(parts, 1)
 
     def jacobian(self, p):
         """Forward-difference Jacobian, all perturbations in one batched evaluation."""
@@ -392,15 +407,27 @@ def fixed_b(spec):
 
 
 def parse_carry(specs):
-    """``quantity@depth=factor`` (``*`` suffix: fit the factor), e.g. ``weight@1800=3.3333``."""
+    """``quantity@cond,cond:factor`` (``*`` after the factor: fit it).
+
+    Conditions are ``key=value`` with keys ``depth_ft``, ``material``, ``profile``, ``rope``;
+    e.g. ``weight@depth_ft=1800,material=STEEL:3.3333`` or ``weight@depth_ft=6000,
+    material=NYLON,profile=2:3*``.
+    """
     out = []
     for spec in specs or []:
-        lhs, _, fac = spec.partition("=")
-        q, _, depth = lhs.partition("@")
+        lhs, _, fac = spec.rpartition(":")
+        q, _, conds = lhs.partition("@")
         fit = fac.endswith("*")
-        fac = float(fac.rstrip("*"))
-        out.append(dict(quantity=q, applies=dict(depth_ft=int(depth)), factor=fac, fit=fit))
+        applies = {}
+        for cond in filter(None, conds.split(",")):
+            k, _, v = cond.partition("=")
+            applies[k] = int(v) if k in ("depth_ft", "profile") else v.upper()
+        out.append(dict(quantity=q, applies=applies, factor=float(fac.rstrip("*")), fit=fit))
     return out
+
+
+def _carry_applies(e, pg):
+    return st._applies(e["applies"], pg.case())
 
 
 def least_squares(fun, x0, max_nfev=300, jac=None):
@@ -532,8 +559,9 @@ def write_yaml(path, model, p, rows, cost, args):
     a("carryover:   # pot settings left from another depth's set-up")
     a("  entries:")
     for e in u["carry"]:
-        a(f"    - {{quantity: {e['quantity']}, applies: {{depth_ft: {e['applies']['depth_ft']}}},"
-          f" factor: {e['factor']:.4f}}}")
+        cond = ", ".join(f"{k}: {v}" for k, v in e["applies"].items())
+        a(f"    - {{quantity: {e['quantity']}, applies: {{{cond}}}, factor: {e['factor']:.4f}}}"
+          + (f"   # {e['note']}" if e.get("note") else ""))
     if not u["carry"]:
         a("    []")
     a("print_length_factors: {}")
@@ -571,9 +599,13 @@ def main(argv=None):
     ap.add_argument("--w-length", type=float, default=0.3)
     ap.add_argument("--qx-lower-sign", type=int, default=1, choices=(1, -1))
     ap.add_argument("--max-nfev", type=int, default=300)
+    ap.add_argument("--smooth", type=float, default=2.0,
+                    help="weight of the current profiles' second-difference penalty")
+    ap.add_argument("--slack-deg", type=float, default=60.0,
+                    help="stage 1 leaves out pages whose printed anchor angle exceeds this")
     args = ap.parse_args(argv)
     if args.carry is None:
-        args.carry = ["weight@1800=3.3333"]
+        args.carry = list(DEFAULT_CARRY)
 
     allpages = st.load_pages(args.pages_csv)
     pages = [pg for k, pg in sorted(allpages.items())
@@ -581,8 +613,18 @@ def main(argv=None):
     if args.report_only:
         page_report(pages, st.load_constants(args.out), args)
         return 0
+    # stage 1 without the slack pages (hypersensitive to T1 and w), stage 2 with all
+    slack = [pg.page for pg in pages
+             if np.nanmax([pg.theta_anchor_deg, pg.theta_deg[10], 0.0]) >= args.slack_deg
+             and pg.page not in args.page_weight]
+    pw = dict(args.page_weight)
+    args.page_weight = {**pw, **{k: 0.0 for k in slack}}
     model = Model(pages, args)
     x, cost = least_squares(model.residuals, model.initial(), args.max_nfev, model.jacobian)
+    print(f"stage 1 (without slack pages {slack}): weighted cost {cost:.4g}")
+    args.page_weight = pw
+    model = Model(pages, args)
+    x, cost = least_squares(model.residuals, x, args.max_nfev, model.jacobian)
     consts = model.constants(x)
     u = model.unpack(x)
     print("rope weight in water (lb/ft):", {k: round(v, 5) for k, v in u["w"].items()})
