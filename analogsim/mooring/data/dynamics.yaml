@@ -42,5 +42,10 @@ notes:
     state's horizontal force balance (eq. 39) through the same drag law (eqs. 52-54), made
     non-increasing with depth (analogsim.mooring.dynamics.current_profile).
 
-# Agreement with node_motions.csv (filled from tools/phase2_direct.py <case> --compare, method hb)
-agreement: {}
+# Agreement with node_motions.csv (tools/phase2_direct.py <case> --compare --method hb; harmonic balance,
+# default collocation; all legible rows, major axes of 0 and the 'suspect' row excluded)
+agreement:
+  A: {rows: 88, major_median_abs_rel_err: 0.048, major_median_bias: -0.011, minor_median_abs_err_ft: 0.29, minor_mean_report_ft: 2.20, minor_mean_model_ft: 1.76, sense_agreement: 0.98}
+  C: {rows: 27, major_median_abs_rel_err: 0.013, major_median_bias: -0.011, minor_median_abs_err_ft: 0.28, minor_mean_report_ft: 3.97, minor_mean_model_ft: 3.15, sense_agreement: 1.00}
+  G: {rows: 78, major_median_abs_rel_err: 0.056, major_median_bias: -0.025, minor_median_abs_err_ft: 0.17, minor_mean_report_ft: 0.44, minor_mean_model_ft: 0.19, sense_agreement: 0.86}
+  I: {rows: 79, major_median_abs_rel_err: 0.088, major_median_bias: -0.083, minor_median_abs_err_ft: 0.14, minor_mean_report_ft: 0.55, minor_mean_model_ft: 0.36, sense_agreement: 0.83}
