@@ -116,9 +116,12 @@ import numpy as np
 
 from .rest_state import RestState, rest_state
 
-__all__ = ["CONSTANTS", "Excitation", "CaseModel", "build_case_model", "rhs", "excitation",
-           "tension_perturbation", "tension_forces", "drag_perturbation", "energy",
-           "natural_frequencies", "nylon_spring_constant", "load_fitted", "current_profile"]
+__all__ = ["CONSTANTS", "Excitation", "CaseModel", "build_case_model", "rhs", "rhs_fast", "excitation",
+           "tension_perturbation", "tension_forces", "drag_perturbation", "linear_operator",
+           "stiffness_matrix", "mass_matrix", "natural_frequencies", "energy", "nylon_spring_constant",
+           "load_fitted", "current_profile", "stable_step", "rk4", "run_periodic", "harmonic_balance",
+           "run_hb", "PeriodicRun", "ellipse", "motions_table", "tension_table", "load_node_motions",
+           "simulate_runs", "compare_case"]
 
 # --------------------------------------------------------------------------------------------
 # Constants (ft, s, lb, slug).  Every value carries its provenance; the report is TR65-79.
@@ -454,16 +457,6 @@ def excitation(t, ex: Excitation):
     x0 = -0.5 * H * np.cos(wt) * r
     y0 = ex.sense * 0.5 * H / ex.ratio * np.sin(wt) * r
     return x0, y0
-
-
-def _full(cm: CaseModel, t, xp, yp):
-    """Node displacements including node 0 (driven) and node N (anchor): shape (N+1, B)."""
-    x0, y0 = excitation(t, cm.excitation)
-    B = xp.shape[1]
-    z = np.zeros((1, B))
-    X = np.concatenate([np.broadcast_to(x0, (1, B)), xp, z])
-    Y = np.concatenate([np.broadcast_to(y0, (1, B)), yp, z])
-    return X, Y
 
 
 def tension_perturbation(cm: CaseModel, X, Y):
