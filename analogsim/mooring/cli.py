@@ -41,6 +41,12 @@ def add_mooring_parser(subparsers):
     sp.add_argument("--shape", default="machine",
                     help="4 segments: the 10-segment shape divided, from the machine "
                          "(default) or the direct solve ('direct')")
+    sp.add_argument("--relax", default="cascade",
+                    help="how the node forces drive the rope: cascade (default: the force "
+                         "unbalance at a node swings the segment below it) or node (eq 1 "
+                         "literally: each node moves under its own unbalance)")
+    sp.add_argument("--ideal-pots", action="store_true",
+                    help="leave pot settings unrounded (an ideal dial instead of 4 digits)")
     sp.add_argument("--constants", metavar="PATH",
                     help="fitted constants (default analogsim/mooring/data/constants.yaml)")
     sp.add_argument("--printout", action="store_true",
@@ -88,8 +94,13 @@ def cmd_static(args):
     if args.shape not in ("machine", "direct"):
         raise p1.Phase1Error(f"--shape must be machine or direct, got {args.shape!r}",
                              field="--shape")
+    if args.relax not in p1.RELAX_MODES:
+        raise p1.Phase1Error(f"--relax must be one of {', '.join(p1.RELAX_MODES)}, got "
+                             f"{args.relax!r}", field="--relax")
     consts = p1.constants(args.constants)
-    run = p1.run_case(case, consts, shape=args.shape, file=f"static_{segments}seg")
+    run = p1.run_case(case, consts, shape=args.shape, file=f"static_{segments}seg",
+                      relax_mode=args.relax,
+                      pot_digits=None if args.ideal_pots else p1.POT_DIGITS)
     to_stdout_csv = args.csv == "-"
     out = sys.stdout
     if not to_stdout_csv:

@@ -310,6 +310,13 @@ class Design:
     lam: tuple                   # (lambda_min, lambda_max) of M^-1 J
     peaks: dict                  # expected peak |V| per machine variable (digital run)
     sqrt_rate: dict = field(default_factory=dict)  # servo segment n -> squarer coefficient r
+    sim_peaks: dict = field(default_factory=dict)  # the digital run's peaks (problem units)
+    relax: str = "cascade"       # how the velocity integrators drive the projections
+    zeta: float = 1.0            # damping ratio of the slowest mode
+    step_factor: float = 1.5     # step x sqrt(lambda_max)
+    pot_digits: int | None = POT_DIGITS   # dial digits the settings are rounded to
+    mass_basis: str = "eq"       # masses from the equilibrium stiffness ("eq") or the larger
+    #                              of that and the vertical rope's ("max")
     pots: dict = field(default_factory=dict)   # name -> dict(setting, gain, k, what, exact)
     notes: list = field(default_factory=list)
 
@@ -325,14 +332,129 @@ def _kinds(nseg):
     return ["resolver" if (nseg == 4 or n <= 4) else "servo" for n in range(1, nseg + 1)]
 
 
-def jacobian(coef, t1, yf, rel=1e-4):
-    """dF/dy at the free offsets ``yf`` (central differences, one vectorised call)."""
-    n = len(yf)
-    h = rel * np.maximum(np.abs(yf).max(), 1.0) * np.ones(n)
+RELAX_MODES = ("cascade", "node")
+
+
+def jacobian_dy(coef, t1, dy, rel=1e-4):
+    """``J[n, j] = dF_n / d(dy_(j+1))`` at the segment projections ``dy`` (N values; y_N = 0),
+    by central differences in one vectorised call."""
+    dy = np.asarray(dy, float)
+    n = len(dy)
+    h = rel * max(float(np.abs(dy).max()), 1.0)
     E = np.eye(n) * h
-    Fp = st.residual(yf[None, :] + E, coef, t1)
-    Fm = st.residual(yf[None, :] - E, coef, t1)
-    return ((Fp - Fm) / (2.0 * h[:, None])).T
+
+    def free_y(D):
+        return np.cumsum(D[..., ::-1], -1)[..., ::-1]
+
+    Fp = st.residual(free_y(dy[None, :] + E), coef, t1)
+    Fm = st.residual(free_y(dy[None, :] - E), coef, t1)
+    return ((Fp - Fm) / (2.0 * h)).T
+
+
+def coupling(N, mode):
+    """How the velocity integrators drive the projections, ``dy' = P u``: ``node`` (eq 1:
+    ``u_n`` is node n's velocity, ``dy_n' = u_(n-1) - u_n``) or ``cascade`` (``u_n`` is the
+    rate of the segment below node n, ``dy_(n+1)' = u_n``)."""
+    if mode == "node":
+        return np.eye(N) - np.eye(N, k=1)
+    if mode == "cascade":
+        return np.eye(N)
+    raise Phase1Error(f"relaxation {mode!r} is not one of {', '.join(RELAX_MODES)}",
+                      field="--relax")
+
+
+def relax(coef, t1, m, gamma, h, t_max, mode="cascade", ref=None, tol_volts=None, scales=None,
+          record=True, sqrt_rate=None, stop_rel=None):
+    """The digital run of the machine's relaxation (problem units, RK4 with step ``h``):
+
+    ``m_n u_n' = F_n - gamma m_n u_n``, ``dy' = P u`` (:func:`coupling`), from the vertical rope
+    at rest. ``sqrt_rate``: per segment ``k r as / 100`` of the square-root integrators (0 where
+    s is instantaneous): ``s' = k r as (s_geom^2 - s^2) / 100``, s(0) = dh.
+    ``ref``: the equilibrium y; ``tol_volts``/``scales`` = (ady, av, as): settled when
+    ``|D_n - D_n*|``, ``|u_n| av_n`` and ``|S_n - S_n*|`` are all below tol. ``stop_rel``: stop
+    once every ``|dy_n - dy_n*|`` is below ``stop_rel`` times the largest ``dy*``.
+    Returns dict(t, peaks (max |value| per quantity), settle, y, diverged, slack, steps); a run
+    on which some vertical tension reaches zero (the rope would lie on the bottom) is
+    ``slack`` (and ``diverged``).
+    """
+    n = len(m)
+    P = coupling(n, mode)
+    dh = np.asarray(coef.dh, float)
+    q = np.zeros(n) if sqrt_rate is None else np.asarray(sqrt_rate, float)
+    lagged = q > 0
+    dy = np.zeros(n)
+    u = np.zeros(n)
+    sl = dh.copy()
+    keys = ("dy", "s", "T", "V", "H", "c", "p", "G", "H0", "V0", "HA", "VA", "v")
+    peaks = {}
+
+    def free_y(D):
+        return np.cumsum(D[::-1])[::-1]
+
+    def quantities(f, uu):
+        return dict(dy=f["dy"], s=f["s"], T=f["T"], V=f["V"], H=f["H"], c=f["cos"] ** 2,
+                    p=f["sin"] * f["cos"], G=f["W"] + f["Qx"], H0=np.atleast_1d(f["H0"]),
+                    V0=np.atleast_1d(f["V0"]), HA=np.atleast_1d(f["HA"]),
+                    VA=np.atleast_1d(f["VA"]), v=uu)
+
+    def upd(qq):
+        for k in keys:
+            a = np.abs(np.asarray(qq[k], float))
+            peaks[k] = a if k not in peaks else np.maximum(peaks[k], a)
+
+    def rhs(D, uu, ss):
+        f, F = forces_lagged_s(coef, t1, np.concatenate([free_y(D), [0.0]]), ss, lagged)
+        if record and np.all(np.isfinite(F)):
+            upd(quantities(f, uu))      # every RK stage: the overload lamps see them all
+        ds = np.where(lagged, q * (dh ** 2 + D ** 2 - ss ** 2), 0.0)
+        return P @ uu, F / m - gamma * uu, ds
+
+    def out(**kw):
+        return dict(dict(t=t, peaks=peaks, settle=None, y=free_y(dy), diverged=False,
+                         slack=False, steps=steps), **kw)
+
+    t = 0.0
+    steps = 0
+    f0, _ = forces_lagged_s(coef, t1, np.zeros(n + 1), sl, lagged)
+    upd(quantities(f0, u))
+    settle = None
+    if ref is not None:
+        dref = ref[:-1] - ref[1:]
+        s_ref = np.hypot(dh, dref)
+    with np.errstate(all="ignore"):
+        while t < t_max - 1e-12:
+            a1 = rhs(dy, u, sl)
+            a2 = rhs(dy + h / 2 * a1[0], u + h / 2 * a1[1], sl + h / 2 * a1[2])
+            a3 = rhs(dy + h / 2 * a2[0], u + h / 2 * a2[1], sl + h / 2 * a2[2])
+            a4 = rhs(dy + h * a3[0], u + h * a3[1], sl + h * a3[2])
+            dy = dy + h / 6 * (a1[0] + 2 * a2[0] + 2 * a3[0] + a4[0])
+            u = u + h / 6 * (a1[1] + 2 * a2[1] + 2 * a3[1] + a4[1])
+            sl = sl + h / 6 * (a1[2] + 2 * a2[2] + 2 * a3[2] + a4[2])
+            t += h
+            steps += 1
+            if not (np.all(np.isfinite(dy)) and np.all(np.isfinite(u))
+                    and np.all(np.isfinite(sl))):
+                return out(diverged=True)
+            f, _ = forces_lagged_s(coef, t1, np.concatenate([free_y(dy), [0.0]]), sl, lagged)
+            if np.min(f["V"]) <= 0.0 or not np.all(np.isfinite(f["V"])):
+                return out(diverged=True, slack=True)
+            if record:
+                upd(quantities(f, u))
+            if ref is not None and stop_rel is not None:
+                if np.max(np.abs(dy - dref)) < stop_rel * np.max(np.abs(dref)):
+                    break
+            if ref is not None and scales is not None:
+                ady, av, as_ = scales
+                dD = np.abs(dy - dref) * ady
+                dv = np.abs(u) * av
+                dS = np.where(lagged, np.abs(sl - s_ref) * as_, 0.0)
+                if max(dD.max(), dv.max(), dS.max()) < tol_volts:
+                    settle = t if settle is None else settle
+                    if not record or t > 1.3 * settle + 10 * h:
+                        break
+                else:
+                    settle = None
+    return out(settle=settle)
 
 
 def forces_lagged_s(coef, t1, y, s_state, lagged):
@@ -361,101 +483,37 @@ def forces_lagged_s(coef, t1, y, s_state, lagged):
     return g, res
 
 
-def relax(coef, t1, m, gamma, h, t_max, ref=None, tol_volts=None, scales=None, record=True,
-          sqrt_rate=None, stop_rel=None):
-    """The digital run of the machine's relaxation (problem units, RK4 with step ``h``):
-
-    ``m_n v_n' = F_n(y) - gamma m_n v_n``, ``y_n' = v_n`` (y_N = 0), from the vertical rope at
-    rest. ``sqrt_rate``: per segment ``k r as / 100`` of the square-root integrators (None or
-    0 where s is instantaneous): ``s' = k r as (s_geom^2 - s^2) / 100``, s(0) = dh.
-    Returns dict(t, peaks (per quantity arrays of max |value|), settle time, final y).
-    ``ref``: equilibrium y (for the settling test); ``tol_volts``/``scales`` = (ady, av, as):
-    settled when ``|D_n - D_n*|``, ``|v_n| av_n`` and ``|S_n - S_n*|`` are all below tol.
-    ``stop_rel``: stop (peaks recorded so far) once every ``|dy_n - dy_n*|`` is below
-    ``stop_rel`` times the largest ``dy*``.
-    """
-    n = len(m)
-    dh = np.asarray(coef.dh, float)
-    q = np.zeros(n) if sqrt_rate is None else np.asarray(sqrt_rate, float)
-    lagged = q > 0
-    y = np.zeros(n)
-    v = np.zeros(n)
-    sl = dh.copy()
-    keys = ("dy", "s", "T", "V", "H", "c", "p", "G", "H0", "V0", "HA", "VA", "v")
-    peaks = {}
-
-    def quantities(yy, vv, ss):
-        f, _ = forces_lagged_s(coef, t1, np.concatenate([yy, [0.0]]), ss, lagged)
-        c = f["cos"] ** 2
-        p = f["sin"] * f["cos"]
-        G = f["W"] + f["Qx"]
-        return dict(dy=f["dy"], s=f["s"], T=f["T"], V=f["V"], H=f["H"], c=c, p=p, G=G,
-                    H0=np.atleast_1d(f["H0"]), V0=np.atleast_1d(f["V0"]),
-                    HA=np.atleast_1d(f["HA"]), VA=np.atleast_1d(f["VA"]), v=vv)
-
-    def upd(qq):
-        for k in keys:
-            a = np.abs(np.asarray(qq[k], float))
-            peaks[k] = a if k not in peaks else np.maximum(peaks[k], a)
-
-    def rhs(yy, vv, ss):
-        f, F = forces_lagged_s(coef, t1, np.concatenate([yy, [0.0]]), ss, lagged)
-        sg = np.hypot(dh, f["dy"])
-        ds = np.where(lagged, q * (sg ** 2 - ss ** 2), 0.0)
-        return vv, F / m - gamma * vv, ds
-
-    t = 0.0
-    upd(quantities(y, v, sl))
-    settle = None
-    steps = 0
-    if ref is not None:
-        s_ref = np.hypot(dh, ref[:-1] - ref[1:])
-    while t < t_max - 1e-12:
-        a1 = rhs(y, v, sl)
-        a2 = rhs(y + h / 2 * a1[0], v + h / 2 * a1[1], sl + h / 2 * a1[2])
-        a3 = rhs(y + h / 2 * a2[0], v + h / 2 * a2[1], sl + h / 2 * a2[2])
-        a4 = rhs(y + h * a3[0], v + h * a3[1], sl + h * a3[2])
-        y = y + h / 6 * (a1[0] + 2 * a2[0] + 2 * a3[0] + a4[0])
-        v = v + h / 6 * (a1[1] + 2 * a2[1] + 2 * a3[1] + a4[1])
-        sl = sl + h / 6 * (a1[2] + 2 * a2[2] + 2 * a3[2] + a4[2])
-        t += h
-        steps += 1
-        if not (np.all(np.isfinite(y)) and np.all(np.isfinite(v)) and np.all(np.isfinite(sl))):
-            return dict(t=t, peaks=peaks, settle=None, y=y, diverged=True, steps=steps)
-        if record:
-            upd(quantities(y, v, sl))
-        if ref is not None and stop_rel is not None:
-            yy = np.concatenate([y, [0.0]])
-            dref = ref[:-1] - ref[1:]
-            if np.max(np.abs((yy[:-1] - yy[1:]) - dref)) < stop_rel * np.max(np.abs(dref)):
-                break
-        if ref is not None and scales is not None:
-            ady, av, as_ = scales
-            yy = np.concatenate([y, [0.0]])
-            dD = np.abs((yy[:-1] - yy[1:]) - (ref[:-1] - ref[1:])) * ady
-            dv = np.abs(v) * av
-            dS = np.where(lagged, np.abs(sl - s_ref) * as_, 0.0)
-            if max(dD.max(), dv.max(), dS.max()) < tol_volts:
-                settle = t if settle is None else settle
-                if not record or t > 1.3 * settle + 10 * h:
-                    break
-            else:
-                settle = None
-    return dict(t=t, peaks=peaks, settle=settle, y=y, diverged=False, steps=steps)
+#: Candidate time scalings tried on the digital run, in order: (mass basis, damping ratio,
+#: step x sqrt(lambda_max)). Basis "eq": masses proportional to the stiffness at the
+#: equilibrium estimate; "max": to the larger of that and the stiffness of the vertical rope
+#: the run starts from (slack ropes are much stiffer at the start).
+CANDIDATES = {
+    "cascade": (("eq", 1.0, 1.5), ("eq", 0.8, 1.5), ("max", 0.8, 1.5), ("max", 1.0, 1.0),
+                ("max", 1.3, 0.7), ("max", 2.0, 0.5)),
+    "node": (("eq", 1.0, 1.8), ("eq", 2.0, 1.8), ("eq", 4.0, 1.8), ("max", 4.0, 1.0)),
+}
+#: Longest digital run tried (RK4 steps): a time scaling needing more is rejected.
+MAX_STEPS = 3000
 
 
 def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DIGITS,
-           omega_max=None):
+           omega_max=None, passes=4, relax_mode="cascade"):
     """Scale and time-scale the circuit for one case; returns a :class:`Design`.
 
     ``coef``/``t1`` override the case's coefficients (the 4-segment construction passes its
-    own). ``pot_digits=None`` leaves pot settings unrounded (an ideal dial)."""
+    own). ``pot_digits=None`` leaves pot settings unrounded (an ideal dial). ``relax_mode``:
+    ``cascade`` (default) or ``node`` (see :func:`coupling` and docs/phase1.md). The time
+    scaling is chosen among :data:`CANDIDATES` by the digital run (fewest steps that settle
+    without the rope going slack); for the chosen one the scaling is repeated (at most
+    ``passes`` times) until the digital run with the machine's own masses, damping and step
+    keeps every amplifier inside the reference."""
     nseg = int(segments or case.segments or 10)
     if coef is None:
         coef = ten_segment_coefficients(case, consts)
     t1 = float(case.t1_lb if t1 is None else t1)
     if coef.nseg != nseg:
         raise Phase1Error(f"coefficients have {coef.nseg} segments, the circuit {nseg}")
+    P = coupling(nseg, relax_mode)
     try:
         est = st.solve(coef, t1)
     except st.StaticsError as exc:
@@ -464,47 +522,100 @@ def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DI
     f = est.forces
     if np.any(f["V"] <= 0) or np.any(~np.isfinite(est.y)):
         raise Phase1Error("the estimate has a slack segment (vertical tension <= 0)")
-    N = nseg
-    dh = np.asarray(coef.dh, float)
-    # -- dynamics: masses proportional to the node stiffness (force scale) ------------------
-    J = jacobian(coef, t1, est.y[:-1])
-    d = -np.diag(J)
-    if np.any(d <= 0):
+    Jeq = jacobian_dy(coef, t1, f["dy"]) @ P
+    J0 = jacobian_dy(coef, t1, np.zeros(nseg)) @ P     # the vertical rope the run starts at
+    deq, d0 = -np.diag(Jeq), -np.diag(J0)
+    if np.any(deq <= 0):
         raise Phase1Error("the equilibrium estimate is not stable node by node (dF/dy >= 0)")
+    eq = _equilibrium_magnitudes(f)
+    best, why = None, []
+    for basis, zeta, hf in CANDIDATES[relax_mode]:
+        d = deq if basis == "eq" else np.maximum(deq, np.where(d0 > 0, d0, deq))
+        try:
+            lmin, lmax = _spectrum(Jeq, d)
+        except Phase1Error as exc:
+            why.append(str(exc))
+            continue
+        # digital run of the transient at omega0 = 1 (m = d): peaks of every variable
+        h1 = hf / math.sqrt(lmax)
+        sim = relax(coef, t1, d, _gamma(relax_mode, zeta, lmin, lmax), h1,
+                    t_max=min(200.0 / math.sqrt(lmin), MAX_STEPS * h1), mode=relax_mode,
+                    record=True, ref=est.y, stop_rel=1e-3)
+        if sim["diverged"]:
+            why.append(f"{basis}/{zeta}/{hf}: " + ("slack" if sim["slack"] else "diverged"))
+            continue
+        peaks = {k: np.maximum(sim["peaks"][k], eq[k]) for k in eq}
+        vhat = np.asarray(sim["peaks"]["v"], float)
+        dsg = None
+        try:
+            for _ in range(passes):
+                dsg = _design_pass(case, coef, t1, est, Jeq, d, zeta, hf, relax_mode, peaks,
+                                   vhat, pot_digits, omega_max, basis)
+                over = {k: v for k, v in expected_volts(dsg).items() if v > V_REF / 1.02}
+                if not over:
+                    break
+                pk2 = dsg.sim_peaks
+                peaks = {k: np.maximum(peaks[k], pk2[k]) for k in peaks}
+                vhat = np.maximum(vhat, np.asarray(pk2["v"], float) / dsg.omega0)
+            else:
+                dsg.notes.append("expected overloads: " + ", ".join(
+                    f"{k} {v:.1f} V" for k, v in sorted(over.items())))
+        except Phase1Error as exc:
+            why.append(f"{basis}/{zeta}/{hf}: {exc}")
+            continue
+        steps = dsg.duration / dsg.step
+        if best is None or (not dsg.notes and (best.notes or steps < best.duration / best.step)):
+            best = dsg
+        if not best.notes:
+            break       # the candidates are in order of speed: the first clean one is taken
+    if best is None:
+        raise Phase1Error("no time scaling relaxes this case to its equilibrium from the "
+                          "vertical rope (" + "; ".join(why[-3:]) + ")")
+    best.pot_digits = pot_digits
+    best.pots = pot_table(best, pot_digits)
+    return best
 
-    def spectrum(m):
-        ev = np.linalg.eigvals(np.diag(1.0 / m) @ J)
-        lam = -ev
-        if np.any(lam.real <= 0):
-            raise Phase1Error("the relaxation would not converge (an unstable node mode)")
-        return float(np.min(lam.real)), float(np.max(np.abs(lam)))
 
-    lmin, lmax = spectrum(d)
-    gamma1 = 2.0 * math.sqrt(lmin)
-    h1 = STEP_OMEGA / math.sqrt(lmax)
-    # digital run of the transient at omega0 = 1 (m = d): peaks of every variable
-    ref = est.y
-    sim = relax(coef, t1, d, gamma1, h1, t_max=40.0 / math.sqrt(lmin), record=True,
-                ref=est.y, stop_rel=1e-3)
-    if sim["diverged"]:
-        raise Phase1Error("the digital estimate of the relaxation diverged")
-    pk = sim["peaks"]
+def _gamma(mode, zeta, lmin, lmax):
+    """Rate damping K_R/m: node relaxation (a wide spectrum) damps its slowest mode with
+    ratio zeta; the cascade (every stage near omega0) damps its stiffest stage with zeta, so
+    that a stage whose mass was sized for the stiffer vertical rope is overdamped, not under."""
+    return 2.0 * zeta * math.sqrt(lmin if mode == "node" else lmax)
 
-    def peak(k):
-        eq = np.abs(np.asarray({"dy": f["dy"], "s": f["s"], "T": f["T"], "V": f["V"],
-                                "H": f["H"], "c": f["cos"] ** 2, "p": f["sin"] * f["cos"],
-                                "G": f["W"] + f["Qx"], "H0": np.atleast_1d(f["H0"]),
-                                "V0": np.atleast_1d(f["V0"]), "HA": np.atleast_1d(f["HA"]),
-                                "VA": np.atleast_1d(f["VA"])}[k], float))
-        return np.maximum(pk[k], eq)
 
+def _spectrum(J, m):
+    """(lambda_min, largest |lambda|) of the stiffness matrix ``-M^-1 J P`` (``J`` = J_dy P)
+    at the equilibrium: the slowest mode sets the damping, the fastest the step."""
+    lam = -np.linalg.eigvals(np.diag(1.0 / m) @ J)
+    if np.any(lam.real <= 0):
+        raise Phase1Error("the relaxation would not converge (an unstable node mode)")
+    return float(np.min(lam.real)), float(np.max(np.abs(lam)))
+
+
+def _equilibrium_magnitudes(f):
+    return {k: np.abs(np.asarray(v, float)) for k, v in dict(
+        dy=f["dy"], s=f["s"], T=f["T"], V=f["V"], H=f["H"], c=f["cos"] ** 2,
+        p=f["sin"] * f["cos"], G=f["W"] + f["Qx"], H0=np.atleast_1d(f["H0"]),
+        V0=np.atleast_1d(f["V0"]), HA=np.atleast_1d(f["HA"]),
+        VA=np.atleast_1d(f["VA"])).items()}
+
+
+def _design_pass(case, coef, t1, est, J, d, zeta, hf, mode, peaks, vhat, pot_digits,
+                 omega_max, basis="eq"):
+    """One scaling pass from the given peak magnitudes (problem units; velocities per unit
+    omega0) and masses proportional to ``d``. Returns a Design (without the pot table) with
+    ``sim_peaks`` of its own digital run."""
+    f = est.forces
+    N = coef.nseg
+    dh = np.asarray(coef.dh, float)
     kinds = _kinds(N)
+    U, L, w, wobj = (np.asarray(a, float) for a in (coef.U, coef.L, coef.w, coef.w_obj))
     # -- static scales ------------------------------------------------------------------------
-    Tmax = max(float(peak("T").max()), float(peak("V").max()), float(peak("V0").max()), t1)
+    Tmax = max(float(peaks["T"].max()), float(peaks["V"].max()), float(peaks["V0"].max()), t1)
     FS_T = nice_ceil(SIGNAL_MARGIN * Tmax, SERIES_FINE)
     aV = V_REF / FS_T
-    tan_pk = peak("dy") / dh
-    s_pk = peak("s")
+    tan_pk = peaks["dy"] / dh
+    s_pk = peaks["s"]
     segs = []
     for i in range(N):
         n = i + 1
@@ -516,23 +627,41 @@ def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DI
         else:
             kt = V_REF / nice_ceil(SIGNAL_MARGIN * max(tan_pk[i], 1e-4))
             as_ = V_REF / nice_ceil(SIGNAL_MARGIN * s_pk[i])
+            # H = D V / 100 must stay inside the reference too
+            if SIGNAL_MARGIN * float(peaks["H"][i]) * kt * aV / 100.0 > V_REF:
+                kt = V_REF / nice_ceil(SIGNAL_MARGIN * float(peaks["H"][i]) * aV)
             seg = Segment(n, "servo", dh[i], kt, as_, 50.0, -kt / 2.0, -as_, kt * aV / 100.0)
         segs.append(seg)
     # buoy and anchor horizontal components: their own scales, but no input gain above 10
-    FS_H0 = nice_ceil(max(SIGNAL_MARGIN * float(peak("H0").max()), V_REF / segs[0].sH / 10.0),
-                      SERIES_FINE)
-    FS_HA = nice_ceil(max(SIGNAL_MARGIN * float(peak("HA").max()), V_REF / segs[-1].sH / 10.0),
-                      SERIES_FINE)
-    G_pk = peak("G")
+    FS_H0 = nice_ceil(max(SIGNAL_MARGIN * float(peaks["H0"].max()),
+                          V_REF / segs[0].sH / 10.0,
+                          V_REF * U[0] / segs[0].cC / 10.0), SERIES_FINE)
+    FS_HA = nice_ceil(max(SIGNAL_MARGIN * float(peaks["HA"].max()),
+                          V_REF / segs[-1].sH / 10.0,
+                          V_REF * L[-1] / segs[-1].cC / 10.0), SERIES_FINE)
     aG = []
     for i in range(N + 1):
-        # load scale: aG = aV * r, r from 1-2-5, G_max * aG <= 100 / margin
-        r = nice_floor(max(V_REF / (SIGNAL_MARGIN * max(G_pk[i], 1e-6) * aV), 1.0),
-                       SERIES_RATIO)
+        # load scale: aG = aV r, r from 1-2-5, G_max aG <= 100 / margin, and no input of the
+        # load summer above gain 10 x pot 1.0
+        coeffs = []
+        if i >= 1:
+            coeffs += [0.5 * w[i - 1] / abs(segs[i - 1].sS), L[i - 1] / abs(segs[i - 1].sP)]
+        if i < N:
+            coeffs += [0.5 * w[i] / abs(segs[i].sS), U[i] / abs(segs[i].sP)]
+        if 1 <= i < N:
+            coeffs.append(wobj[i] / V_REF)
+        cmax = max(coeffs + [1e-30])
+        r = min(V_REF / (SIGNAL_MARGIN * max(float(peaks["G"][i]), 1e-6) * aV),
+                10.0 / (cmax * aV))
+        r = nice_floor(max(r, 1.0), SERIES_RATIO)
         aG.append(aV * r)
     # -- time scale ---------------------------------------------------------------------------
-    vhat = np.maximum(pk["v"], 1e-9 * max(1.0, float(np.abs(est.y).max())))
+    vhat = np.maximum(vhat, 1e-9 * max(1.0, float(np.abs(est.y).max())))
     k_ts = 1.0
+
+    def fed(j):
+        """Segments whose dy integrator node j's velocity integrator drives (0-based)."""
+        return [i for i in ((j - 1, j) if mode == "node" else (j,)) if 0 <= i < N]
 
     def node_scales(om):
         """Velocity scales for omega0 = om, or None if some node has no admissible scale:
@@ -544,7 +673,7 @@ def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DI
             sH_min = min(sg.sH for sg in adj)
             upper = min(V_REF / (VELOCITY_MARGIN * om * vhat[j]),
                         COEFF_TARGET * d[j] * sH_min * k_ts / om ** 2)
-            lower = max(sg.kt / (COEFF_TARGET * sg.dh * k_ts) for sg in adj)
+            lower = max(segs[i].kt / (COEFF_TARGET * segs[i].dh * k_ts) for i in fed(j))
             a = nice_floor(upper, SERIES_125)
             if a < lower:
                 return None
@@ -552,73 +681,108 @@ def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DI
         return np.array(av)
 
     grid = sorted({_clean(m_ * 10.0 ** e) for e in range(-3, 3) for m_ in SERIES_FINE})
-    omega0 = None
-    for om in grid:
-        if omega_max is not None and om > omega_max:
+    cap = omega_max
+    for _ in range(8):
+        omega0 = None
+        for om in grid:
+            if cap is not None and om > cap * (1 + 1e-9):
+                break
+            if node_scales(om) is not None:
+                omega0 = om
+        if omega0 is None:
+            raise Phase1Error("no time scale fits every node (velocity, force and dy "
+                              "coefficients)")
+        av = node_scales(omega0)
+        Bt = av * omega0 ** 2 / (d * k_ts)
+        nodes = []
+        for j in range(N):
+            adj = [segs[i] for i in (j - 1, j) if 0 <= i < N]
+            sH_min = min(s.sH for s in adj)
+            B = _exact_B(Bt[j] / sH_min, sH_min, [s.sH for s in adj], pot_digits)
+            nodes.append(Node(j, float(av[j]), B, av[j] / (B * k_ts), aG[j]))
+        nodes.append(Node(N, 0.0, 0.0, float("inf"), aG[N]))
+        m = np.array([nd.m for nd in nodes[:N]])
+        lmin, lmax = _spectrum(J, m)
+        gam = _gamma(mode, zeta, lmin, lmax)
+        if gam / k_ts <= 9.5:
             break
-        if node_scales(om) is not None:
-            omega0 = om
-    if omega0 is None:
-        raise Phase1Error("no time scale fits every node (velocity, force and dy coefficients)")
-    av = node_scales(omega0)
-    Bt = av * omega0 ** 2 / (d * k_ts)
-    nodes = []
-    for j in range(N):
-        adj = [segs[i] for i in (j - 1, j) if 0 <= i < N]
-        sH_min = min(s.sH for s in adj)
-        target = Bt[j] / sH_min
-        B = _exact_B(target, sH_min, [s.sH for s in adj], pot_digits)
-        m = av[j] / (B * k_ts)
-        nodes.append(Node(j, float(av[j]), B, m, aG[j]))
-    nodes.append(Node(N, 0.0, 0.0, float("inf"), aG[N]))
-    m = np.array([nd.m for nd in nodes[:N]])
-    lmin, lmax = spectrum(m)
-    gamma = 2.0 * math.sqrt(lmin)
-    # round the damping pot: gamma / k on gain 1 (or 10)
-    g_, p_ = gain_and_setting(gamma / k_ts, "damping")
+        cap = omega0 * 0.9 * 9.5 / (gam / k_ts)      # the damping pot: slow the machine down
+    g_, p_ = gain_and_setting(gam / k_ts, "damping")  # the dial
     gamma = _effective(g_, p_) * k_ts
-    step = nice_floor(STEP_OMEGA / math.sqrt(lmax), SERIES_FINE)
-    # square-root integrators (servo segments): rate 2 k r S / 100 about 1.1 omega_max, and
-    # h * rate <= 2 at the largest S (RK4 stays stable on the real axis up to 2.78)
-    sqrt_rate = {}
-    q = np.zeros(N)
-    for sg in segs:
-        if sg.kind != "servo":
-            continue
-        S_pk = sg.as_ * float(s_pk[sg.n - 1])
-        S_eq = sg.as_ * float(f["s"][sg.n - 1])
-        r = min(1.1 * math.sqrt(lmax) * V_REF / (2 * k_ts * S_eq),
-                2.0 * V_REF / (2 * k_ts * step * S_pk), 10.0)
-        r = nice_floor(r, SERIES_FINE)
-        sqrt_rate[sg.n] = r
-        q[sg.n - 1] = k_ts * r * sg.as_ / V_REF
-    # -- the digital run with the machine's own masses, damping and step ------------------------
+    step = nice_floor(hf / math.sqrt(lmax), SERIES_FINE)
     ady = np.array([s.ady for s in segs])
     as_arr = np.array([s.as_ for s in segs])
-    sim2 = relax(coef, t1, m, gamma, step, t_max=60.0 / math.sqrt(lmin), ref=ref,
-                 tol_volts=SETTLE_TOL * V_REF, scales=(ady, av, as_arr), record=True,
-                 sqrt_rate=q)
+    sim2 = None
+    for _ in range(4):
+        # square-root integrators (servo segments): rate 2 k r S / 100 about 1.1 x the fastest
+        # node mode, and h x rate <= 2 at the largest S (RK4 is stable up to 2.78 on the
+        # negative real axis)
+        sqrt_rate = {}
+        q = np.zeros(N)
+        for sg in segs:
+            if sg.kind != "servo":
+                continue
+            S_pk = sg.as_ * float(s_pk[sg.n - 1])
+            S_eq = sg.as_ * float(f["s"][sg.n - 1])
+            r = min(1.1 * math.sqrt(lmax) * V_REF / (2 * k_ts * S_eq),
+                    2.0 * V_REF / (2 * k_ts * step * S_pk), 10.0)
+            r = nice_floor(r, SERIES_FINE)
+            sqrt_rate[sg.n] = r
+            q[sg.n - 1] = k_ts * r * sg.as_ / V_REF
+        # the digital run with the machine's own masses, damping and step
+        sim2 = relax(coef, t1, m, gamma, step,
+                     t_max=min(300.0 / math.sqrt(lmin), MAX_STEPS * step), mode=mode,
+                     ref=est.y, tol_volts=SETTLE_TOL * V_REF, scales=(ady, av, as_arr),
+                     record=True, sqrt_rate=q)
+        if not sim2["diverged"] and sim2["settle"] is not None:
+            break
+        if sim2["slack"]:
+            break
+        step = nice_floor(0.7 * step, SERIES_FINE)      # unstable far from the estimate
     if sim2["diverged"] or sim2["settle"] is None:
-        raise Phase1Error("the digital estimate of the relaxation does not settle with the "
-                          "chosen masses and damping")
-    # peaks must fit the scales chosen above (the transient with the final masses differs
-    # from the first estimate only in time scale): check velocities, widen if needed
-    vpk2 = sim2["peaks"]["v"]
-    for j in range(N):
-        if vpk2[j] * nodes[j].av > V_REF / 1.05:
-            raise Phase1Error(f"node {j} velocity would reach {vpk2[j] * nodes[j].av:.0f} V")
+        raise Phase1Error("the digital estimate of the relaxation does not settle"
+                          + (" (the rope goes slack)" if sim2["slack"] else ""))
     settle = float(sim2["settle"])
     rec = step * max(1, int(round(1.0 / step))) if step < 1.0 else step
     duration = rec * math.ceil(1.25 * settle / rec + 4)
-    dsg = Design(case=case, coef=coef, t1=t1, nseg=N, estimate=est, aV=aV,
-                 aH0=V_REF / FS_H0, aHA=V_REF / FS_HA, segments=segs, nodes=nodes,
-                 gamma=gamma, omega0=omega0, time_scale=k_ts, step=step, duration=duration,
-                 record_interval=rec, settle_time=settle, lam=(lmin, lmax),
-                 sqrt_rate=sqrt_rate,
-                 peaks={k: np.asarray(v_).tolist() for k, v_ in sim2["peaks"].items()})
-    _check_peaks(dsg, sim2["peaks"], est)
-    dsg.pots = pot_table(dsg, pot_digits)
-    return dsg
+    pk2 = {k: np.asarray(v_, float) for k, v_ in sim2["peaks"].items()}
+    return Design(case=case, coef=coef, t1=t1, nseg=N, estimate=est, aV=aV,
+                  aH0=V_REF / FS_H0, aHA=V_REF / FS_HA, segments=segs, nodes=nodes,
+                  gamma=gamma, omega0=omega0, time_scale=k_ts, step=step, duration=duration,
+                  record_interval=rec, settle_time=settle, lam=(lmin, lmax),
+                  sqrt_rate=sqrt_rate, peaks={k: v_.tolist() for k, v_ in pk2.items()},
+                  sim_peaks=pk2, relax=mode, zeta=zeta, step_factor=hf, mass_basis=basis)
+
+
+def expected_volts(dsg, peaks=None):
+    """Largest |V| each amplifier is expected to reach (equilibrium or the digital run of the
+    transient), by signal name: the scaling check."""
+    pk = dsg.sim_peaks if peaks is None else peaks
+    eq = _equilibrium_magnitudes(dsg.estimate.forces)
+    P = {k: np.maximum(np.asarray(pk[k], float), eq[k]) for k in eq}
+    out = {}
+    N = dsg.N
+    for i, s in enumerate(dsg.segments):
+        n = i + 1
+        out[f"I{10 + n:02d}"] = P["dy"][i] * s.ady
+        out[f"V{n}"] = P["V"][i] * dsg.aV
+        if s.kind == "resolver":
+            out[f"SR{n}.r"] = P["s"][i] * s.ady
+            out[f"A{10 * n + 3:03d}"] = P["T"][i] * dsg.aV
+            out[f"SR{n}.c1_sin"] = P["H"][i] * dsg.aV
+        else:
+            out[f"I{20 + n:02d}"] = P["s"][i] * s.as_
+            out[f"SM{n}.out1"] = P["H"][i] * s.sH
+            out[f"A{10 * n + 5:03d}"] = P["p"][i] * abs(s.sP)
+    for j, nd in enumerate(dsg.nodes):
+        out[f"A{10 * j + 9:03d}"] = P["G"][j] * nd.aG
+        if j < N:
+            out[f"I{j + 1:02d}"] = np.asarray(pk["v"], float)[j] * nd.av
+    out["A008"] = float(P["H0"].max()) * dsg.aH0
+    out["A007"] = float(P["V0"].max()) * dsg.aV
+    out[f"A{10 * N + 8:03d}"] = float(P["HA"].max()) * dsg.aHA
+    out[f"A{10 * N + 1:03d}"] = float(P["VA"].max()) * dsg.aV
+    return {k: float(v) for k, v in out.items()}
 
 
 def _exact_B(target, sH_primary, sHs, digits):
@@ -646,26 +810,6 @@ def _exact_B(target, sH_primary, sHs, digits):
         if best is None:
             best = B
     return best
-
-
-def _check_peaks(dsg, pk, est):
-    """Every variable's expected peak within the reference (the scaling was done from the
-    first estimate; the final transient is the same shape at another time scale)."""
-    f = est.forces
-    bad = []
-    N = dsg.N
-    for i, s in enumerate(dsg.segments):
-        checks = [("D", max(pk["dy"][i], abs(f["dy"][i])) * s.ady),
-                  ("V", max(pk["V"][i], f["V"][i]) * dsg.aV)]
-        if s.kind == "resolver":
-            checks += [("r", max(pk["s"][i], f["s"][i]) * s.ady), ("T", pk["T"][i] * dsg.aV)]
-        else:
-            checks += [("S", max(pk["s"][i], f["s"][i]) * s.as_), ("H", pk["H"][i] * s.sH)]
-        for name, volts in checks:
-            if volts > V_REF:
-                bad.append(f"{name}{s.n} {volts:.1f} V")
-    if bad:
-        dsg.notes.append("expected overloads: " + ", ".join(bad))
 
 
 # ==============================================================================================
@@ -716,7 +860,7 @@ def pot_table(dsg, digits=POT_DIGITS):
         s = seg(n)
         put(_pid(n, 6), s.kt / (s.dh * dsg.time_scale * dsg.nodes[n - 1].av),
             f"-v{n - 1} into dy{n}")
-        if n < N:
+        if n < N and dsg.relax == "node":
             put(_pid(n, 7), s.kt / (s.dh * dsg.time_scale * dsg.nodes[n].av), f"v{n} into dy{n}")
     # load summers G_n = w_n s_n/2 + w_(n+1) s_(n+1)/2 + W_obj,n + L_n p_n + U_(n+1) p_(n+1)
     for n in range(0, N + 1):
@@ -817,6 +961,48 @@ NODE_TEMPLATE = """\
       - "A{10*n+1:03d} -> A{10*n+2:03d}"
       - "A{10*n+2:03d} -> A{10*(n+1)+1:03d}.in1"
 """
+
+CASCADE_NOTE = """\
+    note: >-
+      Node n (1..N-1) of Figure 24, cascade relaxation. Velocity integrator I(n+1) carries
+      -u_n: m_n u_n' = F_n - K_R,n u_n with F_n = H_n - H_(n+1) + L_n cos^2 th_n + U_(n+1)
+      cos^2 th_(n+1) (eq 1 with rate damping), and u_n is the rate of the segment below the
+      node: I(11+n) integrates it into D_(n+1) = kt tan th_(n+1) (the unbalance at node n
+      swings the rope above the segment below it; see docs/phase1.md). I(10+n) holds D_n of
+      the segment above, driven by the node above. A(10n+9) sums the node's load G_n = W_n +
+      Q_xn (eqs 6, 9), A(10n+1) gives V_(n+1) = V_n - G_n (eq 3) and A(10n+2) its negative
+      for the next stage. The segment templates plug H, cos^2, s and sin cos of the segments
+      above and below into pots 1-4, 8, 9, 11, 12."""
+
+
+def node_template(mode):
+    """The node template's text: ``node`` relaxation (eq 1 literally: I(10+n) integrates
+    v_(n-1) - v_n) or ``cascade`` (I(10+n) integrates u_(n-1) only; no inverter, no pot 7)."""
+    if mode == "node":
+        return NODE_TEMPLATE
+    lines = NODE_TEMPLATE.split("\n")
+    out = []
+    skip_note = False
+    for line in lines:
+        if line.startswith("    note: >-"):
+            out.extend(CASCADE_NOTE.split("\n"))
+            skip_note = True
+            continue
+        if skip_note:
+            if line.startswith("      ") and not line.startswith("      \""):
+                continue
+            skip_note = False
+        if ('"A{10*n:03d}": {type: inverter' in line or "P{100*n+7:04d}" in line):
+            continue
+        line = line.replace(" s7,", "").replace(" g7,", "")
+        line = line.replace('note: "-v_{n}"', 'note: "-u_{n}, the rate of segment {n+1}"')
+        line = line.replace('note: "-v_{n-1} into D_{n}"', 'note: "-u_{n-1} into D_{n}"')
+        line = line.replace(', in2: "=g7"', "")
+        line = line.replace("I{n+1:02d} -> P{100*n+5:04d}, A{10*n:03d}",
+                            "I{n+1:02d} -> P{100*n+5:04d}")
+        out.append(line)
+    return "\n".join(out)
+
 
 RESOLVER_TEMPLATE = """\
   segment_resolver:
@@ -968,6 +1154,9 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
         f"= -T_A sin)")
     add(f"# Time scale: node masses m_n (lb s^2/ft) = "
         + ", ".join(f"{nd.m:.4g}" for nd in dsg.nodes[:N]))
+    add(f"# Relaxation: {dsg.relax} (docs/phase1.md); masses from the "
+        f"{'equilibrium' if dsg.mass_basis == 'eq' else 'larger of equilibrium and start'} "
+        f"stiffness; damping ratio {dsg.zeta:g} on the slowest mode")
     add(f"#   rate damping K_R,n = {dsg.gamma:.4g} m_n /s; omega0 {dsg.omega0:g} rad/s; "
         f"slowest/fastest node mode {math.sqrt(dsg.lam[0]):.4g}/{math.sqrt(dsg.lam[1]):.4g} "
         f"rad/s")
@@ -983,7 +1172,7 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
     add(f"  FS_T: {_num(V_REF / dsg.aV)}      # lb per reference (tension scale)")
     add(f"  B0: {_num(dsg.nodes[0].B)}      # V/s per lb into the node-0 velocity integrator")
     add("templates:")
-    lines.extend(NODE_TEMPLATE.rstrip("\n").split("\n"))
+    lines.extend(node_template(dsg.relax).rstrip("\n").split("\n"))
     if "resolver" in kinds[1:]:
         lines.extend(RESOLVER_TEMPLATE.rstrip("\n").split("\n"))
     if "servo" in kinds:
@@ -991,9 +1180,10 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
     add("instances:")
     inner = list(range(1, N))
     cols = {"n": inner}
-    for k in range(1, 14):
+    ks = [k for k in range(1, 14) if k != 7 or dsg.relax == "node"]
+    for k in ks:
         cols[f"s{k}"] = [pots[_pid(n, k)]["setting"] for n in inner]
-    for k in range(1, 14):
+    for k in ks:
         cols[f"g{k}"] = [pots[_pid(n, k)]["gain"] for n in inner]
     add("  - template: node")
     for key, vals in cols.items():
@@ -1020,12 +1210,13 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
     add(f"  P0002: {{type: pot, setting: {sv('P0002')}, note: \"-H_1 into node 0\"}}")
     add(f"  P0004: {{type: pot, setting: {sv('P0004')}, note: \"U_1 cos^2 th_1 into node 0\"}}")
     add(f"  P0005: {{type: pot, setting: {sv('P0005')}, note: \"rate damping\"}}")
-    add(f"  P0015: {{type: pot, setting: \"=round(DB * B0 / {100 * g15}, 4)\", "
+    rnd = (lambda e: f"round({e}, {dsg.pot_digits})") if dsg.pot_digits else (lambda e: e)
+    add(f"  P0015: {{type: pot, setting: \"={rnd(f'DB * B0 / {100 * g15}')}\", "
         f"note: \"buoy drag D_B into node 0\"}}")
     add("  SR1: {type: resolver, mode: inverse, note: \"theta_1, s_1; cup1 T_1; cup2 REF\"}")
     add(f"  P0120: {{type: pot, setting: {sv('P0120')}, note: \"dh_1 on x\"}}")
-    add("  P0121: {type: pot, setting: \"=round(T1 / FS_T, 4)\", note: \"T_1, the chosen "
-        "tension, on cup 1\"}")
+    add(f"  P0121: {{type: pot, setting: \"={rnd('T1 / FS_T')}\", note: \"T_1, the chosen "
+        f"tension, on cup 1\"}}")
     add("  SM1: {type: servo_multiplier, note: \"shaft 100 cos th_1\"}")
     add("  A014: {type: inverter, note: \"-H_1\"}")
     add("  A015: {type: inverter, note: \"-100 sin cos th_1\"}")
@@ -1320,28 +1511,31 @@ def reduce_printout(text):
 # Whole cases, the report's table, CSV, reference pages
 # ==============================================================================================
 
-def run_case(case, consts=None, *, shape="machine", pot_digits=POT_DIGITS, file="<phase1>"):
+def run_case(case, consts=None, *, shape="machine", pot_digits=POT_DIGITS, file="<phase1>",
+             relax_mode="cascade"):
     """A case on the machine, 10 or 4 segments (``case.segments``). The 4-segment circuit is
     built from a 10-segment shape: ``shape="machine"`` runs the 10-segment circuit first (as
     the report plotted its 10-segment solutions), ``"direct"`` takes the direct solve.
     Returns the :class:`MachineRun` (with ``.shape_run`` for the 10-segment run, if any)."""
     consts = consts or constants()
     if int(case.segments) == 10:
-        dsg = design(case, consts, pot_digits=pot_digits)
+        dsg = design(case, consts, pot_digits=pot_digits, relax_mode=relax_mode)
         run = run_design(dsg, file=file)
         run.shape_run = None
         return run
     c10 = dataclasses.replace(case, segments=10)
     shape_run = None
     if shape == "machine":
-        shape_run = run_case(c10, consts, pot_digits=pot_digits, file=file)
+        shape_run = run_case(c10, consts, pot_digits=pot_digits, file=file,
+                             relax_mode=relax_mode)
         sol = solution_from_table(shape_run.table, shape_run.design.coef, case.t1_lb)
     elif shape == "direct":
         sol = design_estimate(c10, consts)
     else:
         raise Phase1Error(f"shape {shape!r} is not machine or direct", field="--shape")
     coef4, t14 = four_segment_coefficients(case, consts, sol)
-    dsg = design(case, consts, segments=4, coef=coef4, t1=t14, pot_digits=pot_digits)
+    dsg = design(case, consts, segments=4, coef=coef4, t1=t14, pot_digits=pot_digits,
+                 relax_mode=relax_mode)
     run = run_design(dsg, file=file)
     run.shape_run = shape_run
     return run

@@ -89,12 +89,13 @@ def check_agreement(run):
         if abs(got - value) > TOL * fs[key]:
             bad.append(f"{key}: machine {got:.6g}, direct {value:.6g}, FS {fs[key]:.6g}")
     assert not bad, "readings off by more than 0.1 % of full scale: " + "; ".join(bad)
-    # (2) every column of the reduced table within 0.1 % of the column's largest value
+    # (2) every column of the reduced table within 0.1 % of its full scale: the column's
+    # largest value (y, length, tension) or the quadrant (angles)
     ref = st.reduce_table(dsg.estimate)
     for name in ("y", "length", "tension", "theta_deg"):
         m = np.asarray(getattr(run.table, name), float)
         e = np.asarray(getattr(ref, name), float)
-        scale = float(np.max(np.abs(e)))
+        scale = 90.0 if name == "theta_deg" else float(np.max(np.abs(e)))
         err = float(np.max(np.abs(m - e)))
         assert err <= TOL * scale, f"{name}: off by {err:.4g} (full scale {scale:.4g})"
     assert abs(run.table.t_anchor - ref.t_anchor) <= TOL * float(np.max(ref.tension))
