@@ -19,10 +19,11 @@ def load(path, set=None):  # noqa: A002  (the CLI's --set)
     return load_patch(path, overrides=set)
 
 
-def compile(patch):  # noqa: A001
-    """Compile a loaded patch to a Program (graph, loops, order, state layout)."""
-    from .engine import compile_patch
-    return compile_patch(patch)
+def compile(patch, fast=False):  # noqa: A001
+    """Compile a loaded patch to a Program (graph, loops, order, state layout); ``fast``: to
+    a FastProgram (one generated array program, the same ``run``)."""
+    from .engine import compile_fast, compile_patch
+    return compile_fast(patch) if fast else compile_patch(patch)
 
 
 def check(patch):
@@ -31,10 +32,17 @@ def check(patch):
     return check_patch(patch)
 
 
-def run(patch, method=None, step=None):
-    """Compile and run a patch; returns a Result (``result.t``, ``result.signal(name)``)."""
-    return compile(patch).run(method=method, step=step)
+def run(patch, method=None, step=None, fast=True):
+    """Compile and run a patch; returns a Result (``result.t``, ``result.signal(name)``).
+    ``fast=False`` runs the reference (component-by-component) path."""
+    return compile(patch, fast=fast).run(method=method, step=step)
 
 
-__all__ = ["load", "compile", "check", "run", "AnalogsimError", "PatchError", "MachineError",
+def run_batch(patches, method=None, step=None):
+    """Run patches of one structure (different settings) together; one Result per patch."""
+    from .engine import run_batch as _run_batch
+    return _run_batch(patches, method=method, step=step)
+
+
+__all__ = ["load", "compile", "check", "run", "run_batch", "AnalogsimError", "PatchError", "MachineError",
            "LoopError", "RunError"]

@@ -87,11 +87,12 @@ def summary_lines(patch, result):
 
 
 def cmd_run(args):
-    from .engine import compile_patch
+    from .engine import compile_fast, compile_patch
     from .recorders import write_all
     patch = _load(args)
     patch.machine.check_fits(patch)
-    result = compile_patch(patch).run(method=args.method)
+    program = compile_patch(patch) if getattr(args, "reference", False) else compile_fast(patch)
+    result = program.run(method=args.method)
     if args.out:
         with OutputDir(args.out) as tmp:
             write_all(result, tmp)
@@ -136,6 +137,8 @@ def build_parser():
     common(sp)
     sp.add_argument("--out", help="folder for traces.csv, stripchart.png, xy.png, printout.txt")
     sp.add_argument("--method", choices=["rk4", "adaptive"], help="integration method")
+    sp.add_argument("--reference", action="store_true",
+                    help="run the reference (component-by-component) path, not the compiled one")
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("check", help="validate, inventory and static check")

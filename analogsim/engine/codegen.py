@@ -144,6 +144,29 @@ class EmitContext:
         return f"_np.interp({v}, {xp}, {fp})"
 
 
+def _defining_class(comp, name):
+    for cls in type(comp).__mro__:
+        if name in cls.__dict__:
+            return cls
+    return None
+
+
+def has_template(comp, template, method):
+    """True when ``comp.<template>`` describes ``comp.<method>``: the template is defined no
+    higher in the class tree than the method (a subclass that overrides ``output`` without
+    its own ``emit`` falls back to calling ``output``), and a method patched on the instance
+    has a template patched with it."""
+    from ..component import Component
+    if template in comp.__dict__:
+        return True
+    if method in comp.__dict__:
+        return False
+    ct, cm = _defining_class(comp, template), _defining_class(comp, method)
+    if ct is None or ct is Component:
+        return False
+    return cm is None or issubclass(ct, cm)
+
+
 class CodeGen:
     """Source of the array program of one compiled Program (one case), scalar or batch."""
 
@@ -160,7 +183,13 @@ class CodeGen:
         self.loops = []  # (index, group, member slots, limits, linear)
         self._layout()
         self._emit_all()
-        self.source = self._functions()
+        self._source = None
+
+    @property
+    def source(self):
+        if self._source is None:
+            self._source = self._functions()
+        return self._source
 
     # -- registries ----------------------------------------------------------------------------
     def param(self, block, key, value):
@@ -181,7 +210,9 @@ class CodeGen:
         """Text and structural arrays: equal keys run in one batch."""
         arrays = tuple((k, tuple(np.asarray(v).tolist())) for k, v in sorted(self.arrays.items()))
         fb = tuple((k, type(c).__name__) for k, c in sorted(self.fallback.items()))
-        return (self.source, arrays, fb)
+        text = (tuple(self.body), tuple(self.gdefs), tuple(self.dlines), tuple(self.dexpr),
+                tuple(self.rlines), tuple(self.rexpr), tuple(self.param_keys), self.watch)
+        return (text, arrays, fb)
 
     # -- layout --------------------------------------------------------------------------------
     def _layout(self):
@@ -234,7 +265,8 @@ class CodeGen:
         """(lines, expressions) of a block's outputs ("o"), derivatives ("d"), resets ("r")."""
         ctx = self._ctx(b, kind)
         method = {"o": "emit", "d": "emit_deriv", "r": "emit_reset"}[kind]
-        exprs = getattr(b.comp, method)(ctx)
+        plain = {"o": "output", "d": "deriv", "r": "reset_state"}[kind]
+        exprs = getattr(b.comp, method)(ctx) if has_template(b.comp, method, plain) else None
         n = len(b.out_slots) if kind == "o" else b.nx
         if exprs is None:
             return self._fallback(b, {"o": "_fbo", "d": "_fbd", "r": "_fbr"}[kind], kind)
