@@ -62,15 +62,27 @@ def _helpers(gen, N):
             np.maximum(a, lo, out=a)
             np.minimum(a, hi, out=a)
 
+    # every state limited, symmetrically: one reduction tells whether any sits at a limit
+    symmetric = has_lim and len(gen.slim) == gen.nstate and \
+        all(a == -b for _, a, b in gen.slim)
+    hmin = min(b for _, _, b in gen.slim) if has_lim else math.inf
+    tmp = np.empty((gen.nstate, N))
+
+    def at_limit(x):
+        if symmetric:
+            np.abs(x, out=tmp)
+            return tmp.max() >= hmin
+        return True
+
     def _clampd(x, k):
-        if has_lim:
+        if has_lim and at_limit(x):
             up, down = x >= hi, x <= lo
             if up.any() or down.any():
                 k[(up & (k > 0)) | (down & (k < 0))] = 0.0
 
     def _spush(x, k, h, t, sf, so, mask=None):
         """Lamp the integrators held at their swing while pushed on; clamp the derivative."""
-        if has_lim:
+        if has_lim and at_limit(x):
             up, down = x >= hi, x <= lo
             if up.any() or down.any():
                 push = (up & (k > 0)) | (down & (k < 0))
@@ -131,7 +143,7 @@ def _helpers(gen, N):
     return {
         "_clamp": _clamp, "_clampd": _clampd, "_spush": _spush, "_lfirst": _lfirst,
         "_lstepb": _lstepb, "_differ": _differ, "_rec": _rec, "_rows": rows,
-        "_LIMMIN": float(limc.min()) if len(limc) else math.inf,
+        "_LIMMIN": float(limc.min()) if len(limc) else math.inf, "_LIMC": limc,
         "_fbo": lambda c, t, u, x: call(c, "output", t, u, x),
         "_fbd": lambda c, t, u, x: call(c, "deriv", t, u, x),
         "_fbr": lambda c, t, u, x: call(c, "reset_state", t, u, x),

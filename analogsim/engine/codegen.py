@@ -72,6 +72,83 @@ _FUNCS = {
 }
 
 
+# -- interval analysis: which limits can never act ----------------------------------------------
+_UNB = (-math.inf, math.inf)
+
+
+def _iv_mul(a, b):
+    with np.errstate(all="ignore"):
+        c = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]
+    if any(math.isnan(v) for v in c):
+        return _UNB
+    return (min(c), max(c))
+
+
+def interval(expr, env):
+    """Bounds of a generated expression from bounds of its names (None: unknown -> unbounded).
+
+    Float rounding is monotone, so bounds computed with the same operations on the endpoints
+    hold for the rounded values too."""
+    import ast
+
+    def ev(n):
+        if isinstance(n, ast.Constant) and isinstance(n.value, (int, float)) and \
+                not isinstance(n.value, bool):
+            return (float(n.value), float(n.value))
+        if isinstance(n, ast.Name):
+            return env.get(n.id) or _UNB
+        if isinstance(n, ast.UnaryOp) and isinstance(n.op, ast.USub):
+            lo, hi = ev(n.operand)
+            return (-hi, -lo)
+        if isinstance(n, ast.BinOp):
+            a, b = ev(n.left), ev(n.right)
+            if a == _UNB or b == _UNB:
+                return _UNB
+            if isinstance(n.op, ast.Add):
+                return (a[0] + b[0], a[1] + b[1])
+            if isinstance(n.op, ast.Sub):
+                return (a[0] - b[1], a[1] - b[0])
+            if isinstance(n.op, ast.Mult):
+                return _iv_mul(a, b)
+            if isinstance(n.op, ast.Div) and b[0] == b[1] and b[0] != 0.0:
+                return _iv_mul(a, (1.0 / b[0], 1.0 / b[0])) if abs(b[0]) in (1.0, 2.0, 4.0) \
+                    else (min(a[0] / b[0], a[1] / b[0]), max(a[0] / b[0], a[1] / b[0]))
+            return _UNB
+        if isinstance(n, ast.IfExp):
+            a, b = ev(n.body), ev(n.orelse)
+            return (min(a[0], b[0]), max(a[1], b[1]))
+        if isinstance(n, ast.Compare):
+            return (0.0, 1.0)
+        if isinstance(n, ast.Call):
+            f = ast.unparse(n.func)
+            if f in ("_m.sin", "_m.cos", "_np.sin", "_np.cos"):
+                return (-1.0, 1.0)
+            if f in ("abs", "_np.abs"):
+                lo, hi = ev(n.args[0])
+                m = max(abs(lo), abs(hi))
+                return (0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi)), m)
+            if f == "_np.where":
+                a, b = ev(n.args[1]), ev(n.args[2])
+                return (min(a[0], b[0]), max(a[1], b[1]))
+            if f in ("_np.minimum", "_np.maximum", "min", "max"):
+                a, b = ev(n.args[0]), ev(n.args[1])
+                if f in ("_np.minimum", "min"):
+                    return (min(a[0], b[0]), min(a[1], b[1]))
+                return (max(a[0], b[0]), max(a[1], b[1]))
+            if f in ("_m.atan2", "_np.arctan2"):
+                return (-math.pi, math.pi)
+            return _UNB
+        return _UNB
+
+    try:
+        lo, hi = ev(ast.parse(expr, mode="eval").body)
+    except (SyntaxError, ValueError, TypeError, ZeroDivisionError, OverflowError):
+        return _UNB
+    if math.isnan(lo) or math.isnan(hi):
+        return _UNB
+    return (lo, hi)
+
+
 class EmitContext:
     """What a component template sees: names of its inputs, states, parameters; helpers."""
 
@@ -177,6 +254,7 @@ class CodeGen:
         self.watch = watch_slot
         self.param_keys = []  # (component, key) of each p<i>
         self.param_values = []
+        self.param_bounds = {}  # p<i> -> declared (lo, hi) of the setting
         self._pindex = {}
         self.arrays = {}  # name -> np.ndarray (structure)
         self.fallback = {}  # "_C<bi>" -> component
@@ -198,6 +276,11 @@ class CodeGen:
             self._pindex[k] = len(self.param_keys)
             self.param_keys.append(k)
             self.param_values.append(float(value))
+            spec = getattr(block.comp, "PARAMS", {}).get(key)
+            lo = getattr(spec, "lo", None)
+            hi = getattr(spec, "hi", None)
+            self.param_bounds[f"p{self._pindex[k]}"] = (
+                -math.inf if lo is None else float(lo), math.inf if hi is None else float(hi))
         return f"p{self._pindex[k]}"
 
     def array(self, block, values):
@@ -286,25 +369,50 @@ class CodeGen:
             return f"s{slot} = _np.fmin(_np.fmax({r}, -{L}), {L})"
         return f"s{slot} = _np.minimum(_np.maximum({r}, -{L}), {L})"
 
+    def _block_lines(self, b, env):
+        """A plain block's statements; a limit its output provably never reaches is left out
+        (``env``: bounds of the names so far, extended here)."""
+        lines, exprs = self.out_exprs[id(b)]
+        out = list(lines)
+        for ln in lines:
+            name, _, expr = ln.partition(" = ")
+            env[name] = interval(expr, env)
+        single = len(b.out_slots) == 1
+        for slot, lim, e in zip(b.out_slots, b.limits, exprs):
+            slot = int(slot)
+            iv = interval(e, env)
+            if np.isfinite(lim):
+                out.append(f"r{slot} = {e}")
+                if -lim <= iv[0] and iv[1] <= lim:
+                    out.append(f"s{slot} = r{slot}")
+                    env[f"s{slot}"] = iv
+                else:
+                    out.append(self._clip_line(slot, lim, single))
+                    env[f"s{slot}"] = (max(iv[0], -lim), min(iv[1], lim))
+            else:
+                out.append(f"s{slot} = {e}")
+                env[f"s{slot}"] = iv
+        return out
+
+    def param_bounds_all(self):
+        return self.param_bounds
+
     def _emit_all(self):
         prog = self.prog
-        body, gdefs = [], []
         self.out_exprs = {}
         for b in prog.blocks:
             self.out_exprs[id(b)] = self._emit(b, "o")
+        body, gdefs = [], []
+        bodyc = []  # the same, for states known to lie within their limits (clamped)
+        env = dict(self.param_bounds_all())
+        envc = dict(env)
+        for j in self.limited_state:
+            envc[f"x{j}"] = (self.state_lo[j], self.state_hi[j])
         for gi, g in enumerate(prog.groups):
             if not g.loop:
                 b = g.blocks[0]
-                lines, exprs = self.out_exprs[id(b)]
-                body += lines
-                single = len(b.out_slots) == 1
-                for slot, lim, e in zip(b.out_slots, b.limits, exprs):
-                    slot = int(slot)
-                    if np.isfinite(lim):
-                        body.append(f"r{slot} = {e}")
-                        body.append(self._clip_line(slot, lim, single))
-                    else:
-                        body.append(f"s{slot} = {e}")
+                body += self._block_lines(b, env)
+                bodyc += self._block_lines(b, envc)
                 continue
             # an algebraic loop. Its unknowns are the member outputs that members read (the
             # reference iterates on every member output; the others follow from these, so the
@@ -342,9 +450,15 @@ class CodeGen:
             if self.scalar:
                 gdefs += self._s_loop_solver(gi, len(unknowns), limits, linear, len(passive))
                 solver = f"_S{gi}(_t)"
-            body.append("(" + "".join(f"r{s}, " for s in slots) + "), (" +
-                        "".join(f"s{s}, " for s in slots) + f") = {solver}")
+            line = ("(" + "".join(f"r{s}, " for s in slots) + "), (" +
+                    "".join(f"s{s}, " for s in slots) + f") = {solver}")
+            body.append(line)
+            bodyc.append(line)
+            for s_, lim in zip(slots, limits):
+                for e in (env, envc):
+                    e[f"s{s_}"] = (-lim, lim)
         self.body = body
+        self.bodyc = bodyc
         self.gdefs = gdefs
         # derivatives and RESET values
         dlines, dexpr = [], ["0.0"] * self.nstate
@@ -563,7 +677,7 @@ class CodeGen:
                 out.append(f"_t = {tt}")
             for j in range(ns):
                 out += self._s_clampx(j, f"b{j} + {hname} * k{stage - 1}_{j}", f"x{j}")
-            out += self.body
+            out += self.bodyc
             out += self._s_lamp_stage()
             out += self._s_stage_derivs(stage, hold, False)
         for j in range(ns):
@@ -609,7 +723,7 @@ class CodeGen:
             f += ind(self._s_rk4_step(hold), 3)
             f.append("            t1 = _t")
             f += [f"            x{j} = n{j}" for j in range(ns)]
-            f += ind(self.body, 3)
+            f += ind(self.bodyc, 3)
             nb = [f"n{j}" for j in range(ns)]
             chk = nb + [f"s{i}" for i in range(1, self.nslot)]
             if chk:
@@ -628,7 +742,7 @@ class CodeGen:
             f += [f"            b{j} = n{j}" for j in range(ns)]
             f += ["        t = tg", "        if t != t1:", "            _t = t"]
             f += [f"            x{j} = b{j}" for j in range(ns)]
-            f += ind(self.body, 3)
+            f += ind(self.bodyc, 3)
             f.append("        REC.append((t, " + "".join(f"s{i}, " for i in range(1, self.nslot))
                      + "))")
             f.append("        tp = tg")
@@ -658,7 +772,7 @@ class CodeGen:
                                              for m, a in enumerate(DP_A[i]) if a)
                     f += ind(self._s_clampx(j, expr, f"x{j}"), 1)
                 f.append(f"    _t = t + {lit(DP_C[i])} * h")
-                f += ind(self.body, 1)
+                f += ind(self.bodyc, 1)
                 f += ind(self._s_lamp_stage(), 1)
                 f += ind(self._s_stage_derivs(i, hold, False, save=(i == 0)), 1)
             src += f
@@ -669,7 +783,7 @@ class CodeGen:
         if ns:
             f.append(f"    {xs} = X")
         f.append("    _t = t1")
-        f += ind(self.body, 1)
+        f += ind(self.bodyc, 1)
         f += ind(self._s_lamp_step("t0", "t1"), 1)
         f += ind(self._s_lamps_store(), 1)
         f.append(f"    return {self._signals()}")
@@ -703,8 +817,8 @@ class CodeGen:
         if not self.lim:
             return []
         out = [f"_RL[{k}] = r{slot}" for k, (slot, _) in enumerate(self.lim)]
-        out += ["_np.abs(_RL, out=_AB)",
-                "if _AB.max() > _LIMMIN or _PV.max() > _LIMMIN:",
+        out += ["_np.abs(_RL, out=_AB)", "_np.maximum(_AB, _PV, out=_RL)",
+                "if _RL.max() > _LIMMIN:",
                 f"    _lstepb(_AB, _PV, _OV, _FI, {t0}, {t1}, {mask})"]
         out.append("_np.copyto(_PV, _AB)" if mask == "None" else
                    f"_np.copyto(_PV, _AB, where={mask})")
@@ -728,10 +842,28 @@ class CodeGen:
                 f"_RL = _np.empty(({len(self.lim)}, _N))",
                 f"_AB = _np.empty(({len(self.lim)}, _N))"]
 
-    def _b_rk4_step(self, hold):
+    def _b_stage_peaks(self, k):
+        """Stage k of an RK4 step: peaks now; first times are settled at the step point."""
+        if not self.lim:
+            return []
+        out = [f"_RL[{i}] = r{slot}" for i, (slot, _) in enumerate(self.lim)]
+        out += [f"_np.abs(_RL, out=_AB{k})", f"_np.maximum(_PK, _AB{k}, out=_PK)"]
+        return out
+
+    def _b_step_firsts(self):
+        """At the step point: a lamp not yet lit whose peak passed its limit in this step gets
+        the time of the first stage that passed it (runner._Lamps.stage, in stage order)."""
+        if not self.lim:
+            return []
+        return ["if (_PK > _LIMX).any():",
+                "    _lfirst(_AB1, _FI, t)", "    _lfirst(_AB2, _FI, t + hh)",
+                "    _lfirst(_AB3, _FI, t + hh)", "    _lfirst(_AB4, _FI, t + hs)",
+                "    _LIMX = _np.where(_np.isnan(_FI), _LIMC, _INF)"]
+
+    def _b_rk4_step(self, hold, deferred=False):
         ns = self.nstate
         out = []
-        out += self._b_lamp_stage()
+        out += self._b_stage_peaks(1) if deferred else self._b_lamp_stage()
         out += self._b_derivs(hold, "_K1")
         if ns:
             out.append("_spush(_B, _K1, hs, _t, _SF, _SO)")
@@ -743,8 +875,8 @@ class CodeGen:
                 out += [f"_np.multiply(_K{stage - 1}, {hname}, out=_XS)",
                         "_np.add(_B, _XS, out=_XS)", "_clamp(_XS)"]
                 out += self._b_unpack("_XS")
-            out += self.body
-            out += self._b_lamp_stage()
+            out += self.bodyc
+            out += self._b_stage_peaks(stage) if deferred else self._b_lamp_stage()
             out += self._b_derivs(hold, f"_K{stage}")
             if ns:
                 out.append(f"_clampd(_XS, _K{stage})")
@@ -778,16 +910,20 @@ class CodeGen:
         for hold in (0, 1):
             f = self._prologue(f"seg_rk4_{hold}", "t, grid, hsteps, X, P, LS, REC")
             f += ind(self._b_lamps_load() + alloc, 1)
+            if self.lim:
+                f += [f"    _AB{k} = _np.empty(({len(self.lim)}, _N))" for k in range(1, 5)]
+                f.append("    _LIMX = _np.where(_np.isnan(_FI), _LIMC, _INF)")
             f += ["    _B = X", "    _t = t"]
             f += ind(self._b_unpack("_B"), 1)
             f += ind(self.body, 1)
             f += ["    t1 = t", "    for _gi in range(len(grid)):", "        tg = grid[_gi]",
                   "        for hs in hsteps[_gi]:", "            hh = hs / 2",
                   "            h6 = hs / 6"]
-            f += ind(self._b_rk4_step(hold), 3)
+            f += ind(self._b_rk4_step(hold, deferred=True), 3)
             f.append("            t1 = _t")
             f += ind(self._b_unpack("_NB"), 3)
-            f += ind(self.body, 3)
+            f += ind(self.bodyc, 3)
+            f += ind(self._b_step_firsts(), 3)
             chk = [f"s{i}" for i in range(1, self.nslot)]
             cond = "_np.isfinite(_NB).all()"
             if chk:
@@ -799,7 +935,7 @@ class CodeGen:
             f += ["            t = t1", "            _B = _NB"]
             f += ["        t = tg", "        if _differ(t1, tg):", "            _t = t"]
             f += ind(self._b_unpack("_B"), 3)
-            f += ind(self.body, 3)
+            f += ind(self.bodyc, 3)
             f.append("        REC.append(_rec(t, " +
                      self._tuple(f"s{i}" for i in range(1, self.nslot)) + "))")
             f.append("    return 0, t, _B")
@@ -816,7 +952,7 @@ class CodeGen:
                 f.append("    _clamp(_XS)")
                 f.append(f"    _t = t + {lit(DP_C[i])} * h")
                 f += ind(self._b_unpack("_XS"), 1)
-                f += ind(self.body, 1)
+                f += ind(self.bodyc, 1)
                 f += ind(self._b_lamp_stage(), 1)
                 f.append(f"    _K{i} = _np.empty(({ns}, _N))")
                 f += ind(self._b_derivs(hold, f"_K{i}"), 1)
@@ -833,7 +969,7 @@ class CodeGen:
         f += ind(self._b_lamps_load(), 1)
         f += ind(self._b_unpack("X"), 1)
         f.append("    _t = t1")
-        f += ind(self.body, 1)
+        f += ind(self.bodyc, 1)
         f += ind(self._b_lamp_step("t0", "t1", "mask"), 1)
         f.append(f"    return {self._signals()}")
         src += f
