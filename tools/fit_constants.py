@@ -83,9 +83,9 @@ class Model:
         self.prof_ropes = sorted({(p.profile, p.rope) for p in pages})
         self.carry = parse_carry(args.carry)
         names = [f"w:{r}" for r in ROPES]
-        names += [f"A:{k:g}" for k in self.knots_a]
+        names += [f"A{i}:{k:g}" for i, k in enumerate(self.knots_a)]
         if not args.fix_b:
-            names += [f"B:{k:g}" for k in self.knots_b]
+            names += [f"B{i}:{k:g}" for i, k in enumerate(self.knots_b)]
         if args.buoy_drag == "group":
             names += ["DB:%d/%s/%d" % g for g in self.groups]
         elif args.buoy_drag == "rope":
@@ -109,11 +109,11 @@ class Model:
             if kind == "w":
                 v.append(np.log({"STEEL_0.5": 0.4, "NYLON_0.5": 0.01, "GLASS_0.5": 0.08,
                                  "NYLON_2": 0.15}[key]))
-            elif kind == "A":
+            elif kind.startswith("A"):
                 x = float(key)
                 v.append(np.sqrt(np.interp(x, [0, 300, 900, 2250, 4500, 18000],
                                            [3.0, 2.9, 1.8, 0.8, 0.05, 0.0])))
-            elif kind == "B":
+            elif kind.startswith("B"):
                 v.append(np.sqrt(0.5 if float(key) <= 500 else 0.05))
             elif kind == "DB":
                 parts = key.split("/")
@@ -133,11 +133,12 @@ class Model:
     def unpack(self, p):
         d = dict(zip(self.names, p))
         w = {r: float(np.exp(d[f"w:{r}"])) for r in ROPES}
-        va = np.array([d[f"A:{k:g}"] ** 2 for k in self.knots_a])
+        va = np.array([d[f"A{i}:{k:g}"] ** 2 for i, k in enumerate(self.knots_a)])
         if self.args.fix_b:
             kb, vb = fixed_b(self.args.fix_b)
         else:
-            kb, vb = self.knots_b, np.array([d[f"B:{k:g}"] ** 2 for k in self.knots_b])
+            kb, vb = self.knots_b, np.array([d[f"B{i}:{k:g}"] ** 2
+                                             for i, k in enumerate(self.knots_b)])
         carry = [dict(c) for c in self.carry]
         for i, c in enumerate(carry):
             if c.get("fit"):
@@ -245,8 +246,9 @@ class Model:
             db_s = np.array([idx.get(f"S:{pg.rope}", -1) for pg in self.pages])
             db_sfix = np.array([{"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0}.get(pg.rope, 1.0)
                                 for pg in self.pages])
-        a_idx = np.array([idx[f"A:{k:g}"] for k in self.knots_a])
-        b_idx = None if a.fix_b else np.array([idx[f"B:{k:g}"] for k in self.knots_b])
+        a_idx = np.array([idx[f"A{i}:{k:g}"] for i, k in enumerate(self.knots_a)])
+        b_idx = None if a.fix_b else np.array([idx[f"B{i}:{k:g}"]
+                                               for i, k in enumerate(self.knots_b)])
         b_fix = None if not a.fix_b else np.asarray(fixed_b(a.fix_b)[1], float)
         # observations, scales and weights, (pages, 11) arrays
         obs = {k: np.full((P, 11), np.nan) for k in ("y", "tension", "theta", "length")}
@@ -329,7 +331,8 @@ class Model:
 
     def tables(self, p):
         coef, t1 = self.batch(p)
-        y = st.march(coef, t1, slack="clip")
+        info = {}
+        y = st.march(coef, t1, slack="clip", info=info)
         f = st.forces(y, coef, t1)
         s = f["s"]
         length = np.concatenate([np.cumsum(s[..., ::-1], -1)[..., ::-1],
@@ -338,7 +341,7 @@ class Model:
         tension = np.concatenate([np.hypot(H0, f["V0"])[..., None], f["T"]], -1)
         theta = np.degrees(np.concatenate([np.arctan2(H0, f["V0"])[..., None],
                                            np.arctan2(f["H"], f["V"])], -1))
-        return dict(y=y, length=length, tension=tension, theta=theta,
+        return dict(y=y, length=length, tension=tension, theta=theta, deficit=info["deficit"],
                     ta=np.hypot(f["HA"], f["VA"]), tha=np.degrees(np.arctan2(f["HA"], f["VA"])))
 
     def residuals_batch(self, p):
@@ -353,6 +356,9 @@ class Model:
         for k, j in (("ta", 1), ("tha", 2)):
             m = q["awt"][k] > 0
             r.append((q["awt"][k] * (t[k] - np.nan_to_num(q["anc"][k])) / sc[:, j])[:, m])
+        # a page the model cannot hold in equilibrium at its T1: penalise the force shortfall
+        # (percent of T1) so that the fit moves back to where the rope can reach the anchor
+        r.append(self.args.w_deficit * t["deficit"] / q["t1"] * 100.0)
         r = np.concatenate(r + [self.regularisation(p)], 1)
         return np.where(np.isfinite(r), r, 1e3)
 
@@ -599,6 +605,9 @@ def main(argv=None):
     ap.add_argument("--w-length", type=float, default=0.3)
     ap.add_argument("--qx-lower-sign", type=int, default=1, choices=(1, -1))
     ap.add_argument("--max-nfev", type=int, default=300)
+    ap.add_argument("--w-deficit", type=float, default=20.0,
+                    help="weight of the equilibrium shortfall of pages with no solution")
+    ap.add_argument("--stage2-nfev", type=int, default=60)
     ap.add_argument("--smooth", type=float, default=2.0,
                     help="weight of the current profiles' second-difference penalty")
     ap.add_argument("--slack-deg", type=float, default=60.0,
@@ -624,7 +633,7 @@ def main(argv=None):
     print(f"stage 1 (without slack pages {slack}): weighted cost {cost:.4g}")
     args.page_weight = pw
     model = Model(pages, args)
-    x, cost = least_squares(model.residuals, x, args.max_nfev, model.jacobian)
+    x, cost = least_squares(model.residuals, x, args.stage2_nfev, model.jacobian)
     consts = model.constants(x)
     u = model.unpack(x)
     print("rope weight in water (lb/ft):", {k: round(v, 5) for k, v in u["w"].items()})

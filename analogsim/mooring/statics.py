@@ -537,7 +537,7 @@ def _node_angle(R, B, k, slack="nan"):
     return np.where(ok, u, np.nan)
 
 
-def march(coef: Coefficients, t1, *, slack="raise"):
+def march(coef: Coefficients, t1, *, slack="raise", info=None):
     """Exact equilibrium by marching the node balances from the buoy down; returns ``y`` (N+1).
 
     Node 0 (eq 16): ``T1 sin th1 = D_B + U_1 cos^2 th1``. Node n (n = 1..N-1): with ``H_n, V_n``
@@ -549,6 +549,8 @@ def march(coef: Coefficients, t1, *, slack="raise"):
     ``slack``: what to do if some node has no root (a slack rope that would reach the bottom):
     ``"raise"`` :class:`StaticsError`, ``"nan"`` return NaN offsets for that case, ``"clip"``
     take the steepest angle the node can hold and go on (continuous residuals for fitting only).
+    ``info`` (a dict) receives ``deficit``: per case, the summed horizontal force (lb) by which
+    the nodes without a root exceed what they can hold (0 for a proper equilibrium).
     """
     dh = np.asarray(coef.dh, float)
     U, L, w = np.asarray(coef.U, float), np.asarray(coef.L, float), np.asarray(coef.w, float)
@@ -558,6 +560,7 @@ def march(coef: Coefficients, t1, *, slack="raise"):
     t1b = np.broadcast_to(np.asarray(t1, float), shape[:-1])
     n = shape[-1]
     u = np.empty(shape)
+    deficit = np.zeros(shape[:-1])
     u[..., 0] = _top_angle(t1b, np.broadcast_to(coef.d_b, shape[:-1]), U[..., 0],
                            slack == "raise")
     c = 1.0 / np.sqrt(1.0 + u[..., 0] ** 2)
@@ -571,6 +574,10 @@ def march(coef: Coefficients, t1, *, slack="raise"):
              - coef.qx_lower_sign * L[..., j] * sj * cj)
         k = 0.5 * w[..., j + 1] * dh[..., j + 1]
         uj = _node_angle(A + U[..., j + 1], B, k, slack)
+        if info is not None:
+            qj = np.sqrt(1.0 + uj * uj)
+            short = np.maximum(A + U[..., j + 1] - uj * (B - k * qj), 0.0)
+            deficit = deficit + np.where(np.isfinite(short), short, 0.0)
         if slack == "raise" and np.any(~np.isfinite(uj)):
             raise StaticsError(f"no equilibrium at node {j + 1}: the rope cannot reach the "
                                "anchor depth (tension too low: it would lie on the bottom)")
@@ -580,6 +587,8 @@ def march(coef: Coefficients, t1, *, slack="raise"):
         H = uj * V
     dy = dh * u
     y = np.concatenate([np.cumsum(dy[..., ::-1], -1)[..., ::-1], np.zeros(shape[:-1] + (1,))], -1)
+    if info is not None:
+        info["deficit"] = deficit
     return y
 
 
