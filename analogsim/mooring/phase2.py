@@ -1,0 +1,838 @@
+"""Phase II of TR65-79 on the machine: the Figure 29 node circuit, generated as a patch.
+
+The perturbation model (:mod:`analogsim.mooring.dynamics`, ``docs/phase2-model.md``) gives
+every coefficient (:class:`~analogsim.mooring.dynamics.CaseModel`); this module turns one case
+and one wave (height, period) into a PACE 231-R patch (templates: the node circuit written
+once, instantiated per moving node, and the segment difference summers), chooses amplitude
+and time scales as a programmer would, runs the machine to its steady periodic state (whole
+wave periods in OPERATE until two successive periods' node loops agree), and reduces the X-Y
+record of the last period to the report's "Motions of nodes" table and the strip chart of
+tensions to the tension table.  ``docs/phase2.md`` describes the circuit.
+
+Signs.  Every amplifier inverts; the circuit is arranged so that every pot is positive.  Node n
+carries the sign alpha_n = (-1)^(n+1) (alternating along the rope):
+
+=============  =================================  ==========================================
+amplifier      output (volts)                     inputs
+=============  =================================  ==========================================
+A(10n)   Ay    +alpha s_a y''_n                   4 tension pots, Qy, loop pot K/J from A(10n+3)
+A(10n+1) Ax    -alpha s_a x''_n                   4 tension pots, Qx, loop pot K/I from A(10n+2)
+A(10n+2)       -alpha s_a y''_n                   inverter of Ay
+A(10n+3)       +alpha s_a x''_n                   inverter of Ax
+I(4n-3)        +alpha s_v y._n                    A(10n+2)
+I(4n-2)        -alpha s_d y'_n                    I(4n-3)
+I(4n-1)        -alpha s_v x._n                    A(10n+3)
+I(4n)          +alpha s_d x'_n                    I(4n-1)
+A(10n+6)       +alpha s_v x._n                    inverter of I(4n-1)
+A(10n+4) VN    -alpha s_w V_N                     I(4n-3) (gain 1), A(10n+6) pot tan phi, V_c
+A(10n+5) VT    -alpha s_w V_T                     I(4n-1) (gain 1), I(4n-3) pot tan phi, V_c
+SQ(2n-1)       -alpha s_DN D_N                    abs_square of VN
+SQ(2n)         -alpha s_DT D_T                    abs_square of VT
+A(10n+9)       +alpha s_DN D_N                    inverter of SQ(2n-1)
+A(10n+7) Qy    -alpha s_Qy Q'_y                   SQ(2n-1), SQ(2n), rest drag
+A(10n+8) Qx    +alpha s_Qx Q'_x                   A(10n+9), SQ(2n), rest drag
+A(100+2n-1)    -alpha_n s_dd (y'_(n-1) - y'_n)    segment n: I(4n-6), I(4n-2) (gain r)
+A(100+2n)      -alpha_n s_dd (x'_n - x'_(n-1))    segment n: I(4n), I(4n-4) (gain r)
+A(130+n)       +alpha_n s_T T'_n                  the two differences of segment n
+=============  =================================  ==========================================
+
+with s_w = s_v / cos(phi_n) (the cos phi inputs of VN and VT are then plain gain-1 cords).
+The constants (current V_c, rest-state drag) come from ungrounded pots across +REF/-REF.
+The buoy (node 0) is a ``sine_cosine`` resolver at the wave frequency whose radius winding is
+fed by a start-up ramp that saturates at the reference after ``RAMP_PERIODS`` periods.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AnalogsimError
+from . import dynamics as dyn
+
+PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
+
+SERIES_125 = (1.0, 2.0, 5.0)
+V_REF = 100.0
+#: programmer's margin on the estimated peaks (the peak is put at 100/MARGIN volts)
+MARGIN = 1.25
+POT_DIGITS = 4
+#: start-up: the buoy's ellipse grows linearly over this many wave periods
+RAMP_PERIODS = 2
+#: convergence: the last two periods' loops agree within this fraction of each node's major axis
+TOL = 0.005
+MAX_PERIODS = 80
+MIN_PERIODS = RAMP_PERIODS + 3
+#: records per wave period (the X-Y reduction samples)
+NREC = 128
+BETAS = tuple(m * 10.0 ** k for k in range(-1, 3) for m in SERIES_125)
+
+
+class Phase2Error(AnalogsimError):
+    """A Phase II machine problem (scaling, case, convergence)."""
+
+
+# ----------------------------------------------------------------------------------------------
+# Scaling helpers
+# ----------------------------------------------------------------------------------------------
+def _clean(v):
+    return float(f"{v:.12g}")
+
+
+def nice_floor(x, series=SERIES_125):
+    """Largest value of ``series`` x 10^k that is <= x (x > 0)."""
+    x = float(x)
+    if not (x > 0 and math.isfinite(x)):
+        raise Phase2Error(f"cannot scale a magnitude of {x!r}")
+    e = math.floor(math.log10(x))
+    best = None
+    for k in (e - 1, e, e + 1):
+        for m in series:
+            v = m * 10.0 ** k
+            if v <= x * (1 + 1e-12):
+                best = v
+    return _clean(best)
+
+
+def gain_and_setting(k, what, digits=POT_DIGITS):
+    """A coefficient k = gain x pot (gain 1 or 10, pot in [0, 1], rounded to the dial)."""
+    if not math.isfinite(k) or k < -1e-12:
+        raise Phase2Error(f"{what}: coefficient {k!r} is negative or not finite (sign error)")
+    k = max(k, 0.0)
+    if k > 10.0 * (1 + 1e-9):
+        raise Phase2Error(f"{what}: coefficient {k:.4g} exceeds gain 10 x pot 1.0 (rescale)")
+    if k > 1.0 + 1e-12:
+        return 10, round(k / 10.0, digits)
+    return 1, round(min(k, 1.0), digits)
+
+
+def const_setting(volts, gain=1):
+    """Ungrounded pot between +REF (in) and -REF (low) giving ``volts`` at a gain-``gain`` input:
+    out = -100 + 200 a."""
+    v = volts / gain
+    if abs(v) > V_REF * (1 + 1e-9):
+        raise Phase2Error(f"constant {volts:.4g} V exceeds the reference at gain {gain}")
+    return round((1.0 + v / V_REF) / 2.0, POT_DIGITS + 1)
+
+
+# ----------------------------------------------------------------------------------------------
+# The design
+# ----------------------------------------------------------------------------------------------
+@dataclass
+class Scales:
+    """Amplitude scales (volts per problem unit) and the time scale of one patch."""
+
+    s_d: float            # V/ft, node displacements x', y'
+    ry: np.ndarray        # gains of the y-difference summers (segment n): s_ddy = ry s_d
+    rx: np.ndarray        # gains of the x-difference summers
+    s_v: float            # V/(ft/s), node velocities
+    s_a: float            # V/(ft/s^2), node accelerations
+    beta: float           # machine seconds per problem second
+    g_pos: int            # gain of the position integrators (s_d = g_pos beta s_v)
+    g_vel: int            # gain of the velocity integrators (s_v = g_vel beta s_a)
+    s_w: np.ndarray       # V/(ft/s) of the V_N, V_T summers, per node (s_v / cos phi)
+    s_Qy: np.ndarray      # V/lb of the drag summers, per node
+    s_Qx: np.ndarray
+    g_Qy: np.ndarray      # gain of the Qy -> Ay input (exact: no pot)
+    g_Qx: np.ndarray
+    s_T: dict             # V/lb of the tension outputs, segment -> scale
+    design_height: float
+    estimates: dict = field(default_factory=dict)
+
+    @property
+    def s_ddy(self):
+        return self.ry * self.s_d
+
+    @property
+    def s_ddx(self):
+        return self.rx * self.s_d
+
+
+@dataclass
+class Design:
+    case: str
+    segments: int
+    height: float
+    period: float
+    cm: dyn.CaseModel
+    scales: Scales
+    steps_per_period: int
+    nrec: int = NREC
+
+    @property
+    def N(self):
+        return self.segments
+
+    @property
+    def M(self):
+        return self.segments - 1
+
+    @property
+    def alpha(self):
+        return np.array([(-1.0) ** (n + 1) for n in range(self.N + 1)])
+
+    @property
+    def machine_period(self):
+        return self.scales.beta * self.period
+
+    @property
+    def step(self):
+        return self.machine_period / self.steps_per_period
+
+
+def case_model(case, segments=10, height=0.0, period=16.0):
+    """The CaseModel the machine implements (the node-1 higher-order terms are not patched)."""
+    case = str(case).upper()
+    if case not in "ABCDEFGHIJKL" or len(case) != 1:
+        raise Phase2Error(f"case must be one of A..L, got {case!r}", field="--case")
+    if segments not in (10, 4):
+        raise Phase2Error(f"segments must be 10 or 4, got {segments!r}", field="--segments")
+    return dyn.build_case_model(case, segments, height=height, period=period,
+                                node1_higher_order=False, ramp_periods=float(RAMP_PERIODS))
+
+
+def prerun_peaks(cm: dyn.CaseModel) -> dict:
+    """The digital pre-run: peaks of every machine variable over the steady period of the
+    direct model (RK4 shooting, ``dynamics.run_periodic``), per node / per segment."""
+    cm = cm.with_excitation(ramp_periods=0.0)
+    run = dyn.run_periodic(cm)
+    M = cm.M
+    X, Y = run.x[:, :, 0], run.y[:, :, 0]
+    xd, yd = run.xd[:, :, 0], run.yd[:, :, 0]
+    st = np.concatenate([X[:, 1:-1], Y[:, 1:-1], xd, yd], axis=1)      # (nt, 4M)
+    acc = np.array([dyn.rhs_fast(t, s, cm) for t, s in zip(run.t, st)])
+    xdd, ydd = acc[:, 2 * M:3 * M], acc[:, 3 * M:]
+    sp, cp = np.sin(cm.phi), np.cos(cm.phi)
+    yr = yd - cm.Vc
+    VN = yr * cp + xd * sp
+    VT = yr * sp - xd * cp
+    DN, DT = cm.kN * np.abs(VN) * VN, cm.kT * np.abs(VT) * VT
+    qx, qy = dyn.drag_perturbation(cm, xd.T, yd.T)
+    dY = Y[:, :-1] - Y[:, 1:]
+    dX = X[:, 1:] - X[:, :-1]
+    pk = lambda a, ax=0: np.max(np.abs(a), axis=ax)   # noqa: E731
+    return {"disp": float(max(pk(X).max(), pk(Y).max())), "vel": np.maximum(pk(xd), pk(yd)),
+            "VN": pk(VN), "VT": pk(VT), "acc": np.maximum(pk(xdd), pk(ydd)),
+            "DN": pk(DN), "DT": pk(DT), "Qx": pk(qx, 1), "Qy": pk(qy, 1),
+            "dY": pk(dY), "dX": pk(dX), "Tp": pk(run.Tp[:, :, 0]),
+            "run": run}
+
+
+def design(case, height, period, segments=10, *, design_height=None, cm=None, peaks=None):
+    """Scale the circuit of one case for waves of ``design_height`` (default ``height``) and
+    set the buoy for ``height``.
+
+    Displacements: the quick estimate H/2 (the buoy's vertical half-axis), raised to the
+    pre-run's largest node excursion; velocities: H pi / period + the largest current, raised
+    to the pre-run's relative velocities; accelerations, drag forces, differences, tensions:
+    the digital pre-run (the direct model's harmonic-balance solution at ``design_height``)."""
+    Hd = float(design_height if design_height is not None else height)
+    cm_run = cm if cm is not None else case_model(case, segments, height, period)
+    cm_d = cm_run.with_excitation(height=Hd, period=period)
+    pk = peaks if peaks is not None else prerun_peaks(cm_d)
+    M, N = cm_run.M, cm_run.N
+    lim = V_REF / MARGIN
+    cphi = np.cos(cm_run.phi)
+    disp = max(Hd / 2, pk["disp"])
+    s_d = nice_floor(lim / disp)
+    vq = Hd * math.pi / period + float(np.max(np.abs(cm_run.Vc)))
+    # velocity scale: integrator outputs (|x.|, |y.|) and the V_N, V_T summers (s_w = s_v/cos phi)
+    vneed = max(vq, float(np.max(pk["vel"])), float(np.max(np.maximum(pk["VN"], pk["VT"]) / cphi)))
+    sv_max = lim / vneed
+    sa_max = lim / float(np.max(pk["acc"]))
+    # difference summers: gain 10 where the segment's difference stays small (per direction)
+    ry = np.ones(N + 1, int)
+    rx = np.ones(N + 1, int)
+    ry[1:] = np.where(10 * s_d * pk["dY"] <= lim, 10, 1)
+    rx[1:] = np.where(10 * s_d * pk["dX"] <= lim, 10, 1)
+    sdy, sdx = ry * s_d, rx * s_d
+    # the tension pots (s_a a_n / (J_n s_dd) ...) must stay within gain 10 x pot 1
+    a, b, c = cm_run.a, cm_run.b, cm_run.c
+    kq = np.concatenate([a[1:-1] / sdy[1:-1], a[2:] / sdy[2:], b[1:-1] / sdx[1:-1], b[2:] / sdx[2:]]
+                        ) / np.tile(cm_run.J, 4)
+    kr = np.concatenate([b[1:-1] / sdy[1:-1], b[2:] / sdy[2:], c[1:-1] / sdx[1:-1], c[2:] / sdx[2:]]
+                        ) / np.tile(cm_run.I, 4)
+    sa_max = min(sa_max, 10.0 / max(float(kq.max()), float(kr.max())))
+    # time scale and integrator gains: s_v = s_d / (g_pos beta), s_a = s_v / (g_vel beta)
+    best = None
+    for beta in BETAS:
+        for gp in (10, 1):
+            for gv in (10, 1):
+                sv = s_d / (gp * beta)
+                sa = sv / (gv * beta)
+                if sv > sv_max * (1 + 1e-9) or sa > sa_max * (1 + 1e-9):
+                    continue
+                score = min(sv / sv_max, sa / sa_max)
+                key = (round(score, 9), round(sv / sv_max + sa / sa_max, 9), -beta)
+                if best is None or key > best[0]:
+                    best = (key, beta, gp, gv, sv, sa)
+    if best is None:
+        raise Phase2Error("no time scale fits the velocity and acceleration ranges")
+    _, beta, gp, gv, s_v, s_a = best
+    s_v, s_a = _clean(s_v), _clean(s_a)
+    s_w = s_v / cphi
+    # drag summers: the Qy/Qx -> Ay/Ax cords are plain gains (1 or 10), no pot
+    sphi = np.sin(cm_run.phi)
+    dq = V_REF * np.maximum(cm_run.kN, cm_run.kT) / s_w ** 2       # drag pots x s_Q
+    g_Qy = np.where((s_a / cm_run.J * pk["Qy"] <= lim) & (s_a / cm_run.J * dq <= 10), 1, 10)
+    g_Qx = np.where((s_a / cm_run.I * pk["Qx"] <= lim) & (s_a / cm_run.I * dq <= 10), 1, 10)
+    s_Qy = s_a / (cm_run.J * g_Qy)
+    s_Qx = s_a / (cm_run.I * g_Qx)
+    which = {1, (N + 1) // 2, N}
+    s_T = {n: nice_floor(lim / max(float(pk["Tp"][n - 1]), 1.0)) for n in sorted(which)}
+    est = {"displacement_ft": disp, "velocity_quick_ft_s": vq, "velocity_ft_s": vneed,
+           "acceleration_ft_s2": float(np.max(pk["acc"])),
+           "difference_y_ft": pk["dY"].tolist(), "difference_x_ft": pk["dX"].tolist(),
+           "tension_lb": {n: float(pk["Tp"][n - 1]) for n in sorted(which)}}
+    sc = Scales(s_d=s_d, ry=ry, rx=rx, s_v=s_v, s_a=s_a, beta=beta, g_pos=gp, g_vel=gv, s_w=s_w,
+                s_Qy=s_Qy, s_Qx=s_Qx, g_Qy=g_Qy.astype(int), g_Qx=g_Qx.astype(int), s_T=s_T,
+                design_height=Hd, estimates=est)
+    P, n = dyn._period_steps(cm_run.with_excitation(height=max(float(height), Hd)))
+    n = int(math.ceil(n / NREC) * NREC)
+    return Design(str(case).upper(), N, float(height), float(period), cm_run, sc, n)
+
+
+# ----------------------------------------------------------------------------------------------
+# The patch
+# ----------------------------------------------------------------------------------------------
+NODE_TEMPLATE = """\
+  node:
+    note: >-
+      Figure 29, the n-th node circuit (n = 1..N-1). Mass matrix eq 40 as an algebraic loop:
+      A(10n) forms y'' = (Fy' - K x'')/J, A(10n+1) forms x'' = (Fx' - K y'')/I, each fed from
+      the other's inverter through a pot (K/J, K/I). Tension forces eqs 72-74 from the
+      segment differences above (n) and below (n+1); drag eqs 52-60 through two diode
+      squarers (|V|V) with constant phi_n; the rest-state current and drag from ungrounded
+      pots across the reference.
+    parameters: [n, gp, gv, gy, gx, kj, ki, ay1, ay2, by1, by2, bx1, bx2, cx1, cx2,
+                 tn, vcn, vct, qyn, qyt, qy0, qxn, qxt, qx0, gqn, gqt, gyn, gyt, gxn, gxt, gt]
+    components:
+      "A{10*n:03d}": {type: summer, gains: {in1: "=gy", in2: "=gy", in3: "=gy", in4: "=gy", in5: "=gqn"}, note: "+a y''_{n} (Ay)"}
+      "A{10*n+1:03d}": {type: summer, gains: {in1: "=gx", in2: "=gx", in3: "=gx", in4: "=gx", in5: "=gqt"}, note: "-a x''_{n} (Ax)"}
+      "A{10*n+2:03d}": {type: inverter, note: "-a y''_{n}"}
+      "A{10*n+3:03d}": {type: inverter, note: "+a x''_{n}"}
+      "I{4*n-3:02d}": {type: integrator, ic: 0, gains: {in1: "=gv"}, note: "+a y._{n}"}
+      "I{4*n-2:02d}": {type: integrator, ic: 0, gains: {in1: "=gp"}, note: "-a y'_{n}"}
+      "I{4*n-1:02d}": {type: integrator, ic: 0, gains: {in1: "=gv"}, note: "-a x._{n}"}
+      "I{4*n:02d}": {type: integrator, ic: 0, gains: {in1: "=gp"}, note: "+a x'_{n}"}
+      "A{10*n+6:03d}": {type: inverter, note: "+a x._{n}"}
+      "A{10*n+4:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_N{n}"}
+      "A{10*n+5:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_T{n}"}
+      "SQ{2*n-1:02d}": {type: squarer, function: abs_square, note: "-a D_N{n}"}
+      "SQ{2*n:02d}": {type: squarer, function: abs_square, note: "-a D_T{n}"}
+      "A{10*n+9:03d}": {type: inverter, note: "+a D_N{n}"}
+      "A{10*n+7:03d}": {type: summer, gains: {in1: "=gyn", in2: "=gyt"}, note: "-a Qy'_{n}"}
+      "A{10*n+8:03d}": {type: summer, gains: {in1: "=gxn", in2: "=gxt"}, note: "+a Qx'_{n}"}
+      "P{100*n+1:04d}": {type: pot, setting: "=kj", note: "K/J node {n}"}
+      "P{100*n+2:04d}": {type: pot, setting: "=ki", note: "K/I node {n}"}
+      "P{100*n+3:04d}": {type: pot, setting: "=ay1", note: "a_{n}/J"}
+      "P{100*n+4:04d}": {type: pot, setting: "=ay2", note: "a_{n+1}/J"}
+      "P{100*n+5:04d}": {type: pot, setting: "=by1", note: "b_{n}/J"}
+      "P{100*n+6:04d}": {type: pot, setting: "=by2", note: "b_{n+1}/J"}
+      "P{100*n+7:04d}": {type: pot, setting: "=bx1", note: "b_{n}/I"}
+      "P{100*n+8:04d}": {type: pot, setting: "=bx2", note: "b_{n+1}/I"}
+      "P{100*n+9:04d}": {type: pot, setting: "=cx1", note: "c_{n}/I"}
+      "P{100*n+10:04d}": {type: pot, setting: "=cx2", note: "c_{n+1}/I"}
+      "P{100*n+11:04d}": {type: pot, setting: "=tn", note: "tan phi_{n} into V_N"}
+      "P{100*n+12:04d}": {type: pot, setting: "=tn", note: "tan phi_{n} into V_T"}
+      "P{100*n+13:04d}": {type: pot, setting: "=vcn", grounded: false, note: "V_c cos phi"}
+      "P{100*n+14:04d}": {type: pot, setting: "=vct", grounded: false, note: "V_c sin phi"}
+      "P{100*n+15:04d}": {type: pot, setting: "=qyn", note: "D_N cos phi into Qy"}
+      "P{100*n+16:04d}": {type: pot, setting: "=qyt", note: "D_T sin phi into Qy"}
+      "P{100*n+17:04d}": {type: pot, setting: "=qy0", grounded: false, note: "rest drag Qy"}
+      "P{100*n+18:04d}": {type: pot, setting: "=qxn", note: "D_N sin phi into Qx"}
+      "P{100*n+19:04d}": {type: pot, setting: "=qxt", note: "D_T cos phi into Qx"}
+      "P{100*n+20:04d}": {type: pot, setting: "=qx0", grounded: false, note: "rest drag Qx"}
+    wires:
+      # mass-matrix loop
+      - "A{10*n:03d} -> A{10*n+2:03d}"
+      - "A{10*n+1:03d} -> A{10*n+3:03d}"
+      - "A{10*n+3:03d} -> P{100*n+1:04d}"
+      - "P{100*n+1:04d} -> A{10*n:03d}.in6"
+      - "A{10*n+2:03d} -> P{100*n+2:04d}"
+      - "P{100*n+2:04d} -> A{10*n+1:03d}.in6"
+      # integrator pairs
+      - "A{10*n+2:03d} -> I{4*n-3:02d}.in1"
+      - "I{4*n-3:02d} -> I{4*n-2:02d}.in1"
+      - "A{10*n+3:03d} -> I{4*n-1:02d}.in1"
+      - "I{4*n-1:02d} -> I{4*n:02d}.in1, A{10*n+6:03d}"
+      # tension forces: segment n above (difference summers A(100+2n-1), A(100+2n)), n+1 below
+      - "A{100+2*n-1:03d} -> P{100*n+3:04d}, P{100*n+7:04d}"
+      - "A{100+2*n+1:03d} -> P{100*n+4:04d}, P{100*n+8:04d}"
+      - "A{100+2*n:03d} -> P{100*n+5:04d}, P{100*n+9:04d}"
+      - "A{100+2*n+2:03d} -> P{100*n+6:04d}, P{100*n+10:04d}"
+      - "P{100*n+3:04d} -> A{10*n:03d}.in1"
+      - "P{100*n+4:04d} -> A{10*n:03d}.in2"
+      - "P{100*n+5:04d} -> A{10*n:03d}.in3"
+      - "P{100*n+6:04d} -> A{10*n:03d}.in4"
+      - "P{100*n+7:04d} -> A{10*n+1:03d}.in1"
+      - "P{100*n+8:04d} -> A{10*n+1:03d}.in2"
+      - "P{100*n+9:04d} -> A{10*n+1:03d}.in3"
+      - "P{100*n+10:04d} -> A{10*n+1:03d}.in4"
+      # drag: velocity resolution (eq 60), |V|V, resolution back (eq 52)
+      - "I{4*n-3:02d} -> A{10*n+4:03d}.in1, P{100*n+12:04d}"
+      - "A{10*n+6:03d} -> P{100*n+11:04d}"
+      - "P{100*n+11:04d} -> A{10*n+4:03d}.in2"
+      - "+REF -> P{100*n+13:04d}.in, P{100*n+14:04d}.in, P{100*n+17:04d}.in, P{100*n+20:04d}.in"
+      - "-REF -> P{100*n+13:04d}.low, P{100*n+14:04d}.low, P{100*n+17:04d}.low, P{100*n+20:04d}.low"
+      - "P{100*n+13:04d} -> A{10*n+4:03d}.in3"
+      - "I{4*n-1:02d} -> A{10*n+5:03d}.in1"
+      - "P{100*n+12:04d} -> A{10*n+5:03d}.in2"
+      - "P{100*n+14:04d} -> A{10*n+5:03d}.in3"
+      - "A{10*n+4:03d} -> SQ{2*n-1:02d}"
+      - "A{10*n+5:03d} -> SQ{2*n:02d}"
+      - "SQ{2*n-1:02d} -> P{100*n+15:04d}, A{10*n+9:03d}"
+      - "SQ{2*n:02d} -> P{100*n+16:04d}, P{100*n+19:04d}"
+      - "A{10*n+9:03d} -> P{100*n+18:04d}"
+      - "P{100*n+15:04d} -> A{10*n+7:03d}.in1"
+      - "P{100*n+16:04d} -> A{10*n+7:03d}.in2"
+      - "P{100*n+17:04d} -> A{10*n+7:03d}.in3"
+      - "P{100*n+18:04d} -> A{10*n+8:03d}.in1"
+      - "P{100*n+19:04d} -> A{10*n+8:03d}.in2"
+      - "P{100*n+20:04d} -> A{10*n+8:03d}.in3"
+      - "A{10*n+7:03d} -> A{10*n:03d}.in5"
+      - "A{10*n+8:03d} -> A{10*n+1:03d}.in5"
+"""
+
+SEGMENT_TEMPLATE = """\
+  segment:
+    note: >-
+      Segment n (2..N-1): the differences y'_(n-1) - y'_n and x'_n - x'_(n-1) (eqs 48, 50,
+      72-74), each shared by the node above and the node below. Plain gain-1 or gain-10 cords (ry, rx).
+    parameters: [n, ry, rx]
+    components:
+      "A{100+2*n-1:03d}": {type: summer, gains: {in1: "=ry", in2: "=ry"}, note: "-a dy_{n}"}
+      "A{100+2*n:03d}": {type: summer, gains: {in1: "=rx", in2: "=rx"}, note: "-a dx_{n}"}
+    wires:
+      - "I{4*n-6:02d} -> A{100+2*n-1:03d}.in1"
+      - "I{4*n-2:02d} -> A{100+2*n-1:03d}.in2"
+      - "I{4*n:02d} -> A{100+2*n:03d}.in1"
+      - "I{4*n-4:02d} -> A{100+2*n:03d}.in2"
+"""
+
+
+def _num(v):
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    v = float(v)
+    if v == int(v) and abs(v) < 1e15:
+        return str(int(v))
+    return f"{v:.10g}"
+
+
+def _flow(values):
+    return "[" + ", ".join(_num(v) for v in values) + "]"
+
+
+def node_settings(dsg: Design) -> dict:
+    """Template parameters per node: gains and pot settings (lists over n = 1..N-1)."""
+    cm, sc = dsg.cm, dsg.scales
+    M, N = dsg.M, dsg.N
+    al = dsg.alpha
+    cols = {k: [] for k in ("n", "gp", "gv", "gy", "gx", "kj", "ki", "ay1", "ay2", "by1", "by2",
+                            "bx1", "bx2", "cx1", "cx2", "tn", "vcn", "vct", "qyn", "qyt", "qy0",
+                            "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt")}
+    a, b, c = cm.a, cm.b, cm.c
+    sdy, sdx = sc.s_ddy, sc.s_ddx
+    for i in range(M):
+        n = i + 1
+        J, I, K = cm.J[i], cm.I[i], cm.K[i]
+        phi = cm.phi[i]
+        sp, cp = math.sin(phi), math.cos(phi)
+        kN, kT, Vc = cm.kN[i], cm.kT[i], cm.Vc[i]
+        alpha = al[n]
+        # tension pots: one gain per summer (the largest coefficient decides)
+        ky = [sc.s_a * a[n] / (J * sdy[n]), sc.s_a * a[n + 1] / (J * sdy[n + 1]),
+              sc.s_a * b[n] / (J * sdx[n]), sc.s_a * b[n + 1] / (J * sdx[n + 1])]
+        kx = [sc.s_a * b[n] / (I * sdy[n]), sc.s_a * b[n + 1] / (I * sdy[n + 1]),
+              sc.s_a * c[n] / (I * sdx[n]), sc.s_a * c[n + 1] / (I * sdx[n + 1])]
+        gy = 10 if max(ky) > 1 else 1
+        gx = 10 if max(kx) > 1 else 1
+        for name, k, g in zip(("ay1", "ay2", "by1", "by2"), ky, [gy] * 4):
+            cols[name].append(_pot(k / g, f"node {n} {name}"))
+        for name, k, g in zip(("bx1", "bx2", "cx1", "cx2"), kx, [gx] * 4):
+            cols[name].append(_pot(k / g, f"node {n} {name}"))
+        cols["gy"].append(gy)
+        cols["gx"].append(gx)
+        cols["kj"].append(_pot(K / J, f"node {n} K/J"))
+        cols["ki"].append(_pot(K / I, f"node {n} K/I"))
+        gt, tn = gain_and_setting(sp / cp, f"node {n} tan phi")
+        cols["tn"].append(tn)
+        cols["gt"].append(gt)
+        sw = sc.s_w[i]
+        # V_N summer: out = -(alpha s_v y. + tan phi alpha s_v x. + c) = -alpha s_w V_N
+        #   -> c = -alpha s_w V_c cos phi;   V_T: c = -alpha s_w V_c sin phi
+        cols["vcn"].append(const_setting(-alpha * sw * Vc * cp))
+        cols["vct"].append(const_setting(-alpha * sw * Vc * sp))
+        sDN, sDT = sw * sw / (V_REF * kN), sw * sw / (V_REF * kT)
+        # Qy summer: out = -(p DNv + q DTv + c) = -alpha s_Qy Qy',  DNv = -alpha s_DN D_N
+        sQy, sQx = sc.s_Qy[i], sc.s_Qx[i]
+        for gname, pname, k in (("gyn", "qyn", sQy * cp / sDN), ("gyt", "qyt", sQy * sp / sDT),
+                                ("gxn", "qxn", sQx * sp / sDN), ("gxt", "qxt", sQx * cp / sDT)):
+            g, pset = gain_and_setting(k, f"node {n} {pname}")
+            cols[gname].append(g)
+            cols[pname].append(pset)
+        f = cm.fast()
+        qy0, qx0 = float(f["qy0"][i, 0]), float(f["qx0"][i, 0])
+        cols["qy0"].append(const_setting(-alpha * sQy * qy0))
+        # Qx summer: out = -(p (+alpha s_DN D_N) + q DTv + c) = +alpha s_Qx Qx'
+        cols["qx0"].append(const_setting(alpha * sQx * qx0))
+        cols["gqn"].append(int(sc.g_Qy[i]))
+        cols["gqt"].append(int(sc.g_Qx[i]))
+        cols["n"].append(n)
+        cols["gp"].append(sc.g_pos)
+        cols["gv"].append(sc.g_vel)
+    return cols
+
+
+def _pot(k, what):
+    if not math.isfinite(k) or k < -1e-12:
+        raise Phase2Error(f"{what}: pot setting {k!r} is negative (sign error)")
+    if k > 1.0 + 1e-9:
+        raise Phase2Error(f"{what}: pot setting {k:.4g} exceeds 1 (rescale)")
+    return round(min(max(k, 0.0), 1.0), POT_DIGITS)
+
+
+def tension_channels(dsg: Design):
+    N = dsg.N
+    return {"top": 1, "middle": (N + 1) // 2, "bottom": N}
+
+
+def patch_text(dsg: Design, *, title=None, periods=None) -> str:
+    """The whole patch (YAML text) of one design."""
+    cm, sc = dsg.cm, dsg.scales
+    N, M = dsg.N, dsg.M
+    al = dsg.alpha
+    Pm = dsg.machine_period
+    cols = node_settings(dsg)
+    H = dsg.height
+    # the buoy: SC1 (r from the ramp R1) -> pots into the segment-1 difference summers
+    ky0 = sc.s_ddy[1] * (H / (2 * cm.excitation.ratio)) / V_REF     # y'_0 = (H/8) sin
+    kx0 = sc.s_ddx[1] * (H / 2) / V_REF                              # -x'_0 = (H/2) cos
+    gy0, py0 = gain_and_setting(ky0, "buoy y'_0")
+    gx0, px0 = gain_and_setting(kx0, "buoy x'_0")
+    lines = []
+    w = lines.append
+    title = title or (f"TR65-79 Phase II (Figure 29): case {dsg.case}, {N} segments, "
+                      f"H {H:g} ft, T {dsg.period:g} s")
+    w("analogsim: 1")
+    w(f"title: \"{title}\"")
+    w("# generated by analogsim.mooring.phase2 (tools/make_phase2_patches.py); do not edit by hand")
+    w(f"# scales: s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2), "
+      f"differences x{_flow(sc.ry[1:])} / x{_flow(sc.rx[1:])}; beta {sc.beta:g}; designed for H = {sc.design_height:g} ft")
+    w("machine: pace-231r")
+    w("time_scale: 1")
+    w(f"problem_time: {{beta: {_num(sc.beta)}, unit: s}}")
+    w("parameters:")
+    w(f"  period_machine: {_num(Pm)}    # machine seconds per wave period")
+    w("templates:")
+    lines.extend(NODE_TEMPLATE.rstrip("\n").split("\n"))
+    lines.extend(SEGMENT_TEMPLATE.rstrip("\n").split("\n"))
+    w("components:")
+    w(f"  R1: {{type: ramp, slope: {_num(V_REF / (RAMP_PERIODS * Pm))}, note: \"start-up: the ellipse grows over "
+      f"{RAMP_PERIODS} periods, then the ramp rests at the reference\"}}")
+    w(f"  SC1: {{type: sine_cosine, frequency: {_num(1.0 / Pm)}, note: \"buoy ellipse: resolver at the wave frequency\"}}")
+    w(f"  P0001: {{type: pot, setting: {_num(py0)}, note: \"buoy y'_0 = (H/8) sin wt\"}}")
+    w(f"  P0002: {{type: pot, setting: {_num(px0)}, note: \"buoy -x'_0 = (H/2) cos wt\"}}")
+    # segment 1 (buoy above) and segment N (anchor below): written out, the rest from the template
+    ry, rx = sc.ry, sc.rx
+    w(f"  A101: {{type: summer, gains: {{in1: {gy0}, in2: {ry[1]}}}, note: \"-a dy_1\"}}")
+    w(f"  A102: {{type: summer, gains: {{in1: {rx[1]}, in2: {gx0}}}, note: \"-a dx_1\"}}")
+    w(f"  A{100 + 2 * N - 1:03d}: {{type: summer, gains: {{in1: {ry[N]}}}, note: \"-a dy_{N} (anchor)\"}}")
+    w(f"  A{100 + 2 * N:03d}: {{type: summer, gains: {{in2: {rx[N]}}}, note: \"-a dx_{N} (anchor)\"}}")
+    for pos, n in tension_channels(dsg).items():
+        th = cm.rest.theta[n]
+        kap, s = cm.kappa[n], cm.rest.s[n]
+        k1 = sc.s_T[n] * kap * math.sin(th) / (s * sc.s_ddy[n])
+        k2 = sc.s_T[n] * kap * math.cos(th) / (s * sc.s_ddx[n])
+        g1, p1 = gain_and_setting(k1, f"T'_{n} sin")
+        g2, p2 = gain_and_setting(k2, f"T'_{n} cos")
+        w(f"  A{130 + n:03d}: {{type: summer, gains: {{in1: {g1}, in2: {g2}}}, note: \"T'_{n} ({pos})\"}}")
+        w(f"  P{1000 + 10 * n + 1:04d}: {{type: pot, setting: {_num(p1)}, note: \"kappa sin th / s, segment {n}\"}}")
+        w(f"  P{1000 + 10 * n + 2:04d}: {{type: pot, setting: {_num(p2)}, note: \"kappa cos th / s, segment {n}\"}}")
+    w("instances:")
+    w("  - template: node")
+    for k, v in cols.items():
+        w(f"    {k}: {_flow(v)}")
+    if N > 2:
+        w(f"  - {{template: segment, n: {_flow(range(2, N))}, ry: {_flow(ry[2:N])}, rx: {_flow(rx[2:N])}}}")
+    w("wires:")
+    w("  - R1 -> SC1.r")
+    w("  - SC1.sin -> P0001")
+    w("  - SC1.cos -> P0002")
+    w("  - P0001 -> A101.in1")
+    w("  - I02 -> A101.in2")
+    w("  - I04 -> A102.in1")
+    w("  - P0002 -> A102.in2")
+    w(f"  - I{4 * (N - 1) - 2:02d} -> A{100 + 2 * N - 1:03d}.in1")
+    w(f"  - I{4 * (N - 1):02d} -> A{100 + 2 * N:03d}.in2")
+    for pos, n in tension_channels(dsg).items():
+        w(f"  - A{100 + 2 * n - 1:03d} -> P{1000 + 10 * n + 1:04d}")
+        w(f"  - A{100 + 2 * n:03d} -> P{1000 + 10 * n + 2:04d}")
+        w(f"  - P{1000 + 10 * n + 1:04d} -> A{130 + n:03d}.in1")
+        w(f"  - P{1000 + 10 * n + 2:04d} -> A{130 + n:03d}.in2")
+    w("recorders:")
+    w("  stripchart:")
+    w(f"    title: \"Case {dsg.case}: tension perturbations T' (top, middle, bottom)\"")
+    w("    channels:")
+    for pos, n in tension_channels(dsg).items():
+        w(f"      - {{signal: A{130 + n:03d}, label: \"T'_{n} {pos}\", scale: {_num(al[n] / sc.s_T[n])}, unit: lb}}")
+    w("  xy:")
+    for n in range(1, N):
+        ys = -al[n] / sc.s_d
+        xs = al[n] / sc.s_d
+        w(f"    - {{x: I{4 * n - 2:02d}, y: I{4 * n:02d}, label: \"node {n}\", x_scale: {_num(ys)}, "
+          f"y_scale: {_num(xs)}, x_unit: ft, y_unit: ft, x_label: \"y' (downstream)\", "
+          f"y_label: \"x' (down)\", phase_marks: {{period: {_num(Pm)}, phases: [0, 180]}}}}")
+    nper = periods if periods else MIN_PERIODS
+    w("run:")
+    w(f"  duration: {_num(nper * Pm)}   # machine seconds; analogsim mooring dynamic runs period by period")
+    w("  method: rk4")
+    w(f"  step: {_num(dsg.step)}")
+    w(f"  record_interval: {_num(Pm / dsg.nrec)}")
+    return "\n".join(lines) + "\n"
+
+
+# ----------------------------------------------------------------------------------------------
+# Running and reducing
+# ----------------------------------------------------------------------------------------------
+@dataclass
+class MachineRun:
+    design: Design
+    patch_text: str
+    result: object
+    run: dyn.PeriodicRun            # the last period, in problem units (dynamics conventions)
+    motions: list
+    tensions: list
+    periods: int
+    converged: bool
+    change: float                   # largest period-to-period change / major axis
+    seconds: float
+    overloads: list
+
+
+def load_design_patch(dsg, text=None, file="<phase2>"):
+    from ..patch import load_patch_text
+    return load_patch_text(text or patch_text(dsg), file=file)
+
+
+def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, fast=True,
+               text=None) -> MachineRun:
+    """RESET, then OPERATE whole wave periods: until the last two periods' node loops agree
+    within ``tol`` of each node's major axis (after at least MIN_PERIODS), or exactly
+    ``periods`` periods; then reduce the last period."""
+    text = text or patch_text(dsg, periods=periods)
+    patch = load_design_patch(dsg, text)
+    t0 = time.perf_counter()
+    nrec = dsg.nrec
+    Pm = dsg.machine_period
+    N = dsg.N
+    if fast:
+        from ..engine import compile_fast
+        prog = compile_fast(patch)
+        prog._build()
+        LS = prog._lamps()
+        rec = []
+        x = prog.reset(0.0)
+        s, raw = prog.ns["evaluate"](0.0, x, prog.P)
+        rec.append((0.0,) + tuple(s[1:]))
+        prog._stage0(0.0, raw, LS)
+        prog.wprev = 0.0
+        idx = {name: i for i, name in enumerate(prog.slot_names)}
+        pos = [idx[f"I{4 * n - 2:02d}.out"] for n in range(1, N)] + \
+              [idx[f"I{4 * n:02d}.out"] for n in range(1, N)]
+        t = 0.0
+        k = 0
+        change = math.inf
+        conv = False
+        h = dsg.step
+        limit = periods or max_periods
+        while k < limit:
+            t, x, _ = prog._segment(t, x, Pm, False, LS, rec, "rk4", h)
+            k += 1
+            if k >= 2:
+                last = np.array([rec[-1 - j] for j in range(nrec, -1, -1)])[:, pos]
+                prev = np.array([rec[-1 - nrec - j] for j in range(nrec, -1, -1)])[:, pos]
+                change, conv = _loop_change(last, prev, N)
+                if periods is None and k >= MIN_PERIODS and conv:
+                    break
+            if not all(map(math.isfinite, x)):
+                prog._nan_error(t, x)
+        result = prog._result(np.array(rec), LS, [0] * len(rec), None)
+    else:
+        from ..engine import compile_patch
+        if periods is None:
+            raise Phase2Error("the reference path runs exactly --periods periods")
+        result = compile_patch(patch).run()
+        k = periods
+        change, conv = math.nan, False
+    secs = time.perf_counter() - t0
+    if fast is False:
+        sig = lambda n, c: result.signal(f"I{4 * n - c:02d}")  # noqa: E731
+        last = np.stack([sig(n, 2) for n in range(1, N)] + [sig(n, 0) for n in range(1, N)], 1)[-nrec - 1:]
+        prev = np.stack([sig(n, 2) for n in range(1, N)] + [sig(n, 0) for n in range(1, N)], 1)[-2 * nrec - 1:-nrec]
+        change, conv = _loop_change(last, prev, N)
+    prun = reduce_result(dsg, result, k)
+    prun.converged = np.array([conv])
+    prun.change = np.array([change])
+    motions = dyn.motions_table(prun)
+    tensions = machine_tension_table(dsg, result, prun)
+    return MachineRun(dsg, text, result, prun, motions, tensions, k, bool(conv), float(change),
+                      secs, _overloads(result))
+
+
+def _loop_change(last, prev, N):
+    M = N - 1
+    ys, xs = last[:, :M], last[:, M:]
+    major = np.maximum(np.sqrt(np.ptp(ys, 0) ** 2 + np.ptp(xs, 0) ** 2), 1e-9)
+    d = np.sqrt((last[:, :M] - prev[:, :M]) ** 2 + (last[:, M:] - prev[:, M:]) ** 2).max(0)
+    ch = d / major
+    return float(ch.max()), bool(np.all(ch <= TOL))
+
+
+def _overloads(result):
+    """Overload lamps, except the start-up ramp R1 (it rests at the reference by design)."""
+    return [o for o in result.overloads if o.component != "R1"]
+
+
+def reduce_result(dsg: Design, result, periods) -> dyn.PeriodicRun:
+    """The last wave period of the record in problem units, as a dynamics.PeriodicRun (so the
+    report's reductions, ``dynamics.motions_table``/``tension_table``, apply unchanged)."""
+    cm, sc = dsg.cm, dsg.scales
+    N, M, nrec = dsg.N, dsg.M, dsg.nrec
+    al = dsg.alpha
+    sl = slice(-nrec - 1, None)
+    tm = result.t[sl]
+    tp = tm / sc.beta
+    X = np.zeros((nrec + 1, N + 1, 1))
+    Y = np.zeros_like(X)
+    ex = replace(cm.excitation, ramp_periods=0.0)
+    x0, y0 = dyn.excitation(tp, ex)
+    X[:, 0, 0], Y[:, 0, 0] = x0, y0
+    xd = np.zeros((nrec + 1, M, 1))
+    yd = np.zeros_like(xd)
+    for n in range(1, N):
+        Y[:, n, 0] = result.signal(f"I{4 * n - 2:02d}")[sl] / (-al[n] * sc.s_d)
+        X[:, n, 0] = result.signal(f"I{4 * n:02d}")[sl] / (al[n] * sc.s_d)
+        yd[:, n - 1, 0] = result.signal(f"I{4 * n - 3:02d}")[sl] / (al[n] * sc.s_v)
+        xd[:, n - 1, 0] = result.signal(f"I{4 * n - 1:02d}")[sl] / (-al[n] * sc.s_v)
+    # T'_n of every segment from the machine's difference summers (eqs 44/45, 48)
+    Tp = np.zeros((nrec + 1, N, 1))
+    for n in range(1, N + 1):
+        dy = result.signal(f"A{100 + 2 * n - 1:03d}")[sl] / (-al[n] * sc.s_ddy[n])
+        dx = result.signal(f"A{100 + 2 * n:03d}")[sl] / (-al[n] * sc.s_ddx[n])
+        th = cm.rest.theta[n]
+        Tp[:, n - 1, 0] = cm.kappa[n] * (dy * math.sin(th) + dx * math.cos(th)) / cm.rest.s[n]
+    return dyn.PeriodicRun(cm=cm, t=tp, x=X, y=Y, xd=xd, yd=yd, Tp=Tp, periods=periods,
+                           converged=np.array([False]), change=np.array([np.nan]))
+
+
+def machine_tension_table(dsg: Design, result, prun) -> list[dict]:
+    """Top / middle / bottom from the strip-chart channels (the tension summers A13x):
+    mean = rest tension + mean perturbation; min, max; amplitude = (max - min)/2 (lb)."""
+    rs = dsg.cm.rest
+    al = dsg.alpha
+    rows = []
+    sl = slice(-dsg.nrec, None)      # one period, the repeated end point dropped
+    for pos, n in tension_channels(dsg).items():
+        Tp = result.signal(f"A{130 + n:03d}")[sl] * al[n] / dsg.scales.s_T[n]
+        Tt = rs.T[n] + Tp
+        rows.append({"where": pos, "segment": n, "rest_lb": float(rs.T[n]), "mean_lb": float(Tt.mean()),
+                     "min_lb": float(Tt.min()), "max_lb": float(Tt.max()),
+                     "amplitude_lb": float((Tt.max() - Tt.min()) / 2)})
+    return rows
+
+
+def run_case(case, height, period, segments=10, *, periods=None, design_height=None,
+             max_periods=MAX_PERIODS, fast=True) -> MachineRun:
+    dsg = design(case, height, period, segments, design_height=design_height)
+    return run_design(dsg, periods=periods, max_periods=max_periods, fast=fast)
+
+
+def direct_run(dsg: Design) -> dyn.PeriodicRun:
+    """The direct model's periodic solution of the same CaseModel (RK4 shooting)."""
+    return dyn.run_periodic(dsg.cm.with_excitation(height=dsg.height, period=dsg.period))
+
+
+# ----------------------------------------------------------------------------------------------
+# Tables, CSV, files
+# ----------------------------------------------------------------------------------------------
+MOTION_COLUMNS = ("node", "rope_angle_deg", "major_axis_angle_deg", "major_axis_ft", "minor_axis_ft", "cw")
+TENSION_COLUMNS = ("where", "mean_lb", "min_lb", "max_lb", "amplitude_lb")
+
+
+def format_tables(mr: MachineRun) -> str:
+    d = mr.design
+    out = io.StringIO()
+    w = out.write
+    w(f"MOTIONS OF NODES   case {d.case}, {d.N} segments, wave height {d.height:g} ft, "
+      f"period {d.period:g} s\n")
+    w(f"{'NODE':>4} {'ROPE ANGLE':>11} {'MAJOR AXIS':>11} {'MAJOR AXIS':>11} {'MINOR AXIS':>11} {'CW':>3}\n")
+    w(f"{'':>4} {'DEG':>11} {'ANGLE DEG':>11} {'FT':>11} {'FT':>11}\n")
+    for r in mr.motions:
+        w(f"{r['node']:>4} {r['rope_angle_deg']:>11.1f} {r['major_axis_angle_deg']:>11.1f} "
+          f"{r['major_axis_ft']:>11.2f} {r['minor_axis_ft']:>11.2f} {'X' if r['cw'] else '':>3}\n")
+    w("\nTENSIONS (lb)\n")
+    w(f"{'':>8} {'MEAN':>9} {'MIN':>9} {'MAX':>9} {'AMPLITUDE':>10}\n")
+    for r in mr.tensions:
+        w(f"{r['where']:>8} {r['mean_lb']:>9.0f} {r['min_lb']:>9.0f} {r['max_lb']:>9.0f} {r['amplitude_lb']:>10.0f}\n")
+    return out.getvalue()
+
+
+def machine_summary(mr: MachineRun) -> str:
+    sc = mr.design.scales
+    st = "steady" if mr.converged else "NOT steady"
+    lamps = ", ".join(f"{o.component}" for o in mr.overloads[:8]) or "none"
+    return (f"machine: {mr.periods} wave periods of OPERATE ({st}: last two periods differ by "
+            f"{100 * mr.change:.2f} % of a major axis), {mr.seconds:.1f} s; beta {sc.beta:g}, "
+            f"s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2); "
+            f"overload lamps: {lamps}")
+
+
+def motions_csv(rows) -> str:
+    buf = io.StringIO()
+    wr = csv.writer(buf, lineterminator="\n")
+    wr.writerow(MOTION_COLUMNS)
+    for r in rows:
+        wr.writerow([r["node"], f"{r['rope_angle_deg']:.2f}", f"{r['major_axis_angle_deg']:.2f}",
+                     f"{r['major_axis_ft']:.3f}", f"{r['minor_axis_ft']:.3f}", "X" if r["cw"] else ""])
+    return buf.getvalue()
+
+
+def tensions_csv(rows) -> str:
+    buf = io.StringIO()
+    wr = csv.writer(buf, lineterminator="\n")
+    wr.writerow(TENSION_COLUMNS)
+    for r in rows:
+        wr.writerow([r["where"]] + [f"{r[k]:.1f}" for k in TENSION_COLUMNS[1:]])
+    return buf.getvalue()
+
+
+def write_outputs(mr: MachineRun, folder) -> list:
+    """motions.csv, tensions.csv, xy.png, stripchart.png and the patch, each written whole."""
+    from ..recorders import atomic_write
+    from ..recorders.stripchart import write_stripchart
+    from ..recorders.xyplotter import write_xy
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    d = mr.design
+    files = {"motions.csv": motions_csv(mr.motions), "tensions.csv": tensions_csv(mr.tensions),
+             f"dynamic_{d.case}_{d.N}seg.yaml": mr.patch_text, "tables.txt": format_tables(mr)}
+    written = []
+    for name, text in files.items():
+        with atomic_write(folder / name) as fh:
+            fh.write(text)
+        written.append(folder / name)
+    written.append(write_xy(mr.result, folder / "xy.png"))
+    written.append(write_stripchart(mr.result, folder / "stripchart.png"))
+    return written
+
+
+#: the report's ten height/period combinations (ft, s)
+STUDY_WAVES = ((5, 2), (5, 4), (15, 4), (5, 8), (15, 8), (50, 8), (5, 16), (15, 16), (50, 16),
+               (15, 32), (50, 32))
