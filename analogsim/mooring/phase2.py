@@ -163,6 +163,9 @@ class Design:
     scales: Scales
     steps_per_period: int
     nrec: int = NREC
+    ic: str = "rest"                # "rest" (the report: start at rest, ramp the ellipse in) or
+    #                                 "prerun" (integrator ICs from the digital pre-run's orbit)
+    prerun: object = None           # the direct model's periodic run at the design height
 
     @property
     def N(self):
@@ -223,7 +226,8 @@ def prerun_peaks(cm: dyn.CaseModel) -> dict:
             "run": run}
 
 
-def design(case, height, period, segments=10, *, design_height=None, cm=None, peaks=None):
+def design(case, height, period, segments=10, *, design_height=None, cm=None, peaks=None,
+           ic="rest"):
     """Scale the circuit of one case for waves of ``design_height`` (default ``height``) and
     set the buoy for ``height``.
 
@@ -294,7 +298,12 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
                 design_height=Hd, estimates=est)
     P, n = dyn._period_steps(cm_run.with_excitation(height=max(float(height), Hd)))
     n = int(math.ceil(n / NREC) * NREC)
-    return Design(str(case).upper(), N, float(height), float(period), cm_run, sc, n)
+    if ic not in ("rest", "prerun"):
+        raise Phase2Error(f"ic must be rest or prerun, got {ic!r}", field="--ic")
+    if ic == "prerun" and Hd != float(height):
+        raise Phase2Error("--ic prerun needs the pre-run at the run's own wave height")
+    return Design(str(case).upper(), N, float(height), float(period), cm_run, sc, n, ic=ic,
+                  prerun=pk.get("run"))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -309,17 +318,17 @@ NODE_TEMPLATE = """\
       segment differences above (n) and below (n+1); drag eqs 52-60 through two diode
       squarers (|V|V) with constant phi_n; the rest-state current and drag from ungrounded
       pots across the reference.
-    parameters: [n, gp, gv, gy, gx, kj, ki, ay1, ay2, by1, by2, bx1, bx2, cx1, cx2,
+    parameters: [n, icvy, icy, icvx, icx, gp, gv, gy, gx, kj, ki, ay1, ay2, by1, by2, bx1, bx2, cx1, cx2,
                  tn, vcn, vct, qyn, qyt, qy0, qxn, qxt, qx0, gqn, gqt, gyn, gyt, gxn, gxt, gt]
     components:
       "A{10*n:03d}": {type: summer, gains: {in1: "=gy", in2: "=gy", in3: "=gy", in4: "=gy", in5: "=gqn"}, note: "+a y''_{n} (Ay)"}
       "A{10*n+1:03d}": {type: summer, gains: {in1: "=gx", in2: "=gx", in3: "=gx", in4: "=gx", in5: "=gqt"}, note: "-a x''_{n} (Ax)"}
       "A{10*n+2:03d}": {type: inverter, note: "-a y''_{n}"}
       "A{10*n+3:03d}": {type: inverter, note: "+a x''_{n}"}
-      "I{4*n-3:02d}": {type: integrator, ic: 0, gains: {in1: "=gv"}, note: "+a y._{n}"}
-      "I{4*n-2:02d}": {type: integrator, ic: 0, gains: {in1: "=gp"}, note: "-a y'_{n}"}
-      "I{4*n-1:02d}": {type: integrator, ic: 0, gains: {in1: "=gv"}, note: "-a x._{n}"}
-      "I{4*n:02d}": {type: integrator, ic: 0, gains: {in1: "=gp"}, note: "+a x'_{n}"}
+      "I{4*n-3:02d}": {type: integrator, ic: "=icvy", gains: {in1: "=gv"}, note: "+a y._{n}"}
+      "I{4*n-2:02d}": {type: integrator, ic: "=icy", gains: {in1: "=gp"}, note: "-a y'_{n}"}
+      "I{4*n-1:02d}": {type: integrator, ic: "=icvx", gains: {in1: "=gv"}, note: "-a x._{n}"}
+      "I{4*n:02d}": {type: integrator, ic: "=icx", gains: {in1: "=gp"}, note: "+a x'_{n}"}
       "A{10*n+6:03d}": {type: inverter, note: "+a x._{n}"}
       "A{10*n+4:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_N{n}"}
       "A{10*n+5:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_T{n}"}
@@ -434,7 +443,7 @@ def node_settings(dsg: Design) -> dict:
     cm, sc = dsg.cm, dsg.scales
     M, N = dsg.M, dsg.N
     al = dsg.alpha
-    cols = {k: [] for k in ("n", "gp", "gv", "gy", "gx", "kj", "ki", "ay1", "ay2", "by1", "by2",
+    cols = {k: [] for k in ("n", "icvy", "icy", "icvx", "icx", "gp", "gv", "gy", "gx", "kj", "ki", "ay1", "ay2", "by1", "by2",
                             "bx1", "bx2", "cx1", "cx2", "tn", "vcn", "vct", "qyn", "qyt", "qy0",
                             "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt")}
     a, b, c = cm.a, cm.b, cm.c
@@ -485,6 +494,15 @@ def node_settings(dsg: Design) -> dict:
         cols["gqn"].append(int(sc.g_Qy[i]))
         cols["gqt"].append(int(sc.g_Qx[i]))
         cols["n"].append(n)
+        if dsg.ic == "prerun":
+            pr = dsg.prerun          # phase 0 of the orbit (the buoy on the crest); ic = -output
+            cols["icvy"].append(round(-alpha * sc.s_v * float(pr.yd[0, i, 0]), 4))
+            cols["icy"].append(round(alpha * sc.s_d * float(pr.y[0, n, 0]), 4))
+            cols["icvx"].append(round(alpha * sc.s_v * float(pr.xd[0, i, 0]), 4))
+            cols["icx"].append(round(-alpha * sc.s_d * float(pr.x[0, n, 0]), 4))
+        else:
+            for k in ("icvy", "icy", "icvx", "icx"):
+                cols[k].append(0)
         cols["gp"].append(sc.g_pos)
         cols["gv"].append(sc.g_vel)
     return cols
@@ -534,9 +552,13 @@ def patch_text(dsg: Design, *, title=None, periods=None) -> str:
     lines.extend(NODE_TEMPLATE.rstrip("\n").split("\n"))
     lines.extend(SEGMENT_TEMPLATE.rstrip("\n").split("\n"))
     w("components:")
-    w(f"  R1: {{type: ramp, slope: {_num(V_REF / (RAMP_PERIODS * Pm))}, note: \"start-up: the ellipse grows over "
-      f"{RAMP_PERIODS} periods, then the ramp rests at the reference\"}}")
-    w(f"  SC1: {{type: sine_cosine, frequency: {_num(1.0 / Pm)}, note: \"buoy ellipse: resolver at the wave frequency\"}}")
+    if dsg.ic == "rest":
+        w(f"  R1: {{type: ramp, slope: {_num(V_REF / (RAMP_PERIODS * Pm))}, note: \"start-up: the ellipse grows over "
+          f"{RAMP_PERIODS} periods, then the ramp rests at the reference\"}}")
+        w(f"  SC1: {{type: sine_cosine, frequency: {_num(1.0 / Pm)}, note: \"buoy ellipse: resolver at the wave frequency\"}}")
+    else:
+        w(f"  SC1: {{type: sine_cosine, frequency: {_num(1.0 / Pm)}, amplitude: 100, note: \"buoy ellipse: resolver "
+          f"at the wave frequency (ICs from the pre-run: no start-up ramp)\"}}")
     w(f"  P0001: {{type: pot, setting: {_num(py0)}, note: \"buoy y'_0 = (H/8) sin wt\"}}")
     w(f"  P0002: {{type: pot, setting: {_num(px0)}, note: \"buoy -x'_0 = (H/2) cos wt\"}}")
     # segment 1 (buoy above) and segment N (anchor below): written out, the rest from the template
@@ -562,7 +584,8 @@ def patch_text(dsg: Design, *, title=None, periods=None) -> str:
     if N > 2:
         w(f"  - {{template: segment, n: {_flow(range(2, N))}, ry: {_flow(ry[2:N])}, rx: {_flow(rx[2:N])}}}")
     w("wires:")
-    w("  - R1 -> SC1.r")
+    if dsg.ic == "rest":
+        w("  - R1 -> SC1.r")
     w("  - SC1.sin -> P0001")
     w("  - SC1.cos -> P0002")
     w("  - P0001 -> A101.in1")
@@ -659,7 +682,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
                 last = np.array([rec[-1 - j] for j in range(nrec, -1, -1)])[:, pos]
                 prev = np.array([rec[-1 - nrec - j] for j in range(nrec, -1, -1)])[:, pos]
                 change, conv = _loop_change(last, prev, N)
-                if periods is None and k >= MIN_PERIODS and conv:
+                if periods is None and k >= (MIN_PERIODS if dsg.ic == "rest" else 2) and conv:
                     break
             if not all(map(math.isfinite, x)):
                 prog._nan_error(t, x)
@@ -756,6 +779,8 @@ def run_case(case, height, period, segments=10, *, periods=None, design_height=N
 
 def direct_run(dsg: Design) -> dyn.PeriodicRun:
     """The direct model's periodic solution of the same CaseModel (RK4 shooting)."""
+    if dsg.prerun is not None and dsg.scales.design_height == dsg.height:
+        return dsg.prerun
     return dyn.run_periodic(dsg.cm.with_excitation(height=dsg.height, period=dsg.period))
 
 
