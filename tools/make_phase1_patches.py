@@ -38,7 +38,7 @@ def design_for(page, segments, consts):
     case = p1.page_case(pg, segments)
     if segments == 10:
         return p1.design(case, consts)
-    sol = p1.design_estimate(p1.page_case(pg, 10), consts)
+    sol = p1.design_estimate(p1.page_case(pg, 10), consts)   # printed T1 (the fit's)
     coef4, t14 = p1.four_segment_coefficients(case, consts, sol)
     return p1.design(case, consts, segments=4, coef=coef4, t1=t14)
 

@@ -35,6 +35,9 @@ def add_mooring_parser(subparsers):
     sp.add_argument("--segments", default="10", help="10 (default) or 4")
     sp.add_argument("--page", help="run the case of a reference page (static_pages.csv) and "
                                    "print computed beside printed")
+    sp.add_argument("--page-t1", default="printed",
+                    help="with --page: T1 from the node-1 line of the page (printed, "
+                         "default: as the constants were fitted) or from its header")
     sp.add_argument("--csv", metavar="PATH|-", help="write the table as CSV (- for stdout)")
     sp.add_argument("--out", metavar="DIR", help="also write the patch, the print-out, the "
                                                   "table and a plot of the rope shape")
@@ -83,7 +86,7 @@ def cmd_static(args):
             raise p1.Phase1Error(f"--page expects a page number, got {args.page!r}",
                                  field="--page") from None
         page = p1.load_page(num)
-        case = p1.page_case(page, segments)
+        case = p1.page_case(page, segments, args.page_t1)
     else:
         missing = [f"--{k}" for k, v in case_opts.items() if v is None]
         if missing:
@@ -105,7 +108,7 @@ def cmd_static(args):
     out = sys.stdout
     if not to_stdout_csv:
         if page is not None:
-            out.write(p1.format_page_comparison(page, run.table))
+            out.write(p1.format_page_comparison(page, run.table, t1=case.t1_lb))
         else:
             out.write(p1.format_table(case, run.table, t1=run.design.t1, segments=segments))
         if args.printout:

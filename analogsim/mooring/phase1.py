@@ -271,6 +271,7 @@ class Segment:
     sP: float            # volts per unit sin cos at the -P inverter (negative)
     sS: float            # volts per ft at the -s signal (negative)
     sH: float            # volts per lb at +H
+    vg: int = 1          # servo: gain of the V_n amplifier A(140+n) feeding cup 1 (1 or 10)
 
     @property
     def ady(self):
@@ -309,6 +310,7 @@ class Design:
     settle_time: float
     lam: tuple                   # (lambda_min, lambda_max) of M^-1 J
     peaks: dict                  # expected peak |V| per machine variable (digital run)
+    aVA: float = 0.0             # volts per lb of T_A cos th_A (aV, or 10 aV when small)
     sqrt_rate: dict = field(default_factory=dict)  # servo segment n -> squarer coefficient r
     sim_peaks: dict = field(default_factory=dict)  # the digital run's peaks (problem units)
     relax: str = "cascade"       # how the velocity integrators drive the projections
@@ -627,10 +629,15 @@ def _design_pass(case, coef, t1, est, J, d, zeta, hf, mode, peaks, vhat, pot_dig
         else:
             kt = V_REF / nice_ceil(SIGNAL_MARGIN * max(tan_pk[i], 1e-4))
             as_ = V_REF / nice_ceil(SIGNAL_MARGIN * s_pk[i])
-            # H = D V / 100 must stay inside the reference too
-            if SIGNAL_MARGIN * float(peaks["H"][i]) * kt * aV / 100.0 > V_REF:
-                kt = V_REF / nice_ceil(SIGNAL_MARGIN * float(peaks["H"][i]) * aV)
-            seg = Segment(n, "servo", dh[i], kt, as_, 50.0, -kt / 2.0, -as_, kt * aV / 100.0)
+            # cup 1 gets V_n through an amplifier of gain 1 or 10 (exact input resistors):
+            # 10 where V_n is small (the slack bottom of a rope), so that H_n = D_n (vg V_n) /
+            # 100 is read to more than two digits
+            vg = 10 if SIGNAL_MARGIN * float(peaks["V"][i]) * aV * 10.0 <= V_REF else 1
+            # H = D (vg V) / 100 must stay inside the reference too
+            if SIGNAL_MARGIN * float(peaks["H"][i]) * kt * aV * vg / 100.0 > V_REF:
+                kt = V_REF / nice_ceil(SIGNAL_MARGIN * float(peaks["H"][i]) * aV * vg)
+            seg = Segment(n, "servo", dh[i], kt, as_, 50.0, -kt / 2.0, -as_,
+                          kt * aV * vg / 100.0, vg)
         segs.append(seg)
     # buoy and anchor horizontal components: their own scales, but no input gain above 10
     FS_H0 = nice_ceil(max(SIGNAL_MARGIN * float(peaks["H0"].max()),
@@ -639,6 +646,7 @@ def _design_pass(case, coef, t1, est, J, d, zeta, hf, mode, peaks, vhat, pot_dig
     FS_HA = nice_ceil(max(SIGNAL_MARGIN * float(peaks["HA"].max()),
                           V_REF / segs[-1].sH / 10.0,
                           V_REF * L[-1] / segs[-1].cC / 10.0), SERIES_FINE)
+    aVA = aV * (10 if SIGNAL_MARGIN * float(peaks["VA"].max()) * aV * 10.0 <= V_REF else 1)
     aG = []
     for i in range(N + 1):
         # load scale: aG = aV r, r from 1-2-5, G_max aG <= 100 / margin, and no input of the
@@ -746,7 +754,7 @@ def _design_pass(case, coef, t1, est, J, d, zeta, hf, mode, peaks, vhat, pot_dig
     rec = step * max(1, int(round(1.0 / step))) if step < 1.0 else step
     duration = rec * math.ceil(1.25 * settle / rec + 4)
     pk2 = {k: np.asarray(v_, float) for k, v_ in sim2["peaks"].items()}
-    return Design(case=case, coef=coef, t1=t1, nseg=N, estimate=est, aV=aV,
+    return Design(case=case, coef=coef, t1=t1, nseg=N, estimate=est, aV=aV, aVA=aVA,
                   aH0=V_REF / FS_H0, aHA=V_REF / FS_HA, segments=segs, nodes=nodes,
                   gamma=gamma, omega0=omega0, time_scale=k_ts, step=step, duration=duration,
                   record_interval=rec, settle_time=settle, lam=(lmin, lmax),
@@ -781,7 +789,10 @@ def expected_volts(dsg, peaks=None):
     out["A008"] = float(P["H0"].max()) * dsg.aH0
     out["A007"] = float(P["V0"].max()) * dsg.aV
     out[f"A{10 * N + 8:03d}"] = float(P["HA"].max()) * dsg.aHA
-    out[f"A{10 * N + 1:03d}"] = float(P["VA"].max()) * dsg.aV
+    out[f"A{10 * N + 1:03d}"] = float(P["VA"].max()) * dsg.aVA
+    for i, s in enumerate(dsg.segments):
+        if s.kind == "servo":
+            out[f"A{140 + s.n:03d}"] = P["V"][i] * dsg.aV * s.vg
     return {k: float(v) for k, v in out.items()}
 
 
@@ -873,7 +884,7 @@ def pot_table(dsg, digits=POT_DIGITS):
             put(_pid(n, 12), aG * U[n] / abs(seg(n + 1).sP), f"U{n + 1} p{n + 1} into G{n}")
         if 1 <= n < N:
             put(_pid(n, 10), aG * wobj[n] / V_REF, f"meter weight at node {n}")
-        put(_pid(n, 13), dsg.aV / aG,
+        put(_pid(n, 13), (dsg.aV if n < N else dsg.aVA) / aG,
             "G0 into T0 cos" if n == 0 else (f"G{n} into V{n + 1}" if n < N else "G into V_A"))
     # top: T1, x pot of SR1, buoy summers
     put(_pid(1, 21), dsg.aV * dsg.t1 / V_REF, "T1 on cup 1 of SR1", gain_free=False)
@@ -1043,14 +1054,15 @@ RESOLVER_TEMPLATE = """\
 SERVO_TEMPLATE = """\
   segment_servo:
     note: >-
-      Segment n on a servo multiplier. SM(n) shaft D_n = kt_n tan th_n. Cup 1: V_n -> H_n =
-      V_n tan th_n (eq 4). Cup 2: t^2. Cups 3-4 with high-gain A(10n+3) (output 50 cos^2 th):
+      Segment n on a servo multiplier. SM(n) shaft D_n = kt_n tan th_n. Cup 1: V_n (through
+      A(140+n), gain gv = 1 or 10 where V_n is small) -> H_n = V_n tan th_n (eq 4). Cup 2: t^2. Cups 3-4 with high-gain A(10n+3) (output 50 cos^2 th):
       c + c t^2 = 1, cup 3 also gives c t = sin th cos th. Square root (eq 7): integrator
       I(20+n) carries -s_n and is driven by dh_n^2 (1 + t^2) - s_n^2 through the diode squarer
       SQ(n) (x|x|): it settles on s_n = dh_n sqrt(1 + t^2), starting from s_n = dh_n.
-    parameters: [n, s21, s22, s23, s24, s25, s27, ic, g22, g24, g25, g27]
+    parameters: [n, s21, s22, s23, s24, s25, s27, ic, gv, g22, g24, g25, g27]
     components:
       "SM{n}": {type: servo_multiplier, note: "shaft tan th_{n}"}
+      "A{140+n:03d}": {type: summer, gains: {in1: "=gv"}, note: "gv V_{n} for cup 1"}
       "A{10*n+3:03d}": {type: highgain, gains: {in2: "=g22"}, note: "50 cos^2 th_{n}"}
       "I{20+n:02d}": {type: integrator, ic: "=ic", gains: {in1: "=g27", in2: "=g24", in3: "=g25"}, note: "-s_{n}"}
       "SQ{n}": {type: squarer, function: abs_square, note: "-s_{n}^2"}
@@ -1064,7 +1076,8 @@ SERVO_TEMPLATE = """\
       "P{100*n+27:04d}": {type: pot, setting: "=s27", note: "square root: s^2"}
     wires:
       - "I{10+n:02d} -> SM{n}.shaft, SM{n}.in2"
-      - "A{10*(n-1)+1:03d} -> SM{n}.in1"
+      - "A{10*(n-1)+2:03d} -> A{140+n:03d}"
+      - "A{140+n:03d} -> SM{n}.in1"
       - "A{10*n+3:03d} -> SM{n}.in3, P{100*n+21:04d}, P{100*n+3:04d}, P{100*(n-1)+4:04d}"
       - "SM{n}.out3 -> SM{n}.in4, A{10*n+5:03d}"
       - "P{100*n+21:04d} -> A{10*n+3:03d}.in1"
@@ -1115,7 +1128,7 @@ def signals(dsg):
             out.append((n, "tsin", f"SM{n}.out1", s.sH))
         out.append((n, "tcos", "SR1.c1_cos" if n == 1 else _aid(n - 1, 1), dsg.aV))
     out.append(("anchor", "tsin", _aid(N, 8), -dsg.aHA))
-    out.append(("anchor", "tcos", _aid(N, 1), dsg.aV))
+    out.append(("anchor", "tcos", _aid(N, 1), dsg.aVA))
     return out
 
 
@@ -1200,6 +1213,7 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
         for k in (21, 22, 23, 24, 25, 27):
             add(f"    s{k}: {_flow([pots[_pid(n, k)]['setting'] for n in srv])}")
         add(f"    ic: {_flow([round(dsg.seg(n).as_ * dsg.seg(n).dh, 6) for n in srv])}")
+        add(f"    gv: {_flow([dsg.seg(n).vg for n in srv])}")
         for k in (22, 24, 25, 27):
             add(f"    g{k}: {_flow([pots[_pid(n, k)]['gain'] for n in srv])}")
     # -- top: buoy, node 0, segment 1 -------------------------------------------------------
@@ -1246,7 +1260,8 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
     add(f"  {_pid(b, 8)}: {{type: pot, setting: {sv(_pid(b, 8))}, note: \"w s_{N} / 2\"}}")
     add(f"  {_pid(b, 11)}: {{type: pot, setting: {sv(_pid(b, 11))}, note: \"L_{N} sin cos "
         f"th_{N}\"}}")
-    add(f"  {_aid(b, 1)}: {{type: summer, gains: {{in2: {gv(_pid(b, 13))}}}, note: \"T_A cos "
+    add(f"  {_aid(b, 1)}: {{type: summer, gains: {{in1: {int(round(dsg.aVA / dsg.aV))}, in2: "
+        f"{gv(_pid(b, 13))}}}, note: \"T_A cos "
         f"th_A = V_{N} - G_{N} (U), eq 20\"}}")
     add(f"  {_pid(b, 13)}: {{type: pot, setting: {sv(_pid(b, 13))}, note: \"G_{N} into "
         f"T_A cos\"}}")
@@ -1658,19 +1673,36 @@ def load_page(page, path=None):
                             theta_deg=_f(anchor[0]["theta_deg"]) if anchor else float("nan")))
 
 
-def page_case(pg, segments=10):
+PAGE_T1 = ("printed", "header")
+
+
+def page_t1(pg, t1="printed"):
+    """T1 of a reference page: ``printed`` (default) the tension printed on the node-1 line
+    when it is legible, as the fitted constants were fitted (``tools/fit_constants.py``: the
+    pages were computed with a T1 pot a little off the header's round number, e.g. 10,129 lb
+    on page 6 for 10,000); ``header`` the page header's T SUB(1)."""
+    if t1 not in PAGE_T1:
+        raise Phase1Error(f"page T1 must be printed or header, got {t1!r}", field="--page-t1")
+    if t1 == "printed":
+        row1 = [r for r in pg["rows"] if r["node"] == 1]
+        if row1 and math.isfinite(row1[0]["tension"]):
+            return float(row1[0]["tension"])
+    return float(pg["t1_lb"])
+
+
+def page_case(pg, segments=10, t1="printed"):
     return make_case(pg["material"], pg["diameter_in"], pg["profile"], pg["depth_ft"],
-                     pg["t1_lb"], segments)
+                     page_t1(pg, t1), segments)
 
 
-def format_page_comparison(pg, table):
+def format_page_comparison(pg, table, t1=None):
     """Computed (machine) beside printed (the reference page) with differences."""
     def cell(v, fmt):
         return f"{v:{fmt}}" if v is not None and math.isfinite(v) else ""
 
     head = (f"REFERENCE PAGE {pg['page']}: {pg['material']} {pg['diameter_in']:g} IN, PROFILE "
             f"{pg['profile']}, {int(pg['depth_ft'])} FT, T SUB(1) {pg['t1_lb']:.0f} LBS "
-            f"(MACHINE {len(table.node) - 1} SEGMENTS)")
+            f"(MACHINE {len(table.node) - 1} SEGMENTS, T1 {t1 if t1 else pg['t1_lb']:.0f} LBS)")
     cols = ("Y", "LENGTH", "TENSION", "THETA")
     out = [head, "",
            f"{'N':<7s}{'X':>7s}" + "".join(f"{c + ' MACH':>14s}{'PAGE':>8s}{'DIFF':>8s}"

@@ -47,8 +47,12 @@ FALLBACK_CONSTANTS = {
     "buoy_drag": {"model": {"ratio": {2: 0.012, 3: 0.036, 4: 0.1, 5: 0.3}}},
 }
 
-PAGES_10 = (6, 36)          # deep rope in a strong current; a slack 6,000-ft steel rope
-PAGES_4 = (38, 67)          # Table 9 rest states done with 4 segments (steel, 6,000 / 1,800 ft)
+#: (page, pot dial digits): 4 = the machine's four-digit dials; None = ideal dials. Pages whose
+#: bottom segment is nearly slack (page 6: 80 deg at the anchor) are ill-conditioned: a 1e-4
+#: change of the rope weight moves dy_10 by 1-2 %, so only ideal dials can agree to 0.1 % there
+#: (docs/phase1.md, "Agreement"); the well-conditioned pages agree with the real dials.
+PAGES_10 = ((6, None), (38, 4), (62, 4))
+PAGES_4 = ((38, 4), (67, 4))
 TOL = 1.0e-3                # fraction of full scale
 
 
@@ -102,29 +106,30 @@ def check_agreement(run):
     assert abs(run.table.theta_anchor_deg - ref.theta_anchor_deg) <= TOL * 90.0
 
 
-def machine_run(page, segments, consts):
+def machine_run(page, segments, consts, digits=p1.POT_DIGITS, relax_mode="cascade"):
     pg = p1.load_page(page)
     case = p1.page_case(pg, segments)
     if segments == 10:
-        dsg = p1.design(case, consts)
+        dsg = p1.design(case, consts, pot_digits=digits, relax_mode=relax_mode)
     else:
         sol = p1.design_estimate(p1.page_case(pg, 10), consts)
         coef4, t14 = p1.four_segment_coefficients(case, consts, sol)
-        dsg = p1.design(case, consts, segments=4, coef=coef4, t1=t14)
+        dsg = p1.design(case, consts, segments=4, coef=coef4, t1=t14, pot_digits=digits,
+                        relax_mode=relax_mode)
     return p1.run_design(dsg, file=f"page{page}")
 
 
-@pytest.mark.parametrize("page", PAGES_10)
-def test_machine_agrees_with_direct_solve_10_segments(page, consts):
-    run = machine_run(page, 10, consts)
+@pytest.mark.parametrize("page, digits", PAGES_10)
+def test_machine_agrees_with_direct_solve_10_segments(page, digits, consts):
+    run = machine_run(page, 10, consts, digits)
     assert run.converged, f"not at rest at HOLD: residual {run.residual_volts:.3g} V"
     assert not run.overloads, [o.signal for o in run.overloads]
     check_agreement(run)
 
 
-@pytest.mark.parametrize("page", PAGES_4)
-def test_machine_agrees_with_direct_solve_4_segments(page, consts):
-    run = machine_run(page, 4, consts)
+@pytest.mark.parametrize("page, digits", PAGES_4)
+def test_machine_agrees_with_direct_solve_4_segments(page, digits, consts):
+    run = machine_run(page, 4, consts, digits)
     assert run.converged
     assert not run.overloads, [o.signal for o in run.overloads]
     check_agreement(run)
@@ -132,12 +137,21 @@ def test_machine_agrees_with_direct_solve_4_segments(page, consts):
     assert all(s.kind == "resolver" for s in run.design.segments)
 
 
+def test_node_relaxation_of_eq_1_reaches_the_same_equilibrium(consts):
+    """The report's own relaxation (each node moves under its unbalance, eq 1 with rate
+    damping) is kept as --relax node: slower (a few hundred steps), same equilibrium."""
+    run = machine_run(38, 4, consts, relax_mode="node")
+    assert run.converged and not run.overloads
+    assert run.design.relax == "node"
+    check_agreement(run)
+
+
 @pytest.mark.skipif(not os.environ.get("ANALOGSIM_PHASE1_ALL"),
                     reason="set ANALOGSIM_PHASE1_ALL=1 to run every page on the machine")
 @pytest.mark.parametrize("page", all_pages() if os.environ.get("ANALOGSIM_PHASE1_ALL") else [])
 def test_every_page_on_the_machine(page, consts):
     try:
-        run = machine_run(page, 10, consts)
+        run = machine_run(page, 10, consts, digits=None)
     except p1.Phase1Error as exc:
         if "no static equilibrium" in str(exc):
             pytest.skip(str(exc))
@@ -183,10 +197,10 @@ def test_typewriter_round_trip(consts):
 # -- the committed example patches ------------------------------------------------------------
 
 @pytest.mark.parametrize("name, expect", [
-    ("static_10seg.yaml", dict(amplifier=102, integrator=26, servo_multiplier=10, resolver=4,
-                               pot=173, squarer=6)),
-    ("static_4seg.yaml", dict(amplifier=42, integrator=8, servo_multiplier=4, resolver=4,
-                              pot=59)),
+    ("static_10seg.yaml", dict(amplifier=99, integrator=26, servo_multiplier=10, resolver=4,
+                               pot=164, squarer=6)),
+    ("static_4seg.yaml", dict(amplifier=39, integrator=8, servo_multiplier=4, resolver=4,
+                              pot=56)),
 ])
 def test_example_patch_fits_the_pace_231r(name, expect):
     from analogsim.checking import check_patch
@@ -197,7 +211,7 @@ def test_example_patch_fits_the_pace_231r(name, expect):
     patch = load_patch(path)
     report = check_patch(patch)
     assert report.fits
-    used = {row[0]: row[1] for row in report.inventory}
+    used = {row.resource: row.used for row in report.inventory}
     for res, n in expect.items():
         assert used.get(res) == n, (res, used.get(res), n)
     assert not report.overloaded
