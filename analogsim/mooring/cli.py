@@ -55,6 +55,8 @@ def add_mooring_parser(subparsers):
     sp.add_argument("--printout", action="store_true",
                     help="also print the typewriter print-out")
     sp.set_defaults(func=cmd_static)
+    from .phase2 import add_phase2_parsers   # Phase II: 'dynamic' and 'study --phase dynamic'
+    add_phase2_parsers(msub)
     return mp
 
 

@@ -772,8 +772,10 @@ def machine_tension_table(dsg: Design, result, prun) -> list[dict]:
 
 
 def run_case(case, height, period, segments=10, *, periods=None, design_height=None,
-             max_periods=MAX_PERIODS, fast=True) -> MachineRun:
-    dsg = design(case, height, period, segments, design_height=design_height)
+             max_periods=MAX_PERIODS, fast=True, ic="prerun") -> MachineRun:
+    """Design, generate, run and reduce one case; ``ic='prerun'`` (default) starts the
+    integrators on the pre-run's orbit, ``ic='rest'`` at rest with the start-up ramp."""
+    dsg = design(case, height, period, segments, design_height=design_height, ic=ic)
     return run_design(dsg, periods=periods, max_periods=max_periods, fast=fast)
 
 
@@ -838,7 +840,7 @@ def tensions_csv(rows) -> str:
     return buf.getvalue()
 
 
-def write_outputs(mr: MachineRun, folder) -> list:
+def write_outputs(mr: MachineRun, folder, plots=True) -> list:
     """motions.csv, tensions.csv, xy.png, stripchart.png and the patch, each written whole."""
     from ..recorders import atomic_write
     from ..recorders.stripchart import write_stripchart
@@ -853,11 +855,154 @@ def write_outputs(mr: MachineRun, folder) -> list:
         with atomic_write(folder / name) as fh:
             fh.write(text)
         written.append(folder / name)
-    written.append(write_xy(mr.result, folder / "xy.png"))
-    written.append(write_stripchart(mr.result, folder / "stripchart.png"))
+    if plots:
+        written.append(write_xy(mr.result, folder / "xy.png"))
+        written.append(write_stripchart(mr.result, folder / "stripchart.png"))
     return written
 
 
 #: the report's ten height/period combinations (ft, s)
 STUDY_WAVES = ((5, 2), (5, 4), (15, 4), (5, 8), (15, 8), (50, 8), (5, 16), (15, 16), (50, 16),
                (15, 32), (50, 32))
+
+
+class StudyCase:
+    """``sweep.run_cases`` case function: one (case, height, period) on the machine; writes the
+    tables, the patch and the plots into ``OUT/<case>_<seg>seg_H<h>_T<p>/`` and returns the
+    summary columns."""
+
+    fieldnames = ("periods", "converged", "seconds", "overloads", "node1_major_ft",
+                  "top_amplitude_lb", "top_mean_lb", "middle_amplitude_lb", "bottom_amplitude_lb")
+
+    def __init__(self, out_dir, ic="prerun", plots=True):
+        self.out_dir = str(out_dir)
+        self.ic = ic
+        self.plots = plots
+
+    def __call__(self, p):
+        mr = run_case(p["case"], float(p["height_ft"]), float(p["period_s"]), int(p["segments"]),
+                      ic=self.ic)
+        folder = Path(self.out_dir) / (f"{p['case']}_{int(p['segments'])}seg_H{_num(p['height_ft'])}"
+                                       f"_T{_num(p['period_s'])}")
+        write_outputs(mr, folder, plots=self.plots)
+        t = {r["where"]: r for r in mr.tensions}
+        return {"periods": mr.periods, "converged": mr.converged, "seconds": round(mr.seconds, 2),
+                "overloads": len(mr.overloads), "node1_major_ft": round(mr.motions[0]["major_axis_ft"], 3),
+                "top_amplitude_lb": round(t["top"]["amplitude_lb"], 1),
+                "top_mean_lb": round(t["top"]["mean_lb"], 1),
+                "middle_amplitude_lb": round(t["middle"]["amplitude_lb"], 1),
+                "bottom_amplitude_lb": round(t["bottom"]["amplitude_lb"], 1)}
+
+
+def study_cases(cases="ABCDEFGHIJKL", waves=STUDY_WAVES):
+    """The twelve cases (Table 9: C, D, E, F, K, L on 4 segments) at the report's waves."""
+    out = []
+    for c in cases:
+        seg = dyn.rest_state(c).segments
+        for H, P in waves:
+            out.append({"case": c, "segments": seg, "height_ft": H, "period_s": P})
+    return out
+
+
+def run_study(out_dir, jobs=1, cases="ABCDEFGHIJKL", ic="prerun", progress=True):
+    from ..sweep import run_cases
+    return run_cases(study_cases(cases), StudyCase(out_dir, ic=ic), out_dir, jobs=jobs,
+                     progress=progress, label="mooring study --phase dynamic",
+                     fingerprint=f"phase2 ic={ic}")
+
+
+# ----------------------------------------------------------------------------------------------
+# Command line: analogsim mooring dynamic / study --phase dynamic
+# ----------------------------------------------------------------------------------------------
+def add_phase2_parsers(msub):
+    """Add ``dynamic`` and ``study`` to the ``analogsim mooring`` subcommands."""
+    dp = msub.add_parser(
+        "dynamic", help="Phase II: the node motions and tensions in waves on the machine (Figure 29)",
+        description="Generate the Figure 29 circuit for one case and wave, run it on the emulated "
+                    "PACE 231-R for whole wave periods until the node loops repeat, and reduce the "
+                    "X-Y record and the strip chart to the report's tables.")
+    dp.add_argument("--case", required=True, help="Table 9 case, A..L")
+    dp.add_argument("--height", required=True, help="wave height, ft (peak to trough)")
+    dp.add_argument("--period", required=True, help="wave period, s")
+    dp.add_argument("--segments", default=None, help="10 or 4 (default: Table 9's)")
+    dp.add_argument("--periods", default=None, help="run exactly N wave periods")
+    dp.add_argument("--design-height", default=None,
+                    help="scale the circuit for this wave height (ft) instead of --height")
+    dp.add_argument("--ic", default="prerun",
+                    help="prerun (default: integrator ICs from the digital pre-run's orbit) or "
+                         "rest (start at rest and ramp the ellipse in, as the report did)")
+    dp.add_argument("--csv", metavar="PATH|-", help="write the motions table as CSV (- for stdout)")
+    dp.add_argument("--out", metavar="DIR", help="write motions.csv, tensions.csv, xy.png, "
+                                                  "stripchart.png and the patch")
+    dp.set_defaults(func=cmd_dynamic)
+    sp = msub.add_parser("study", help="a whole study of the report on the machine",
+                         description="Run the report's cases and waves on the machine "
+                                     "(analogsim.sweep.run_cases: resumable results.csv).")
+    sp.add_argument("--phase", required=True, help="dynamic")
+    sp.add_argument("--out", default="study_dynamic", metavar="DIR", help="results folder")
+    sp.add_argument("--jobs", default="1", help="processes")
+    sp.add_argument("--cases", default="ABCDEFGHIJKL", help="subset of the cases, e.g. ACGI")
+    sp.add_argument("--ic", default="prerun", help="prerun (default) or rest")
+    sp.set_defaults(func=cmd_study)
+
+
+def _number(text, what, kind=float):
+    try:
+        v = kind(str(text))
+    except ValueError:
+        raise Phase2Error(f"{what} expects a number, got {text!r}", field=what) from None
+    if not (v > 0 and math.isfinite(v)):
+        raise Phase2Error(f"{what} must be positive, got {text!r}", field=what)
+    return v
+
+
+def cmd_dynamic(args):
+    import sys
+    from ..recorders import atomic_write
+    case = str(args.case).upper()
+    if len(case) != 1 or case not in "ABCDEFGHIJKL":
+        raise Phase2Error(f"--case must be one of A..L, got {args.case!r}", field="--case")
+    H = _number(args.height, "--height")
+    P = _number(args.period, "--period")
+    seg = dyn.rest_state(case).segments if args.segments is None else _number(args.segments, "--segments", int)
+    if seg not in (10, 4):
+        raise Phase2Error(f"--segments must be 10 or 4, got {args.segments!r}", field="--segments")
+    periods = None if args.periods is None else _number(args.periods, "--periods", int)
+    if periods is not None and periods < 2:
+        raise Phase2Error("--periods must be at least 2 (two periods are compared)", field="--periods")
+    Hd = None if args.design_height is None else _number(args.design_height, "--design-height")
+    if args.ic not in ("prerun", "rest"):
+        raise Phase2Error(f"--ic must be prerun or rest, got {args.ic!r}", field="--ic")
+    dsg = design(case, H, P, seg, design_height=Hd, ic=args.ic)
+    mr = run_design(dsg, periods=periods)
+    to_stdout = args.csv == "-"
+    if not to_stdout:
+        sys.stdout.write(format_tables(mr) + "\n" + machine_summary(mr) + "\n")
+    else:
+        print(machine_summary(mr), file=sys.stderr)
+    if args.csv:
+        text = motions_csv(mr.motions)
+        if to_stdout:
+            sys.stdout.write(text)
+        else:
+            with atomic_write(args.csv) as fh:
+                fh.write(text)
+    if args.out:
+        try:
+            write_outputs(mr, args.out)
+        except OSError as exc:
+            raise Phase2Error(f"cannot write into {args.out}: {exc}", file=args.out) from None
+    return 0
+
+
+def cmd_study(args):
+    if args.phase != "dynamic":
+        raise Phase2Error(f"--phase {args.phase!r}: only 'dynamic' is implemented here", field="--phase")
+    jobs = _number(args.jobs, "--jobs", int)
+    cases = str(args.cases).upper()
+    bad = [c for c in cases if c not in "ABCDEFGHIJKL"]
+    if bad or not cases:
+        raise Phase2Error(f"--cases: unknown case(s) {''.join(bad)!r}", field="--cases")
+    rep = run_study(args.out, jobs=jobs, cases=cases, ic=args.ic)
+    print(rep)
+    return 0
