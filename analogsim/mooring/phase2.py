@@ -24,8 +24,8 @@ I(4n-2)        -alpha s_d y'_n                    I(4n-3)
 I(4n-1)        -alpha s_v x._n                    A(10n+3)
 I(4n)          +alpha s_d x'_n                    I(4n-1)
 A(10n+6)       +alpha s_v x._n                    inverter of I(4n-1)
-A(10n+4) VN    -alpha s_w V_N                     I(4n-3) (gain 1), A(10n+6) pot tan phi, V_c
-A(10n+5) VT    -alpha s_w V_T                     I(4n-1) (gain 1), I(4n-3) pot tan phi, V_c
+A(10n+4) VN    -alpha s_w V_N                     I(4n-3) (gain 1), A(10n+6) x tan phi, V_c
+A(10n+5) VT    -alpha s_w V_T                     I(4n-1) (gain 1), I(4n-3) x tan phi, V_c
 SQ(2n-1)       -alpha s_DN D_N                    abs_square of VN
 SQ(2n)         -alpha s_DT D_T                    abs_square of VT
 A(10n+9)       +alpha s_DN D_N                    inverter of SQ(2n-1)
@@ -36,7 +36,9 @@ A(100+2n)      -alpha_n s_dd (x'_n - x'_(n-1))    segment n: I(4n), I(4n-4) (gai
 A(130+n)       +alpha_n s_T T'_n                  the two differences of segment n
 =============  =================================  ==========================================
 
-with s_w = s_v / cos(phi_n) (the cos phi inputs of VN and VT are then plain gain-1 cords).
+with s_w = s_v / cos(phi_n) (the cos phi inputs of VN and VT are then plain gain-1 cords);
+the two tan phi_n coefficients are servo-set pots: two cups of servo multiplier SM(n) whose
+shaft is held by a reference pot (this keeps the 10-segment patch within 180 pots).
 The constants (current V_c, rest-state drag) come from ungrounded pots across +REF/-REF.
 The buoy (node 0) is a ``sine_cosine`` resolver at the wave frequency whose radius winding is
 fed by a start-up ramp that saturates at the reference after ``RAMP_PERIODS`` periods.
@@ -347,8 +349,8 @@ NODE_TEMPLATE = """\
       "P{100*n+8:04d}": {type: pot, setting: "=bx2", note: "b_{n+1}/I"}
       "P{100*n+9:04d}": {type: pot, setting: "=cx1", note: "c_{n}/I"}
       "P{100*n+10:04d}": {type: pot, setting: "=cx2", note: "c_{n+1}/I"}
-      "P{100*n+11:04d}": {type: pot, setting: "=tn", note: "tan phi_{n} into V_N"}
-      "P{100*n+12:04d}": {type: pot, setting: "=tn", note: "tan phi_{n} into V_T"}
+      "P{100*n+11:04d}": {type: pot, setting: "=tn", note: "tan phi_{n}: the shaft of SM{n}"}
+      "SM{n}": {type: servo_multiplier, note: "servo-set pots: tan phi_{n} on two cups"}
       "P{100*n+13:04d}": {type: pot, setting: "=vcn", grounded: false, note: "V_c cos phi"}
       "P{100*n+14:04d}": {type: pot, setting: "=vct", grounded: false, note: "V_c sin phi"}
       "P{100*n+15:04d}": {type: pot, setting: "=qyn", note: "D_N cos phi into Qy"}
@@ -384,14 +386,16 @@ NODE_TEMPLATE = """\
       - "P{100*n+9:04d} -> A{10*n+1:03d}.in3"
       - "P{100*n+10:04d} -> A{10*n+1:03d}.in4"
       # drag: velocity resolution (eq 60), |V|V, resolution back (eq 52)
-      - "I{4*n-3:02d} -> A{10*n+4:03d}.in1, P{100*n+12:04d}"
-      - "A{10*n+6:03d} -> P{100*n+11:04d}"
-      - "P{100*n+11:04d} -> A{10*n+4:03d}.in2"
+      - "+REF -> P{100*n+11:04d}"
+      - "P{100*n+11:04d} -> SM{n}.shaft"
+      - "I{4*n-3:02d} -> A{10*n+4:03d}.in1, SM{n}.in2"
+      - "A{10*n+6:03d} -> SM{n}.in1"
+      - "SM{n}.out1 -> A{10*n+4:03d}.in2"
       - "+REF -> P{100*n+13:04d}.in, P{100*n+14:04d}.in, P{100*n+17:04d}.in, P{100*n+20:04d}.in"
       - "-REF -> P{100*n+13:04d}.low, P{100*n+14:04d}.low, P{100*n+17:04d}.low, P{100*n+20:04d}.low"
       - "P{100*n+13:04d} -> A{10*n+4:03d}.in3"
       - "I{4*n-1:02d} -> A{10*n+5:03d}.in1"
-      - "P{100*n+12:04d} -> A{10*n+5:03d}.in2"
+      - "SM{n}.out2 -> A{10*n+5:03d}.in2"
       - "P{100*n+14:04d} -> A{10*n+5:03d}.in3"
       - "A{10*n+4:03d} -> SQ{2*n-1:02d}"
       - "A{10*n+5:03d} -> SQ{2*n:02d}"
