@@ -290,7 +290,12 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
     s_Qy = s_a / (cm_run.J * g_Qy)
     s_Qx = s_a / (cm_run.I * g_Qx)
     which = {1, (N + 1) // 2, N}
-    s_T = {n: nice_floor(lim / max(float(pk["Tp"][n - 1]), 1.0)) for n in sorted(which)}
+    s_T = {}
+    for n in sorted(which):
+        th, kap, sn = cm_run.rest.theta[n], cm_run.kappa[n], cm_run.rest.s[n]
+        cap = min(10.0 * sn * sdx[n] / (kap * abs(math.cos(th))),
+                  10.0 * sn * sdy[n] / max(kap * abs(math.sin(th)), 1e-30))
+        s_T[n] = nice_floor(min(lim / max(float(pk["Tp"][n - 1]), 1.0), cap))
     est = {"displacement_ft": disp, "velocity_quick_ft_s": vq, "velocity_ft_s": vneed,
            "acceleration_ft_s2": float(np.max(pk["acc"])),
            "difference_y_ft": pk["dY"].tolist(), "difference_x_ft": pk["dX"].tolist(),
