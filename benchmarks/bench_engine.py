@@ -89,11 +89,16 @@ def main(argv=None):
         bprog = BatchProgram(batch_patches(name, n, d))
         bprog.run()  # first run compiles the batch program
         t_batch = best(lambda: bprog.run(), args.repeat)
+        singles = [compile_fast(p) for p in batch_patches(name, n, d)]
+        t0 = time.perf_counter()
+        for prog in singles:  # the same n cases, one compiled run each
+            prog.run()
+        t_singles = time.perf_counter() - t0
         print(f"{name:<12s} {t_ref / d:10.4f} {t_fast / d:10.5f} {t_ref / t_fast:8.1f}x "
               f"{t_compile:7.3f}s {t_batch / d:10.4f} {t_batch / d / n:10.6f} "
-              f"{n * t_fast / t_batch:14.1f}x")
-    print("ref/comp: reference time / compiled single-case time; n*single/batch: n compiled "
-          "single runs / one batch run of n cases")
+              f"{t_singles / t_batch:14.1f}x")
+    print("ref/comp: reference time / compiled single-case time (one case, default settings);"
+          "\nn*single/batch: the n cases run one by one (compiled) / the same n cases as one batch")
     return 0
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from .. import defaults
 from ..errors import LoopError, PatchError, RunError
 from .codegen import CodeGen
-from .compiled import FastProgram, _floats, _interp
+from .compiled import FastProgram, _floats, _interp, settings_fingerprint
 from .compiler import compile_patch, loop_error
 from .result import Result
 from .runner import Program, _Lamps
@@ -344,6 +344,10 @@ class BatchProgram:
     # -- code ----------------------------------------------------------------------------------
     def _build(self):
         N = self.N
+        fp = tuple(settings_fingerprint(p) for p in self.patches)
+        if fp == getattr(self, "_fingerprint", None):
+            return
+        self._fingerprint = fp
         gens = [CodeGen(p, scalar=False, nbatch=N) for p in self.programs]
         key = gens[0].structure_key()
         for k, g in enumerate(gens[1:], 2):

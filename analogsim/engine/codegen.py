@@ -31,6 +31,7 @@ limited output, ``p<i>`` parameters, ``b<j>``/``k<stage>_<j>``/``n<j>`` RK bookk
 """
 from __future__ import annotations
 
+import functools
 import math
 import re
 
@@ -77,11 +78,19 @@ _UNB = (-math.inf, math.inf)
 
 
 def _iv_mul(a, b):
-    with np.errstate(all="ignore"):
-        c = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]
-    if any(math.isnan(v) for v in c):
+    c = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]  # floats: inf * 0 is nan, no error
+    if any(v != v for v in c):
         return _UNB
     return (min(c), max(c))
+
+
+@functools.lru_cache(maxsize=8192)
+def _parse(expr):
+    import ast
+    try:
+        return ast.parse(expr, mode="eval").body
+    except SyntaxError:
+        return None
 
 
 def interval(expr, env):
@@ -140,9 +149,12 @@ def interval(expr, env):
             return _UNB
         return _UNB
 
+    tree = _parse(expr)
+    if tree is None:
+        return _UNB
     try:
-        lo, hi = ev(ast.parse(expr, mode="eval").body)
-    except (SyntaxError, ValueError, TypeError, ZeroDivisionError, OverflowError):
+        lo, hi = ev(tree)
+    except (ValueError, TypeError, ZeroDivisionError, OverflowError):
         return _UNB
     if math.isnan(lo) or math.isnan(hi):
         return _UNB

@@ -249,6 +249,12 @@ class ScalarLoop:
 # =============================================================================================
 # the compiled program
 # =============================================================================================
+def settings_fingerprint(patch):
+    """What the generated program depends on besides the wiring: every component's settings."""
+    return tuple((name, type(c), repr(c.params), c.__dict__.get("output"), c.__dict__.get("emit"))
+                 for name, c in patch.components.items())
+
+
 def _watch_slot(program):
     run = program.patch.run
     hold_on = getattr(run, "hold_on", None)
@@ -291,7 +297,12 @@ class FastProgram:
     # -- code ----------------------------------------------------------------------------------
     def _build(self):
         """(Re)generate the source from the components' current settings; compile it again only
-        when the structure changed (rep-op varying a gain), else just take the new P."""
+        when the structure changed (rep-op varying a gain), else just take the new P. Nothing
+        to do when no setting changed since the last build."""
+        fp = settings_fingerprint(self.patch)
+        if fp == getattr(self, "_fingerprint", None):
+            return
+        self._fingerprint = fp
         gen = CodeGen(self.program, scalar=True, watch_slot=self.watch)
         key = gen.structure_key()
         if key != self._key:
