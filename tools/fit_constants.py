@@ -16,20 +16,28 @@ tensions" pages (``static_pages.csv``) with the model of :mod:`analogsim.mooring
   ``strength`` ``D_B = r_profile * S_eff(rope)``: one ratio per profile and an effective rope
   strength per rope (steel 20,000 lb and nylon 7,200 lb fixed, the others fitted) - the report's
   "proportional to rope strength" with the strength the pot was actually computed from;
-* pot settings carried over from another depth's set-up (``--carry``), e.g. the rope-weight pot
-  left from the 6,000-ft set-up on the 1,800-ft runs (factor 6000/1800 on w).
+* pot settings carried over from another depth's set-up (``--carry``, default
+  :data:`DEFAULT_CARRY`): the rope-weight pot of the 1,800-ft steel runs left at the 6,000-ft
+  set-up (factor 6000/1800 on w) and that of the 6,000-ft profile-2 nylon runs left at the
+  18,000-ft set-up (factor 3); see ``docs/phase1-constants.md``.
+
+T1 of a page is the printed node-1 tension (the tension the machine ran with; the header is the
+nominal setting), ``--t1 header`` for the header.
 
 Residuals (weighted least squares): y as percent of the page's maximum offset, tensions as
 percent of T1, angles in degrees, lengths as percent of the rope length; values flagged
 ``guess``/``checkfail``/``table4`` are down-weighted (x0.3), ``physics`` x0.7, illegible ones
-are ignored. The fitted constants are written to ``analogsim/mooring/data/constants.yaml`` with
-provenance comments, and a per-page residual table is printed (computed with the direct solver
+are ignored; a page with no equilibrium adds its force shortfall; a second-difference penalty
+(``--smooth``) keeps the current profiles smooth. Stage 1 leaves out the slack pages (printed
+anchor angle over 60 degrees), stage 2 starts from it with all pages. The fitted constants are
+written to ``analogsim/mooring/data/constants.yaml`` with provenance comments, and a per-page residual table is printed (computed with the direct solver
 ``statics.solve`` on each page, not with the fitting shortcut).
 
 Usage::
 
     python tools/fit_constants.py                      # fit, print the table, write the yaml
-    python tools/fit_constants.py --no-write --buoy-drag group --t1 printed
+    python tools/fit_constants.py --no-write --buoy-drag group --t1 header
+    python tools/fit_constants.py --no-write --carry "weight@depth_ft=1800,material=STEEL:3*"
     python tools/fit_constants.py --report-only        # evaluate the current constants.yaml
 """
 from __future__ import annotations
@@ -50,7 +58,7 @@ ROPES = ("STEEL_0.5", "NYLON_0.5", "GLASS_0.5", "NYLON_2")
 STATED_STRENGTH = {"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0, "GLASS_0.5": 32300.0,
                    "NYLON_2": 7200.0 * 16.0}
 KNOTS_A = (0, 50, 150, 300, 600, 900, 1500, 2250, 3000, 4500, 6000, 9000, 18000)
-KNOTS_B = (0, 500, 1000, 3000, 9000, 18000)
+KNOTS_B = (0, 250, 500, 500, 1500, 6000, 18000)   # a repeated knot allows a step
 #: Pot settings carried over from another depth's set-up (docs/phase1-constants.md): the
 #: rope-weight pot of the 1,800-ft steel runs was left at the 6,000-ft steel set-up (lengths
 #: scaled by depth: factor 6000/1800), that of the 6,000-ft profile-2 nylon runs at the
@@ -369,9 +377,16 @@ class Model:
         """Second differences of the knot speeds (kn), times ``--smooth``: (M, n)."""
         q = self._prepare()
         p = np.atleast_2d(p)
-        parts = [np.diff(p[:, q["a_idx"]] ** 2, 2, axis=1)]
-        if q["b_idx"] is not None:
-            parts.append(np.diff(p[:, q["b_idx"]] ** 2, 2, axis=1))
+        parts = [np.zeros((p.shape[0], 0))]
+        for idx, knots in ((q["a_idx"], self.knots_a), (q["b_idx"], self.knots_b)):
+            if idx is None:
+                continue
+            # a repeated knot is a deliberate step: smooth each side separately
+            cuts = [0] + [i + 1 for i in range(len(knots) - 1) if knots[i + 1] == knots[i]]
+            cuts.append(len(knots))
+            for lo, hi in zip(cuts[:-1], cuts[1:]):
+                if hi - lo >= 3:
+                    parts.append(np.diff(p[:, idx[lo:hi]] ** 2, 2, axis=1))
         return self.args.smooth * np.concatenate(parts, 1)
 
     def jacobian(self, p):
@@ -585,7 +600,8 @@ def main(argv=None):
     ap.add_argument("--report-only", action="store_true",
                     help="evaluate the existing constants.yaml, no fit")
     ap.add_argument("--buoy-drag", choices=("group", "rope", "strength"), default="strength")
-    ap.add_argument("--t1", choices=("header", "printed"), default="header")
+    ap.add_argument("--t1", choices=("header", "printed"), default="printed",
+                    help="T1 of a page: the header or the printed node-1 tension (default)")
     ap.add_argument("--buoy-row", choices=("report", "printed"), default="printed")
     ap.add_argument("--fit-buoy-row", action="store_true", help="fit the node-0 row too")
     ap.add_argument("--carry", action="append", default=None,
@@ -600,7 +616,7 @@ def main(argv=None):
     ap.add_argument("--page-weight", type=lambda s: {int(k): float(v) for k, v in
                                                      (kv.split("=") for kv in s.split(","))},
                     default={})
-    ap.add_argument("--w-tension", type=float, default=1.0)
+    ap.add_argument("--w-tension", type=float, default=3.0)
     ap.add_argument("--w-theta", type=float, default=0.5)
     ap.add_argument("--w-length", type=float, default=0.3)
     ap.add_argument("--qx-lower-sign", type=int, default=1, choices=(1, -1))

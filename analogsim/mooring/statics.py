@@ -76,6 +76,7 @@ Public API (what a patch generator uses)::
     sol = solve(coef, case.t1_lb)                      # Newton on eq 1; sol.y, sol.forces
     tab = reduce_table(sol)                            # the printed page's columns
     sol = solve_case(case, consts)                     # the three steps above in one call
+    t_min = tangency_tension(coef, case.t1_lb)         # lowest T1 with an equilibrium
 
 Units: feet, pounds, seconds, knots for current speeds (converted with :data:`KNOT_FT_S`).
 """
@@ -654,6 +655,28 @@ def solve(coef: Coefficients, t1, y0=None, *, tol=1e-9, maxiter=50, fd_step=1e-6
     frc = forces(y, coef, t1)
     return Solution(y=y, coef=coef, t1=float(t1), forces=frc, iterations=it,
                     residual_norm=float(np.max(np.abs(frc["residual"]))))
+
+
+def tangency_tension(coef: Coefficients, t_hi, *, rtol=1e-7):
+    """The lowest T1 (lb) for which an equilibrium exists (the rope just reaches the anchor
+    depth; below it, it would lie on the bottom). ``t_hi`` must be a tension that has one.
+
+    The report's lowest tension of each rope was chosen by trial just above this ("approach the
+    horizontal within 10 degrees"); pages there are hypersensitive to T1 and to the weight.
+    """
+    def ok(t):
+        return bool(np.all(np.isfinite(march(coef, t, slack="nan"))))
+    hi = float(t_hi)
+    if not ok(hi):
+        raise StaticsError(f"no equilibrium at T1 = {hi:g} lb; give a higher t_hi")
+    lo = 0.0
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
 
 
 def solve_case(case: Case, constants: Constants | None = None, **kw) -> Solution:

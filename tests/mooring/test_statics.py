@@ -181,6 +181,20 @@ def test_slack_rope_is_reported():
     assert np.all(np.isnan(st.march(coef, 5000.0, slack="nan")[:-1]))
 
 
+def test_tangency_tension_separates_solvable_from_slack():
+    c = toy_constants(GULF)
+    c.buoy_drag["groups"]["3/STEEL_0.5/18000"] = 450.0
+    coef = st.coefficients(st.Case("STEEL", 0.5, 3, 18000, 20000), c)
+    t_min = st.tangency_tension(coef, 20000.0)
+    assert 7000 < t_min < 20000
+    st.march(coef, t_min * 1.001)
+    with pytest.raises(st.StaticsError):
+        st.march(coef, t_min * 0.999)
+    # just above tangency the bottom segment lies far over
+    y = st.march(coef, t_min * 1.0001)
+    assert math.degrees(math.atan((y[9] - y[10]) / 300.0)) > 60
+
+
 def test_four_segment_state_divides_rope_equally():
     c = toy_constants(GULF)
     c.buoy_drag["groups"]["3/STEEL_0.5/18000"] = 450.0
