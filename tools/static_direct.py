@@ -8,8 +8,8 @@ For a case::
 
 or for a printed page, beside the printed values::
 
-    python tools/static_direct.py --page 6            # T1 from the page header
-    python tools/static_direct.py --page 6 --t1-source printed   # the printed node-1 tension
+    python tools/static_direct.py --page 6            # T1 = the printed node-1 tension
+    python tools/static_direct.py --page 6 --t1-source header    # T1 from the page header
     python tools/static_direct.py --all               # summary line per page
 
 Columns as the report prints them: node, x (depth), y (horizontal offset from the point above
@@ -77,7 +77,9 @@ def main(argv=None):
     ap.add_argument("--profile", type=int, default=3)
     ap.add_argument("--depth", type=float, default=18000.0)
     ap.add_argument("--t1", type=float, default=None, help="T1 (lb); with --page overrides")
-    ap.add_argument("--t1-source", choices=("header", "printed"), default="header")
+    ap.add_argument("--t1-source", choices=("header", "printed"), default="printed",
+                    help="a page's T1: the printed node-1 tension (default: the tension the "
+                         "machine ran with) or the header (the nominal setting)")
     ap.add_argument("--buoy-row", choices=("report", "printed"), default="printed")
     ap.add_argument("--constants", default=None)
     ap.add_argument("--no-carryover", action="store_true",
