@@ -101,8 +101,9 @@ def nice_floor(x, series=SERIES_125):
     return _clean(best)
 
 
-def gain_and_setting(k, what, digits=POT_DIGITS):
+def gain_and_setting(k, what, digits=None):
     """A coefficient k = gain x pot (gain 1 or 10, pot in [0, 1], rounded to the dial)."""
+    digits = POT_DIGITS if digits is None else digits
     if not math.isfinite(k) or k < -1e-12:
         raise Phase2Error(f"{what}: coefficient {k!r} is negative or not finite (sign error)")
     k = max(k, 0.0)
@@ -285,8 +286,10 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
     # drag summers: the Qy/Qx -> Ay/Ax cords are plain gains (1 or 10), no pot
     sphi = np.sin(cm_run.phi)
     dq = V_REF * np.maximum(cm_run.kN, cm_run.kT) / s_w ** 2       # drag pots x s_Q
-    g_Qy = np.where((s_a / cm_run.J * pk["Qy"] <= lim) & (s_a / cm_run.J * dq <= 10), 1, 10)
-    g_Qx = np.where((s_a / cm_run.I * pk["Qx"] <= lim) & (s_a / cm_run.I * dq <= 10), 1, 10)
+    f0 = cm_run.fast()
+    qy0, qx0 = np.abs(f0["qy0"][:, 0]), np.abs(f0["qx0"][:, 0])     # the rest drag constants
+    g_Qy = np.where((s_a / cm_run.J * np.maximum(pk["Qy"], qy0) <= lim) & (s_a / cm_run.J * dq <= 10), 1, 10)
+    g_Qx = np.where((s_a / cm_run.I * np.maximum(pk["Qx"], qx0) <= lim) & (s_a / cm_run.I * dq <= 10), 1, 10)
     s_Qy = s_a / (cm_run.J * g_Qy)
     s_Qx = s_a / (cm_run.I * g_Qx)
     which = {1, (N + 1) // 2, N}
@@ -913,9 +916,10 @@ def study_cases(cases="ABCDEFGHIJKL", waves=STUDY_WAVES):
     return out
 
 
-def run_study(out_dir, jobs=1, cases="ABCDEFGHIJKL", ic="prerun", progress=True):
+def run_study(out_dir, jobs=1, cases="ABCDEFGHIJKL", ic="prerun", progress=True, waves=STUDY_WAVES):
+    """The study on the machine: ``OUT/results.csv`` (resumable) and one folder per run."""
     from ..sweep import run_cases
-    return run_cases(study_cases(cases), StudyCase(out_dir, ic=ic), out_dir, jobs=jobs,
+    return run_cases(study_cases(cases, waves), StudyCase(out_dir, ic=ic), out_dir, jobs=jobs,
                      progress=progress, label="mooring study --phase dynamic",
                      fingerprint=f"phase2 ic={ic}")
 
