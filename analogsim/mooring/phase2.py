@@ -892,9 +892,9 @@ class StudyCase:
         self.plots = plots
 
     def __call__(self, p):
-        mr = run_case(p["case"], float(p["height_ft"]), float(p["period_s"]), int(p["segments"]),
+        mr = run_case(p["tr_case"], float(p["height_ft"]), float(p["period_s"]), int(p["segments"]),
                       ic=self.ic)
-        folder = Path(self.out_dir) / (f"{p['case']}_{int(p['segments'])}seg_H{_num(p['height_ft'])}"
+        folder = Path(self.out_dir) / (f"{p['tr_case']}_{int(p['segments'])}seg_H{_num(p['height_ft'])}"
                                        f"_T{_num(p['period_s'])}")
         write_outputs(mr, folder, plots=self.plots)
         t = {r["where"]: r for r in mr.tensions}
@@ -907,12 +907,13 @@ class StudyCase:
 
 
 def study_cases(cases="ABCDEFGHIJKL", waves=STUDY_WAVES):
-    """The twelve cases (Table 9: C, D, E, F, K, L on 4 segments) at the report's waves."""
+    """The twelve cases (Table 9: C, D, E, F, K, L on 4 segments) at the report's waves.
+    The case letter is the value ``tr_case`` (``case`` is the sweep's case-id column)."""
     out = []
     for c in cases:
         seg = dyn.rest_state(c).segments
         for H, P in waves:
-            out.append({"case": c, "segments": seg, "height_ft": H, "period_s": P})
+            out.append({"tr_case": c, "segments": seg, "height_ft": H, "period_s": P})
     return out
 
 
