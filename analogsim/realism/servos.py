@@ -223,13 +223,16 @@ class RealResolver(_ResolverFunctions, Resolver):
             y, xx = u[0], u[1]
             if self.shaft is not None:
                 r = xx * c + y * s
-                theta_v = _wrap_volts(x[0], self.volts_per_degree)
+                theta_v = x[0]
             else:
                 r = np.hypot(xx, y)
                 theta_v = np.rad2deg(th) * self.volts_per_degree
             rad = np.hypot(xx, y)
-            main = [self.noisy(t, "r", r, rad),
-                    self.noisy(t, "theta", theta_v, self.machine.v_ref)]
+            # the follow-up pot's wiper noise, then the pot's wrap at +-180 degrees
+            theta_v = self.noisy(t, "theta", theta_v, self.machine.v_ref)
+            if self.shaft is not None or self.noises:
+                theta_v = _wrap_volts(theta_v, self.volts_per_degree)
+            main = [self.noisy(t, "r", r, rad), theta_v]
         n = len(self.main_inputs)
         cups = []
         for k in range(len(self.cup_inputs)):
