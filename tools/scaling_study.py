@@ -291,7 +291,7 @@ def plot_amplitude(rows, effects, profile, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(8, 5.5))
+    fig, ax = plt.subplots(figsize=(10.5, 5.5))
     peak = np.array([r["peak_needed_v"] for r in rows])
     ax.loglog(peak, [r["err_real_pct"] for r in rows], "o-", lw=2, color="k",
               label=f"{profile.name} (all effects)")
@@ -307,7 +307,7 @@ def plot_amplitude(rows, effects, profile, path):
     ax.set_ylabel("max |x - x_exact|, % of the peak |x|")
     ax.set_title("(a) forced spring-mass at several amplitude scalings")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -317,7 +317,7 @@ def plot_timescale(rows, effects, profile, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 3, figsize=(15, 5), sharex=True)
+    fig, axes = plt.subplots(1, 3, figsize=(17, 5.5), sharex=True)
     beta = np.array([r["beta"] for r in rows])
     for ax, q, title in zip(axes, ("x", "z", "r"), ("x (integrators)", "z = int x x' (servo "
                                                     "multiplier)", "r (inverse resolver)")):
@@ -333,7 +333,7 @@ def plot_timescale(rows, effects, profile, path):
         ax.set_xlabel("beta, machine seconds per problem second")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("max error over one period, % of peak")
-    axes[0].legend(fontsize=7)
+    axes[-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle("(b) the same problem at several time scales: servo lag when fast, drift "
                  "when slow")
     fig.tight_layout()
@@ -362,6 +362,42 @@ def summarise(amp_rows, ts_rows, profile):
     return "\n".join(out) + "\n"
 
 
+def read_csv(path):
+    rows = []
+    with open(path, newline="") as fh:
+        for r in csv.DictReader(fh):
+            row = {}
+            for k, v in r.items():
+                try:
+                    row[k] = float(v)
+                except ValueError:
+                    row[k] = v
+            rows.append(row)
+    return rows
+
+
+def _groups_from(rows, prefix, suffix="_pct", skip=("ideal", "real", "real_max")):
+    keys = [k for k in rows[0] if k.startswith(prefix) and k.endswith(suffix)]
+    names = [k[len(prefix):-len(suffix)] for k in keys]
+    return [n for n in names if n not in skip]
+
+
+def replot(out, profile):
+    """Redraw the figures from the CSV files in ``out``."""
+    done = 0
+    if (out / "amplitude_scaling.csv").is_file():
+        rows = read_csv(out / "amplitude_scaling.csv")
+        plot_amplitude(rows, _groups_from(rows, "err_"), profile, out / "amplitude_scaling.png")
+        done += 1
+    if (out / "time_scaling.csv").is_file():
+        rows = read_csv(out / "time_scaling.csv")
+        groups = [g for g in _groups_from(rows, "err_x_") if g not in ("ideal", "real")]
+        plot_timescale(rows, groups, profile, out / "time_scaling.png")
+        done += 1
+    print(f"redrew {done} figure(s) in {out}")
+    return 0 if done else 1
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -376,6 +412,8 @@ def main(argv=None):
     ap.add_argument("--betas", default=None, help="comma-separated betas for (b)")
     ap.add_argument("--duration", type=float, default=None,
                     help="(a): problem seconds per run (default 15, --quick 5)")
+    ap.add_argument("--plot-only", action="store_true",
+                    help="redraw the figures from the CSV files already in --out")
     ap.add_argument("--steps-per-period", type=int, default=STEPS["per_period"],
                     help="(b): RK4 steps per problem period (at most 0.01 s each)")
     args = ap.parse_args(argv)
@@ -384,6 +422,8 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     profile = load_profile(args.profile)
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else [profile.seed]
+    if args.plot_only:
+        return replot(out, profile)
     amp_rows, ts_rows = [], []
     if args.only in (None, "amplitude"):
         print(f"(a) amplitude scaling under {profile.name}", flush=True)
