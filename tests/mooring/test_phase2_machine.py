@@ -136,3 +136,23 @@ def test_cli_dynamic(tmp_path):
     bad = subprocess.run(cmd[:3] + ["mooring", "dynamic", "--case", "Q", "--height", "5",
                                     "--period", "4"], capture_output=True, text=True, cwd=ROOT)
     assert bad.returncode == 2 and "case" in bad.stderr
+
+
+def test_fast_path_equals_reference_path():
+    """The compiled path (used for every run above) against the component-by-component one."""
+    dsg = p2.design("C", 15, 8, 4, ic="rest")
+    a = p2.run_design(dsg, periods=2)
+    b = p2.run_design(dsg, periods=2, fast=False)
+    for x, y in zip(a.motions, b.motions):
+        assert abs(x["major_axis_ft"] - y["major_axis_ft"]) < 1e-3 * y["major_axis_ft"]
+        assert abs(x["minor_axis_ft"] - y["minor_axis_ft"]) < 5e-3 * y["major_axis_ft"]
+
+
+def test_study_smoke(tmp_path):
+    rep = p2.run_study(tmp_path, cases="C", waves=((15, 8),), progress=False)
+    assert rep.failed == 0 and rep.ran == 1
+    row = rep.rows[0]
+    assert row["tr_case"] == "C" and row["segments"] == 4 and row["overloads"] == 0
+    folder = tmp_path / "C_4seg_H15_T8"
+    for name in ("motions.csv", "tensions.csv", "xy.png", "stripchart.png", "dynamic_C_4seg.yaml"):
+        assert (folder / name).is_file(), name
