@@ -265,6 +265,8 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
     kr = np.concatenate([b[1:-1] / sdy[1:-1], b[2:] / sdy[2:], c[1:-1] / sdx[1:-1], c[2:] / sdx[2:]]
                         ) / np.tile(cm_run.I, 4)
     sa_max = min(sa_max, 10.0 / max(float(kq.max()), float(kr.max())))
+    kdrag = np.maximum(cm_run.kN, cm_run.kT)
+    mI = np.minimum(cm_run.I, cm_run.J)
     # time scale and integrator gains: s_v = s_d / (g_pos beta), s_a = s_v / (g_vel beta)
     best = None
     for beta in BETAS:
@@ -273,6 +275,10 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
                 sv = s_d / (gp * beta)
                 sa = sv / (gv * beta)
                 if sv > sv_max * (1 + 1e-9) or sa > sa_max * (1 + 1e-9):
+                    continue
+                # the drag pots (D_N, D_T into Qy/Qx) must fit gain 10 x pot 1 with a gain-10 cord
+                swc = sv / cphi
+                if np.any(sa * V_REF * kdrag / (10.0 * mI * swc ** 2) > 10.0 * (1 - 1e-6)):
                     continue
                 score = min(sv / sv_max, sa / sa_max)
                 key = (round(score, 9), round(sv / sv_max + sa / sa_max, 9), -beta)
