@@ -44,10 +44,11 @@ def add_mooring_parser(subparsers):
     sp.add_argument("--shape", default="machine",
                     help="4 segments: the 10-segment shape divided, from the machine "
                          "(default) or the direct solve ('direct')")
-    sp.add_argument("--relax", default="cascade",
-                    help="how the node forces drive the rope: cascade (default: the force "
-                         "unbalance at a node swings the segment below it) or node (eq 1 "
-                         "literally: each node moves under its own unbalance)")
+    sp.add_argument("--relax", default="node",
+                    help="how the node forces drive the rope: node (default; eq 1 with rate "
+                         "damping: each node moves under its own unbalance) or cascade (the "
+                         "force unbalance at a node swings the segment below it: the same "
+                         "equilibrium in fewer steps)")
     sp.add_argument("--ideal-pots", action="store_true",
                     help="leave pot settings unrounded (an ideal dial instead of 4 digits)")
     sp.add_argument("--constants", metavar="PATH",

@@ -313,7 +313,7 @@ class Design:
     aVA: float = 0.0             # volts per lb of T_A cos th_A (aV, or 10 aV when small)
     sqrt_rate: dict = field(default_factory=dict)  # servo segment n -> squarer coefficient r
     sim_peaks: dict = field(default_factory=dict)  # the digital run's peaks (problem units)
-    relax: str = "cascade"       # how the velocity integrators drive the projections
+    relax: str = "node"          # how the velocity integrators drive the projections
     zeta: float = 1.0            # damping ratio of the slowest mode
     step_factor: float = 1.5     # step x sqrt(lambda_max)
     pot_digits: int | None = POT_DIGITS   # dial digits the settings are rounded to
@@ -335,6 +335,10 @@ def _kinds(nseg):
 
 
 RELAX_MODES = ("cascade", "node")
+#: The report's own relaxation (eq 1 with rate damping: each node's y_n is an integrator pair
+#: driven by its own force unbalance) is the default; ``cascade`` reaches the same equilibrium
+#: in fewer steps and is kept for studies and quick tests.
+DEFAULT_RELAX = "node"
 
 
 def jacobian_dy(coef, t1, dy, rel=1e-4):
@@ -499,12 +503,12 @@ MAX_STEPS = 3000
 
 
 def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DIGITS,
-           omega_max=None, passes=4, relax_mode="cascade"):
+           omega_max=None, passes=4, relax_mode=DEFAULT_RELAX):
     """Scale and time-scale the circuit for one case; returns a :class:`Design`.
 
     ``coef``/``t1`` override the case's coefficients (the 4-segment construction passes its
     own). ``pot_digits=None`` leaves pot settings unrounded (an ideal dial). ``relax_mode``:
-    ``cascade`` (default) or ``node`` (see :func:`coupling` and docs/phase1.md). The time
+    ``node`` (default, eq 1) or ``cascade`` (see :func:`coupling` and docs/phase1.md). The time
     scaling is chosen among :data:`CANDIDATES` by the digital run (fewest steps that settle
     without the rope going slack); for the chosen one the scaling is repeated (at most
     ``passes`` times) until the digital run with the machine's own masses, damping and step
@@ -1529,7 +1533,7 @@ def reduce_printout(text):
 # ==============================================================================================
 
 def run_case(case, consts=None, *, shape="machine", pot_digits=POT_DIGITS, file="<phase1>",
-             relax_mode="cascade"):
+             relax_mode=DEFAULT_RELAX):
     """A case on the machine, 10 or 4 segments (``case.segments``). The 4-segment circuit is
     built from a 10-segment shape: ``shape="machine"`` runs the 10-segment circuit first (as
     the report plotted its 10-segment solutions), ``"direct"`` takes the direct solve.
