@@ -254,7 +254,9 @@ def timescale_study(profile, seeds, betas, breakdown):
 # ---------------------------------------------------------------------------------------------
 def _relevant(text, profile):
     """Breakdown groups: each of the profile's enabled effects that acts on some component of
-    the patch, alone; pot-set (which acts only on a loaded pot) goes with pot loading."""
+    the patch, alone, except pot-set, which acts only on a loaded pot: it comes as the real
+    procedure, loading + pot-set + dial resolution together (pot_loading alone is the careless
+    programmer who sets the dials unloaded)."""
     info = apply(load_patch_text(text, file="<study>"), profile).realism
     used = {e for effects in info.replaced.values() for e in effects}
     groups = []
@@ -263,7 +265,8 @@ def _relevant(text, profile):
             continue
         if e == "pot_set":
             if "pot_loading" in used:
-                groups.append("pot_loading+pot_set")
+                groups.append("+".join(g for g in ("pot_loading", "pot_set", "pot_resolution")
+                                       if g in used))
             continue
         groups.append(e)
     return groups

@@ -22,7 +22,9 @@ input position, at rest) for an engine whose RESET settles non-mode-controlled s
 
 An inverse resolver's shaft turns continuously; its ``theta`` output (the follow-up pot) reads
 the angle wrapped to (-180, 180] degrees, and ``r`` is the in-line component
-``x cos(theta) + y sin(theta)`` through the same (lagging) shaft.
+``x cos(theta) + y sin(theta)`` through the same (lagging) shaft. The null and r are formed by
+the resolver's own sine/cosine pots, static error included, so a static error also shifts the
+angle the servo stops at.
 
 Static error (``multiplier_static_error``, ``resolver_static_error``): each cup's ratio has a
 seeded smooth error curve of the shaft position (``SmoothError``; zero at the winding ends) or of
@@ -208,10 +210,20 @@ class RealResolver(_ResolverFunctions, Resolver):
         self.rad_per_volt = math.radians(1.0 / self.volts_per_degree)
 
     def shaft_angle(self, u, x):
-        """Shaft angle in radians: the servo state when it has one, else the ideal angle."""
+        """Shaft angle in radians: the servo state when it has one, else where an ideal servo
+        stops: for an inverse resolver with static error, the null of its own (erroneous)
+        sine/cosine pots, found by three Newton steps from atan2(y, x)."""
         if self.shaft is not None:
             return x[0] * self.rad_per_volt
-        return self.angle(u)
+        th = self.angle(u)
+        if self.mode == "inverse" and self.err_curves:
+            y, xx = u[0], u[1]
+            rad = np.hypot(xx, y)
+            for _ in range(3):
+                s, c = self.sc(th, 0)
+                # f = y cos - x sin = r sin(theta_true - theta): turn towards the null
+                th = th + np.where(rad > 0, (y * c - xx * s) / np.maximum(rad, 1e-300), 0.0)
+        return th
 
     def output(self, t, u, x):
         th = self.shaft_angle(u, x)
@@ -221,17 +233,13 @@ class RealResolver(_ResolverFunctions, Resolver):
             main = [self.noisy(t, "sin", r * s, r), self.noisy(t, "cos", r * c, r)]
         else:
             y, xx = u[0], u[1]
-            if self.shaft is not None:
-                r = xx * c + y * s
-                theta_v = x[0]
-            else:
-                r = np.hypot(xx, y)
-                theta_v = np.rad2deg(th) * self.volts_per_degree
+            # r: the in-line component through the shaft's own sine/cosine pots
+            r = xx * c + y * s
+            theta_v = x[0] if self.shaft is not None else np.rad2deg(th) * self.volts_per_degree
             rad = np.hypot(xx, y)
             # the follow-up pot's wiper noise, then the pot's wrap at +-180 degrees
-            theta_v = self.noisy(t, "theta", theta_v, self.machine.v_ref)
-            if self.shaft is not None or self.noises:
-                theta_v = _wrap_volts(theta_v, self.volts_per_degree)
+            theta_v = _wrap_volts(self.noisy(t, "theta", theta_v, self.machine.v_ref),
+                                  self.volts_per_degree)
             main = [self.noisy(t, "r", r, rad), theta_v]
         n = len(self.main_inputs)
         cups = []
@@ -249,7 +257,8 @@ class RealResolver(_ResolverFunctions, Resolver):
             return u[1] - x[0], None
         y, xx = u[0], u[1]
         th = x[0] * self.rad_per_volt
-        across = y * np.cos(th) - xx * np.sin(th)  # r sin(theta_true - theta), volts
+        s, c = self.sc(th, 0)  # the resolver's own pots form the null
+        across = y * c - xx * s  # r sin(theta_true - theta), volts
         # small signal: across = r * dtheta_rad = r * rad_per_volt * dtheta_volts
         wn2 = self.shaft.wn ** 2
         if self.radius_normalised:

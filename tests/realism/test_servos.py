@@ -229,3 +229,23 @@ def test_wiper_noise_on_the_constant_speed_resolver():
     _, _, r = run(p, effects=["resolver_wiper_noise"])
     noise = r.signal("SC1.sin") - 50 * np.sin(2 * np.pi * r.t)
     assert np.sqrt(np.mean(noise ** 2)) == pytest.approx(0.025, rel=0.2)
+
+
+def test_inverse_resolver_static_error_shifts_the_null_and_r():
+    res = RealResolver("SR1", {"mode": "inverse"}, MachineContext(),
+                       static_error={"fraction_fs": 0.002}, seed=5)
+    res.bind_wiring({"y", "x"})
+    es = PeriodicError(5, "resolver_static_error", "SR1", 0, "sin")
+    ec = PeriodicError(5, "resolver_static_error", "SR1", 0, "cos")
+    worst_r = worst_th = 0.0
+    for deg in np.linspace(-170, 170, 35):
+        th0 = math.radians(deg)
+        y, x = 80 * math.sin(th0), 80 * math.cos(th0)
+        r_out, th_v = res.output(0.0, [y, x, 0.0, 0.0], [])[:2]
+        th = math.radians(th_v * 1.8)
+        s, c = math.sin(th) + 0.002 * es(th), math.cos(th) + 0.002 * ec(th)
+        assert y * c - x * s == pytest.approx(0.0, abs=1e-6)  # the servo sits on the null
+        assert r_out == pytest.approx(x * c + y * s, abs=1e-12)
+        worst_r = max(worst_r, abs(r_out - 80))
+        worst_th = max(worst_th, abs(th - th0))
+    assert 0.02 < worst_r < 0.25 and 1e-4 < worst_th < 5e-3
