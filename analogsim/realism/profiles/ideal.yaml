@@ -3,7 +3,7 @@
 # are those of pace-231r.yaml, so switching one effect on here gives that effect alone.
 #
 # Source tags:
-#   [TR65-79]   read in the mooring-line report (analogsim/../shared/seed/TR65-79.txt)
+#   [TR65-79]   read in the GM DRL mooring-line report TR65-79 (1965), run on a PACE 231-R
 #   [notes 3.1] verified facts of the research notes (analog_anchors.md section 3.1)
 #   [notes 3.2] the research notes' "behaviour to model", marked there as unverified
 #               order-of-magnitude figures for the class of machine
@@ -38,7 +38,7 @@ effects:
     source: "[notes 3.2] small-signal bandwidth roughly 10-20 Hz, full-scale response a few Hz; values: [estimate]"
     natural_frequency_hz: 15.0  # [estimate] wn = 2 pi 15 rad/s
     damping: 0.7                # [estimate]
-    max_rate_v_per_s: 1000.0    # [estimate] full scale (100 V) in 0.1 s
+    max_rate_v_per_s: 1000.0    # [estimate] full scale (100 V) in 0.1 s; null: no rate limit
 
   resolver_dynamics:
     enabled: false
