@@ -1024,5 +1024,9 @@ def cmd_study(args):
     if bad or not cases:
         raise Phase2Error(f"--cases: unknown case(s) {''.join(bad)!r}", field="--cases")
     rep = run_study(args.out, jobs=jobs, cases=cases, ic=args.ic)
-    print(rep)
-    return 0
+    lamps = [r for r in rep.rows if (r.get("overloads") or 0) > 0]
+    unsteady = [r for r in rep.rows if r.get("converged") is False]
+    print(f"{rep.cases} runs ({rep.ran} run now, {rep.resumed} resumed, {rep.failed} failed) in "
+          f"{rep.elapsed:.0f} s: {len(lamps)} with overload lamps, {len(unsteady)} not steady; "
+          f"results in {Path(args.out) / 'results.csv'}")
+    return 1 if rep.failed else 0
