@@ -699,7 +699,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
             if k >= 2:
                 last = np.array([rec[-1 - j] for j in range(nrec, -1, -1)])[:, pos]
                 prev = np.array([rec[-1 - nrec - j] for j in range(nrec, -1, -1)])[:, pos]
-                change, conv = _loop_change(last, prev, N)
+                change, conv = _loop_change(last, prev, N, tol)
                 if periods is None and k >= (MIN_PERIODS if dsg.ic == "rest" else 2) and conv:
                     break
             if not all(map(math.isfinite, x)):
@@ -717,7 +717,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
         sig = lambda n, c: result.signal(f"I{4 * n - c:02d}")  # noqa: E731
         last = np.stack([sig(n, 2) for n in range(1, N)] + [sig(n, 0) for n in range(1, N)], 1)[-nrec - 1:]
         prev = np.stack([sig(n, 2) for n in range(1, N)] + [sig(n, 0) for n in range(1, N)], 1)[-2 * nrec - 1:-nrec]
-        change, conv = _loop_change(last, prev, N)
+        change, conv = _loop_change(last, prev, N, tol)
     prun = reduce_result(dsg, result, k)
     prun.converged = np.array([conv])
     prun.change = np.array([change])
@@ -727,13 +727,13 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
                       secs, _overloads(result))
 
 
-def _loop_change(last, prev, N):
+def _loop_change(last, prev, N, tol=TOL):
     M = N - 1
     ys, xs = last[:, :M], last[:, M:]
     major = np.maximum(np.sqrt(np.ptp(ys, 0) ** 2 + np.ptp(xs, 0) ** 2), 1e-9)
     d = np.sqrt((last[:, :M] - prev[:, :M]) ** 2 + (last[:, M:] - prev[:, M:]) ** 2).max(0)
     ch = d / major
-    return float(ch.max()), bool(np.all(ch <= TOL))
+    return float(ch.max()), bool(np.all(ch <= tol))
 
 
 def _overloads(result):
