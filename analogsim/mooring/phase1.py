@@ -314,6 +314,7 @@ class Design:
     sqrt_rate: dict = field(default_factory=dict)  # servo segment n -> squarer coefficient r
     sim_peaks: dict = field(default_factory=dict)  # the digital run's peaks (problem units)
     relax: str = "node"          # how the velocity integrators drive the projections
+    relax_fallback: str = ""     # why the cascade was patched instead of the node relaxation
     zeta: float = 1.0            # damping ratio of the slowest mode
     step_factor: float = 1.5     # step x sqrt(lambda_max)
     pot_digits: int | None = POT_DIGITS   # dial digits the settings are rounded to
@@ -502,8 +503,37 @@ CANDIDATES = {
 MAX_STEPS = 3000
 
 
-def design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DIGITS,
-           omega_max=None, passes=4, relax_mode=DEFAULT_RELAX):
+def design(case, consts, *, relax_mode=DEFAULT_RELAX, **kw):
+    """Scale and time-scale the circuit for one case (see :func:`_design`). The default node
+    relaxation (eq 1) is used wherever it can be scaled onto the machine; where it cannot
+    (a coefficient beyond gain 10 x pot 1, an expected overload, no settling) the cascade
+    relaxation, which reaches the same equilibrium, is patched instead and
+    ``Design.relax_fallback`` says why."""
+    if relax_mode != "node":
+        return _design(case, consts, relax_mode=relax_mode, **kw)
+    try:
+        dsg = _design(case, consts, relax_mode="node", **kw)
+        if not dsg.notes:
+            return dsg
+        why = "; ".join(dsg.notes)
+    except Phase1Error as exc:
+        if "no static equilibrium" in str(exc):
+            raise
+        why, dsg = str(exc), None
+    try:
+        alt = _design(case, consts, relax_mode="cascade", **kw)
+    except Phase1Error:
+        if dsg is None:
+            raise
+        return dsg
+    if alt.notes and dsg is not None:
+        return dsg
+    alt.relax_fallback = f"node relaxation not realisable ({why}): cascade patched"
+    return alt
+
+
+def _design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DIGITS,
+            omega_max=None, passes=4, relax_mode=DEFAULT_RELAX):
     """Scale and time-scale the circuit for one case; returns a :class:`Design`.
 
     ``coef``/``t1`` override the case's coefficients (the 4-segment construction passes its
@@ -1172,6 +1202,8 @@ def patch_text(dsg, *, title=None, source="analogsim.mooring.phase1"):
         f"= -T_A sin)")
     add(f"# Time scale: node masses m_n (lb s^2/ft) = "
         + ", ".join(f"{nd.m:.4g}" for nd in dsg.nodes[:N]))
+    if dsg.relax_fallback:
+        add(f"# {dsg.relax_fallback}")
     add(f"# Relaxation: {dsg.relax} (docs/phase1.md); masses from the "
         f"{'equilibrium' if dsg.mass_basis == 'eq' else 'larger of equilibrium and start'} "
         f"stiffness; damping ratio {dsg.zeta:g} on the "
