@@ -29,7 +29,10 @@ percent of T1, angles in degrees, lengths as percent of the rope length; values 
 ``guess``/``checkfail``/``table4`` are down-weighted (x0.3), ``physics`` x0.7, illegible ones
 are ignored; a page with no equilibrium adds its force shortfall; a second-difference penalty
 (``--smooth``) keeps the current profiles smooth. Stage 1 leaves out the slack pages (printed
-anchor angle over 60 degrees), stage 2 starts from it with all pages. The fitted constants are
+anchor angle over 60 degrees), stage 2 starts from it with all pages, each page weighted by
+``1/sqrt(1 + (dy/sigma_y)^2)`` where ``dy`` is how far a 0.3 % change of T1 moves its offsets
+(``--t1-sigma``, ``--y-sigma``): near tangency a page's offsets are not determined to better
+than that by any constant. The fitted constants are
 written to ``analogsim/mooring/data/constants.yaml`` with provenance comments, and a per-page residual table is printed (computed with the direct solver
 ``statics.solve`` on each page, not with the fitting shortcut).
 
@@ -92,7 +95,11 @@ class Model:
         self.carry = parse_carry(args.carry)
         names = [f"w:{r}" for r in ROPES]
         names += [f"A{i}:{k:g}" for i, k in enumerate(self.knots_a)]
-        if not args.fix_b:
+        if args.b_step is not None:
+            # two-level profile B: v_top above the step depth, v_deep below (4 knots, 2 values)
+            self.knots_b = np.array([0.0, args.b_step, args.b_step, 18000.0])
+            names += ["Btop:0", "Bdeep:18000"]
+        elif not args.fix_b:
             names += [f"B{i}:{k:g}" for i, k in enumerate(self.knots_b)]
         if args.buoy_drag == "group":
             names += ["DB:%d/%s/%d" % g for g in self.groups]
@@ -104,6 +111,8 @@ class Model:
         for i, c in enumerate(self.carry):
             if c.get("fit"):
                 names.append(f"carry:{i}")
+        if args.fit_meter_weight:
+            names.append("mw:meter")
         self.names = names
 
     def gkey(self, p):
@@ -136,13 +145,18 @@ class Model:
                 v.append(np.log(20000.0 if key == "GLASS_0.5" else 108000.0))
             elif kind == "carry":
                 v.append(np.log(self.carry[int(key)]["factor"]))
+            elif kind == "mw":
+                v.append(np.log(30.0))
         return np.array(v)
 
     def unpack(self, p):
         d = dict(zip(self.names, p))
         w = {r: float(np.exp(d[f"w:{r}"])) for r in ROPES}
         va = np.array([d[f"A{i}:{k:g}"] ** 2 for i, k in enumerate(self.knots_a)])
-        if self.args.fix_b:
+        if self.args.b_step is not None:
+            kb, vb = self.knots_b, np.array([d["Btop:0"], d["Btop:0"], d["Bdeep:18000"],
+                                              d["Bdeep:18000"]]) ** 2
+        elif self.args.fix_b:
             kb, vb = fixed_b(self.args.fix_b)
         else:
             kb, vb = self.knots_b, np.array([d[f"B{i}:{k:g}"] ** 2
@@ -152,7 +166,7 @@ class Model:
             if c.get("fit"):
                 c["factor"] = float(np.exp(d[f"carry:{i}"]))
         out = dict(w=w, A=(self.knots_a, va), B=(np.asarray(kb, float), np.asarray(vb, float)),
-                   carry=carry)
+                   carry=carry, meter_lb=float(np.exp(d["mw:meter"])) if "mw:meter" in d else 30.0)
         if self.args.buoy_drag == "group":
             out["db"] = {g: float(np.exp(d["DB:%d/%s/%d" % g])) for g in self.groups}
         elif self.args.buoy_drag == "rope":
@@ -186,6 +200,7 @@ class Model:
         else:
             c.buoy_drag = dict(model=dict(ratio=u["ratio"], strength_lb=u["s_eff"]))
         c.carryover = dict(entries=u["carry"])
+        c.meter = {**c.meter, "wet_weight_lb": u["meter_lb"]}
         return c
 
     def d_b(self, c, p):
@@ -255,8 +270,12 @@ class Model:
             db_sfix = np.array([{"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0}.get(pg.rope, 1.0)
                                 for pg in self.pages])
         a_idx = np.array([idx[f"A{i}:{k:g}"] for i, k in enumerate(self.knots_a)])
-        b_idx = None if a.fix_b else np.array([idx[f"B{i}:{k:g}"]
-                                               for i, k in enumerate(self.knots_b)])
+        if a.b_step is not None:
+            b_idx = np.array([idx["Btop:0"], idx["Btop:0"], idx["Bdeep:18000"],
+                              idx["Bdeep:18000"]])
+        else:
+            b_idx = None if a.fix_b else np.array([idx[f"B{i}:{k:g}"]
+                                                   for i, k in enumerate(self.knots_b)])
         b_fix = None if not a.fix_b else np.asarray(fixed_b(a.fix_b)[1], float)
         # observations, scales and weights, (pages, 11) arrays
         obs = {k: np.full((P, 11), np.nan) for k in ("y", "tension", "theta", "length")}
@@ -316,8 +335,10 @@ class Model:
             db = db * np.where(q["db_s"] >= 0, s_fit, q["db_sfix"])
         db = db * fac[..., 2]
         x = q["x"]
-        w_obj = np.zeros(x.shape)
-        w_obj[:, 1:-1] = 30.0
+        mw = (np.exp(p[:, self.names.index("mw:meter")]) if "mw:meter" in self.names
+              else np.full(M, 30.0))
+        w_obj = np.zeros((M,) + x.shape)
+        w_obj[..., 1:-1] = mw[:, None, None]
         coef = st.Coefficients(x=x, dh=np.diff(x, axis=1), w=np.repeat(w[..., None], 10, -1),
                                w_obj=w_obj, U=U, L=L, d_b=db,
                                qx_lower_sign=float(self.args.qx_lower_sign))
@@ -379,7 +400,7 @@ class Model:
         p = np.atleast_2d(p)
         parts = [np.zeros((p.shape[0], 0))]
         for idx, knots in ((q["a_idx"], self.knots_a), (q["b_idx"], self.knots_b)):
-            if idx is None:
+            if idx is None or (knots is self.knots_b and self.args.b_step is not None):
                 continue
             # a repeated knot is a deliberate step: smooth each side separately
             cuts = [0] + [i + 1 for i in range(len(knots) - 1) if knots[i + 1] == knots[i]]
@@ -396,6 +417,18 @@ class Model:
         Pm = np.vstack([p, p + np.diag(h)])
         R = self.residuals_batch(Pm)
         return ((R[1:] - R[0]) / h[:, None]).T
+
+
+def t1_sensitivity(model, p, rel):
+    """Per page: max |change of y| (% of the max offset) for T1 changed by ``rel``."""
+    coef, t1 = model.batch(p)
+    y0 = st.march(coef, t1, slack="clip")[0]
+    out = np.zeros(len(model.pages))
+    for sgn in (1.0, -1.0):
+        y1 = st.march(coef, t1 * (1.0 + sgn * rel), slack="clip")[0]
+        for i, pg in enumerate(model.pages):
+            out[i] = max(out[i], float(np.max(np.abs(y1[i] - y0[i]))) / pg.max_offset * 100.0)
+    return np.where(np.isfinite(out), out, 100.0)
 
 
 def hat_values(knots, x):
@@ -541,7 +574,8 @@ def write_yaml(path, model, p, rows, cost, args):
     a("meter:   # Geodyne/Woods Hole current meter at nodes 1..9 (stated)")
     a("  length_in: 50.0")
     a("  diameter_in: 7.0")
-    a("  wet_weight_lb: 30.0")
+    a(f"  wet_weight_lb: {u['meter_lb']:.1f}" + ("   # fitted (--fit-meter-weight)"
+                                                   if args.fit_meter_weight else ""))
     a("  cd_lateral: 0.8")
     a("  cd_longitudinal: 1.0   # not used in statics (normal drag only)")
     a("  cos_factor: 0.866      # cos^2 th ~ 0.866 cos th, constant 30-deg tilt (eq 15)")
@@ -611,6 +645,10 @@ def main(argv=None):
     ap.add_argument("--knots-b", type=lambda s: [float(v) for v in s.split(",")],
                     default=list(KNOTS_B))
     ap.add_argument("--fix-b", default=None, help="e.g. 0.5:500 (report's profile B)")
+    ap.add_argument("--b-step", type=lambda v: None if v.lower() == "none" else float(v),
+                    default=None,
+                    help="profile B as two levels, above and below this depth (ft), instead "
+                         "of the free knots of --knots-b (default none: free knots)")
     ap.add_argument("--exclude", type=lambda s: [int(v) for v in s.split(",")], default=[])
     ap.add_argument("--only", type=lambda s: [int(v) for v in s.split(",")], default=None)
     ap.add_argument("--page-weight", type=lambda s: {int(k): float(v) for k, v in
@@ -620,7 +658,13 @@ def main(argv=None):
     ap.add_argument("--w-theta", type=float, default=0.5)
     ap.add_argument("--w-length", type=float, default=0.3)
     ap.add_argument("--qx-lower-sign", type=int, default=1, choices=(1, -1))
+    ap.add_argument("--fit-meter-weight", action="store_true",
+                    help="fit the current meter's wet weight (stated 30 lb) as a check")
     ap.add_argument("--max-nfev", type=int, default=300)
+    ap.add_argument("--t1-sigma", type=float, default=0.003,
+                    help="relative T1 uncertainty for sensitivity page weights (0: off)")
+    ap.add_argument("--y-sigma", type=float, default=1.0,
+                    help="y reading/model uncertainty (%% of max offset) for those weights")
     ap.add_argument("--w-deficit", type=float, default=20.0,
                     help="weight of the equilibrium shortfall of pages with no solution")
     ap.add_argument("--stage2-nfev", type=int, default=60)
@@ -628,7 +672,9 @@ def main(argv=None):
                     help="weight of the current profiles' second-difference penalty")
     ap.add_argument("--slack-deg", type=float, default=60.0,
                     help="stage 1 leaves out pages whose printed anchor angle exceeds this")
-    args = ap.parse_args(argv)
+    args = ap.parse_args([a for a in (argv if argv is not None else sys.argv[1:])])
+    if args.fix_b:
+        args.b_step = None
     if args.carry is None:
         args.carry = list(DEFAULT_CARRY)
 
@@ -648,6 +694,15 @@ def main(argv=None):
     x, cost = least_squares(model.residuals, model.initial(), args.max_nfev, model.jacobian)
     print(f"stage 1 (without slack pages {slack}): weighted cost {cost:.4g}")
     args.page_weight = pw
+    if args.t1_sigma > 0:
+        # weight each page by how well its offsets are determined at all: near tangency a
+        # 0.3 % change of T1 moves the offsets by many percent, which no constant can fix
+        sens = t1_sensitivity(Model(pages, args), x, args.t1_sigma)
+        for pg, sv in zip(pages, sens):
+            if pg.page not in pw:
+                args.page_weight[pg.page] = float(1.0 / np.sqrt(1.0 + (sv / args.y_sigma) ** 2))
+        print("page weights from the T1 sensitivity:",
+              {k: round(v, 2) for k, v in args.page_weight.items() if v < 0.95})
     model = Model(pages, args)
     x, cost = least_squares(model.residuals, x, args.stage2_nfev, model.jacobian)
     consts = model.constants(x)
@@ -663,6 +718,7 @@ def main(argv=None):
               "effective strengths:", {k: round(v) for k, v in u["s_eff"].items()})
     for e in u["carry"]:
         print("carry-over:", e)
+    print(f"current-meter wet weight: {u['meter_lb']:.2f} lb")
     print(f"weighted cost {cost:.4g}")
     rows = page_report([pg for k, pg in sorted(allpages.items())], consts, args)
     if not args.no_write:
