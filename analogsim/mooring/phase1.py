@@ -64,6 +64,7 @@ import numpy as np
 
 from ..errors import AnalogsimError
 from . import statics as st
+from .yamltext import flow, num
 
 #: Where the generated example patches live.
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
@@ -1132,18 +1133,8 @@ SERVO_TEMPLATE = """\
 """
 
 
-def _num(v):
-    """A number for the patch file: short, exact for dial settings."""
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    v = float(v)
-    if v == int(v) and abs(v) < 1e12:
-        return str(int(v))
-    return f"{v:.10g}"
-
-
-def _flow(values):
-    return "[" + ", ".join(_num(v) for v in values) + "]"
+_num = num
+_flow = flow
 
 
 def signals(dsg):

@@ -56,6 +56,7 @@ import numpy as np
 
 from ..errors import AnalogsimError
 from . import dynamics as dyn
+from .yamltext import flow, num
 
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
 
@@ -443,17 +444,8 @@ SEGMENT_TEMPLATE = """\
 """
 
 
-def _num(v):
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    v = float(v)
-    if v == int(v) and abs(v) < 1e15:
-        return str(int(v))
-    return f"{v:.10g}"
-
-
-def _flow(values):
-    return "[" + ", ".join(_num(v) for v in values) + "]"
+_num = num
+_flow = flow
 
 
 def node_settings(dsg: Design) -> dict:

@@ -1,0 +1,19 @@
+"""Numbers as the mooring patch generators write them into patch files."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def num(v):
+    """A number for the patch file: short, exact for dial settings."""
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    v = float(v)
+    if v == int(v) and abs(v) < 1e15:
+        return str(int(v))
+    return f"{v:.10g}"
+
+
+def flow(values):
+    """A YAML flow list of numbers."""
+    return "[" + ", ".join(num(v) for v in values) + "]"
