@@ -15,35 +15,34 @@ title: "TR65-79 Phase I static mooring circuit (Figure 24), 10-segment: STEEL 0.
 #   segment  9 (servo   ) dh   1200 ft: D = 40 V per unit tan (dy 0.0333333 V/ft), s 0.02 V/ft (I29 = -s), H 0.00333333 V/lb
 #   segment 10 (servo   ) dh    300 ft: D = 10 V per unit tan (dy 0.0333333 V/ft), s 0.05 V/ft (I30 = -s), H 0.000833333 V/lb
 #   buoy T0 sin 0.0833333 V/lb; anchor T_A sin 0.00833333 V/lb (A108 = -T_A sin)
-# Time scale: node masses m_n (lb s^2/ft) = 3.75, 1, 0.75, 0.3, 0.24, 0.2, 0.15, 0.3, 0.3, 1
-# Relaxation: cascade (docs/phase1.md); masses from the larger of equilibrium and start stiffness; damping ratio 0.8 on the stiffest stage
-#   rate damping K_R,n = 4.792 m_n /s; omega0 3 rad/s; slowest/fastest node mode 0.8009/2.995 rad/s
-#   digital estimate: settled (|dD|, |v| < 0.002 V) after 85.5 machine s
+# Time scale: node masses m_n (lb s^2/ft) = 8, 10, 4, 2, 1.2, 1, 0.75, 0.8, 0.75, 0.75
+# Relaxation: node (docs/phase1.md); masses from the equilibrium stiffness; damping ratio 2 on the slowest mode
+#   rate damping K_R,n = 0.1407 m_n /s; omega0 2 rad/s; slowest/fastest node mode 0.03517/2.869 rad/s
+#   digital estimate: settled (|dD|, |v| < 0.002 V) after 1015 machine s
 machine: pace-231r
 time_scale: 1
 problem_time: {beta: 1.0, unit: s}
 parameters:
   T1: 10129      # lb, tension at the midpoint of segment 1
-  DB: 451.6      # lb, buoy drag
+  DB: 442.8      # lb, buoy drag
   FS_T: 12000      # lb per reference (tension scale)
-  B0: 0.06666666667      # V/s per lb into the node-0 velocity integrator
+  B0: 0.0125      # V/s per lb into the node-0 velocity integrator
 templates:
   node:
     note: >-
-      Node n (1..N-1) of Figure 24, cascade relaxation. Velocity integrator I(n+1) carries
-      -u_n: m_n u_n' = F_n - K_R,n u_n with F_n = H_n - H_(n+1) + L_n cos^2 th_n + U_(n+1)
-      cos^2 th_(n+1) (eq 1 with rate damping), and u_n is the rate of the segment below the
-      node: I(11+n) integrates it into D_(n+1) = kt tan th_(n+1) (the unbalance at node n
-      swings the rope above the segment below it; see docs/phase1.md). I(10+n) holds D_n of
-      the segment above, driven by the node above. A(10n+9) sums the node's load G_n = W_n +
-      Q_xn (eqs 6, 9), A(10n+1) gives V_(n+1) = V_n - G_n (eq 3) and A(10n+2) its negative
-      for the next stage. The segment templates plug H, cos^2, s and sin cos of the segments
-      above and below into pots 1-4, 8, 9, 11, 12.
-    parameters: [n, s1, s2, s3, s4, s5, s6, s8, s9, s10, s11, s12, s13,
-                 g1, g2, g3, g4, g5, g6, g8, g9, g10, g11, g12, g13]
+      Node n (1..N-1) of Figure 24. Velocity integrator I(n+1) carries -v_n: m_n v_n' = F_n -
+      K_R,n v_n with F_n = H_n - H_(n+1) + L_n cos^2 th_n + U_(n+1) cos^2 th_(n+1) (eq 1 with
+      rate damping). I(10+n) integrates v_(n-1) - v_n into D_n = kt_n tan th_n (segment n,
+      above the node). A(10n+9) sums the node's load G_n = W_n + Q_xn (eqs 6, 9), A(10n+1)
+      gives V_(n+1) = V_n - G_n (eq 3) and A(10n+2) its negative for the next stage. The
+      segment templates plug H, cos^2, s and sin cos of the segments above and below into
+      pots 1-4, 8, 9, 11, 12.
+    parameters: [n, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13,
+                 g1, g2, g3, g4, g5, g6, g7, g8, g9, g10, g11, g12, g13]
     components:
-      "I{n+1:02d}": {type: integrator, ic: 0, gains: {in1: "=g1", in2: "=g2", in3: "=g3", in4: "=g4", in5: "=g5"}, note: "-u_{n}, the rate of segment {n+1}"}
-      "I{10+n:02d}": {type: integrator, ic: 0, gains: {in1: "=g6"}, note: "D_{n} = kt tan theta_{n} (dy_{n})"}
+      "I{n+1:02d}": {type: integrator, ic: 0, gains: {in1: "=g1", in2: "=g2", in3: "=g3", in4: "=g4", in5: "=g5"}, note: "-v_{n}"}
+      "A{10*n:03d}": {type: inverter, note: "+v_{n}"}
+      "I{10+n:02d}": {type: integrator, ic: 0, gains: {in1: "=g6", in2: "=g7"}, note: "D_{n} = kt tan theta_{n} (dy_{n})"}
       "A{10*n+9:03d}": {type: summer, gains: {in1: "=g8", in2: "=g9", in3: "=g10", in4: "=g11", in5: "=g12"}, note: "+G_{n} = W_{n} + Q_x{n}"}
       "A{10*n+1:03d}": {type: summer, gains: {in2: "=g13"}, note: "+V_{n+1} = V_{n} - G_{n}"}
       "A{10*n+2:03d}": {type: inverter, note: "-V_{n+1}"}
@@ -52,7 +51,8 @@ templates:
       "P{100*n+3:04d}": {type: pot, setting: "=s3", note: "L_{n} cos^2 th_{n}"}
       "P{100*n+4:04d}": {type: pot, setting: "=s4", note: "U_{n+1} cos^2 th_{n+1}"}
       "P{100*n+5:04d}": {type: pot, setting: "=s5", note: "rate damping"}
-      "P{100*n+6:04d}": {type: pot, setting: "=s6", note: "-u_{n-1} into D_{n}"}
+      "P{100*n+6:04d}": {type: pot, setting: "=s6", note: "-v_{n-1} into D_{n}"}
+      "P{100*n+7:04d}": {type: pot, setting: "=s7", note: "+v_{n} into D_{n}"}
       "P{100*n+8:04d}": {type: pot, setting: "=s8", note: "w s_{n} / 2"}
       "P{100*n+9:04d}": {type: pot, setting: "=s9", note: "w s_{n+1} / 2"}
       "P{100*n+10:04d}": {type: pot, setting: "=s10", note: "current meter weight"}
@@ -64,10 +64,12 @@ templates:
       - "P{100*n+2:04d} -> I{n+1:02d}.in2"
       - "P{100*n+3:04d} -> I{n+1:02d}.in3"
       - "P{100*n+4:04d} -> I{n+1:02d}.in4"
-      - "I{n+1:02d} -> P{100*n+5:04d}"
+      - "I{n+1:02d} -> P{100*n+5:04d}, A{10*n:03d}"
       - "P{100*n+5:04d} -> I{n+1:02d}.in5"
       - "I{n:02d} -> P{100*n+6:04d}"
       - "P{100*n+6:04d} -> I{10+n:02d}.in1"
+      - "A{10*n:03d} -> P{100*n+7:04d}"
+      - "P{100*n+7:04d} -> I{10+n:02d}.in2"
       - "P{100*n+8:04d} -> A{10*n+9:03d}.in1"
       - "P{100*n+9:04d} -> A{10*n+9:03d}.in2"
       - "-REF -> P{100*n+10:04d}"
@@ -157,24 +159,26 @@ templates:
 instances:
   - template: node
     n: [1, 2, 3, 4, 5, 6, 7, 8, 9]
-    s1: [0.6, 0.4, 0.8, 0.5, 0.3, 0.8, 0.2, 0.4, 0.15]
-    s2: [0.6, 0.4, 0.8, 0.25, 0.6, 0.8, 0.4, 0.5, 0.6]
-    s3: [0.1382, 0.1743, 0.0553, 0, 0.0002, 0.0033, 0.0028, 0.0023, 0.0007]
-    s4: [0.474, 0.0968, 0.0084, 0, 0.0009, 0.0066, 0.0019, 0.0021, 0.0002]
-    s5: [0.4792, 0.4792, 0.4792, 0.4792, 0.4792, 0.4792, 0.4792, 0.4792, 0.4792]
-    s6: [0.1067, 0.1333, 0.2133, 0.1333, 0.6667, 0.3333, 0.3333, 0.6667, 0.6667]
-    s8: [0.062, 0.2481, 0.3102, 0.3102, 0.4136, 0.4136, 0.4136, 0.8271, 0.8271]
-    s9: [0.2481, 0.3102, 0.6204, 0.4136, 0.4136, 0.4136, 0.4136, 0.8271, 0.3309]
+    s1: [0.12, 0.3, 0.6, 0.5, 0.3, 0.4, 0.3, 0.32, 0.2]
+    s2: [0.12, 0.3, 0.6, 0.25, 0.6, 0.4, 0.6, 0.4, 0.8]
+    s3: [0.0283, 0.1306, 0.0425, 0, 0.0002, 0.0009, 0.0018, 0.0007, 0.0004]
+    s4: [0.0937, 0.0735, 0.0072, 0, 0.0006, 0.0015, 0.0012, 0.0007, 0.0001]
+    s5: [0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407]
+    s6: [0.2667, 0.6667, 0.5333, 0.2667, 0.1333, 0.6667, 0.1333, 0.1667, 0.3333]
+    s7: [0.2667, 0.6667, 0.5333, 0.5333, 0.1333, 0.1333, 0.1667, 0.3333, 0.6667]
+    s8: [0.0621, 0.2485, 0.3107, 0.3107, 0.4142, 0.4142, 0.4142, 0.8284, 0.8284]
+    s9: [0.2485, 0.3107, 0.6213, 0.4142, 0.4142, 0.4142, 0.4142, 0.8284, 0.3314]
     s10: [0.025, 0.025, 0.025, 0.0125, 0.0125, 0.0125, 0.0125, 0.025, 0.025]
-    s11: [0.2303, 0.4356, 0.0691, 0, 0.0001, 0.0021, 0.0069, 0.0227, 0.0302]
-    s12: [0.79, 0.2419, 0.0105, 0, 0.0007, 0.0041, 0.0094, 0.0265, 0.0342]
+    s11: [0.2356, 0.4355, 0.0709, 0, 0.0001, 0.0011, 0.003, 0.0094, 0.0121]
+    s12: [0.7812, 0.2451, 0.0119, 0, 0.0005, 0.0019, 0.004, 0.0108, 0.0137]
     s13: [0.1, 0.1, 0.1, 0.2, 0.2, 0.2, 0.2, 0.1, 0.1]
     g1: [10, 10, 10, 10, 10, 10, 10, 10, 10]
     g2: [10, 10, 10, 10, 10, 10, 10, 10, 10]
     g3: [1, 1, 1, 1, 1, 1, 1, 1, 1]
     g4: [1, 1, 1, 1, 1, 1, 1, 1, 1]
-    g5: [10, 10, 10, 10, 10, 10, 10, 10, 10]
-    g6: [10, 10, 10, 10, 10, 10, 10, 10, 10]
+    g5: [1, 1, 1, 1, 1, 1, 1, 1, 1]
+    g6: [10, 1, 1, 1, 10, 1, 10, 10, 10]
+    g7: [10, 1, 1, 1, 10, 10, 10, 10, 10]
     g8: [1, 1, 1, 1, 1, 1, 1, 1, 1]
     g9: [1, 1, 1, 1, 1, 1, 1, 1, 1]
     g10: [1, 1, 1, 1, 1, 1, 1, 1, 1]
@@ -189,21 +193,21 @@ instances:
     s21: [1, 1, 1, 1, 1, 0.1]
     s22: [0.25, 1, 1, 0.4, 0.625, 1]
     s23: [0.5, 0.5, 0.5, 0.5, 0.5, 0.05]
-    s24: [0.9, 0.72, 0.72, 0.27, 0.1728, 0.0338]
-    s25: [0.225, 0.72, 0.72, 0.108, 0.108, 0.3375]
-    s27: [0.25, 0.2, 0.2, 0.3, 0.3, 0.15]
+    s24: [0.72, 0.72, 0.72, 0.27, 0.144, 0.0338]
+    s25: [0.18, 0.72, 0.72, 0.108, 0.9, 0.3375]
+    s27: [0.2, 0.2, 0.2, 0.3, 0.25, 0.15]
     ic: [60, 60, 60, 30, 24, 15]
     gv: [1, 1, 1, 1, 1, 1]
     g22: [1, 1, 1, 10, 10, 10]
     g24: [1, 1, 1, 1, 1, 1]
-    g25: [1, 1, 1, 10, 10, 10]
+    g25: [1, 1, 1, 10, 1, 10]
     g27: [10, 10, 10, 10, 10, 10]
 components:
   # top: node 0 (the buoy end) and segment 1 on servo resolver SR1 with the chosen T1
-  I01: {type: integrator, ic: 0, gains: {in1: 10, in2: 1, in3: 1, in4: 10}, note: "-v_0"}
-  P0002: {type: pot, setting: 0.8, note: "-H_1 into node 0"}
-  P0004: {type: pot, setting: 0.1977, note: "U_1 cos^2 th_1 into node 0"}
-  P0005: {type: pot, setting: 0.4792, note: "rate damping"}
+  I01: {type: integrator, ic: 0, gains: {in1: 10, in2: 1, in3: 1, in4: 1}, note: "-v_0"}
+  P0002: {type: pot, setting: 0.15, note: "-H_1 into node 0"}
+  P0004: {type: pot, setting: 0.0378, note: "U_1 cos^2 th_1 into node 0"}
+  P0005: {type: pot, setting: 0.1407, note: "rate damping"}
   P0015: {type: pot, setting: "=round(DB * B0 / 100, 4)", note: "buoy drag D_B into node 0"}
   SR1: {type: resolver, mode: inverse, note: "theta_1, s_1; cup1 T_1; cup2 REF"}
   P0120: {type: pot, setting: 0.8, note: "dh_1 on x"}
@@ -214,24 +218,24 @@ components:
   A016: {type: inverter, note: "-s_1"}
   A006: {type: inverter, note: "-V_1 into the first stage"}
   A009: {type: summer, gains: {in1: 1, in2: 10}, note: "+G_0 = w s_1/2 + U_1 sin cos th_1"}
-  P0009: {type: pot, setting: 0.6204, note: "w s_1 / 2"}
-  P0012: {type: pot, setting: 0.2472, note: "U_1 sin cos th_1"}
+  P0009: {type: pot, setting: 0.6213, note: "w s_1 / 2"}
+  P0012: {type: pot, setting: 0.252, note: "U_1 sin cos th_1"}
   A007: {type: summer, gains: {in2: 1}, note: "-T0 cos th_0 = -(T1 cos th_1 + Q_x0 + W_0), eq 18"}
   P0013: {type: pot, setting: 0.01, note: "G_0 into T0 cos"}
   A008: {type: summer, gains: {in1: 10, in2: 1}, note: "T0 sin th_0 = T1 sin th_1 - Q_y0 (= D_B), eq 18"}
   P0016: {type: pot, setting: 1, note: "-H_1 into T0 sin"}
-  P0017: {type: pot, setting: 0.2472, note: "U_1 cos^2 th_1 into T0 sin"}
+  P0017: {type: pot, setting: 0.252, note: "U_1 cos^2 th_1 into T0 sin"}
   # bottom: node 10 at the anchor depth (y_10 = 0): D_10 and the anchor components, eqs 19-20
   I20: {type: integrator, ic: 0, gains: {in1: 10}, note: "D_10 (dy_10)"}
   P1006: {type: pot, setting: 0.6667, note: "-v_9 into D_10"}
   A109: {type: summer, gains: {in1: 1, in2: 1}, note: "+G_10 = w s_10/2 + L_10 sin cos th_10"}
-  P1008: {type: pot, setting: 0.6617, note: "w s_10 / 2"}
-  P1011: {type: pot, setting: 0.0657, note: "L_10 sin cos th_10"}
+  P1008: {type: pot, setting: 0.6627, note: "w s_10 / 2"}
+  P1011: {type: pot, setting: 0.0261, note: "L_10 sin cos th_10"}
   A101: {type: summer, gains: {in1: 1, in2: 1}, note: "T_A cos th_A = V_10 - G_10 (U), eq 20"}
   P1013: {type: pot, setting: 0.05, note: "G_10 into T_A cos"}
   A108: {type: summer, gains: {in1: 10, in2: 1}, note: "-T_A sin th_A = -(H_10 + Q_y10) (H), eq 19"}
   P1001: {type: pot, setting: 1, note: "+H_10 into T_A sin"}
-  P1003: {type: pot, setting: 0.0003, note: "L_10 cos^2 th_10 into T_A sin"}
+  P1003: {type: pot, setting: 0.0001, note: "L_10 cos^2 th_10 into T_A sin"}
 wires:
   - "P0002 -> I01.in1"
   - "P0004 -> I01.in2"
@@ -284,18 +288,18 @@ recorders:
       channels:
         - {signal: I19, label: dy9, scale: 30, unit: ft}
         - {signal: I20, label: dy10, scale: 30, unit: ft}
-        - {signal: I01, label: v0, scale: -4, unit: ft/s}
-        - {signal: I03, label: v2, scale: -40, unit: ft/s}
-        - {signal: I05, label: v4, scale: -100, unit: ft/s}
-        - {signal: I07, label: v6, scale: -100, unit: ft/s}
-        - {signal: I09, label: v8, scale: -200, unit: ft/s}
+        - {signal: I01, label: v0, scale: -10, unit: ft/s}
+        - {signal: I03, label: v2, scale: -10, unit: ft/s}
+        - {signal: I05, label: v4, scale: -20, unit: ft/s}
+        - {signal: I07, label: v6, scale: -40, unit: ft/s}
+        - {signal: I09, label: v8, scale: -100, unit: ft/s}
   printout:
     signals: [A008, A007, I11, SR1.r, SR1.c1_sin, SR1.c1_cos, I12, SR2.r, SR2.c1_sin, A011, I13, SR3.r, SR3.c1_sin, A021, I14, SR4.r, SR4.c1_sin, A031, I15, I25, SM5.out1, A041, I16, I26, SM6.out1, A051, I17, I27, SM7.out1, A061, I18, I28, SM8.out1, A071, I19, I29, SM9.out1, A081, I20, I30, SM10.out1, A091, A108, A101]
     at: [end]
     label: typewriter read-out at HOLD
 run:
-  duration: 111
-  step: 0.5
-  record_interval: 1
+  duration: 1274.4
+  step: 0.6
+  record_interval: 1.2
   method: rk4
   modes: [IC, OPERATE, HOLD]

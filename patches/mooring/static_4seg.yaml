@@ -4,40 +4,39 @@ title: "TR65-79 Phase I static mooring circuit (Figure 24), 4-segment: STEEL 0.5
 # Units: pounds, feet, machine seconds. Scales (volts per unit; negative = the amplifier
 # carries the negative of the quantity):
 #   tension T, V (and H on resolver segments): 0.00833333 V/lb (100 V = 12000 lb)
-#   segment  1 (resolver) dh 1546.07 ft: D = 80 V per unit tan (dy 0.0517442 V/ft), s 0.0517442 V/ft
-#   segment  2 (resolver) dh 1504.1 ft: D = 80 V per unit tan (dy 0.053188 V/ft), s 0.053188 V/ft
-#   segment  3 (resolver) dh 1482.64 ft: D = 80 V per unit tan (dy 0.0539579 V/ft), s 0.0539579 V/ft
-#   segment  4 (resolver) dh 1467.2 ft: D = 80 V per unit tan (dy 0.0545257 V/ft), s 0.0545257 V/ft
-#   buoy T0 sin 0.0333333 V/lb; anchor T_A sin 0.025 V/lb (A048 = -T_A sin)
-# Time scale: node masses m_n (lb s^2/ft) = 0.375, 0.4, 0.3, 0.3
-# Relaxation: cascade (docs/phase1.md); masses from the equilibrium stiffness; damping ratio 1 on the stiffest stage
-#   rate damping K_R,n = 8.389 m_n /s; omega0 4 rad/s; slowest/fastest node mode 3.788/4.194 rad/s
-#   digital estimate: settled (|dD|, |v| < 0.002 V) after 6.6 machine s
+#   segment  1 (resolver) dh 1546.11 ft: D = 80 V per unit tan (dy 0.0517428 V/ft), s 0.0517428 V/ft
+#   segment  2 (resolver) dh 1504.23 ft: D = 80 V per unit tan (dy 0.0531832 V/ft), s 0.0531832 V/ft
+#   segment  3 (resolver) dh 1482.57 ft: D = 80 V per unit tan (dy 0.0539603 V/ft), s 0.0539603 V/ft
+#   segment  4 (resolver) dh 1467.09 ft: D = 80 V per unit tan (dy 0.0545299 V/ft), s 0.0545299 V/ft
+#   buoy T0 sin 0.05 V/lb; anchor T_A sin 0.025 V/lb (A048 = -T_A sin)
+# Time scale: node masses m_n (lb s^2/ft) = 0.15, 0.3, 0.3, 0.3
+# Relaxation: node (docs/phase1.md); masses from the equilibrium stiffness; damping ratio 1 on the slowest mode
+#   rate damping K_R,n = 3.218 m_n /s; omega0 6 rad/s; slowest/fastest node mode 1.609/8.73 rad/s
+#   digital estimate: settled (|dD|, |v| < 0.002 V) after 7.8 machine s
 machine: pace-231r
 time_scale: 1
 problem_time: {beta: 1.0, unit: s}
 parameters:
-  T1: 9645.123567      # lb, tension at the midpoint of segment 1
-  DB: 451.6      # lb, buoy drag
+  T1: 9645.21764      # lb, tension at the midpoint of segment 1
+  DB: 442.8      # lb, buoy drag
   FS_T: 12000      # lb per reference (tension scale)
   B0: 0.06666666667      # V/s per lb into the node-0 velocity integrator
 templates:
   node:
     note: >-
-      Node n (1..N-1) of Figure 24, cascade relaxation. Velocity integrator I(n+1) carries
-      -u_n: m_n u_n' = F_n - K_R,n u_n with F_n = H_n - H_(n+1) + L_n cos^2 th_n + U_(n+1)
-      cos^2 th_(n+1) (eq 1 with rate damping), and u_n is the rate of the segment below the
-      node: I(11+n) integrates it into D_(n+1) = kt tan th_(n+1) (the unbalance at node n
-      swings the rope above the segment below it; see docs/phase1.md). I(10+n) holds D_n of
-      the segment above, driven by the node above. A(10n+9) sums the node's load G_n = W_n +
-      Q_xn (eqs 6, 9), A(10n+1) gives V_(n+1) = V_n - G_n (eq 3) and A(10n+2) its negative
-      for the next stage. The segment templates plug H, cos^2, s and sin cos of the segments
-      above and below into pots 1-4, 8, 9, 11, 12.
-    parameters: [n, s1, s2, s3, s4, s5, s6, s8, s9, s10, s11, s12, s13,
-                 g1, g2, g3, g4, g5, g6, g8, g9, g10, g11, g12, g13]
+      Node n (1..N-1) of Figure 24. Velocity integrator I(n+1) carries -v_n: m_n v_n' = F_n -
+      K_R,n v_n with F_n = H_n - H_(n+1) + L_n cos^2 th_n + U_(n+1) cos^2 th_(n+1) (eq 1 with
+      rate damping). I(10+n) integrates v_(n-1) - v_n into D_n = kt_n tan th_n (segment n,
+      above the node). A(10n+9) sums the node's load G_n = W_n + Q_xn (eqs 6, 9), A(10n+1)
+      gives V_(n+1) = V_n - G_n (eq 3) and A(10n+2) its negative for the next stage. The
+      segment templates plug H, cos^2, s and sin cos of the segments above and below into
+      pots 1-4, 8, 9, 11, 12.
+    parameters: [n, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13,
+                 g1, g2, g3, g4, g5, g6, g7, g8, g9, g10, g11, g12, g13]
     components:
-      "I{n+1:02d}": {type: integrator, ic: 0, gains: {in1: "=g1", in2: "=g2", in3: "=g3", in4: "=g4", in5: "=g5"}, note: "-u_{n}, the rate of segment {n+1}"}
-      "I{10+n:02d}": {type: integrator, ic: 0, gains: {in1: "=g6"}, note: "D_{n} = kt tan theta_{n} (dy_{n})"}
+      "I{n+1:02d}": {type: integrator, ic: 0, gains: {in1: "=g1", in2: "=g2", in3: "=g3", in4: "=g4", in5: "=g5"}, note: "-v_{n}"}
+      "A{10*n:03d}": {type: inverter, note: "+v_{n}"}
+      "I{10+n:02d}": {type: integrator, ic: 0, gains: {in1: "=g6", in2: "=g7"}, note: "D_{n} = kt tan theta_{n} (dy_{n})"}
       "A{10*n+9:03d}": {type: summer, gains: {in1: "=g8", in2: "=g9", in3: "=g10", in4: "=g11", in5: "=g12"}, note: "+G_{n} = W_{n} + Q_x{n}"}
       "A{10*n+1:03d}": {type: summer, gains: {in2: "=g13"}, note: "+V_{n+1} = V_{n} - G_{n}"}
       "A{10*n+2:03d}": {type: inverter, note: "-V_{n+1}"}
@@ -46,7 +45,8 @@ templates:
       "P{100*n+3:04d}": {type: pot, setting: "=s3", note: "L_{n} cos^2 th_{n}"}
       "P{100*n+4:04d}": {type: pot, setting: "=s4", note: "U_{n+1} cos^2 th_{n+1}"}
       "P{100*n+5:04d}": {type: pot, setting: "=s5", note: "rate damping"}
-      "P{100*n+6:04d}": {type: pot, setting: "=s6", note: "-u_{n-1} into D_{n}"}
+      "P{100*n+6:04d}": {type: pot, setting: "=s6", note: "-v_{n-1} into D_{n}"}
+      "P{100*n+7:04d}": {type: pot, setting: "=s7", note: "+v_{n} into D_{n}"}
       "P{100*n+8:04d}": {type: pot, setting: "=s8", note: "w s_{n} / 2"}
       "P{100*n+9:04d}": {type: pot, setting: "=s9", note: "w s_{n+1} / 2"}
       "P{100*n+10:04d}": {type: pot, setting: "=s10", note: "current meter weight"}
@@ -58,10 +58,12 @@ templates:
       - "P{100*n+2:04d} -> I{n+1:02d}.in2"
       - "P{100*n+3:04d} -> I{n+1:02d}.in3"
       - "P{100*n+4:04d} -> I{n+1:02d}.in4"
-      - "I{n+1:02d} -> P{100*n+5:04d}"
+      - "I{n+1:02d} -> P{100*n+5:04d}, A{10*n:03d}"
       - "P{100*n+5:04d} -> I{n+1:02d}.in5"
       - "I{n:02d} -> P{100*n+6:04d}"
       - "P{100*n+6:04d} -> I{10+n:02d}.in1"
+      - "A{10*n:03d} -> P{100*n+7:04d}"
+      - "P{100*n+7:04d} -> I{10+n:02d}.in2"
       - "P{100*n+8:04d} -> A{10*n+9:03d}.in1"
       - "P{100*n+9:04d} -> A{10*n+9:03d}.in2"
       - "-REF -> P{100*n+10:04d}"
@@ -108,17 +110,18 @@ templates:
 instances:
   - template: node
     n: [1, 2, 3]
-    s1: [0.6, 0.8, 0.8]
-    s2: [0.6, 0.8, 0.8]
-    s3: [0.3618, 0.0492, 0.0009]
-    s4: [0.1424, 0.007, 0]
-    s5: [0.8389, 0.8389, 0.8389]
-    s6: [0.207, 0.2659, 0.2698]
-    s8: [0.3197, 0.311, 0.3066]
-    s9: [0.311, 0.3066, 0.3034]
+    s1: [0.8, 0.8, 0.4]
+    s2: [0.8, 0.8, 0.4]
+    s3: [0.4806, 0.0507, 0.0005]
+    s4: [0.1922, 0.0079, 0]
+    s5: [0.3218, 0.3218, 0.3218]
+    s6: [0.5174, 0.2659, 0.2698]
+    s7: [0.2587, 0.2659, 0.5396]
+    s8: [0.3202, 0.3115, 0.3071]
+    s9: [0.3115, 0.3071, 0.3038]
     s10: [0.0625, 0.0625, 0.0625]
-    s11: [0.603, 0.0615, 0.0011]
-    s12: [0.2373, 0.0087, 0]
+    s11: [0.6008, 0.0634, 0.0013]
+    s12: [0.2403, 0.0098, 0]
     s13: [0.1, 0.1, 0.1]
     g1: [10, 10, 10]
     g2: [10, 10, 10]
@@ -126,6 +129,7 @@ instances:
     g4: [1, 1, 1]
     g5: [10, 10, 10]
     g6: [10, 10, 10]
+    g7: [10, 10, 10]
     g8: [1, 1, 1]
     g9: [1, 1, 1]
     g10: [1, 1, 1]
@@ -139,8 +143,8 @@ components:
   # top: node 0 (the buoy end) and segment 1 on servo resolver SR1 with the chosen T1
   I01: {type: integrator, ic: 0, gains: {in1: 10, in2: 1, in3: 1, in4: 10}, note: "-v_0"}
   P0002: {type: pot, setting: 0.8, note: "-H_1 into node 0"}
-  P0004: {type: pot, setting: 0.8794, note: "U_1 cos^2 th_1 into node 0"}
-  P0005: {type: pot, setting: 0.8389, note: "rate damping"}
+  P0004: {type: pot, setting: 0.8814, note: "U_1 cos^2 th_1 into node 0"}
+  P0005: {type: pot, setting: 0.3218, note: "rate damping"}
   P0015: {type: pot, setting: "=round(DB * B0 / 100, 4)", note: "buoy drag D_B into node 0"}
   SR1: {type: resolver, mode: inverse, note: "theta_1, s_1; cup1 T_1; cup2 REF"}
   P0120: {type: pot, setting: 0.8, note: "dh_1 on x"}
@@ -151,18 +155,18 @@ components:
   A016: {type: inverter, note: "-s_1"}
   A006: {type: inverter, note: "-V_1 into the first stage"}
   A009: {type: summer, gains: {in1: 1, in2: 10}, note: "+G_0 = w s_1/2 + U_1 sin cos th_1"}
-  P0009: {type: pot, setting: 0.3197, note: "w s_1 / 2"}
-  P0012: {type: pot, setting: 0.1099, note: "U_1 sin cos th_1"}
+  P0009: {type: pot, setting: 0.3202, note: "w s_1 / 2"}
+  P0012: {type: pot, setting: 0.1102, note: "U_1 sin cos th_1"}
   A007: {type: summer, gains: {in2: 1}, note: "-T0 cos th_0 = -(T1 cos th_1 + Q_x0 + W_0), eq 18"}
   P0013: {type: pot, setting: 0.1, note: "G_0 into T0 cos"}
   A008: {type: summer, gains: {in1: 10, in2: 1}, note: "T0 sin th_0 = T1 sin th_1 - Q_y0 (= D_B), eq 18"}
-  P0016: {type: pot, setting: 0.4, note: "-H_1 into T0 sin"}
-  P0017: {type: pot, setting: 0.4397, note: "U_1 cos^2 th_1 into T0 sin"}
+  P0016: {type: pot, setting: 0.6, note: "-H_1 into T0 sin"}
+  P0017: {type: pot, setting: 0.661, note: "U_1 cos^2 th_1 into T0 sin"}
   # bottom: node 4 at the anchor depth (y_4 = 0): D_4 and the anchor components, eqs 19-20
   I14: {type: integrator, ic: 0, gains: {in1: 10}, note: "D_4 (dy_4)"}
-  P0406: {type: pot, setting: 0.2726, note: "-v_3 into D_4"}
+  P0406: {type: pot, setting: 0.5453, note: "-v_3 into D_4"}
   A049: {type: summer, gains: {in1: 1, in2: 1}, note: "+G_4 = w s_4/2 + L_4 sin cos th_4"}
-  P0408: {type: pot, setting: 0.6068, note: "w s_4 / 2"}
+  P0408: {type: pot, setting: 0.6077, note: "w s_4 / 2"}
   P0411: {type: pot, setting: 0, note: "L_4 sin cos th_4"}
   A041: {type: summer, gains: {in1: 1, in2: 1}, note: "T_A cos th_A = V_4 - G_4 (U), eq 20"}
   P0413: {type: pot, setting: 0.05, note: "G_4 into T_A cos"}
@@ -209,23 +213,23 @@ recorders:
   stripchart:
     - title: "dy_n (segment projections)"
       channels:
-        - {signal: I11, label: dy1, scale: 19.325829, unit: ft}
-        - {signal: I12, label: dy2, scale: 18.801238, unit: ft}
-        - {signal: I13, label: dy3, scale: 18.532951, unit: ft}
-        - {signal: I14, label: dy4, scale: 18.339982, unit: ft}
+        - {signal: I11, label: dy1, scale: 19.326366, unit: ft}
+        - {signal: I12, label: dy2, scale: 18.802923, unit: ft}
+        - {signal: I13, label: dy3, scale: 18.532138, unit: ft}
+        - {signal: I14, label: dy4, scale: 18.338573, unit: ft}
     - title: "dy_n, node velocities"
       channels:
-        - {signal: I01, label: v0, scale: -40, unit: ft/s}
+        - {signal: I01, label: v0, scale: -100, unit: ft/s}
         - {signal: I02, label: v1, scale: -50, unit: ft/s}
         - {signal: I03, label: v2, scale: -50, unit: ft/s}
-        - {signal: I04, label: v3, scale: -50, unit: ft/s}
+        - {signal: I04, label: v3, scale: -100, unit: ft/s}
   printout:
     signals: [A008, A007, I11, SR1.r, SR1.c1_sin, SR1.c1_cos, I12, SR2.r, SR2.c1_sin, A011, I13, SR3.r, SR3.c1_sin, A021, I14, SR4.r, SR4.c1_sin, A031, A048, A041]
     at: [end]
     label: typewriter read-out at HOLD
 run:
-  duration: 12.6
-  step: 0.3
-  record_interval: 0.9
+  duration: 14
+  step: 0.2
+  record_interval: 1
   method: rk4
   modes: [IC, OPERATE, HOLD]

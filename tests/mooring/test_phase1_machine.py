@@ -197,10 +197,10 @@ def test_typewriter_round_trip(consts):
 # -- the committed example patches ------------------------------------------------------------
 
 @pytest.mark.parametrize("name, expect", [
-    ("static_10seg.yaml", dict(amplifier=99, integrator=26, servo_multiplier=10, resolver=4,
-                               pot=164, squarer=6)),
-    ("static_4seg.yaml", dict(amplifier=39, integrator=8, servo_multiplier=4, resolver=4,
-                              pot=56)),
+    ("static_10seg.yaml", dict(amplifier=108, integrator=26, servo_multiplier=10, resolver=4,
+                               pot=173, squarer=6)),
+    ("static_4seg.yaml", dict(amplifier=42, integrator=8, servo_multiplier=4, resolver=4,
+                              pot=59)),
 ])
 def test_example_patch_fits_the_pace_231r(name, expect):
     from analogsim.checking import check_patch
