@@ -101,8 +101,12 @@ def test_division_loop_on_the_rounding_floor_of_the_exact_answer():
 
 @pytest.mark.parametrize("path", MOORING, ids=lambda p: p.stem)
 def test_mooring_patches_equal_reference(path):
+    # both paths stop their loop Newton at LOOP_TOL * (1 + |z|) (~1e-7 V at full scale); the
+    # mooring circuits chain such loops, so the two may differ by a few loop tolerances
+    from analogsim import defaults
+    tol = 10 * defaults.LOOP_TOL * (1 + V_REF)
     ref, got = both(lambda: short(path, 2.0))
-    assert_same(ref, got, lamp_dt=1e-9)
+    assert_same(ref, got, tol=tol, lamp_dt=1e-9)
 
 
 def test_mooring_glob_is_optional():
