@@ -91,8 +91,14 @@ def cmd_run(args):
     from .recorders import write_all
     patch = _load(args)
     patch.machine.check_fits(patch)
-    program = compile_patch(patch) if getattr(args, "reference", False) else compile_fast(patch)
-    result = program.run(method=args.method)
+    realism = getattr(args, "realism", None) or "ideal"
+    if realism != "ideal":
+        from . import realism as real
+        result = real.run(patch, real.load_profile(realism), seed=args.seed, method=args.method)
+    else:
+        program = compile_patch(patch) if getattr(args, "reference", False) else \
+            compile_fast(patch)
+        result = program.run(method=args.method)
     if args.out:
         with OutputDir(args.out) as tmp:
             write_all(result, tmp)
@@ -137,6 +143,11 @@ def build_parser():
     common(sp)
     sp.add_argument("--out", help="folder for traces.csv, stripchart.png, xy.png, printout.txt")
     sp.add_argument("--method", choices=["rk4", "adaptive"], help="integration method")
+    sp.add_argument("--realism", default="ideal", metavar="PROFILE",
+                    help="ideal (default) or pace-231r, or a profile YAML: the machine's "
+                         "imperfections (docs/realism.md)")
+    sp.add_argument("--seed", type=int, default=None,
+                    help="seed of the realism profile's noise and offsets (repeatable runs)")
     sp.add_argument("--reference", action="store_true",
                     help="run the reference (component-by-component) path, not the compiled one")
     sp.set_defaults(func=cmd_run)

@@ -142,3 +142,16 @@ def test_mutated_patches_run_or_fail_in_one_line(tmp_path_factory, edits, junk):
         __import__("analogsim").run(patch)
     except AnalogsimError as err:
         assert "\n" not in err.one_line()
+
+
+def test_realism_profile_on_the_command_line(tmp_path):
+    a = analogsim("run", EX / "spring_mass.yaml", "--realism", "pace-231r", "--seed", "3",
+                  "--out", tmp_path / "a")
+    b = analogsim("run", EX / "spring_mass.yaml", "--realism", "pace-231r", "--seed", "3",
+                  "--out", tmp_path / "b")
+    assert a.returncode == 0 and b.returncode == 0, a.stderr
+    assert (tmp_path / "a" / "traces.csv").read_text() == (tmp_path / "b" / "traces.csv").read_text()
+    ideal = analogsim("run", EX / "spring_mass.yaml", "--realism", "ideal", "--out", tmp_path / "i")
+    assert (tmp_path / "i" / "traces.csv").read_text() != (tmp_path / "a" / "traces.csv").read_text()
+    bad = analogsim("run", EX / "spring_mass.yaml", "--realism", "nosuch")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
