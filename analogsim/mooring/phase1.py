@@ -1826,3 +1826,54 @@ def plot_shape(run, path, *, page=None):
     ax.legend(fontsize=8, loc="lower right")
     ax.set_xlim(left=min(0.0, float(np.min(t.y))) - 0.02 * max(1.0, float(np.max(t.y))))
     return save_figure(fig, path)
+
+
+# -- the static study: every transcribed reference page on the machine ---------------------------
+
+def transcribed_pages(path=None):
+    """The reference pages of ``static_pages.csv`` (the report's pages 3-67 we have)."""
+    from .rest_state import data_dir
+    p = Path(path) if path else data_dir() / "static_pages.csv"
+    with open(p, newline="") as fh:
+        return sorted({int(r["page"]) for r in csv.DictReader(fh)})
+
+
+class StaticStudyCase:
+    """``sweep.run_cases`` case function: one reference page on the machine; writes its
+    patch, print-out, table and shape into ``OUT/page_<N>/`` and returns the summary
+    columns (the machine's buoy offset beside the printed one, the largest difference of y in
+    percent of the page's largest offset)."""
+
+    fieldnames = ("relax", "converged", "seconds", "overloads", "y0_machine_ft",
+                  "y0_printed_ft", "y_max_err_pct", "anchor_tension_lb", "anchor_theta_deg")
+
+    def __init__(self, out_dir, relax_mode=DEFAULT_RELAX):
+        self.out_dir = str(out_dir)
+        self.relax_mode = relax_mode
+
+    def __call__(self, p):
+        pg = load_page(int(p["page"]))
+        run = run_case(page_case(pg, int(p["segments"])), relax_mode=self.relax_mode)
+        write_outputs(run, Path(self.out_dir) / f"page_{int(p['page'])}", page=pg)
+        t = run.table
+        printed = np.array([r["y"] for r in pg["rows"]], float)
+        ymax = np.nanmax(np.abs(printed)) if np.any(np.isfinite(printed)) else float("nan")
+        got = np.interp([r["x"] for r in pg["rows"]], t.x, t.y)
+        err = np.nanmax(np.abs(got - printed)) / ymax * 100.0 if ymax else float("nan")
+        return {"relax": run.design.relax, "converged": run.converged,
+                "seconds": round(run.seconds, 2), "overloads": len(run.overloads),
+                "y0_machine_ft": round(float(t.y[0]), 1), "y0_printed_ft": printed[0],
+                "y_max_err_pct": round(float(err), 3),
+                "anchor_tension_lb": round(float(t.t_anchor), 1),
+                "anchor_theta_deg": round(float(t.theta_anchor_deg), 2)}
+
+
+def run_static_study(out_dir, jobs=1, segments=10, relax_mode=DEFAULT_RELAX, progress=True,
+                     pages=None):
+    """Every transcribed page on the machine: ``OUT/results.csv`` (resumable) and a folder per
+    page."""
+    from ..sweep import run_cases
+    cases = [{"page": pg, "segments": segments} for pg in (pages or transcribed_pages())]
+    return run_cases(cases, StaticStudyCase(out_dir, relax_mode), out_dir, jobs=jobs,
+                     progress=progress, label="mooring study --phase static",
+                     fingerprint=f"phase1 segments={segments} relax={relax_mode}")

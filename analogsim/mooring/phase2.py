@@ -950,7 +950,8 @@ def add_phase2_parsers(msub):
     sp = msub.add_parser("study", help="a whole study of the report on the machine",
                          description="Run the report's cases and waves on the machine "
                                      "(analogsim.sweep.run_cases: resumable results.csv).")
-    sp.add_argument("--phase", required=True, help="dynamic")
+    sp.add_argument("--phase", required=True, help="static (every transcribed page, Phase I) "
+                                                     "or dynamic (Table 9 cases x waves)")
     sp.add_argument("--out", default="study_dynamic", metavar="DIR", help="results folder")
     sp.add_argument("--jobs", default="1", help="processes")
     sp.add_argument("--cases", default="ABCDEFGHIJKL", help="subset of the cases, e.g. ACGI")
@@ -1008,8 +1009,16 @@ def cmd_dynamic(args):
 
 
 def cmd_study(args):
+    if args.phase == "static":
+        from .phase1 import run_static_study
+        out = args.out if args.out != "study_dynamic" else "study_static"
+        rep = run_static_study(out, jobs=_number(args.jobs, "--jobs", int))
+        print(f"{rep.cases} pages ({rep.ran} run now, {rep.resumed} resumed, {rep.failed} failed)"
+              f" in {rep.elapsed:.0f} s; results in {Path(out) / 'results.csv'}")
+        return 1 if rep.failed else 0
     if args.phase != "dynamic":
-        raise Phase2Error(f"--phase {args.phase!r}: only 'dynamic' is implemented here", field="--phase")
+        raise Phase2Error(f"--phase must be static or dynamic, got {args.phase!r}",
+                          field="--phase")
     jobs = _number(args.jobs, "--jobs", int)
     cases = str(args.cases).upper()
     bad = [c for c in cases if c not in "ABCDEFGHIJKL"]
