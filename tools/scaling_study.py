@@ -300,9 +300,9 @@ def plot_amplitude(rows, effects, profile, path):
               label=f"{profile.name} (all effects)")
     ax.loglog(peak, [max(r["err_ideal_pct"], FLOOR) for r in rows], "s--", color="0.5",
               label=f"ideal machine (below {FLOOR:g} % drawn at {FLOOR:g})")
-    for eff in effects:
+    for i, eff in enumerate(effects):
         ax.loglog(peak, [max(r[f"err_{eff}_pct"], FLOOR) for r in rows], ".:",
-                  label=f"{eff} alone")
+                  color=plt.cm.tab20(i % 20), label=f"{eff} alone")
     ax.set_ylim(FLOOR / 2, None)
     ax.axvline(100.0, color="r", lw=1)
     ax.text(105, ax.get_ylim()[0] * 3, "overload\n(> reference)", color="r", fontsize=8)
@@ -328,9 +328,9 @@ def plot_timescale(rows, effects, profile, path):
                   color="k", label=f"{profile.name} (all effects)")
         ax.loglog(beta, [max(r[f"err_{q}_ideal_pct"], FLOOR) for r in rows], "s--",
                   color="0.5", label=f"ideal machine (below {FLOOR:g} % drawn at {FLOOR:g})")
-        for eff in effects:
+        for i, eff in enumerate(effects):
             ax.loglog(beta, [max(r[f"err_{q}_{eff}_pct"], FLOOR) for r in rows], ".:",
-                      label=f"{eff} alone")
+                      color=plt.cm.tab20(i % 20), label=f"{eff} alone")
         ax.set_ylim(FLOOR / 2, None)
         ax.set_title(title)
         ax.set_xlabel("beta, machine seconds per problem second")
