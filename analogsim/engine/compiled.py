@@ -357,35 +357,10 @@ class FastProgram:
         s = self.evaluate(t, x)
         return {name: float(s[i]) for i, name in enumerate(self.slot_names) if i}
 
-    def auto_step(self, x=None):
-        """runner.Program.auto_step on the compiled evaluation."""
-        run = self.patch.run
-        if getattr(run, "step", None):
-            return float(run.step)
-        rate = 0.0
-        if self.nstate:
-            x = self.reset(0.0) if x is None else x
-            try:
-                rate = self.spectral_radius(0.0, x)
-            except Exception:  # noqa: BLE001  (a failing loop fails again, with its message)
-                rate = max([b.comp.rate_hint() for b in self.program.stateful] + [0.0])
-        h = defaults.RK4_MAX_STEP
-        if rate > 0:
-            h = min(h, 1.0 / (defaults.RK4_STEPS_PER_TIME_CONSTANT * rate))
-        return h
-
-    def spectral_radius(self, t, x):
-        x = np.array(x, dtype=float)
-        f0 = self.deriv(t, x)
-        n = len(x)
-        jac = np.empty((n, n))
-        for j in range(n):
-            d = defaults.LOOP_FD_STEP * max(1.0, abs(x[j])) * 100.0
-            d = -d if x[j] > 0 else d
-            xp = x.copy()
-            xp[j] += d
-            jac[:, j] = (self.deriv(t, xp) - f0) / d
-        return float(np.max(np.abs(np.linalg.eigvals(jac)))) if n else 0.0
+    # the step and rate choice are the reference path's, on the compiled evaluation
+    stateful = property(lambda self: self.program.stateful)
+    auto_step = Program.auto_step
+    spectral_radius = Program.spectral_radius
 
     def _nan_error(self, t, x):
         x = np.array(x, dtype=float)

@@ -319,7 +319,8 @@ class Program:
 
     def spectral_radius(self, t, x):
         """Largest |eigenvalue| of d(dx/dt)/dx at (t, x), by finite differences."""
-        f0 = self.deriv(t, x)
+        x = np.array(x, dtype=float)  # a copy: an evaluation may reuse the caller's buffer
+        f0 = np.array(self.deriv(t, x), dtype=float)
         n = len(x)
         jac = np.empty((n, n))
         for j in range(n):
