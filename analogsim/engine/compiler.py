@@ -91,6 +91,8 @@ def compile_patch(patch):
         nstate += comp.nstates
 
     # -- loads: each output sees the input conductances of the ports it drives ---------------
+    for comp in comps.values():
+        comp.loads = {}  # compiled afresh: a patch checked, then run, is not loaded twice
     for w in patch.wires:
         dst = comps[w.dst]
         gain = 1.0

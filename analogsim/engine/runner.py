@@ -282,7 +282,9 @@ class Program:
             s = self.evaluate(t, x)
             new = x.copy()
             for b in self.stateful:
-                if b.comp.mode_controlled:
+                # integrators take their IC; servos (which run in every mode) settle on their
+                # inputs as the real ones do while the machine sits in RESET
+                if b.comp.mode_controlled or getattr(b.comp, "settles_in_reset", False):
                     new[b.xs] = b.comp.reset_state(t, s[b.in_slots], x[b.xs])
             if np.allclose(new, x, rtol=0.0, atol=defaults.IC_TOL * self.v_ref):
                 self.evaluate(t, new)

@@ -89,8 +89,6 @@ def test_settle_starts_the_shaft_on_its_input():
     np.testing.assert_allclose(r.signal("SM1.out1"), 60.0, atol=1e-9)
 
 
-@pytest.mark.xfail(reason="engine: Program.reset does not apply reset_state to states that are "
-                          "not mode-controlled (realism.settle does it for now)", strict=False)
 def test_engine_reset_settles_servos_by_itself():
     from analogsim.engine import compile_patch
     from analogsim.realism import apply
