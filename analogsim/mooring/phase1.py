@@ -64,7 +64,8 @@ import numpy as np
 
 from ..errors import AnalogsimError
 from . import statics as st
-from .yamltext import flow, num
+from .yamltext import clean, flow, num
+from .yamltext import nice_ceil as _nice_ceil, nice_floor as _nice_floor
 
 #: Where the generated example patches live.
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
@@ -202,35 +203,15 @@ def four_segment_coefficients(case, consts, shape):
 
 def nice_ceil(x, series=SERIES_125):
     """Smallest value of ``series`` x 10^k that is >= x (x > 0)."""
-    x = float(x)
-    if not (x > 0 and math.isfinite(x)):
-        raise Phase1Error(f"cannot scale a magnitude of {x!r}")
-    e = math.floor(math.log10(x))
-    for k in (e - 1, e, e + 1):
-        for m in series:
-            v = m * 10.0 ** k
-            if v >= x * (1 - 1e-12):
-                return _clean(v)
-    return _clean(series[0] * 10.0 ** (e + 2))
+    return _nice_ceil(x, series, Phase1Error)
 
 
 def nice_floor(x, series=SERIES_125):
     """Largest value of ``series`` x 10^k that is <= x (x > 0)."""
-    x = float(x)
-    if not (x > 0 and math.isfinite(x)):
-        raise Phase1Error(f"cannot scale a magnitude of {x!r}")
-    e = math.floor(math.log10(x))
-    best = None
-    for k in (e - 1, e, e + 1):
-        for m in series:
-            v = m * 10.0 ** k
-            if v <= x * (1 + 1e-12):
-                best = v
-    return _clean(best)
+    return _nice_floor(x, series, Phase1Error)
 
 
-def _clean(v):
-    return float(f"{v:.12g}")
+_clean = clean
 
 
 def is_exact(setting, digits=POT_DIGITS):

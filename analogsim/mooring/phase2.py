@@ -56,7 +56,8 @@ import numpy as np
 
 from ..errors import AnalogsimError
 from . import dynamics as dyn
-from .yamltext import flow, num
+from .yamltext import clean, flow, num
+from .yamltext import nice_floor as _nice_floor
 
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
 
@@ -83,23 +84,12 @@ class Phase2Error(AnalogsimError):
 # ----------------------------------------------------------------------------------------------
 # Scaling helpers
 # ----------------------------------------------------------------------------------------------
-def _clean(v):
-    return float(f"{v:.12g}")
+_clean = clean
 
 
 def nice_floor(x, series=SERIES_125):
     """Largest value of ``series`` x 10^k that is <= x (x > 0)."""
-    x = float(x)
-    if not (x > 0 and math.isfinite(x)):
-        raise Phase2Error(f"cannot scale a magnitude of {x!r}")
-    e = math.floor(math.log10(x))
-    best = None
-    for k in (e - 1, e, e + 1):
-        for m in series:
-            v = m * 10.0 ** k
-            if v <= x * (1 + 1e-12):
-                best = v
-    return _clean(best)
+    return _nice_floor(x, series, Phase2Error)
 
 
 def gain_and_setting(k, what, digits=None):
