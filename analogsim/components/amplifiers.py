@@ -22,6 +22,17 @@ class GainedInputs:
     def _sum_port_names(self):
         return tuple(f"in{i}" for i in range(1, self.machine.amplifier_inputs + 1))
 
+    def _setup_summing_ports(self, ports):
+        """A memoryless amplifier on the network: one limited output, every input fed
+        straight through and entering linearly, one amplifier of the machine."""
+        self.inputs = ports
+        self.outputs = ("out",)
+        self.feedthrough = frozenset(ports)
+        self.linear_inputs = frozenset(ports)
+        self.limits = self.amplifier_limits("out")
+        self.state_limits = ()
+        self.resources = {"amplifier": 1}
+
     def _setup_gains(self, ports):
         given = self.params.get("gains") or {}
         for key in given:
@@ -87,13 +98,7 @@ class Summer(GainedInputs, Component):
     def _setup(self):
         ports = self._sum_port_names()
         self._setup_gains(ports)
-        self.inputs = ports
-        self.outputs = ("out",)
-        self.feedthrough = frozenset(ports)
-        self.linear_inputs = frozenset(ports)
-        self.limits = self.amplifier_limits("out")
-        self.state_limits = ()
-        self.resources = {"amplifier": 1}
+        self._setup_summing_ports(ports)
 
     def output(self, t, u, x):
         return [-self.weighted_sum(u)]
@@ -165,13 +170,7 @@ class HighGain(GainedInputs, Component):
         if gain is not None and gain <= 0.0:
             self.fail(f"open-loop gain must be positive, got {gain!r}", field="gain")
         self.open_loop_gain = float(self.machine.high_gain if gain is None else gain)
-        self.inputs = ports
-        self.outputs = ("out",)
-        self.feedthrough = frozenset(ports)
-        self.linear_inputs = frozenset(ports)
-        self.limits = self.amplifier_limits("out")
-        self.state_limits = ()
-        self.resources = {"amplifier": 1}
+        self._setup_summing_ports(ports)
 
     def output(self, t, u, x):
         return [-self.open_loop_gain * self.weighted_sum(u)]

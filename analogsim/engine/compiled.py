@@ -22,7 +22,7 @@ from ..errors import PatchError, RunError
 from .codegen import CodeGen
 from .compiler import compile_patch, loop_error
 from .result import Result
-from .runner import Program, _Lamps
+from .runner import Program, _Lamps, integration_method
 
 _TOL = defaults.LOOP_TOL
 
@@ -377,10 +377,7 @@ class FastProgram:
         """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result."""
         patch = self.patch
         run = patch.run
-        method = method or getattr(run, "method", None) or "rk4"
-        if method not in ("rk4", "adaptive"):
-            raise RunError(f"unknown integration method {method!r} (rk4 or adaptive)",
-                           file=patch.file, field="run.method")
+        method = integration_method(patch, method)
         self._build()
         h = float(step) if step else self.auto_step()
         LS = self._lamps()

@@ -17,6 +17,15 @@ from .compiler import loop_error
 from .result import Overload, Printout, Result
 
 
+def integration_method(patch, method=None):
+    """The run's integration method: the caller's, else the patch's, else RK4 (checked)."""
+    method = method or getattr(patch.run, "method", None) or "rk4"
+    if method not in ("rk4", "adaptive"):
+        raise RunError(f"unknown integration method {method!r} (rk4 or adaptive)",
+                       file=patch.file, field="run.method")
+    return method
+
+
 class _Lamps:
     """Overload lamps and the scaling indicator (peak |V|) of every limited signal."""
 
@@ -455,10 +464,7 @@ class Program:
         """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result."""
         patch = self.patch
         run = patch.run
-        method = method or getattr(run, "method", None) or "rk4"
-        if method not in ("rk4", "adaptive"):
-            raise RunError(f"unknown integration method {method!r} (rk4 or adaptive)",
-                           file=patch.file, field="run.method")
+        method = integration_method(patch, method)
         h = float(step) if step else self.auto_step()
         lamps = _Lamps(self)
         times, samples, cycles, modes_rec = [], [], [], []
