@@ -357,9 +357,11 @@ def _pav_decreasing(v, w):
     return np.array(out)
 
 
-def _drag_coeffs(s, meters, meter_axial_drag=True):
-    """k_N, k_T for the moving nodes of a rope with segment lengths s[1..N]."""
-    rho, d, CD, nu = RHO_SW, _c("rope_diameter_ft"), _c("rope_CD"), _c("nu")
+def _drag_coeffs(s, meters, meter_axial_drag=True, diameter_ft=None):
+    """k_N, k_T for the moving nodes of a rope with segment lengths s[1..N] (``meters``: a
+    number, or one per moving node; ``diameter_ft``: default the 1/2-in rope)."""
+    rho, CD, nu = RHO_SW, _c("rope_CD"), _c("nu")
+    d = _c("rope_diameter_ft") if diameter_ft is None else float(diameter_ft)
     trib = 0.5 * (s[1:-1] + s[2:])                           # (s_n + s_{n+1}) / 2
     kN_rope = 0.5 * rho * CD * d * trib                      # eq. 53
     A_lat = _c("meter_length_ft") * _c("meter_diameter_ft")
@@ -374,12 +376,19 @@ def build_case_model(case, segments=None, height=0.0, period=16.0, *, kappa=None
                      nylon_params=None, meter_mass_lb=None, meters_per_node=None,
                      node1_higher_order=True, meter_axial_drag=True, drag=True,
                      current_scale=1.0, secant_method="pchip", sense=1.0, ramp_periods=2.0,
-                     rest: RestState | None = None) -> CaseModel:
+                     rest: RestState | None = None, diameter_in=None, rope_air_lb_ft=None,
+                     Vc=None) -> CaseModel:
     """Coefficients of the perturbation equations for a Table 9 case ('A'..'L') or a page.
 
     kappa           override the spring constant (lb per unit strain), scalar or per segment
     nylon_params    parameters of :func:`nylon_spring_constant` (default: dynamics.yaml)
     meter_mass_lb   current-meter mass (default 105 lb)
+    meters_per_node a number, or one per moving node (default 1 for 10 segments, 2.5 for 4)
+    diameter_in     rope diameter for the drag and the virtual mass (default 1/2 in)
+    rope_air_lb_ft  rope weight in air per foot, i.e. its mass (default: the 1/2-in steel or
+                    nylon constant; needed for any other material, with ``kappa``)
+    Vc              current at the moving nodes (ft/s), instead of recovering it from the rest
+                    state's force balance (eq. 39)
     """
     rs = rest if rest is not None else rest_state(case, segments, method=secant_method)
     N = rs.segments
@@ -401,7 +410,13 @@ def build_case_model(case, segments=None, height=0.0, period=16.0, *, kappa=None
     else:
         raise ValueError(f"no spring-constant law for {rs.material}")
     kap[0] = np.nan
-    mu_rope = (_c("steel_air_lb_ft") if rs.material == "STEEL" else _c("nylon_air_lb_ft")) / G
+    if rope_air_lb_ft is not None:
+        mu_rope = float(rope_air_lb_ft) / G
+    elif rs.material in ("STEEL", "NYLON"):
+        mu_rope = (_c("steel_air_lb_ft") if rs.material == "STEEL" else _c("nylon_air_lb_ft")) / G
+    else:
+        raise ValueError(f"no rope mass for {rs.material}: give rope_air_lb_ft")
+    d_ft = _c("rope_diameter_ft") if diameter_in is None else float(diameter_in) / 12.0
     # tension coefficients (eq. 72)
     with np.errstate(invalid="ignore", divide="ignore"):
         a = (T * np.cos(th) ** 2 + kap * np.sin(th) ** 2) / s
@@ -413,7 +428,7 @@ def build_case_model(case, segments=None, height=0.0, period=16.0, *, kappa=None
         _c("meters_per_node_10seg") if N >= 10 else _c("meters_per_node_4seg"))
     mm = (meter_mass_lb if meter_mass_lb is not None else _c("meter_mass_lb")) / G
     vm_lat, vm_lon = _c("meter_vm_lateral_lb") / G, _c("meter_vm_longitudinal_lb") / G
-    mvl = RHO_SW * np.pi * _c("rope_diameter_ft") ** 2 / 4 * _c("rope_Cm")   # virtual mass per ft
+    mvl = RHO_SW * np.pi * d_ft ** 2 / 4 * _c("rope_Cm")   # virtual mass per ft
     m = mu_rope * 0.5 * (s[1:-1] + s[2:]) + meters * (mm + vm_lon)
     excess = meters * (vm_lat - vm_lon)
     A = 0.5 * mvl * s[1:-1] + 0.5 * excess
@@ -426,13 +441,16 @@ def build_case_model(case, segments=None, height=0.0, period=16.0, *, kappa=None
     minv = np.stack([np.stack([I / D, -K / D], -1), np.stack([-K / D, J / D], -1)], -2)
     # drag (eqs. 51-54)
     phi = 0.5 * (thn + thp)
-    kN, kT = _drag_coeffs(s, meters, meter_axial_drag)
-    # current at the node depths, from the printed 10-segment page
-    src = rs.source if rs.source is not None else rs
-    kN10, kT10 = _drag_coeffs(src.s, 1.0, meter_axial_drag)
-    phi10 = 0.5 * (src.theta[1:-1] + src.theta[2:])
-    Vc10 = current_profile(src, kN10, kT10, phi10)
-    Vc = np.interp(rs.x[1:-1], src.x[1:-1], Vc10) * current_scale
+    kN, kT = _drag_coeffs(s, meters, meter_axial_drag, d_ft)
+    if Vc is not None:
+        Vc = np.broadcast_to(np.asarray(Vc, float), (N - 1,)) * current_scale
+    else:
+        # current at the node depths, from the printed 10-segment page
+        src = rs.source if rs.source is not None else rs
+        kN10, kT10 = _drag_coeffs(src.s, 1.0, meter_axial_drag)
+        phi10 = 0.5 * (src.theta[1:-1] + src.theta[2:])
+        Vc10 = current_profile(src, kN10, kT10, phi10)
+        Vc = np.interp(rs.x[1:-1], src.x[1:-1], Vc10) * current_scale
     ex = Excitation(height=height, period=period, sense=sense, ramp_periods=ramp_periods)
     return CaseModel(rest=rs, kappa=kap, a=a, b=b, c=c, m=m, A=A, B=B, I=I, J=J, K=K, minv=minv,
                      phi=phi, kN=kN, kT=kT, Vc=Vc, meters_per_node=meters, excitation=ex,

@@ -193,11 +193,20 @@ def case_model(case, segments=10, height=0.0, period=16.0):
                                 node1_higher_order=False, ramp_periods=float(RAMP_PERIODS))
 
 
-def prerun_peaks(cm: dyn.CaseModel) -> dict:
+def prerun_peaks(cm: dyn.CaseModel, run: dyn.PeriodicRun | None = None, b: int = 0) -> dict:
     """The digital pre-run: peaks of every machine variable over the steady period of the
-    direct model (RK4 shooting, ``dynamics.run_periodic``), per node / per segment."""
+    direct model (RK4 shooting, ``dynamics.run_periodic``), per node / per segment.
+
+    ``run``: a periodic run already made (e.g. one batch over several wave heights, member
+    ``b``; ``cm`` then has that member's height); default: run it here."""
     cm = cm.with_excitation(ramp_periods=0.0)
-    run = dyn.run_periodic(cm)
+    if run is None:
+        run = dyn.run_periodic(cm)
+    elif run.x.shape[-1] > 1 or b:
+        run = replace(run, cm=cm, x=run.x[..., b:b + 1], y=run.y[..., b:b + 1],
+                      xd=run.xd[..., b:b + 1], yd=run.yd[..., b:b + 1],
+                      Tp=run.Tp[..., b:b + 1], converged=np.atleast_1d(run.converged)[b:b + 1],
+                      change=np.atleast_1d(run.change)[b:b + 1])
     M = cm.M
     X, Y = run.x[:, :, 0], run.y[:, :, 0]
     xd, yd = run.xd[:, :, 0], run.yd[:, :, 0]
