@@ -109,6 +109,45 @@ STUDY_SCHEMA = {
 }
 
 
+#: The mooring studies a study file may name instead of a patch (``mooring: NAME``), each a
+#: module of ``analogsim.mooring`` with ``VARIABLES``, ``check_value`` and a case function.
+MOORING_STUDIES = ("multiplicity",)
+
+MOORING_STUDY_SCHEMA = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "title": "analogsim mooring study",
+    "description": "A TR65-79 mooring study over its own variables (docs/sweep-format.md).",
+    "type": "object",
+    "required": ["analogsim_study", "mooring", "vary"],
+    "additionalProperties": False,
+    "properties": {
+        "analogsim_study": {"const": STUDY_FORMAT,
+                            "x-message": "the study format version is analogsim_study: 1"},
+        "title": {"type": "string"},
+        "mooring": {"enum": list(MOORING_STUDIES)},
+        "vary": {
+            "type": "object", "minProperties": 1,
+            "propertyNames": {"pattern": r"^[A-Za-z_][A-Za-z0-9_]*$",
+                              "x-message": "is not a variable name"},
+            "additionalProperties": {
+                "x-message": "give a list of values (numbers or words), "
+                             "{range: [start, stop, num]} or {logspace: [a, b, num]}",
+                "oneOf": [
+                    {"type": "array", "minItems": 1,
+                     "items": {"type": ["number", "string"]}},
+                    {"type": "object", "required": ["range"], "additionalProperties": False,
+                     "properties": {"range": _TRIPLE}},
+                    {"type": "object", "required": ["logspace"], "additionalProperties": False,
+                     "properties": {"logspace": _TRIPLE}},
+                ]},
+        },
+        "design": {"enum": list(DESIGNS)},
+        "set": {"type": ["object", "null"],
+                "additionalProperties": {"type": ["number", "string"]}},
+    },
+}
+
+
 @dataclass
 class Study:
     """A loaded, validated study."""
@@ -124,6 +163,7 @@ class Study:
     duration: float | None = None  # machine seconds of OPERATE, replacing the patch's
     fixed: dict = field(default_factory=dict)  # set: parameter -> value, for every case
     patch: object = None  # the base Patch (with ``set`` applied)
+    mooring: str | None = None  # a mooring study (``mooring: NAME``) instead of a patch
 
     @property
     def count(self) -> int:
@@ -135,12 +175,19 @@ class Study:
         return expand(self.vary, self.design)
 
     def case_function(self, use_batch=None) -> PatchCase:
+        if self.mooring:
+            return _mooring_module(self.mooring).study_case_function(self.vary, self.fixed)
         return PatchCase(self.patch_file, self.outputs, text=self.patch_text,
                          duration=self.duration, fixed=self.fixed,
                          machine=getattr(self.patch, "machine", None), use_batch=use_batch)
 
     def fingerprint(self) -> str:
         """What the results depend on besides the cases: the patch and the reporting."""
+        if self.mooring:
+            mod = _mooring_module(self.mooring)
+            return _sha256(json.dumps({
+                "mooring": self.mooring, "model": getattr(mod, "MODEL_VERSION", None),
+                "set": {k: _canon(v) for k, v in self.fixed.items()}}, sort_keys=True).encode())
         return _sha256(json.dumps({
             "patch": hashlib.sha256(self.patch_text).hexdigest(), "outputs": self.outputs,
             "duration": self.duration, "set": {k: _canon(v) for k, v in self.fixed.items()},
@@ -164,6 +211,19 @@ def expand(vary: dict, design: str = "factorial") -> list[dict]:
         raise StudyError(f"design {design!r} is not one of {', '.join(DESIGNS)}",
                          field="design")
     return [dict(zip(names, combo)) for combo in combos]
+
+
+def sample_cases(cases, n, seed=0):
+    """A deterministic sample of ``n`` of ``cases`` (all of them when ``n`` is not smaller),
+    in design order: ``random.Random(seed)`` draws which."""
+    import random
+    n = int(n)
+    if n < 1:
+        raise StudyError(f"--sample must be at least 1, got {n}", field="--sample")
+    if n >= len(cases):
+        return list(cases)
+    keep = sorted(random.Random(seed).sample(range(len(cases)), n))
+    return [cases[i] for i in keep]
 
 
 def _canon(v):
@@ -194,11 +254,11 @@ def _study_error(message, file, doc=None, path=None, line=None):
                       field=_path_text(path) if path else None)
 
 
-def _validate_study_document(doc, file):
+def _validate_study_document(doc, file, schema=None):
     import jsonschema
 
     from .patch import _describe_schema_error, line_at
-    errors = list(jsonschema.Draft202012Validator(STUDY_SCHEMA).iter_errors(doc))
+    errors = list(jsonschema.Draft202012Validator(schema or STUDY_SCHEMA).iter_errors(doc))
     if not errors:
         return
     described = []
@@ -262,6 +322,12 @@ def load_study(path) -> Study:
         raise StudyError("this is a patch file, not a study (a study starts with "
                          "analogsim_study: 1 and names its patch: under it)", file=file,
                          line=doc.key_lines.get("analogsim", 1))
+    if "mooring" in doc:
+        if "patch" in doc:
+            raise StudyError("a study names either patch: (one patch over its parameters) or "
+                             "mooring: (a mooring study), not both", file=file,
+                             line=doc.key_lines.get("mooring"), field="mooring")
+        return _load_mooring_study(doc, file, data)
     _validate_study_document(doc, file)
 
     # the patch, as written relative to the study file
@@ -376,6 +442,73 @@ def load_study(path) -> Study:
     return Study(file=file, text=data, title=title, patch_file=os.path.normpath(patch_path),
                  patch_text=patch_text, vary=vary, design=design, outputs=outputs,
                  duration=duration, fixed=fixed, patch=patch)
+
+
+def _mooring_module(name):
+    return importlib.import_module(f"analogsim.mooring.{name}")
+
+
+def _load_mooring_study(doc, file, data) -> Study:
+    """A study of the mooring model over its own variables (``mooring: multiplicity``): the
+    values are checked by the study's module (``check_value``), each naming file, line, field."""
+    from .patch import plain
+    _validate_study_document(doc, file, MOORING_STUDY_SCHEMA)
+    name = doc["mooring"]
+    mod = _mooring_module(name)
+    design = doc.get("design", "factorial")
+    fixed = {}
+    for key, value in plain(doc.get("set") or {}).items():
+        try:
+            mod.check_name(key)
+            fixed[key] = mod.check_value(key, value)
+        except ValueError as exc:
+            raise _study_error(str(exc), file, doc, ["set", key]) from None
+    vary = {}
+    for key, raw in doc["vary"].items():
+        vpath = ["vary", key]
+        try:
+            mod.check_name(key)
+        except ValueError as exc:
+            raise _study_error(str(exc), file, doc, vpath) from None
+        raw_plain = plain(raw)
+        if isinstance(raw_plain, list):
+            values = []
+            for i, v in enumerate(raw_plain):
+                try:
+                    values.append(mod.check_value(key, v))
+                except ValueError as exc:
+                    raise _study_error(str(exc), file, doc, vpath + [i]) from None
+        else:
+            values = _values(raw_plain, file, doc, vpath, distinct=False)
+            for v in values:
+                try:
+                    mod.check_value(key, v)
+                except ValueError as exc:
+                    raise _study_error(str(exc), file, doc, vpath) from None
+        if key in fixed:
+            raise _study_error(f"{key} is both varied and fixed under set:", file, doc, vpath)
+        if design == "factorial":
+            seen = {}
+            for i, v in enumerate(values):
+                if _canon(v) in seen:
+                    raise _study_error(f"the value {v!r} appears twice (items {seen[_canon(v)] + 1}"
+                                       f" and {i + 1})", file, doc, vpath)
+                seen[_canon(v)] = i
+        vary[key] = values
+    if design == "zip" and len({len(v) for v in vary.values()}) > 1:
+        first = next(iter(vary))
+        odd = next(n for n in vary if len(vary[n]) != len(vary[first]))
+        raise _study_error(f"a zip design needs one value per case in every list: {first} has "
+                           f"{len(vary[first])}, {odd} has {len(vary[odd])}", file, doc,
+                           ["vary", odd])
+    count = math.prod(len(v) for v in vary.values()) if design == "factorial" \
+        else len(next(iter(vary.values())))
+    if count > MAX_CASES:
+        raise _study_error(f"the {design} design has {count:,} cases, more than {MAX_CASES:,}; "
+                           f"vary fewer values", file, doc, ["vary"])
+    return Study(file=file, text=data, title=doc.get("title") or Path(file).stem,
+                 patch_file=f"mooring: {name}", patch_text=b"", vary=vary, design=design,
+                 outputs=[], fixed=fixed, mooring=name)
 
 
 # =============================================================================================
@@ -851,6 +984,8 @@ def _check_picklable(case_function):
 def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
     """Run the pending cases; ``on_chunk`` gets each finished chunk's results, here."""
     has_batch = getattr(case_function, "batch", None) is not None
+    if chunk_size is None:  # the case function's own (e.g. the cases that share a pre-run)
+        chunk_size = getattr(case_function, "chunk_size", None)
     if dask is not None:
         _check_picklable(case_function)
         client, closers = _dask_client(dask, jobs)
@@ -1075,10 +1210,12 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
 
 
 def run_study(study, out_dir, jobs=1, dask=None, case_function=None, *, progress=True,
-              retry_failed=False, chunk_size=None) -> StudyReport:
+              retry_failed=False, chunk_size=None, sample=None) -> StudyReport:
     """Run a study (a ``Study`` or a study file) into ``out_dir``; see ``run_cases``.
 
-    ``case_function``: default ``study.case_function()`` (a ``PatchCase``)."""
+    ``case_function``: default ``study.case_function()`` (a ``PatchCase``, or the mooring
+    study's). ``sample``: run only a deterministic sample of that many cases
+    (``sample_cases``)."""
     if not isinstance(study, Study):
         study = load_study(study)
     default = case_function is None
@@ -1086,15 +1223,23 @@ def run_study(study, out_dir, jobs=1, dask=None, case_function=None, *, progress
         case_function = study.case_function()
     who = "" if default else f"{type(case_function).__module__}." \
         f"{getattr(case_function, '__qualname__', type(case_function).__qualname__)}"
+    cases = study.cases()
+    if sample is not None:
+        cases = sample_cases(cases, sample)
+    if study.mooring:
+        manifest = {"study": study.file, "title": study.title, "mooring": study.mooring,
+                    "design": study.design, "vary": list(study.vary), "set": study.fixed}
+    else:
+        manifest = {"study": study.file, "title": study.title, "patch": study.patch_file,
+                    "patch_sha256": _sha256(study.patch_text), "design": study.design,
+                    "vary": list(study.vary), "outputs": study.outputs}
+    if sample is not None:
+        manifest["sample"] = {"requested": int(sample), "of": study.count, "seed": 0}
     return run_cases(
-        study.cases(), case_function, out_dir, jobs=jobs, dask=dask,
+        cases, case_function, out_dir, jobs=jobs, dask=dask,
         fieldnames=getattr(case_function, "fieldnames", None), chunk_size=chunk_size,
         progress=progress, fingerprint=study.fingerprint() + who, retry_failed=retry_failed,
-        files={STUDY_COPY: study.text},
-        manifest={"study": study.file, "title": study.title, "patch": study.patch_file,
-                  "patch_sha256": _sha256(study.patch_text), "design": study.design,
-                  "vary": list(study.vary), "outputs": study.outputs},
-        label=Path(study.file).stem)
+        files={STUDY_COPY: study.text}, manifest=manifest, label=Path(study.file).stem)
 
 
 # =============================================================================================
@@ -1127,6 +1272,9 @@ def add_sweep_parser(subparsers):
                          "LocalCluster started for the study")
     sp.add_argument("--retry-failed", action="store_true",
                     help="run again the cases whose rows hold an error")
+    sp.add_argument("--sample", type=_jobs, metavar="N",
+                    help="run a deterministic sample of N of the study's cases (seeded: the "
+                         "same N gives the same cases)")
     sp.set_defaults(func=cmd_sweep)
     return sp
 
@@ -1134,12 +1282,14 @@ def add_sweep_parser(subparsers):
 def cmd_sweep(args):
     study = load_study(args.study)
     out = Path(args.out) if args.out else Path("runs") / Path(args.study).stem
+    sample = getattr(args, "sample", None)
     print(f"{study.title}: {study.count} cases ({study.design}: "
           f"{' x '.join(f'{n} {len(v)}' for n, v in study.vary.items())}) of "
-          f"{study.patch_file}", flush=True)
+          f"{study.patch_file}" + (f"; a sample of {min(sample, study.count)}" if sample else ""),
+          flush=True)
     try:
         report = run_study(study, out, jobs=args.jobs, dask=args.dask,
-                           retry_failed=args.retry_failed)
+                           retry_failed=args.retry_failed, sample=sample)
     except KeyboardInterrupt:
         print(f"analogsim: interrupted; the finished cases are in {out / RESULTS}: run the "
               f"same command to resume", file=sys.stderr)
