@@ -609,8 +609,9 @@ def rhs_fast(t, state, cm: CaseModel):
         st = st[:, None]
     M = cm.M
     ex = cm.excitation
-    if np.isscalar(ex.period) and np.isscalar(ex.height) and np.isscalar(t):
-        w = 2 * math.pi / ex.period
+    if np.isscalar(t) and np.ndim(ex.period) == 0:
+        # one period (heights may be a batch): the ellipse's phase is one scalar
+        w = 2 * math.pi / float(ex.period)
         r = 1.0
         if ex.ramp_periods:
             uu = t / (ex.period * ex.ramp_periods)
