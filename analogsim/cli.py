@@ -94,7 +94,8 @@ def cmd_run(args):
     realism = getattr(args, "realism", None) or "ideal"
     if realism != "ideal":
         from . import realism as real
-        result = real.run(patch, real.load_profile(realism), seed=args.seed, method=args.method)
+        result = real.run(patch, real.load_profile(realism), seed=args.seed, method=args.method,
+                          fast=not getattr(args, "reference", False))
     else:
         program = compile_patch(patch) if getattr(args, "reference", False) else \
             compile_fast(patch)

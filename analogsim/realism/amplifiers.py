@@ -33,6 +33,11 @@ approaches the ideal value with the time constant ``recovery_time`` (sluggish). 
 judged on the ideal output alone, so w cannot hold itself up. Summer, inverter and high-gain
 states are not mode-controlled (an amplifier recovers in every mode); an integrator's w is part
 of the integrator (RESET clears it, HOLD freezes it).
+
+Compiled path: every class here has ``emit``/``emit_deriv``/``emit_reset`` templates that do
+the same arithmetic in the same order as ``output``/``deriv``/``reset_state`` (the offset and
+drift are parameters of the generated program, so cases that differ only in their draws share
+one batch).
 """
 from __future__ import annotations
 
@@ -110,6 +115,35 @@ class _RealSumming(_Recovery):
     def rate_hint(self):
         return 1.0 / self.t_rec if self.fx_recovery else 0.0
 
+    # -- compiled path -------------------------------------------------------------------------
+    def emit_ideal(self, ctx):
+        """Source text of ``ideal(u)``."""
+        raise NotImplementedError
+
+    def emit(self, ctx):
+        v = self.emit_ideal(ctx)
+        if self.fx_recovery:
+            v = f"({v}) + {ctx.x(0)}"
+        return [v]
+
+    def emit_deriv(self, ctx):
+        if not self.fx_recovery:
+            return []
+        return [emit_recovery_rate(self, ctx, ctx.temp(self.emit_ideal(ctx)), ctx.x(0))]
+
+    def _emit_offset(self, ctx, value):
+        """The offset term as a parameter (volts), or None when it is exactly zero."""
+        return ctx.param("offset", value) if value else None
+
+
+def emit_recovery_rate(comp, ctx, ideal, w):
+    """Source text of ``_Recovery.recovery_rate(ideal, w)`` (its scalar arithmetic)."""
+    excess = ctx.temp(f"{ctx.fn('abs', ideal)} - {ctx.const(comp.machine.v_ref)}")
+    m = ctx.temp(ctx.fn("min", excess, ctx.const(comp.w_max)))
+    target = ctx.where(f"{ideal} > 0.0", m, f"-{m}")  # copysign: excess > 0 means ideal != 0
+    return ctx.where(f"{excess} > 0.0", f"({target} - {w}) / {ctx.const(comp.t_wind)}",
+                     f"(-{w}) / {ctx.const(comp.t_rec)}")
+
 
 class RealSummer(_RealSumming, Summer):
     def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
@@ -123,6 +157,11 @@ class RealSummer(_RealSumming, Summer):
 
     def ideal(self, u):
         return -self.weighted_sum(u) + (1.0 + self.input_gain()) * self.offset
+
+    def emit_ideal(self, ctx):
+        c = self._emit_offset(ctx, (1.0 + self.input_gain()) * self.offset)
+        v = f"-{self.emit_sum(ctx)}"
+        return v if c is None else f"{v} + {c}"
 
 
 class RealInverter(_RealSumming, Inverter):
@@ -141,6 +180,11 @@ class RealInverter(_RealSumming, Inverter):
     def ideal(self, u):
         return -u[0] + (1.0 + self.input_gain()) * self.offset
 
+    def emit_ideal(self, ctx):
+        c = self._emit_offset(ctx, (1.0 + self.input_gain()) * self.offset)
+        v = f"-{ctx.u('in')}"
+        return v if c is None else f"{v} + {c}"
+
 
 class RealHighGain(_RealSumming, HighGain):
     def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
@@ -154,6 +198,12 @@ class RealHighGain(_RealSumming, HighGain):
 
     def ideal(self, u):
         return -self.open_loop_gain * (self.weighted_sum(u) - self.input_gain() * self.offset)
+
+    def emit_ideal(self, ctx):
+        a = ctx.param("gain", self.open_loop_gain)
+        c = self._emit_offset(ctx, self.input_gain() * self.offset)
+        s = self.emit_sum(ctx)
+        return f"(-{a}) * {s}" if c is None else f"(-{a}) * ({s} - {c})"
 
 
 class RealIntegrator(_Recovery, Integrator):
@@ -199,3 +249,33 @@ class RealIntegrator(_Recovery, Integrator):
 
     def initial_state(self):
         return np.zeros(self.nstates)
+
+    # -- compiled path -------------------------------------------------------------------------
+    def emit(self, ctx):
+        return [f"{ctx.x(0)} + {ctx.x(1)}"] if self.fx_recovery else [ctx.x(0)]
+
+    def emit_deriv(self, ctx):
+        k = self.time_scale
+        dx = f"{ctx.const(-k)} * {self.emit_sum(ctx)}"
+        if k * self.drift:
+            dx = f"{dx} + {ctx.param('drift', k * self.drift)}"
+        if not self.fx_recovery:
+            return [dx]
+        dx = ctx.temp(dx)
+        x0, x1 = ctx.x(0), ctx.x(1)
+        L = ctx.const(self.machine.v_ref)
+        if ctx.scalar:
+            push = f"({x0} >= {L} and {dx} > 0.0) or ({x0} <= -{L} and {dx} < 0.0)"
+        else:
+            push = f"(({x0} >= {L}) & ({dx} > 0.0)) | (({x0} <= -{L}) & ({dx} < 0.0))"
+        wm = ctx.const(self.w_max)
+        target = ctx.where(f"{dx} > 0.0", wm, f"-{wm}")  # sign(dx) w_max while pushing
+        dw = ctx.where(push, f"({target} - {x1}) / {ctx.const(self.t_wind)}",
+                       f"(-{x1}) / {ctx.const(self.t_rec)}")
+        return [dx, dw]
+
+    def emit_reset(self, ctx):
+        ic = ctx.param("ic", self.ic) if self.ic is not None else ctx.u("ic")
+        if self.fx_recovery:
+            return [f"-{ic}", f"0.0 * {ic}"]
+        return [f"-{ic}"]

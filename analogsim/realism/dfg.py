@@ -12,6 +12,9 @@ the error is f_N - in^2/v_ref = (in - k h)((k + 1) h - in) / v_ref >= 0, largest
 by half that, so the error alternates within +-h^2 / (8 v_ref) (a trimmed squarer; the output is
 then -h^2/(8 v_ref) at zero input). ``abs_square`` gives sign(in) f_N(|in|). Beyond v_ref the last
 segment is extended (the input amplifiers limit there anyway).
+
+Compiled path: ``RealSquarer.emit`` is the same piecewise-linear curve (``ctx.interp`` is
+np.interp's arithmetic), the extension and the shift.
 """
 from __future__ import annotations
 
@@ -57,3 +60,19 @@ class RealSquarer(Squarer):
     def static_values(self):
         base = super().static_values()
         return f"{base} {self.n_segments}seg" if self.n_segments else base
+
+    def emit(self, ctx):
+        if not self.n_segments:
+            return super().emit(ctx)
+        v = ctx.u("in")
+        vr = ctx.const(self.machine.v_ref)
+        a = ctx.temp(ctx.fn("abs", v))
+        seg = ctx.interp(a, ctx.array(self.bx), ctx.array(self.by))
+        ext = f"{ctx.const(self.by[-1])} + {ctx.const(self.last_slope)} * ({a} - {vr})"
+        f = ctx.where(f"{a} > {vr}", ext, seg)
+        if self.shift:
+            f = f"({f}) - {ctx.const(self.shift)}"
+        f = ctx.temp(f)
+        if self.function == "square":
+            return [f]
+        return [ctx.where(f"{v} > 0.0", f, ctx.where(f"{v} < 0.0", f"-{f}", f"0.0 * {f}"))]

@@ -21,6 +21,9 @@ An ungrounded pot (bottom on ``low``) is the same Thevenin source ``low + a (in 
 ``a (1 - a) R`` (``low`` driven from a low impedance): the load divides the whole output. Pot-set
 uses the grounded reading (the pot bus measures the ratio with the bottom grounded), so it
 compensates an ungrounded pot's a-term but not its low-term.
+
+Compiled path: ``RealPot.emit`` gives the same arithmetic as ``output``; the loaded ratio (and,
+ungrounded, the dial and the load factor) are parameters of the generated program.
 """
 from __future__ import annotations
 
@@ -103,6 +106,14 @@ class RealPot(Potentiometer):
             return [a * k * top]
         low = u[1]
         return [k * (low + a * (top - low))]
+
+    def emit(self, ctx):
+        a, k = self._state()
+        top = ctx.u("in")
+        if self.grounded:
+            return [f"{ctx.param('setting', a * k)} * {top}"]
+        low = ctx.u("low")
+        return [f"{ctx.param('load', k)} * ({low} + {ctx.param('setting', a)} * ({top} - {low}))"]
 
     def static_values(self):
         label = f"{self.dial:.{self.machine.pot_digits}f}"

@@ -10,6 +10,11 @@ servo's ``preset`` so that the engine's RESET starts it there (``initial_state``
 
 If the engine's RESET learns to settle non-mode-controlled states itself, ``settle`` is
 harmless (it finds them settled).
+
+``compile``/``run`` give the compiled (fast) program by default: every realistic component has
+templates (``emit``...), so nothing falls back to the call path; ``fast=False`` gives the
+reference ``Program``. Both settle on the reference evaluation, so both start from the same
+shafts.
 """
 from __future__ import annotations
 
@@ -54,16 +59,28 @@ def settle(program, t=0.0):
     return x
 
 
-def compile(patch, profile=None, seed=None):  # noqa: A001  (like analogsim.compile)
-    """apply (when a profile is given), compile, settle the servos: a Program ready to run."""
+def compile(patch, profile=None, seed=None, fast=True):  # noqa: A001  (like analogsim.compile)
+    """apply (when a profile is given), compile, settle the servos: a program ready to run
+    (``fast``: the generated array program, a FastProgram; else the reference Program)."""
     from ..engine import compile_patch
     if profile is not None:
         patch = apply(patch, profile, seed=seed)
     program = compile_patch(patch)
     settle(program)
+    if fast:
+        from ..engine import FastProgram
+        return FastProgram(patch, program)
     return program
 
 
-def run(patch, profile=None, seed=None, method=None, step=None):
+def fallbacks(program):
+    """Names of the components a FastProgram calls through the slow path (no template)."""
+    gen = getattr(program, "gen", None)
+    if gen is None:
+        return []
+    return sorted(c.name for c in gen.fallback.values())
+
+
+def run(patch, profile=None, seed=None, method=None, step=None, fast=True):
     """``analogsim.run`` on the machine as it really was: apply, compile, settle, run."""
-    return compile(patch, profile, seed).run(method=method, step=step)
+    return compile(patch, profile, seed, fast=fast).run(method=method, step=step)

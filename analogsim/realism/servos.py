@@ -34,6 +34,12 @@ Wiper noise (``resolver_wiper_noise``): TR65-79 p. 41, "Noise in the system most
 from the wiper contacts of the resolvers". Every resolver pot output (sin, cos, cups; inverse:
 r, theta) gets independent band-limited noise of rms ``rms_fraction`` of its excitation (theta:
 of v_ref), seeded per component and output.
+
+Compiled path: each class has ``emit`` (and ``emit_deriv`` for the shaft states) templates that
+write the same arithmetic, in the same order, as ``output``/``deriv``: the error curves' sums
+of sines, the wiper noise's hashed samples (``BandNoise.emit``, bit-identical), the rate
+limit as a clip and a where. The servos are not mode-controlled, so RESET (``emit_reset``)
+never asks them; ``runtime.settle`` presets the shaft.
 """
 from __future__ import annotations
 
@@ -64,6 +70,19 @@ class ServoShaft:
         wm = self.w_max
         stop = ((w >= wm) & (acc > 0)) | ((w <= -wm) & (acc < 0))
         return [np.clip(w, -wm, wm), np.where(stop, 0.0, acc)]
+
+    def emit_deriv(self, ctx, err, w, gain=None):
+        """Source text of ``deriv(err, p, w, gain)`` (gain: source text or None)."""
+        k = ctx.const(self.wn * self.wn) if gain is None else gain
+        acc = ctx.temp(f"{k} * {err} - {ctx.const(2.0 * self.zeta * self.wn)} * {w}")
+        if self.w_max is None:
+            return [w, acc]
+        wm = ctx.const(self.w_max)
+        if ctx.scalar:
+            stop = f"({w} >= {wm} and {acc} > 0.0) or ({w} <= -{wm} and {acc} < 0.0)"
+        else:
+            stop = f"(({w} >= {wm}) & ({acc} > 0.0)) | (({w} <= -{wm}) & ({acc} < 0.0))"
+        return [ctx.clip(w, f"-{wm}", wm), ctx.where(stop, "0.0", acc)]
 
     def phase_lag(self, omega):
         """Small-signal phase lag (rad) of the shaft behind a sine of angular frequency omega."""
@@ -136,6 +155,37 @@ class RealServoMultiplier(ServoMultiplier):
     def rate_hint(self):
         return self.shaft.wn if self.shaft is not None else 0.0
 
+    # -- compiled path -------------------------------------------------------------------------
+    def emit(self, ctx):
+        v_ref = ctx.const(self.machine.v_ref)
+        src = ctx.x(0) if self.shaft is not None else ctx.u("shaft")
+        pos = ctx.temp(f"{src} / {v_ref}")
+        if self.errors is None:
+            return [f"{pos} * {ctx.u(p)}" for p in self.cup_inputs]
+        f = ctx.const(self.error_fraction)
+        out = []
+        for port, e in zip(self.cup_inputs, self.errors):
+            if port in self.connected:
+                ev = e.emit(ctx, pos, key=f"err.{port}")
+                out.append(f"({pos} + {f} * {ev}) * {ctx.u(port)}")
+            else:
+                out.append(f"{pos} * {ctx.u(port)}")
+        return out
+
+    def emit_deriv(self, ctx):
+        if self.shaft is None:
+            return []
+        err = ctx.temp(f"{ctx.u('shaft')} - {ctx.x(0)}")
+        return self.shaft.emit_deriv(ctx, err, ctx.x(1))
+
+    def emit_reset(self, ctx):
+        # not asked by today's engine (the servo is not mode-controlled; runtime.settle), ready
+        # for a RESET that settles servos itself
+        if self.shaft is None:
+            return []
+        u = ctx.u("shaft")
+        return [u, f"0.0 * {u}"]
+
 
 def _wrap_volts(theta_v, volts_per_degree):
     half = 180.0 * volts_per_degree
@@ -176,6 +226,24 @@ class _ResolverFunctions:
         if not self.noises:
             return value
         return value + self.noise_rms * np.abs(excitation) * self.noises[port](t)
+
+    # -- compiled path: the same, as source text ---------------------------------------------
+    def emit_sc(self, ctx, th, ch):
+        s = ctx.temp(ctx.fn("sin", th))
+        c = ctx.temp(ctx.fn("cos", th))
+        if self.err_curves:
+            f = ctx.const(self.err_fraction)
+            es = self.err_curves[(ch, "sin")].emit(ctx, th, key=f"err.{ch}.sin")
+            s = ctx.temp(f"{s} + {f} * {es}")
+            ec = self.err_curves[(ch, "cos")].emit(ctx, th, key=f"err.{ch}.cos")
+            c = ctx.temp(f"{c} + {f} * {ec}")
+        return s, c
+
+    def emit_noisy(self, ctx, port, value, excitation):
+        if not self.noises:
+            return value
+        n = self.noises[port].emit(ctx, ctx.t, key=f"noise.{port}")
+        return (f"{value} + {ctx.const(self.noise_rms)} * {ctx.fn('abs', excitation)} * {n}")
 
 
 class RealResolver(_ResolverFunctions, Resolver):
@@ -251,6 +319,82 @@ class RealResolver(_ResolverFunctions, Resolver):
                      self.noisy(t, f"{name}_cos", ck * ck_c, ck)]
         return main + cups
 
+    def emit_angle(self, ctx):
+        """Source text of ``shaft_angle``."""
+        if self.shaft is not None:
+            return ctx.temp(f"{ctx.x(0)} * {ctx.const(self.rad_per_volt)}")
+        if self.mode == "forward":
+            vpd = ctx.param("volts_per_degree", self.volts_per_degree)
+            return ctx.temp(f"({ctx.u('theta')} / {vpd}) * {ctx.const(np.pi / 180.0)}")
+        y, xx = ctx.u("y"), ctx.u("x")
+        th = ctx.temp(ctx.fn("atan2", y, xx))
+        if self.err_curves:
+            rad = ctx.temp(ctx.fn("hypot", xx, y))
+            for _ in range(3):
+                s, c = self.emit_sc(ctx, th, 0)
+                step = ctx.where(f"{rad} > 0.0",
+                                 f"({y} * {c} - {xx} * {s}) / {ctx.fn('max', rad, '1e-300')}",
+                                 "0.0")
+                th = ctx.temp(f"{th} + {step}")
+        return th
+
+    def emit(self, ctx):
+        th = self.emit_angle(ctx)
+        s, c = self.emit_sc(ctx, th, 0)
+        if self.mode == "forward":
+            r = ctx.u("r")
+            main = [self.emit_noisy(ctx, "sin", f"{r} * {s}", r),
+                    self.emit_noisy(ctx, "cos", f"{r} * {c}", r)]
+        else:
+            y, xx = ctx.u("y"), ctx.u("x")
+            r = ctx.temp(f"{xx} * {c} + {y} * {s}")
+            if self.shaft is not None:
+                theta_v = ctx.x(0)
+            else:
+                vpd = ctx.param("volts_per_degree", self.volts_per_degree)
+                theta_v = f"({th} * {ctx.const(180.0 / np.pi)}) * {vpd}"
+            rad = ctx.temp(ctx.fn("hypot", xx, y))
+            tv = ctx.temp(self.emit_noisy(ctx, "theta", theta_v, ctx.const(self.machine.v_ref)))
+            half = 180.0 * self.volts_per_degree
+            wrapped = f"{ctx.const(half)} - (({ctx.const(half)} - {tv}) % {ctx.const(2.0 * half)})"
+            main = [self.emit_noisy(ctx, "r", r, rad), wrapped]
+        cups = []
+        for k, port in enumerate(self.cup_inputs):
+            ck = ctx.u(port)
+            sk, ckc = self.emit_sc(ctx, th, k + 1)
+            cups += [self.emit_noisy(ctx, f"{port}_sin", f"{ck} * {sk}", ck),
+                     self.emit_noisy(ctx, f"{port}_cos", f"{ck} * {ckc}", ck)]
+        return main + cups
+
+    def emit_deriv(self, ctx):
+        if self.shaft is None:
+            return []
+        if self.mode == "forward":
+            err = ctx.temp(f"{ctx.u('theta')} - {ctx.x(0)}")
+            return self.shaft.emit_deriv(ctx, err, ctx.x(1))
+        y, xx = ctx.u("y"), ctx.u("x")
+        th = ctx.temp(f"{ctx.x(0)} * {ctx.const(self.rad_per_volt)}")
+        s, c = self.emit_sc(ctx, th, 0)
+        err = ctx.temp(f"{y} * {c} - {xx} * {s}")
+        wn2 = self.shaft.wn ** 2
+        if self.radius_normalised:
+            rad = ctx.fn("max", ctx.fn("hypot", xx, y), ctx.const(1e-3 * self.machine.v_ref))
+            gain = ctx.temp(f"{ctx.const(wn2)} / ({ctx.const(self.rad_per_volt)} * {rad})")
+        else:
+            gain = ctx.const(wn2 / (self.rad_per_volt * self.machine.v_ref))
+        return self.shaft.emit_deriv(ctx, err, ctx.x(1), gain=gain)
+
+    def emit_reset(self, ctx):
+        # see RealServoMultiplier.emit_reset
+        if self.shaft is None:
+            return []
+        if self.mode == "forward":
+            pos = ctx.u("theta")
+        else:
+            th = ctx.fn("atan2", ctx.u("y"), ctx.u("x"))
+            pos = ctx.temp(f"({th} * {ctx.const(180.0 / np.pi)}) * {ctx.const(self.volts_per_degree)}")
+        return [pos, f"0.0 * {pos}"]
+
     def _error(self, u, x):
         """Position error in shaft volts (forward) or the servo's error with its gain."""
         if self.mode == "forward":
@@ -311,3 +455,12 @@ class RealSineCosine(_ResolverFunctions, SineCosine):
         s, c = self.sc(angle, 0)
         return [np.asarray(self.noisy(t, "sin", a * s, a))[()],
                 np.asarray(self.noisy(t, "cos", a * c, a))[()]]
+
+    def emit(self, ctx):
+        f = ctx.param("frequency", self.frequency)
+        ph = ctx.param("phase_deg", self.phase)  # radians, as the ideal template
+        angle = ctx.temp(f"{ctx.const(2.0 * math.pi)} * {f} * {ctx.t} + {ph}")
+        a = ctx.u("r") if "r" in self.connected else ctx.param("amplitude", self.amplitude)
+        s, c = self.emit_sc(ctx, angle, 0)
+        return [self.emit_noisy(ctx, "sin", f"{a} * {s}", a),
+                self.emit_noisy(ctx, "cos", f"{a} * {c}", a)]

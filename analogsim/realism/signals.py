@@ -54,51 +54,87 @@ def draw_uniform(seed, effect, name, max_abs, channel=0):
 class BandNoise:
     """Unit-rms band-limited noise n(t), a deterministic function of (machine) time.
 
-    Independent standard normal samples are placed every ``interval`` seconds and joined by
-    straight lines, so n(t) is continuous and every RK stage sees the same function of t
-    whatever the step. The samples are generated lazily in blocks, each block from its own
-    seed, so values do not depend on the order of evaluation. Linear interpolation of unit
-    samples has a time-averaged mean square of 2/3, undone by the factor sqrt(3/2): the
-    time-averaged rms is 1. The spectrum is that of a triangle-filtered sample train, flat to
-    about 1/(2 interval) and falling beyond.
+    Independent, approximately normal samples are placed every ``interval`` seconds and joined
+    by straight lines, so n(t) is continuous and every RK stage sees the same function of t
+    whatever the step. Linear interpolation of unit samples has a time-averaged mean square of
+    2/3, undone by the factor sqrt(3/2): the time-averaged rms is 1. The spectrum is that of a
+    triangle-filtered sample train, flat to about 1/(2 interval) and falling beyond.
+
+    The sample at index i is a keyed hash of i (counter-based, no stored state), computed with
+    +, *, % on integers held exactly in doubles (every product below 2^53), so it is the same
+    number on every path: the reference calls, the compiled path's generated text
+    (``emit``, with the same operations) and numpy arrays. The hash: an affine map of i mod P,
+    then two rounds of ``x -> x^3 + c mod P`` (a permutation of Z_P, P = 67108859, a prime
+    with P = 2 mod 3), then four more such rounds, each giving one uniform ``(x + 1/2) / P``;
+    the sample is the Irwin-Hall sum of the four, ``(u1 + u2 + u3 + u4 - 2) sqrt(3)``: mean 0,
+    variance 1, bounded at +-3.46 (a normal sample drawn without transcendental functions).
+    The key (seed, effect, component, port) draws the map's constants. The samples repeat
+    after P intervals (37 hours of machine time at 2 ms).
     """
 
-    BLOCK = 4096
+    P = 67108859.0
     GAIN = math.sqrt(1.5)
+    ROOT3 = math.sqrt(3.0)
+    MIX = 2
+    UNIFORMS = 4
 
     def __init__(self, seed, *key, interval=0.002):
         self.key = key_of(seed, *key)
         self.interval = float(interval)
-        self._blocks: dict[int, np.ndarray] = {}
-
-    def _block(self, b):
-        arr = self._blocks.get(b)
-        if arr is None:
-            arr = np.random.default_rng(self.key + [int(b) & 0xFFFFFFFF]).standard_normal(
-                self.BLOCK)
-            self._blocks[b] = arr
-        return arr
+        k = np.random.default_rng(self.key).integers(1, int(self.P), size=2 + self.MIX +
+                                                     self.UNIFORMS)
+        self.a, self.b = float(k[0]), float(k[1])
+        self.c = [float(v) for v in k[2:]]
 
     def samples(self, idx):
-        """The raw unit-normal samples at integer indices (array or scalar, idx >= 0)."""
-        idx = np.asarray(idx, dtype=np.int64)
-        if idx.ndim == 0:
-            i = int(idx)
-            return float(self._block(i // self.BLOCK)[i % self.BLOCK])
-        out = np.empty(idx.shape)
-        blocks = idx // self.BLOCK
-        for b in np.unique(blocks):
-            sel = blocks == b
-            out[sel] = self._block(int(b))[idx[sel] % self.BLOCK]
-        return out
+        """The unit samples at integer indices (array or scalar, idx >= 0)."""
+        P = self.P
+        x = (idx % P * self.a + self.b) % P
+        for c in self.c[:self.MIX]:
+            x = (x * x % P * x + c) % P
+        total = 0.0
+        for c in self.c[self.MIX:]:
+            x = (x * x % P * x + c) % P
+            total = total + (x + 0.5)
+        return (total / P - 2.0) * self.ROOT3
 
     def __call__(self, t):
+        if np.ndim(t) == 0:  # the engine's usual call: plain floats, as the generated text
+            s = max(float(t), 0.0) / self.interval
+            i = math.floor(s)
+            f = s - i
+            return self.GAIN * ((1.0 - f) * self.samples(i) + f * self.samples(i + 1.0))
         s = np.maximum(np.asarray(t, dtype=float), 0.0) / self.interval
         i = np.floor(s)
         f = s - i
-        i = i.astype(np.int64)
-        v = (1.0 - f) * self.samples(i) + f * self.samples(i + 1)
-        return self.GAIN * v if np.ndim(v) else float(self.GAIN * v)
+        return self.GAIN * ((1.0 - f) * self.samples(i) + f * self.samples(i + 1.0))
+
+    def emit(self, ctx, t, key="noise"):
+        """Source text of ``self(t)`` for the compiled path (the same operations). The keyed
+        constants are parameters ``<key>.a`` ... of the generated program, so cases that differ
+        only in their seed share one batch."""
+        P = ctx.const(self.P)
+        ka, kb = ctx.param(f"{key}.a", self.a), ctx.param(f"{key}.b", self.b)
+        kc = [ctx.param(f"{key}.c{j}", c) for j, c in enumerate(self.c)]
+        s = ctx.temp(f"{ctx.fn('max', t, '0.0')} / {ctx.const(self.interval)}")
+        i = ctx.temp(ctx.fn("floor", s))
+        f = ctx.temp(f"{s} - {i}")
+
+        def sample(idx):
+            x = ctx.temp(f"({idx} % {P} * {ka} + {kb}) % {P}")
+            for c in kc[:self.MIX]:
+                x = ctx.temp(f"({x} * {x} % {P} * {x} + {c}) % {P}")
+            terms = []
+            for c in kc[self.MIX:]:
+                x = ctx.temp(f"({x} * {x} % {P} * {x} + {c}) % {P}")
+                terms.append(f"({x} + 0.5)")
+            total = "0.0"
+            for term in terms:
+                total = f"({total} + {term})"
+            return ctx.temp(f"({total} / {P} - 2.0) * {ctx.const(self.ROOT3)}")
+
+        a, b = sample(i), sample(f"({i} + 1.0)")
+        return ctx.temp(f"{ctx.const(self.GAIN)} * ((1.0 - {f}) * {a} + {f} * {b})")
 
 
 class SmoothError:
@@ -131,6 +167,17 @@ class SmoothError:
         s = np.clip(s, -1.0, 1.0)
         return self._raw(s, self.c)
 
+    def emit(self, ctx, s, key="err"):
+        """Source text of ``self(s)`` (the scalar arithmetic); the coefficients are parameters
+        ``<key>.c1`` ... of the generated program."""
+        ph = ctx.temp(f"{ctx.const(math.pi)} * ({ctx.clip(s, '-1.0', '1.0')} + 1.0) / 2.0")
+        total = None
+        for m, c in zip(range(1, self.HARMONICS + 1), self._c):
+            c = ctx.param(f"{key}.c{m}", c)
+            term = f"{c} * {ctx.fn('sin', f'{ctx.const(m)} * {ph}')}"
+            total = term if total is None else f"({total} + {term})"
+        return ctx.temp(total)
+
 
 class PeriodicError:
     """A static error e(theta) of a sine or cosine pot, periodic in theta (radians), max |e| = 1.
@@ -162,3 +209,13 @@ class PeriodicError:
             return sum(c * math.sin(m * th + p)
                        for c, m, p in zip(self._c, range(1, self.HARMONICS + 1), self._phi))
         return self._raw(th, self.c)
+
+    def emit(self, ctx, th, key="err"):
+        """Source text of ``self(th)`` (the scalar arithmetic); the coefficients and phases are
+        parameters ``<key>.c1``, ``<key>.phi1`` ... of the generated program."""
+        total = None
+        for m, c, p in zip(range(1, self.HARMONICS + 1), self._c, self._phi):
+            arg = f"{ctx.const(m)} * {th} + {ctx.param(f'{key}.phi{m}', p)}"
+            term = f"{ctx.param(f'{key}.c{m}', c)} * {ctx.fn('sin', arg)}"
+            total = term if total is None else f"({total} + {term})"
+        return ctx.temp(total)
