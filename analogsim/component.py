@@ -34,6 +34,8 @@ Compiled path (``analogsim.engine.codegen``), optional: a component may also off
   otherwise: use the ctx helpers, never ``if`` on a value;
 * ``emit_deriv(ctx)``: one expression per state (as ``deriv``);
 * ``emit_reset(ctx)``: one expression per state for the RESET value (as ``reset_state``);
+* ``affine``: output (and rates) affine in inputs and states with fixed coefficients, so the
+  compiled path may take the component as rows of a matrix;
 * ``linear_inputs``: the input ports in which all its outputs are jointly affine when the other
   inputs are held (a summer's inputs, a pot's, a multiplier's cups but not its shaft). An
   algebraic loop that enters each member only through such ports is solved exactly (linear).
@@ -139,6 +141,12 @@ class Component:
 
     nstates: int = 0
     mode_controlled: bool = False
+    #: True when ``output`` (and ``deriv``, for a stateful component) is affine in the inputs
+    #: and states at all times, with coefficients fixed by the settings: summers, inverters,
+    #: high-gain amplifiers, pots, the reference, integrators. The compiled path then folds the
+    #: component into the patch's matrices (``engine/vector.py``). A subclass that overrides
+    #: ``output`` or ``deriv`` must declare it again to stay affine.
+    affine: bool = False
 
     def __init__(self, name: str, params: dict | None = None, machine: MachineContext | None = None,
                  file: str | None = None):

@@ -51,3 +51,8 @@ RECORD_INTERVAL = 0.01
 
 #: Overload lamp: an output counts as overloaded above this fraction of its limit.
 OVERLOAD_FRACTION = 1.0
+
+#: Compiled path: RK4 segments run in the matrix form (engine/vector.py) when the patch has at
+#: least this many affine components (summers, pots, integrators...). Below it the generated
+#: scalar code is faster than numpy's per-call overhead (benchmarks/bench_engine.py).
+VECTOR_MIN_AFFINE = 40

@@ -90,6 +90,7 @@ class Summer(GainedInputs, Component):
     """
 
     type_name = "summer"
+    affine = True
     PARAMS = {"gains": _GAINS}
     resources = {"amplifier": 1}
     default_output = "out"
@@ -118,6 +119,7 @@ class Inverter(Component):
     """
 
     type_name = "inverter"
+    affine = True
     PARAMS = {}
     resources = {"amplifier": 1}
     default_output = "out"
@@ -154,6 +156,7 @@ class HighGain(GainedInputs, Component):
     """
 
     type_name = "highgain"
+    affine = True
     PARAMS = {
         "gains": _GAINS,
         "gain": Param("float", default=None, lo=0.0,

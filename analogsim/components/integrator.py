@@ -37,6 +37,7 @@ class Integrator(GainedInputs, Component):
     """
 
     type_name = "integrator"
+    affine = True
     PARAMS = {
         "gains": _GAINS,
         "ic": Param("float", default=None,

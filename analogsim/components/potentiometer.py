@@ -26,6 +26,7 @@ class Potentiometer(Component):
     """
 
     type_name = "pot"
+    affine = True
     PARAMS = {
         "setting": Param("float", required=True, lo=0.0, hi=1.0,
                          doc="dial setting a, 0.0000 .. 1.0000"),

@@ -15,6 +15,7 @@ class Reference(Component):
     """
 
     type_name = "reference"
+    affine = True
     PARAMS = {}
     resources = {}
     default_output = "pos"

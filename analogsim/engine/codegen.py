@@ -256,6 +256,17 @@ def has_template(comp, template, method):
     return cm is None or issubclass(ct, cm)
 
 
+def declares_affine(comp):
+    """The component's ``affine`` flag applies to its own ``output`` (and ``deriv``): declared
+    no higher in the class tree than the methods it describes (a subclass that overrides
+    ``output`` without declaring again is not taken as affine)."""
+    if not getattr(comp, "affine", False):
+        return False
+    if not has_template(comp, "affine", "output"):
+        return False
+    return comp.nstates == 0 or has_template(comp, "affine", "deriv")
+
+
 class CodeGen:
     """Source of the array program of one compiled Program (one case), scalar or batch."""
 
@@ -271,6 +282,7 @@ class CodeGen:
         self.arrays = {}  # name -> np.ndarray (structure)
         self.fallback = {}  # "_C<bi>" -> component
         self.loops = []  # (index, group, member slots, limits, linear)
+        self.torn = {}  # loop index -> unknowns of its cut form (scalar flavour)
         self._layout()
         self._emit_all()
         self._source = None
@@ -459,13 +471,27 @@ class CodeGen:
                 gl.append("    return _go")
             gdefs += gl
             solver = f"_L{gi}.solve(_G{gi}, _t)"
+            inline = []
             if self.scalar:
                 gdefs += self._s_loop_solver(gi, len(unknowns), limits, linear, len(passive))
                 solver = f"_S{gi}(_t)"
+                # cut only loops of affine members (constant coefficients): there Newton with
+                # the kept exact Jacobian lands on the answer to rounding whichever unknowns
+                # it iterates on; other loops keep the reference's unknowns and iterates
+                torn = (self._torn_loop(gi, g, slots, all_lim, linear, len(unknowns))
+                        if all(declares_affine(b.comp) for b in g.blocks) else None)
+                if torn is not None:
+                    tdefs, slots, limits, self.torn[gi], inline = torn
+                    gdefs += tdefs
+                    solver = f"_U{gi}(_t)"
             line = ("(" + "".join(f"r{s}, " for s in slots) + "), (" +
                     "".join(f"s{s}, " for s in slots) + f") = {solver}")
-            body.append(line)
-            bodyc.append(line)
+            if inline:
+                line = inline + ["if not _ok:", "    " + line]
+            else:
+                line = [line]
+            body += line
+            bodyc += line
             for s_, lim in zip(slots, limits):
                 for e in (env, envc):
                     e[f"s{s_}"] = (-lim, lim)
@@ -489,21 +515,94 @@ class CodeGen:
         self.rlines, self.rexpr = rlines, rexpr
         self.lim_slots = [s for s, _ in self.lim]
 
-    def _s_loop_solver(self, gi, n, limits, linear, npass):
+    def _torn_loop(self, gi, g, slots, all_lim, linear, nread):
+        """The loop cut where fewest unknowns remain (``compiler.tear``): ``_T<gi>(z)`` computes
+        the members in order from the torn members' outputs z, and ``_U<gi>`` runs Newton on
+        those alone. Inside ``_T`` every member is unlimited, as in the Newton of the full
+        solver; when the answer puts any member beyond its limit, ``_U`` hands the evaluation to
+        the full solver ``_S<gi>`` (Newton on every unknown, then the active set), so a
+        saturated loop is solved exactly as before. None when cutting saves nothing.
+        Returns (source lines, slots in ``_U``'s output order, their limits, unknowns)."""
+        from .compiler import tear
+        torn, rest = tear(g)
+        member = set(slots)
+        read = {int(s) for b in g.blocks for s in b.in_slots if int(s) in member}
+        unknowns = [int(s) for i in torn for s in g.blocks[i].out_slots if int(s) in read]
+        if len(unknowns) >= nread:
+            return None
+        tb, others = [], []  # the cut loop's straight-line body, from s<unknowns>
+        for i in rest + torn:
+            b = g.blocks[i]
+            lines, exprs = self.out_exprs[id(b)]
+            tb += lines
+            for slot, e in zip(b.out_slots, exprs):
+                slot = int(slot)
+                if slot in unknowns:
+                    tb.append(f"_g{slot} = {e}")
+                else:
+                    tb.append(f"s{slot} = {e}")
+                    others.append(slot)
+        order = unknowns + others
+        gl = [f"def _T{gi}(_z):", "    " + "".join(f"s{s}, " for s in unknowns) + "= _z"]
+        gl += ["    " + ln for ln in tb]
+        gl.append("    return (" + "".join(f"_g{s}, " for s in unknowns) +
+                  "".join(f"s{s}, " for s in others) + ")")
+        limits = [all_lim[s] for s in order]
+        n = len(unknowns)
+        perm = [slots.index(s) for s in order]
+        solver = self._s_loop_solver(gi, n, limits, linear, len(others), name=f"_U{gi}",
+                                     G=f"_T{gi}", z="zt", jac="jt", full=(f"_S{gi}", perm))
+        inline = self._inline_newton(gi, unknowns[0], others, tb, limits) if n == 1 else []
+        return gl + solver, order, limits, n, inline
+
+    def _inline_newton(self, gi, u, others, tb, limits):
+        """A cut loop with one unknown, written into the evaluation itself: one Newton step
+        with the kept slope from the last answer, checked by a second pass; ``_ok`` is False
+        (and ``_U<gi>`` then does the whole solve) when there is no kept slope yet, the
+        residual is not within the loop tolerance (in volts: a small step is not enough where
+        a high-gain member multiplies what is left), or a member lies beyond its limit."""
+        from .. import defaults
+        tol = lit(defaults.LOOP_TOL)
+        within = [f"-{lit(v)} <= {e} <= {lit(v)}"
+                  for e, v in zip([f"_g{u}"] + [f"s{o}" for o in others], limits)
+                  if math.isfinite(v)]
+        o = [f"_LL = _L{gi}", "_J = _LL.jt", "_ok = False", "if _J:",
+             "    _z = _LL.zt[0]", f"    s{u} = _z"]
+        o += ["    " + ln for ln in tb]
+        o += [f"    _d = (_g{u} - _z) / _J", "    _z = _z + _d", f"    s{u} = _z"]
+        o += ["    " + ln for ln in tb]
+        o += [f"    _n = _z - _g{u}",
+              f"    if -{tol} <= _n <= {tol}" +
+              "".join(f" and {w}" for w in within) + ":",
+              "        _ok = True", f"        _LL.zt = (_g{u},)", f"        s{u} = _g{u}"]
+        o += [f"        r{v} = s{v}" for v in [u] + others]
+        return o
+
+    def _s_loop_solver(self, gi, n, limits, linear, npass, name=None, G=None, z="z", jac="jac0",
+                       full=None):
         """Unrolled Newton for loop gi with no unknown saturated (ScalarLoop's algorithm); an
         unknown beyond its limit hands over to ScalarLoop._outer (the active-set iterations).
-        n unknowns, then npass outputs computed from them."""
+        n unknowns, then npass outputs computed from them. The Jacobian is kept between calls
+        and taken afresh when it stops contracting; for a loop affine in its unknowns it is
+        taken with unit steps (exact), so a kept one gives the answer in one step.
+
+        ``full=(solver, perm)``: the cut form (``_torn_loop``): any member beyond its limit
+        hands the evaluation to the full solver, whose outputs are taken in the order perm."""
         from .. import defaults
+        name = name or f"_S{gi}"
+        G = G or f"_G{gi}"
         R = range(n)
         zt = self._tuple(f"z{i}" for i in R)
         gall = self._tuple([f"g{i}" for i in R] + [f"w{i}" for i in range(npass)])
         tol = lit(defaults.LOOP_TOL)
-        o = [f"def _S{gi}(_t):", f"    _LL = _L{gi}", f"    {zt} = _LL.z",
-             f"    {gall} = _G{gi}({zt})"]
+        o = [f"def {name}(_t):", f"    _LL = _L{gi}", f"    {zt} = _LL.{z}",
+             f"    {gall} = {G}({zt})"]
         o += [f"    r{i} = z{i} - g{i}" for i in R]
         o.append("    _rm = max(" + ", ".join(f"abs(r{i})" for i in R) + (", 0.0)" if n == 1
                                                                          else ")"))
-        o.append("    _J = None" if linear else "    _J = _LL.jac0")
+        # an affine loop whose coefficients may move (a multiplier's shaft): a fresh exact
+        # Jacobian at every call; otherwise the kept one
+        o.append("    _J = None" if linear and full is None else f"    _J = _LL.{jac}")
         o += ["    _fresh = False", f"    for _it in range({defaults.LOOP_MAX_ITER}):",
               "        if _J is None:"]
         for j in R:
@@ -512,7 +611,7 @@ class CodeGen:
                 step += f" * {lit(defaults.LOOP_FD_STEP)}"
             o.append(f"            _h = {step}")
             args = self._tuple(f"z{i} + _h" if i == j else f"z{i}" for i in R)
-            o.append(f"            {self._tuple(f'q{i}' for i in R)} = _G{gi}({args})[:{n}]")
+            o.append(f"            {self._tuple(f'q{i}' for i in R)} = {G}({args})[:{n}]")
             for i in R:
                 zi = f"(z{i} + _h)" if i == j else f"z{i}"
                 o.append(f"            c{i}_{j} = ({zi} - q{i} - r{i}) / _h")
@@ -524,8 +623,8 @@ class CodeGen:
             rows = ", ".join("[" + ", ".join(f"c{i}_{j}" for j in R) + "]" for i in R)
             o.append(f"            _J = _factor([{rows}])")
         o.append("            _fresh = True")
-        if not linear:
-            o.append("            _LL.jac0 = _J")
+        if not linear or full is not None:
+            o.append(f"            _LL.{jac} = _J")
         dz = self._tuple(f"d{i}" for i in R)
         if n == 1:
             o.append("        d0 = -r0 / _J if _J else 0.0")
@@ -538,7 +637,7 @@ class CodeGen:
         else:
             o.append(f"        {dz} = _lsolve(_J, [" + ", ".join(f"-r{i}" for i in R) + "])")
         o += [f"        z{i} = z{i} + d{i}" for i in R]
-        o.append(f"        {gall} = _G{gi}({zt})")
+        o.append(f"        {gall} = {G}({zt})")
         o += [f"        n{i} = z{i} - g{i}" for i in R]
         o.append("        _rn = max(" + ", ".join(f"abs(n{i})" for i in R) +
                  (", 0.0)" if n == 1 else ")"))
@@ -557,6 +656,17 @@ class CodeGen:
         o += ["        _rm = _rn", "    else:", "        raise _LL.fail(_t, _rm)"]
         o += [f"    o{i} = z{i} - n{i}" for i in R]
         lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
+        if full is not None:
+            solver, perm = full
+            over = [f"abs(g{i}) > {L}" for i, L in lim] + [
+                f"abs(w{i}) > {lit(v)}" for i, v in enumerate(limits[n:]) if math.isfinite(v)]
+            if over:
+                o.append("    if " + " or ".join(over) + ":")
+                o.append(f"        _ra, _sa = {solver}(_t)")
+                o.append(f"        _LL.{z} = " + self._tuple(f"_sa[{perm[i]}]" for i in R))
+                o.append("        return " + self._tuple(f"_ra[{k}]" for k in perm) + ", " +
+                         self._tuple(f"_sa[{k}]" for k in perm))
+            lim = []  # nothing beyond a limit: every output is its own value
         if lim:
             o.append("    if " + " or ".join(f"abs(g{i}) > {L}" for i, L in lim) + ":")
             o.append(f"        return _LL._outer(_G{gi}, [" + ", ".join(f"o{i}" for i in R) +
@@ -574,7 +684,7 @@ class CodeGen:
                 outs.append(f"c{i}")
             else:
                 outs.append(f"w{i}")
-        o += [f"    _LL.z = {self._tuple(f'o{i}' for i in R)}",
+        o += [f"    _LL.{z} = {self._tuple(f'o{i}' for i in R)}",
               f"    return {gall}, {self._tuple(outs)}"]
         return o
 
@@ -633,10 +743,10 @@ class CodeGen:
         out = []
         for k, (slot, lim) in enumerate(self.lim):
             L = lit(lim)
-            out += [f"_a = abs(r{slot})",
-                    f"if _a > pk{k}:",
-                    f"    pk{k} = _a",
-                    f"    if _a > {L} and fi{k} != fi{k}:",
+            r = f"r{slot}"
+            out += [f"if {r} > pk{k} or -{r} > pk{k}:",  # comparisons: cheaper than abs()
+                    f"    pk{k} = abs({r})",
+                    f"    if pk{k} > {L} and fi{k} != fi{k}:",
                     f"        fi{k} = _t"]
         return out
 
@@ -644,10 +754,11 @@ class CodeGen:
         out = []
         for k, (slot, lim) in enumerate(self.lim):
             L = lit(lim)
-            out += [f"_a = abs(r{slot})",
-                    f"if _a > {L} or pv{k} > {L}:",
-                    f"    ov{k}, fi{k} = _lstep(_a, pv{k}, {L}, {t0}, {t1}, ov{k}, fi{k})",
-                    f"pv{k} = _a"]
+            r, p = f"r{slot}", f"pv{k}"  # pv: the previous raw value, its sign kept
+            out += [f"if {r} > {L} or {r} < -{L} or {p} > {L} or {p} < -{L}:",
+                    f"    ov{k}, fi{k} = _lstep(abs({r}), abs({p}), {L}, {t0}, {t1}, ov{k}, "
+                    f"fi{k})",
+                    f"{p} = {r}"]
         return out
 
     def _s_clampx(self, j, expr, target):

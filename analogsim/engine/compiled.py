@@ -13,7 +13,9 @@ path equal to it on every example patch.
 from __future__ import annotations
 
 import bisect
+import functools
 import math
+import re
 
 import numpy as np
 
@@ -166,10 +168,13 @@ class ScalarLoop:
         self.z = (0.0,) * self.n
         self.jac = {}
         self.jac0 = None
+        self.zt = ()  # the cut form's unknowns (codegen._torn_loop), sized by FastProgram
+        self.jt = None
 
     def clear(self):
         self.jac.clear()
         self.jac0 = None  # the generated solver's kept Jacobian (no member saturated)
+        self.jt = None  # the same, of the cut form
 
     def fail(self, t, residual):
         return loop_error(self.group, t, float(residual))
@@ -265,6 +270,33 @@ def _watch_slot(program):
     return program.slot_index[f"{hold_on}.{port}"]
 
 
+@functools.lru_cache(maxsize=256)
+def _compiled(text, filename):
+    """Compiled generated source, shared by programs of the same structure (a study's cases)."""
+    return compile(text, filename, "exec")
+
+
+class _LazyNamespace(dict):
+    """The generated program's namespace: each function is compiled on first use (a run on
+    the matrix path needs only ``evaluate`` and ``reset`` of the scalar program)."""
+
+    def __init__(self, base, source, filename):
+        super().__init__(base)
+        self._filename = filename
+        self._pending = {}
+        for chunk in re.split(r"(?m)^(?=def )", source):
+            m = re.match(r"def ([A-Za-z_0-9]+)\(", chunk)
+            if m:
+                self._pending[m.group(1)] = chunk
+
+    def __missing__(self, key):
+        text = self._pending.pop(key, None)
+        if text is None:
+            raise KeyError(key)
+        exec(_compiled(text, self._filename), self)  # noqa: S102  (generated here from templates)
+        return dict.__getitem__(self, key)
+
+
 def _namespace(gen, loops):
     ns = {"_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan, "_lstep": _lstep,
           "_finite": _finite, "_interp": _interp, "_fbo": _fbo, "_fbd": _fbd, "_fbr": _fbr,
@@ -308,9 +340,10 @@ class FastProgram:
         if key != self._key:
             loops = {f"_L{gi}": ScalarLoop(g, limits, linear, nvar)
                      for gi, g, slots, limits, linear, nvar in gen.loops}
-            ns = _namespace(gen, loops)
-            code = compile(gen.source, f"<analogsim compiled {self.patch.file}>", "exec")
-            exec(code, ns)  # noqa: S102  (text generated here from component templates)
+            for gi, n in gen.torn.items():
+                loops[f"_L{gi}"].zt = (0.0,) * n
+            ns = _LazyNamespace(_namespace(gen, loops), gen.source,
+                                f"<analogsim compiled {self.patch.file}>")
             self.ns, self.gen, self._key = ns, gen, key
             self.loops = list(loops.values())
         self.P = list(gen.param_values)
@@ -318,6 +351,28 @@ class FastProgram:
     @property
     def source(self):
         return self.gen.source
+
+    #: RK4 segments in the matrix form (engine/vector.py): None = where the patch allows and
+    #: is large enough (defaults.VECTOR_MIN_AFFINE), True = wherever it allows, False = never
+    use_vector = None
+
+    def vector(self):
+        """The matrix form of the current settings (built on first use after a change), or
+        None when the patch does not qualify (``vector_why`` says why) or it is switched off."""
+        if self.use_vector is False:
+            return None
+        if self.use_vector is None:
+            from .codegen import declares_affine
+            n = sum(declares_affine(b.comp) for b in self.blocks)
+            if n < defaults.VECTOR_MIN_AFFINE:
+                self.vector_why = f"{n} affine components, fewer than {defaults.VECTOR_MIN_AFFINE}"
+                return None
+        if getattr(self, "_vector_fp", None) != self._fingerprint:
+            from .vector import VectorPath
+            self._vector = VectorPath.build(self)
+            self.vector_why = "" if self._vector is not None else VectorPath.last_why
+            self._vector_fp = self._fingerprint
+        return self._vector
 
     def _lamps(self):
         n, m = len(self.gen.lim), len(self.gen.slim)
@@ -465,6 +520,14 @@ class FastProgram:
         if method == "adaptive":
             return self._adaptive(t0, x, hold, LS, rec, h, interval, grid, watch)
         m = max(1, int(math.ceil(interval / h - 1e-9)))
+        vec = self.vector() if watch is None else None
+        if vec is not None:
+            # the matrix form while every signal is within its limits (engine/vector.py);
+            # the rest of the grid, from the first interval that comes near a limit, here
+            t0, x, k = vec.segment(t0, grid, m, x, self.P, LS, rec, hold)
+            grid = grid[k:]
+            if not grid:
+                return t_end, x, False
         code, t, xs, extra = ns[f"seg_rk4_{int(hold)}"](t0, grid, m, x, self.P, LS, rec,
                                                         self.wprev)
         if code == 1:

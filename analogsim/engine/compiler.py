@@ -8,6 +8,7 @@ integrator capacitor its place in the state vector. Nothing here integrates; see
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import networkx as nx
@@ -119,6 +120,52 @@ def compile_patch(patch):
 
     return Program(patch=patch, blocks=list(blocks.values()), groups=groups,
                    slot_names=names, nstate=nstate, graph=graph)
+
+
+#: loops up to this many members get an exhaustive (smallest) tear set, larger ones a greedy one
+TEAR_EXHAUSTIVE = 14
+
+
+def tear(group):
+    """Where to cut an algebraic loop: a smallest set of members (a minimum feedback vertex set
+    of the members' dependency graph) whose outputs, taken as the unknowns, leave the other
+    members in an order where each is computed from values already known. The analog
+    programmer's view: the mass-matrix loop Ay -> inverter -> pot -> Ax -> inverter -> pot -> Ay
+    has one unknown (Ay), not six.
+
+    Returns ``(torn, rest)``: indices into ``group.blocks``; ``rest`` in evaluation order.
+    Exhaustive for loops of up to TEAR_EXHAUSTIVE members (the first smallest set in patch
+    order), greedy (largest in x out degree first) beyond."""
+    blocks = group.blocks
+    owner = {int(s): i for i, b in enumerate(blocks) for s in b.out_slots}
+    g = nx.DiGraph()
+    g.add_nodes_from(range(len(blocks)))
+    for j, b in enumerate(blocks):
+        for s in b.in_slots:
+            i = owner.get(int(s))
+            if i is not None:
+                g.add_edge(i, j)
+
+    def acyclic(cut):
+        return nx.is_directed_acyclic_graph(g.subgraph([v for v in g if v not in cut]))
+
+    n = len(blocks)
+    torn = None
+    if n <= TEAR_EXHAUSTIVE:
+        for k in range(1, n + 1):
+            torn = next((set(c) for c in itertools.combinations(range(n), k) if acyclic(set(c))),
+                        None)
+            if torn is not None:
+                break
+    else:
+        torn = set()
+        while not acyclic(torn):
+            h = g.subgraph([v for v in g if v not in torn])
+            cyc = [v for comp in nx.strongly_connected_components(h)
+                   if len(comp) > 1 or h.has_edge(*(next(iter(comp)),) * 2) for v in comp]
+            torn.add(max(cyc, key=lambda v: (h.in_degree(v) * h.out_degree(v), -v)))
+    rest = list(nx.lexicographical_topological_sort(g.subgraph([v for v in g if v not in torn])))
+    return sorted(torn), rest
 
 
 def describe_loops(program):

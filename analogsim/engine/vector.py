@@ -1,0 +1,381 @@
+"""Compiled execution path, part 3: the patch as matrices, for RK4 segments within limits.
+
+Most of an analog patch is linear: summers, inverters, pots, the reference and the integrator
+outputs are affine in the signals they read, with coefficients the settings fix
+(``Component.affine``), and an integrator's rate is affine in its inputs. Here the compile step
+eliminates every such amplifier, with the algebraic loops patched of them (the mass-matrix
+coupling of Figure 29) solved once and for all by a matrix inverse, so that every signal of the
+patch is one row of a matrix ``S`` applied to the vector
+
+    z = [1, x (states), outputs of the nonlinear components (multipliers, squarers, sources)]
+
+The nonlinear components are evaluated in levels (a level reads only signals of earlier
+levels), each level by its components' own scalar templates on the values ``S[inputs] @ z``.
+Then the limited outputs are ``Lz @ z``, the rates ``Dz @ z``; RK4 runs on numpy vectors.
+
+The matrices know nothing of limits, so this path runs only while nothing is near one: at
+every RK stage every amplifier lies within its reference (and lamp threshold) and every
+integrator strictly within its swing. At the first stage where that fails (or a value is not
+finite), the segment hands over, at the start of that record interval, to the scalar program
+(``FastProgram``), which limits, lamps, clamps and reports exactly as the reference does. Within
+limits the two paths agree to rounding (matrix products sum in another order).
+
+``VectorPath.build(fast)`` returns None (with ``why``) when a patch does not qualify: a
+stateful component whose rates are not affine (a realistic servo), or an algebraic loop with a
+nonlinear member (division, square roots: the scalar program solves those by Newton).
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from .codegen import declares_affine, lit
+from .compiled import _lstep
+
+_P = re.compile(r"\bp(\d+)\b")
+
+
+def _probe(fn, nin, nx, nout):
+    """Coefficients of an affine map fn(u, x): (base (nout,), U (nout, nin), X (nout, nx))."""
+    u0, x0 = np.zeros(nin), np.zeros(nx)
+    base = np.asarray(fn(u0, x0), dtype=float).reshape(nout)
+    U = np.zeros((nout, nin))
+    X = np.zeros((nout, nx))
+    for i in range(nin):
+        u = u0.copy()
+        u[i] = 1.0
+        U[:, i] = np.asarray(fn(u, x0), dtype=float).reshape(nout) - base
+    for j in range(nx):
+        x = x0.copy()
+        x[j] = 1.0
+        X[:, j] = np.asarray(fn(u0, x), dtype=float).reshape(nout) - base
+    return base, U, X
+
+
+class VectorPath:
+    """The matrices of one compiled program (see the module notes)."""
+
+    #: why the last ``build`` gave None
+    last_why = ""
+
+    def __init__(self):
+        self.why = ""
+
+    @classmethod
+    def build(cls, fast):
+        self = cls()
+        out = self._build(fast)
+        VectorPath.last_why = self.why
+        return out
+
+    def _build(self, fast):
+        prog, gen = fast.program, fast.gen
+        blocks = prog.blocks
+        aff = {id(b): declares_affine(b.comp) for b in blocks}
+        for b in blocks:
+            if b.nx and not aff[id(b)]:
+                self.why = f"{b.name}: its rates are not affine"
+                return None
+        for g in prog.groups:
+            if g.loop and not all(aff[id(b)] for b in g.blocks):
+                self.why = f"algebraic loop with a nonlinear member ({', '.join(g.names)})"
+                return None
+        ns = prog.nstate
+        nslot = prog.nslot
+        # -- z layout: 1, states, nonlinear outputs --------------------------------------------
+        nl_blocks = [b for b in blocks if not aff[id(b)]]
+        zslot = {}
+        for b in nl_blocks:
+            for s in b.out_slots:
+                zslot[int(s)] = 1 + ns + len(zslot)
+        clip = {int(s): float(v) for b in blocks for s, v in zip(b.out_slots, b.limits)}
+        # a nonlinear output that limits has two entries: clipped (what others read, as the
+        # scalar program clips it) and raw (for its lamp and peak)
+        zraw = {}
+        for s in zslot:
+            if math.isfinite(clip[s]):
+                zraw[s] = 1 + ns + len(zslot) + len(zraw)
+        nz = 1 + ns + len(zslot) + len(zraw)
+        aff_slots = [int(s) for b in blocks if aff[id(b)] for s in b.out_slots]
+        ai = {s: k for k, s in enumerate(aff_slots)}
+        na = len(aff_slots)
+        A = np.zeros((na, na))
+        B = np.zeros((na, nz))
+        D = np.zeros((ns, nz))
+        Dy = np.zeros((ns, na))
+        for b in blocks:
+            if not aff[id(b)]:
+                continue
+            comp = b.comp
+            nin, nout = len(b.in_slots), len(b.out_slots)
+            base, U, X = _probe(lambda u, x: comp.output(0.0, u, x), nin, b.nx, nout)
+            for o, s in enumerate(b.out_slots):
+                r = ai[int(s)]
+                B[r, 0] += base[o]
+                for j in range(b.nx):
+                    B[r, 1 + b.x0 + j] += X[o, j]
+                for i, q in enumerate(b.in_slots):
+                    q = int(q)
+                    if q == 0 or U[o, i] == 0.0:
+                        continue
+                    if q in ai:
+                        A[r, ai[q]] += U[o, i]
+                    else:
+                        B[r, zslot[q]] += U[o, i]
+            if b.nx:
+                base, U, X = _probe(lambda u, x: comp.deriv(0.0, u, x), nin, b.nx, b.nx)
+                for j in range(b.nx):
+                    row = b.x0 + j
+                    D[row, 0] += base[j]
+                    for k in range(b.nx):
+                        D[row, 1 + b.x0 + k] += X[j, k]
+                    for i, q in enumerate(b.in_slots):
+                        q = int(q)
+                        if q == 0 or U[j, i] == 0.0:
+                            continue
+                        if q in ai:
+                            Dy[row, ai[q]] += U[j, i]
+                        else:
+                            D[row, zslot[q]] += U[j, i]
+        try:
+            Y = np.linalg.solve(np.eye(na) - A, B) if na else np.zeros((0, nz))
+        except np.linalg.LinAlgError:
+            self.why = "a linear algebraic loop is singular"
+            return None
+        if not np.all(np.isfinite(Y)):
+            self.why = "a linear algebraic loop is singular"
+            return None
+        S = np.zeros((nslot, nz))
+        for s, k in ai.items():
+            S[s] = Y[k]
+        for s, k in zslot.items():
+            S[s, k] = 1.0
+        self.S = S
+        self.Srec = np.ascontiguousarray(S[1:])
+        self.Dz = D + Dy @ Y
+        # -- limited outputs and their thresholds (lamp threshold and clip limit) -------------
+        lim_slots = [s for s, _ in gen.lim]
+        Lz = S[lim_slots].copy() if lim_slots else np.zeros((0, nz))
+        for k, s in enumerate(lim_slots):
+            if s in zraw:
+                Lz[k] = 0.0
+                Lz[k, zraw[s]] = 1.0
+        self.Lz = np.ascontiguousarray(Lz)
+        thr = [min(t_, clip[s]) for s, t_ in gen.lim]
+        # a limited state whose own output is limited alike is watched through that output,
+        # strictly inside (at the limit the scalar program would clamp its rate)
+        covered = set()
+        lim_pos = {s: k for k, (s, _) in enumerate(gen.lim)}
+        for b in blocks:
+            for j, port in enumerate(getattr(b.comp, "state_outputs", ()) or ()):
+                xj = b.x0 + j
+                s = int(b.out_slots[b.comp.outputs.index(port)])
+                lo_, hi_ = gen.state_lo[xj], gen.state_hi[xj]
+                unit = np.zeros(nz)
+                unit[1 + xj] = 1.0
+                if s in lim_pos and -lo_ == hi_ and np.array_equal(S[s], unit) and \
+                        thr[lim_pos[s]] >= hi_:
+                    thr[lim_pos[s]] = math.nextafter(hi_, 0.0)
+                    covered.add(xj)
+        self.thr = np.array(thr)
+        self.watch_x = np.array([j for j in range(ns) if j not in covered], dtype=np.intp)
+        self.x_lo = np.array(gen.state_lo)[self.watch_x]
+        self.x_hi = np.array(gen.state_hi)[self.watch_x]
+        # rates and limited outputs from one product
+        self.M = np.ascontiguousarray(np.vstack([self.Dz, self.Lz]))
+        self.hold_mask = np.array([0.0 if m else 1.0 for m in gen.mode])
+        self.nz, self.ns, self.nslot = nz, ns, nslot
+        # -- nonlinear levels ------------------------------------------------------------------
+        dep = {}  # nonlinear block -> z indices of nonlinear outputs it reads
+        for b in nl_blocks:
+            idx = set()
+            for port, q in zip(b.comp.inputs, b.in_slots):
+                q = int(q)
+                if q and port in b.comp.feedthrough:
+                    idx |= {k for k in np.flatnonzero(S[q]) if k > ns}
+            dep[id(b)] = idx
+        owner = {k: b for b in nl_blocks for s, k in zslot.items() if s in map(int, b.out_slots)}
+        level = {}
+
+        def lev(b):
+            if id(b) not in level:
+                level[id(b)] = 1 + max((lev(owner[k]) for k in dep[id(b)]), default=-1)
+            return level[id(b)]
+
+        for b in nl_blocks:
+            lev(b)
+        nlev = 1 + max(level.values(), default=-1)
+        self.levels = []
+        src = []
+        for k in range(nlev):
+            members = [b for b in nl_blocks if level[id(b)] == k]
+            ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})
+            lines, outs = [], []
+            for b in members:
+                bl, exprs = gen.out_exprs[id(b)]
+                lines += bl
+                outs += list(exprs)
+            text = "\n".join(lines + outs)
+            used = sorted({int(m) for m in _P.findall(text)})
+            f = [f"def _lv{k}(_t, _v, P):"]
+            if used:
+                f.append("    " + "".join(f"p{i}, " for i in used) + "= " +
+                         "".join(f"P[{i}], " for i in used))
+            if ins:
+                f.append("    " + "".join(f"s{q}, " for q in ins) + "= _v")
+            f += ["    " + ln for ln in lines]
+            slots = [int(s_) for b in members for s_ in b.out_slots]
+            ret, raws = [], []
+            for i, (s_, e) in enumerate(zip(slots, outs)):
+                if s_ in zraw:
+                    L = lit(clip[s_])
+                    f.append(f"    _r{i} = {e}")
+                    ret.append(f"({L} if _r{i} > {L} else (-{L} if _r{i} < -{L} else _r{i}))")
+                    raws.append(f"_r{i}")
+                else:
+                    ret.append(e)
+            f.append("    return (" + "".join(f"{e}, " for e in ret + raws) + ")")
+            src += f
+            rows = np.ascontiguousarray(S[ins]) if ins else None
+            zi = np.array([zslot[s_] for s_ in slots] + [zraw[s_] for s_ in slots if s_ in zraw],
+                          dtype=np.intp)
+            self.levels.append((f"_lv{k}", rows, zi))
+        ns_ = dict(fast.ns)
+        exec(compile("\n".join(src), "<analogsim vector levels>", "exec"), ns_)  # noqa: S102
+        self.levels = [(ns_[name], rows, zi) for name, rows, zi in self.levels]
+        # the lamps of limiting nonlinear outputs are kept here (first time at any stage, time
+        # over at step points); they never hand over, since nothing linear changes form
+        self.nlk = np.array([k for k, (s_, _) in enumerate(gen.lim) if s_ in zraw], dtype=np.intp)
+        self.nl_thr = np.array([gen.lim[k][1] for k in self.nlk])
+        self.nl_mask = np.zeros(len(gen.lim), dtype=bool)
+        self.nl_mask[self.nlk] = True
+        self.thr_lamp = self.thr.copy()  # handover threshold, NL outputs at their lamp's
+        self.thr_lamp[self.nlk] = self.nl_thr
+        self.source = "\n".join(src)
+        return self
+
+    # -- one evaluation ------------------------------------------------------------------------
+    def _eval(self, t, x, z, P):
+        """Fill z at (t, x); -> M @ z: the rates, then the limited outputs."""
+        z[1:1 + self.ns] = x
+        for fn, rows, zi in self.levels:
+            z[zi] = fn(t, (rows @ z).tolist() if rows is not None else (), P)
+        return self.M @ z
+
+    def segment(self, t0, grid, m, x, P, LS, rec, hold):
+        """RK4 over the record grid (m steps per interval) while everything stays within its
+        limits. -> (t, x, k): the grid points done; k < len(grid) means: hand over at t."""
+        x = np.array(x, dtype=float)
+        z = np.zeros(self.nz)
+        z[0] = 1.0
+        PK = np.array(LS[0], dtype=float)
+        thr, lo, hi, wx = self.thr, self.x_lo, self.x_hi, self.watch_x
+        nst = self.ns
+        mask = self.hold_mask if hold else None
+        ev = self._eval
+        nlk, nl_thr, nl_mask, thr_lamp = self.nlk, self.nl_thr, self.nl_mask, self.thr_lamp
+        lamps = len(nlk) > 0
+        FI = np.array(LS[1], dtype=float)[nlk]
+        OV = np.array(LS[2], dtype=float)[nlk]
+        PV = np.array(LS[3], dtype=float)[nlk]
+        last = [None]
+
+        def rates(tt, xx, peak=True):
+            """The rates at (tt, xx); lamps of the evaluation. A step point's peaks count
+            when the next step starts from it (as the scalar program's RK stage 1 lamps)."""
+            r = ev(tt, xx, z, P)
+            d = r[:nst] if mask is None else r[:nst] * mask
+            a = np.abs(r[nst:])
+            if peak:
+                np.maximum(PK, a, out=PK)
+            last[0] = a
+            if (a <= thr_lamp).all():  # False for NaN too
+                return d, True
+            over = ~(a <= thr_lamp)
+            if (over & ~nl_mask).any() or np.isnan(a[nlk]).any():
+                return d, False  # a linear amplifier near its limit, or NaN: hand over
+            for i in np.flatnonzero(over[nlk]):
+                if FI[i] != FI[i]:
+                    FI[i] = tt
+            return d, True
+
+        def step_lamps(ta, tb):
+            """runner._Lamps.step for the limiting nonlinear outputs."""
+            an = last[0][nlk]
+            on = (an > nl_thr) | (PV > nl_thr)
+            if on.any():
+                for i in np.flatnonzero(on):
+                    OV[i], FI[i] = _lstep(float(an[i]), float(PV[i]), float(nl_thr[i]), ta, tb,
+                                          float(OV[i]), float(FI[i]))
+            PV[:] = an
+
+        if len(wx):
+            def inside(xx):
+                v = xx[wx]
+                return bool(((v > lo) & (v < hi)).all())
+        else:
+            def inside(xx):
+                return True
+
+        t = t0
+        k1, ok = rates(t, x, peak=False)
+        done = 0
+        if ok and inside(x):
+            tp = t0
+            for tg in grid:
+                hs = (tg - tp) / m
+                hh, h6 = hs / 2, hs / 6
+                xs, ts, good = x, t, True
+                saved = (PK.copy(), FI.copy(), OV.copy(), PV.copy())
+                for _ in range(m):
+                    np.maximum(PK, last[0], out=PK)
+                    x2 = x + hh * k1
+                    if not inside(x2):
+                        good = False
+                        break
+                    k2, ok = rates(t + hh, x2)
+                    x3 = x + hh * k2
+                    if not (ok and inside(x3)):
+                        good = False
+                        break
+                    k3, ok = rates(t + hh, x3)
+                    x4 = x + hs * k3
+                    if not (ok and inside(x4)):
+                        good = False
+                        break
+                    k4, ok = rates(t + hs, x4)
+                    if not ok:
+                        good = False
+                        break
+                    xn = x + h6 * (k1 + 2 * k2 + 2 * k3 + k4)
+                    t1 = t + hs
+                    k1, ok = rates(t1, xn, peak=False)
+                    if lamps:
+                        step_lamps(t, t1)
+                    t, x = t1, xn
+                    if not (ok and inside(x)):
+                        good = False
+                        break
+                if not good:
+                    # the scalar program does this interval again, from its start
+                    # (beyond a limit the scalar program clips, so what was seen after it
+                    # here does not count, not even the peaks)
+                    x, t = xs, ts
+                    PK[:], FI[:], OV[:], PV[:] = saved
+                    break
+                t = tg
+                rec.append((t,) + tuple((self.Srec @ z).tolist()))
+                tp = tg
+                done += 1
+        # lamps: peaks seen, the NL lamps, the step-point |raw| the scalar program goes on from
+        if done < len(grid):
+            rates(t, x, peak=False)  # the point the scalar program starts from
+        LS[0][:] = np.maximum(PK, np.asarray(LS[0], dtype=float)).tolist()
+        a = last[0]
+        if lamps:
+            for i, k in enumerate(nlk):
+                LS[1][k], LS[2][k] = float(FI[i]), float(OV[i])
+        LS[3][:] = a.tolist()
+        return t, x.tolist(), done
