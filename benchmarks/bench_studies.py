@@ -1,0 +1,159 @@
+"""Time the report's whole studies on the machine, from samples, and extrapolate.
+
+    python benchmarks/bench_studies.py                      # all three, default samples
+    python benchmarks/bench_studies.py --quick --jobs 2     # small samples
+    python benchmarks/bench_studies.py --only multiplicity --sample 12 --jobs 2
+
+* **static**: the 65 static cases (Phase I, the Figure 24 circuit relaxed to equilibrium).
+  Only 30 pages are transcribed; a sample of them runs through
+  ``phase1.run_static_study`` (the sweep runner) and the mean wall time per page, times 65,
+  over the processes, is the extrapolation.
+* **dynamic**: the Table 9 cases at the report's waves (``phase2.study_cases``: 12 cases x 11
+  waves = 132 runs; the report counts 120); a sample spread over the cases runs through
+  ``sweep.run_cases`` with ``phase2.StudyCase`` (no plots), extrapolated the same way.
+* **multiplicity**: ``patches/studies/multiplicity.yaml`` (3^9 = 19,683 cases). The sample is
+  whole static combinations (all nine waves of each, drawn by a seeded generator from the
+  2,187), so that it shares rest states and pre-runs as the full study does; cases per second
+  and the extrapolated hours for the whole study; the per-case time split from the rows'
+  ``static_s``, ``prerun_s``, ``machine_s`` columns.
+
+Everything of one study is measured in one run, on this machine's load; the ratios and rates
+mean more than the seconds. No study writes outside a temporary folder.
+"""
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from analogsim import sweep  # noqa: E402
+from analogsim.mooring import multiplicity as mu  # noqa: E402
+
+STATIC_TOTAL = 65        # the report's static cases ("The 67 static cases studied"; 65 pages)
+MULTIPLICITY = ROOT / "patches" / "studies" / "multiplicity.yaml"
+
+
+def spread(items, n):
+    """n items evenly spread over the list (deterministic)."""
+    if n >= len(items):
+        return list(items)
+    return [items[round(i * (len(items) - 1) / max(n - 1, 1))] for i in range(n)]
+
+
+def bench_static(n, jobs, relax):
+    from analogsim.mooring import phase1 as p1
+    pages = spread(p1.transcribed_pages(), n)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        rep = p1.run_static_study(tmp, pages=pages, jobs=jobs, relax_mode=relax, progress=False)
+        wall = time.perf_counter() - t0
+    per = wall / len(pages)
+    return {"study": f"static ({relax} relaxation)", "sample": len(pages), "failed": rep.failed,
+            "wall_s": wall, "rate": len(pages) / wall, "total": STATIC_TOTAL,
+            "extrapolated_s": per * STATIC_TOTAL,
+            "note": f"pages {', '.join(map(str, pages))} of the 30 transcribed; x {STATIC_TOTAL}"}
+
+
+def bench_dynamic(n, jobs):
+    from analogsim.mooring import phase2
+    allc = phase2.study_cases()
+    # one wave per case in turn, rotating through the waves: spread over cases and waves
+    by_case = {}
+    for c in allc:
+        by_case.setdefault(c["tr_case"], []).append(c)
+    letters = sorted(by_case)
+    pick = []
+    for i in range(n):
+        lst = by_case[letters[i % len(letters)]]
+        pick.append(lst[(i * 5 + i // len(letters)) % len(lst)])
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        rep = sweep.run_cases(pick, phase2.StudyCase(tmp, plots=False), tmp, jobs=jobs,
+                              progress=False)
+        wall = time.perf_counter() - t0
+    return {"study": "dynamic (Table 9 x waves)", "sample": len(pick), "failed": rep.failed,
+            "wall_s": wall, "rate": len(pick) / wall, "total": len(allc),
+            "extrapolated_s": wall / len(pick) * len(allc),
+            "note": ", ".join(f"{c['tr_case']} {c['height_ft']}/{c['period_s']}" for c in pick)}
+
+
+def bench_multiplicity(combos, jobs, seed=0):
+    study = sweep.load_study(MULTIPLICITY)
+    cases = study.cases()
+    cf = study.case_function()
+    block = cf.chunk_size or 1
+    nblocks = len(cases) // block
+    keep = sorted(random.Random(seed).sample(range(nblocks), min(combos, nblocks)))
+    pick = [c for b in keep for c in cases[b * block:(b + 1) * block]]
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        rep = sweep.run_cases(pick, cf, tmp, jobs=jobs, progress=False)
+        wall = time.perf_counter() - t0
+    rows = rep.rows
+    ok = [r for r in rows if not r.get("error")]
+    split = {k: sum(float(r.get(k) or 0.0) for r in ok) for k in ("static_s", "prerun_s",
+                                                                    "machine_s")}
+    failed_static = sum(1 for r in rows if (r.get("error") or "").startswith("static:"))
+    rate = len(pick) / wall
+    return {"study": "multiplicity (3^9)", "sample": len(pick), "failed": rep.failed,
+            "wall_s": wall, "rate": rate, "total": study.count,
+            "extrapolated_s": study.count / rate, "split": split, "ok": len(ok),
+            "failed_static": failed_static,
+            "machine_med": statistics.median([float(r["machine_s"]) for r in ok]) if ok else 0,
+            "note": f"{len(keep)} of {nblocks} static combinations x {block} waves"}
+
+
+def report(r, jobs):
+    ex = r["extrapolated_s"]
+    print(f"{r['study']:<32} sample {r['sample']:>4} ({r['failed']} failed)  "
+          f"{r['wall_s']:8.1f} s wall  {r['rate']:7.3f} cases/s  -> {r['total']} cases: "
+          f"{ex:9.0f} s = {ex / 3600:6.2f} h  (--jobs {jobs})")
+    print(f"    {r['note']}")
+    if "split" in r:
+        tot = sum(r["split"].values()) or 1.0
+        print(f"    {r['ok']} ran, {r['failed_static']} without a static equilibrium; "
+              f"case-function seconds (all processes): "
+              + ", ".join(f"{k[:-2]} {v:.1f} s ({100 * v / tot:.0f} %)"
+                          for k, v in r["split"].items())
+              + f"; median machine {r['machine_med']:.2f} s per case")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--only", choices=("static", "dynamic", "multiplicity"), action="append",
+                    help="run only this study (repeatable)")
+    ap.add_argument("--sample", type=int, default=None,
+                    help="sample size: pages (static), runs (dynamic), static combinations x 9 "
+                         "(multiplicity); default 6, 12, 6")
+    ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--relax", default="cascade", help="Phase I relaxation: cascade "
+                    "(default, the fast one) or node (the report's eq 1)")
+    ap.add_argument("--quick", action="store_true", help="small samples (2, 4, 2)")
+    args = ap.parse_args(argv)
+    which = args.only or ["static", "dynamic", "multiplicity"]
+    sizes = {"static": 2, "dynamic": 4, "multiplicity": 2} if args.quick else \
+        {"static": 6, "dynamic": 12, "multiplicity": 6}
+    if args.sample:
+        sizes = {k: args.sample for k in sizes}
+    print(f"bench_studies: --jobs {args.jobs}; samples {', '.join(f'{k} {sizes[k]}' for k in which)}")
+    for name in which:
+        if name == "static":
+            r = bench_static(sizes["static"], args.jobs, args.relax)
+        elif name == "dynamic":
+            r = bench_dynamic(sizes["dynamic"], args.jobs)
+        else:
+            r = bench_multiplicity(sizes["multiplicity"], args.jobs)
+        report(r, args.jobs)
+        sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
