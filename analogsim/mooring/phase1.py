@@ -1355,8 +1355,12 @@ def load_design_patch(dsg, file="<phase1>"):
     return load_patch_text(patch_text(dsg), file=file)
 
 
-def run_design(dsg, *, file="<phase1>", patch=None):
-    """IC, OPERATE for the planned duration, HOLD; read the typewriter; reduce."""
+def run_design(dsg, *, file="<phase1>", patch=None, realism=None, seed=None):
+    """IC, OPERATE for the planned duration, HOLD; read the typewriter; reduce.
+
+    ``realism`` (a profile name, path or Profile; None or "ideal": the ideal machine) runs the
+    circuit on the machine as it really was (``analogsim.realism``, seeded by ``seed``), on the
+    compiled path, with the step cut so that RK4 follows the servos (``servo_step``)."""
     from ..engine import compile_patch
     text = patch_text(dsg)
     if patch is None:
@@ -1364,7 +1368,12 @@ def run_design(dsg, *, file="<phase1>", patch=None):
         patch = load_patch_text(text, file=file)
     patch.machine.check_fits(patch)
     t0 = time.perf_counter()
-    result = compile_patch(patch).run()
+    if realism is not None and realism != "ideal":
+        from .. import realism as rl
+        patch = rl.apply(patch, realism, seed=seed)
+        result = rl.compile(patch).run(step=rl.servo_step(patch, dsg.step))
+    else:
+        result = compile_patch(patch).run()
     secs = time.perf_counter() - t0
     conv, resid = equilibrium_check(dsg, result)
     page = typewriter_page(dsg, result)
@@ -1537,22 +1546,23 @@ def reduce_printout(text):
 # ==============================================================================================
 
 def run_case(case, consts=None, *, shape="machine", pot_digits=POT_DIGITS, file="<phase1>",
-             relax_mode=DEFAULT_RELAX):
+             relax_mode=DEFAULT_RELAX, realism=None, seed=None):
     """A case on the machine, 10 or 4 segments (``case.segments``). The 4-segment circuit is
     built from a 10-segment shape: ``shape="machine"`` runs the 10-segment circuit first (as
     the report plotted its 10-segment solutions), ``"direct"`` takes the direct solve.
+    ``realism``/``seed``: see :func:`run_design` (both runs of a 4-segment case).
     Returns the :class:`MachineRun` (with ``.shape_run`` for the 10-segment run, if any)."""
     consts = consts or constants()
     if int(case.segments) == 10:
         dsg = design(case, consts, pot_digits=pot_digits, relax_mode=relax_mode)
-        run = run_design(dsg, file=file)
+        run = run_design(dsg, file=file, realism=realism, seed=seed)
         run.shape_run = None
         return run
     c10 = dataclasses.replace(case, segments=10)
     shape_run = None
     if shape == "machine":
         shape_run = run_case(c10, consts, pot_digits=pot_digits, file=file,
-                             relax_mode=relax_mode)
+                             relax_mode=relax_mode, realism=realism, seed=seed)
         sol = solution_from_table(shape_run.table, shape_run.design.coef, case.t1_lb)
     elif shape == "direct":
         sol = design_estimate(c10, consts)
@@ -1561,7 +1571,7 @@ def run_case(case, consts=None, *, shape="machine", pot_digits=POT_DIGITS, file=
     coef4, t14 = four_segment_coefficients(case, consts, sol)
     dsg = design(case, consts, segments=4, coef=coef4, t1=t14, pot_digits=pot_digits,
                  relax_mode=relax_mode)
-    run = run_design(dsg, file=file)
+    run = run_design(dsg, file=file, realism=realism, seed=seed)
     run.shape_run = shape_run
     return run
 

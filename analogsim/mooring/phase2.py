@@ -654,19 +654,29 @@ def load_design_patch(dsg, text=None, file="<phase2>"):
 
 
 def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, fast=True,
-               text=None) -> MachineRun:
+               text=None, realism=None, seed=None) -> MachineRun:
     """RESET, then OPERATE whole wave periods: until the last two periods' node loops agree
     within ``tol`` of each node's major axis (after at least MIN_PERIODS), or exactly
-    ``periods`` periods; then reduce the last period."""
+    ``periods`` periods; then reduce the last period.
+
+    ``realism`` (a profile name, path or Profile; None or "ideal": the ideal machine) runs the
+    circuit on the machine as it really was (``analogsim.realism``, seeded by ``seed``), with
+    the step cut so that RK4 follows the servos (``realism.servo_step``)."""
     text = text or patch_text(dsg, periods=periods)
     patch = load_design_patch(dsg, text)
     t0 = time.perf_counter()
     nrec = dsg.nrec
     Pm = dsg.machine_period
     N = dsg.N
+    h = dsg.step
+    real = realism is not None and realism != "ideal"
+    if real:
+        from .. import realism as rl
+        patch = rl.apply(patch, realism, seed=seed)
+        h = rl.servo_step(patch, dsg.step)
     if fast:
         from ..engine import compile_fast
-        prog = compile_fast(patch)
+        prog = rl.compile(patch) if real else compile_fast(patch)
         prog._build()
         LS = prog._lamps()
         rec = []
@@ -682,7 +692,6 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
         k = 0
         change = math.inf
         conv = False
-        h = dsg.step
         limit = periods or max_periods
         while k < limit:
             t, x, _ = prog._segment(t, x, Pm, False, LS, rec, "rk4", h)
@@ -700,7 +709,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
         from ..engine import compile_patch
         if periods is None:
             raise Phase2Error("the reference path runs exactly --periods periods")
-        result = compile_patch(patch).run()
+        result = rl.compile(patch, fast=False).run(step=h) if real else compile_patch(patch).run()
         k = periods
         change, conv = math.nan, False
     secs = time.perf_counter() - t0
@@ -781,11 +790,14 @@ def machine_tension_table(dsg: Design, result, prun) -> list[dict]:
 
 
 def run_case(case, height, period, segments=10, *, periods=None, design_height=None,
-             max_periods=MAX_PERIODS, fast=True, ic="prerun") -> MachineRun:
+             max_periods=MAX_PERIODS, fast=True, ic="prerun", realism=None,
+             seed=None) -> MachineRun:
     """Design, generate, run and reduce one case; ``ic='prerun'`` (default) starts the
-    integrators on the pre-run's orbit, ``ic='rest'`` at rest with the start-up ramp."""
+    integrators on the pre-run's orbit, ``ic='rest'`` at rest with the start-up ramp.
+    ``realism``/``seed``: the machine as it really was (see :func:`run_design`)."""
     dsg = design(case, height, period, segments, design_height=design_height, ic=ic)
-    return run_design(dsg, periods=periods, max_periods=max_periods, fast=fast)
+    return run_design(dsg, periods=periods, max_periods=max_periods, fast=fast,
+                      realism=realism, seed=seed)
 
 
 def direct_run(dsg: Design) -> dyn.PeriodicRun:

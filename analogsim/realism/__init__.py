@@ -21,8 +21,8 @@ source of every number are in ``docs/realism.md``.
 from .apply import RealismInfo, apply, realistic
 from .profile import (EFFECTS, Effect, EffectSpec, Profile, RealismError, available_profiles,
                       load_profile, profile_from_dict)
-from .runtime import compile, fallbacks, run, settle  # noqa: A004  (realism.compile, like analogsim's)
+from .runtime import compile, fallbacks, run, servo_step, settle  # noqa: A004  (realism.compile, like analogsim's)
 
 __all__ = ["apply", "realistic", "RealismInfo", "load_profile", "profile_from_dict", "Profile",
            "Effect", "EffectSpec", "EFFECTS", "RealismError", "available_profiles", "compile",
-           "run", "settle", "fallbacks"]
+           "run", "settle", "fallbacks", "servo_step"]

@@ -73,6 +73,19 @@ def compile(patch, profile=None, seed=None, fast=True):  # noqa: A001  (like ana
     return program
 
 
+def servo_step(patch, step, hw=1.0):
+    """The largest step ``step / k`` (k a whole number, so a record grid of ``step`` is kept)
+    with h * wn <= ``hw`` for every servo shaft of a realistic patch (``step`` itself when none
+    has dynamics): RK4 follows a servo at h wn <= 1 and is unstable past 2.8 (docs/realism.md,
+    engine notes)."""
+    import math
+    wn = max((c.shaft.wn for c in patch.components.values()
+              if getattr(c, "shaft", None) is not None), default=0.0)
+    if wn <= 0.0 or step * wn <= hw:
+        return step
+    return step / math.ceil(step * wn / hw)
+
+
 def fallbacks(program):
     """Names of the components a FastProgram calls through the slow path (no template)."""
     gen = getattr(program, "gen", None)
