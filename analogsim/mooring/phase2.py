@@ -182,13 +182,20 @@ class Design:
         return self.machine_period / self.steps_per_period
 
 
+#: segment counts the generator builds: the report's 10 and 4, and 20 and 40 for the
+#: segment-count scaling benchmark (the report's secant construction, on finer secants of the
+#: same printed rope shape; on the hypothetical larger consoles, see ``machine_for``)
+SEGMENTS = (4, 10, 20, 40)
+
+
 def case_model(case, segments=10, height=0.0, period=16.0):
     """The CaseModel the machine implements (the node-1 higher-order terms are not patched)."""
     case = str(case).upper()
     if case not in "ABCDEFGHIJKL" or len(case) != 1:
         raise Phase2Error(f"case must be one of A..L, got {case!r}", field="--case")
-    if segments not in (10, 4):
-        raise Phase2Error(f"segments must be 10 or 4, got {segments!r}", field="--segments")
+    if segments not in SEGMENTS:
+        raise Phase2Error(f"segments must be 10 or 4 (20 or 40: the scaling study), got "
+                          f"{segments!r}", field="--segments")
     return dyn.build_case_model(case, segments, height=height, period=period,
                                 node1_higher_order=False, ramp_periods=float(RAMP_PERIODS))
 
@@ -325,6 +332,34 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
 # ----------------------------------------------------------------------------------------------
 # The patch
 # ----------------------------------------------------------------------------------------------
+def seg_base(N):
+    """First number of the segment difference summers: A(100+2n-1), A(100+2n) on the 231-R
+    (N <= 10); above the node circuits A(10n+k) for the larger circuits of the scaling study."""
+    return max(100, 10 * N)
+
+
+def seg_amp(N, n, axis):
+    """The difference summer of segment n: 'y' (y'_(n-1) - y'_n) or 'x'."""
+    return seg_base(N) + 2 * n - (1 if axis == "y" else 0)
+
+
+def tension_amp(N, n):
+    """The tension summer of segment n: A(130+n) on the 231-R, after the segments beyond."""
+    return seg_base(N) + max(30, 2 * N + 10) + n
+
+
+def tension_pot(N, n, k):
+    """Pot k (1: sin, 2: cos) of segment n's tension summer: P(1000+10n+k), P(5000+...) beyond
+    ten segments (the node pots P(100n+k) reach P1013 there)."""
+    return (1000 if N <= 10 else 5000) + 10 * n + k
+
+
+def machine_for(N):
+    """The console the circuit fits: the 231-R of TR65-79 up to ten segments, else the
+    hypothetical larger installations (analogsim/machines)."""
+    return "pace-231r" if N <= 10 else ("pace-231r-large" if N <= 20 else "pace-231r-x4")
+
+
 NODE_TEMPLATE = """\
   node:
     note: >-
@@ -334,8 +369,12 @@ NODE_TEMPLATE = """\
       segment differences above (n) and below (n+1); drag eqs 52-60 through two diode
       squarers (|V|V) with constant phi_n; the rest-state current and drag from ungrounded
       pots across the reference.
-    parameters: [n, icvy, icy, icvx, icx, gp, gv, gy, gx, kj, ki, ay1, ay2, by1, by2, bx1, bx2, cx1, cx2,
-                 tn, vcn, vct, qyn, qyt, qy0, qxn, qxt, qx0, gqn, gqt, gyn, gyt, gxn, gxt, gt]
+    parameters: {sa: 100, n: null, icvy: null, icy: null, icvx: null, icx: null, gp: null,
+                 gv: null, gy: null, gx: null, kj: null, ki: null, ay1: null, ay2: null,
+                 by1: null, by2: null, bx1: null, bx2: null, cx1: null, cx2: null, tn: null,
+                 vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null, qxt: null,
+                 qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null,
+                 gt: null}
     components:
       "A{10*n:03d}": {type: summer, gains: {in1: "=gy", in2: "=gy", in3: "=gy", in4: "=gy", in5: "=gqn"}, note: "+a y''_{n} (Ay)"}
       "A{10*n+1:03d}": {type: summer, gains: {in1: "=gx", in2: "=gx", in3: "=gx", in4: "=gx", in5: "=gqt"}, note: "-a x''_{n} (Ax)"}
@@ -386,11 +425,11 @@ NODE_TEMPLATE = """\
       - "I{4*n-3:02d} -> I{4*n-2:02d}.in1"
       - "A{10*n+3:03d} -> I{4*n-1:02d}.in1"
       - "I{4*n-1:02d} -> I{4*n:02d}.in1, A{10*n+6:03d}"
-      # tension forces: segment n above (difference summers A(100+2n-1), A(100+2n)), n+1 below
-      - "A{100+2*n-1:03d} -> P{100*n+3:04d}, P{100*n+7:04d}"
-      - "A{100+2*n+1:03d} -> P{100*n+4:04d}, P{100*n+8:04d}"
-      - "A{100+2*n:03d} -> P{100*n+5:04d}, P{100*n+9:04d}"
-      - "A{100+2*n+2:03d} -> P{100*n+6:04d}, P{100*n+10:04d}"
+      # tension forces: segment n above (difference summers A(sa+2n-1), A(sa+2n)), n+1 below
+      - "A{sa+2*n-1:03d} -> P{100*n+3:04d}, P{100*n+7:04d}"
+      - "A{sa+2*n+1:03d} -> P{100*n+4:04d}, P{100*n+8:04d}"
+      - "A{sa+2*n:03d} -> P{100*n+5:04d}, P{100*n+9:04d}"
+      - "A{sa+2*n+2:03d} -> P{100*n+6:04d}, P{100*n+10:04d}"
       - "P{100*n+3:04d} -> A{10*n:03d}.in1"
       - "P{100*n+4:04d} -> A{10*n:03d}.in2"
       - "P{100*n+5:04d} -> A{10*n:03d}.in3"
@@ -431,15 +470,15 @@ SEGMENT_TEMPLATE = """\
     note: >-
       Segment n (2..N-1): the differences y'_(n-1) - y'_n and x'_n - x'_(n-1) (eqs 48, 50,
       72-74), each shared by the node above and the node below. Plain gain-1 or gain-10 cords (ry, rx).
-    parameters: [n, ry, rx]
+    parameters: {n: null, ry: null, rx: null, sa: 100}
     components:
-      "A{100+2*n-1:03d}": {type: summer, gains: {in1: "=ry", in2: "=ry"}, note: "-a dy_{n}"}
-      "A{100+2*n:03d}": {type: summer, gains: {in1: "=rx", in2: "=rx"}, note: "-a dx_{n}"}
+      "A{sa+2*n-1:03d}": {type: summer, gains: {in1: "=ry", in2: "=ry"}, note: "-a dy_{n}"}
+      "A{sa+2*n:03d}": {type: summer, gains: {in1: "=rx", in2: "=rx"}, note: "-a dx_{n}"}
     wires:
-      - "I{4*n-6:02d} -> A{100+2*n-1:03d}.in1"
-      - "I{4*n-2:02d} -> A{100+2*n-1:03d}.in2"
-      - "I{4*n:02d} -> A{100+2*n:03d}.in1"
-      - "I{4*n-4:02d} -> A{100+2*n:03d}.in2"
+      - "I{4*n-6:02d} -> A{sa+2*n-1:03d}.in1"
+      - "I{4*n-2:02d} -> A{sa+2*n-1:03d}.in2"
+      - "I{4*n:02d} -> A{sa+2*n:03d}.in1"
+      - "I{4*n-4:02d} -> A{sa+2*n:03d}.in2"
 """
 
 
@@ -552,7 +591,7 @@ def patch_text(dsg: Design, *, title=None, periods=None) -> str:
     w("# generated by analogsim.mooring.phase2 (tools/make_phase2_patches.py); do not edit by hand")
     w(f"# scales: s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2), "
       f"differences x{_flow(sc.ry[1:])} / x{_flow(sc.rx[1:])}; beta {sc.beta:g}; designed for H = {sc.design_height:g} ft")
-    w("machine: pace-231r")
+    w(f"machine: {machine_for(N)}")
     w("time_scale: 1")
     w(f"problem_time: {{beta: {_num(sc.beta)}, unit: s}}")
     w("parameters:")
@@ -572,10 +611,10 @@ def patch_text(dsg: Design, *, title=None, periods=None) -> str:
     w(f"  P0002: {{type: pot, setting: {_num(px0)}, note: \"buoy -x'_0 = (H/2) cos wt\"}}")
     # segment 1 (buoy above) and segment N (anchor below): written out, the rest from the template
     ry, rx = sc.ry, sc.rx
-    w(f"  A101: {{type: summer, gains: {{in1: {gy0}, in2: {ry[1]}}}, note: \"-a dy_1\"}}")
-    w(f"  A102: {{type: summer, gains: {{in1: {rx[1]}, in2: {gx0}}}, note: \"-a dx_1\"}}")
-    w(f"  A{100 + 2 * N - 1:03d}: {{type: summer, gains: {{in1: {ry[N]}}}, note: \"-a dy_{N} (anchor)\"}}")
-    w(f"  A{100 + 2 * N:03d}: {{type: summer, gains: {{in2: {rx[N]}}}, note: \"-a dx_{N} (anchor)\"}}")
+    w(f"  A{seg_amp(N, 1, 'y'):03d}: {{type: summer, gains: {{in1: {gy0}, in2: {ry[1]}}}, note: \"-a dy_1\"}}")
+    w(f"  A{seg_amp(N, 1, 'x'):03d}: {{type: summer, gains: {{in1: {rx[1]}, in2: {gx0}}}, note: \"-a dx_1\"}}")
+    w(f"  A{seg_amp(N, N, 'y'):03d}: {{type: summer, gains: {{in1: {ry[N]}}}, note: \"-a dy_{N} (anchor)\"}}")
+    w(f"  A{seg_amp(N, N, 'x'):03d}: {{type: summer, gains: {{in2: {rx[N]}}}, note: \"-a dx_{N} (anchor)\"}}")
     for pos, n in tension_channels(dsg).items():
         th = cm.rest.theta[n]
         kap, s = cm.kappa[n], cm.rest.s[n]
@@ -583,37 +622,40 @@ def patch_text(dsg: Design, *, title=None, periods=None) -> str:
         k2 = sc.s_T[n] * kap * math.cos(th) / (s * sc.s_ddx[n])
         g1, p1 = gain_and_setting(k1, f"T'_{n} sin")
         g2, p2 = gain_and_setting(k2, f"T'_{n} cos")
-        w(f"  A{130 + n:03d}: {{type: summer, gains: {{in1: {g1}, in2: {g2}}}, note: \"T'_{n} ({pos})\"}}")
-        w(f"  P{1000 + 10 * n + 1:04d}: {{type: pot, setting: {_num(p1)}, note: \"kappa sin th / s, segment {n}\"}}")
-        w(f"  P{1000 + 10 * n + 2:04d}: {{type: pot, setting: {_num(p2)}, note: \"kappa cos th / s, segment {n}\"}}")
+        w(f"  A{tension_amp(N, n):03d}: {{type: summer, gains: {{in1: {g1}, in2: {g2}}}, note: \"T'_{n} ({pos})\"}}")
+        w(f"  P{tension_pot(N, n, 1):04d}: {{type: pot, setting: {_num(p1)}, note: \"kappa sin th / s, segment {n}\"}}")
+        w(f"  P{tension_pot(N, n, 2):04d}: {{type: pot, setting: {_num(p2)}, note: \"kappa cos th / s, segment {n}\"}}")
     w("instances:")
     w("  - template: node")
+    if seg_base(N) != 100:
+        w(f"    sa: {seg_base(N)}")
     for k, v in cols.items():
         w(f"    {k}: {_flow(v)}")
     if N > 2:
-        w(f"  - {{template: segment, n: {_flow(range(2, N))}, ry: {_flow(ry[2:N])}, rx: {_flow(rx[2:N])}}}")
+        sa = f", sa: {seg_base(N)}" if seg_base(N) != 100 else ""
+        w(f"  - {{template: segment, n: {_flow(range(2, N))}, ry: {_flow(ry[2:N])}, rx: {_flow(rx[2:N])}{sa}}}")
     w("wires:")
     if dsg.ic == "rest":
         w("  - R1 -> SC1.r")
     w("  - SC1.sin -> P0001")
     w("  - SC1.cos -> P0002")
-    w("  - P0001 -> A101.in1")
-    w("  - I02 -> A101.in2")
-    w("  - I04 -> A102.in1")
-    w("  - P0002 -> A102.in2")
-    w(f"  - I{4 * (N - 1) - 2:02d} -> A{100 + 2 * N - 1:03d}.in1")
-    w(f"  - I{4 * (N - 1):02d} -> A{100 + 2 * N:03d}.in2")
+    w(f"  - P0001 -> A{seg_amp(N, 1, 'y'):03d}.in1")
+    w(f"  - I02 -> A{seg_amp(N, 1, 'y'):03d}.in2")
+    w(f"  - I04 -> A{seg_amp(N, 1, 'x'):03d}.in1")
+    w(f"  - P0002 -> A{seg_amp(N, 1, 'x'):03d}.in2")
+    w(f"  - I{4 * (N - 1) - 2:02d} -> A{seg_amp(N, N, 'y'):03d}.in1")
+    w(f"  - I{4 * (N - 1):02d} -> A{seg_amp(N, N, 'x'):03d}.in2")
     for pos, n in tension_channels(dsg).items():
-        w(f"  - A{100 + 2 * n - 1:03d} -> P{1000 + 10 * n + 1:04d}")
-        w(f"  - A{100 + 2 * n:03d} -> P{1000 + 10 * n + 2:04d}")
-        w(f"  - P{1000 + 10 * n + 1:04d} -> A{130 + n:03d}.in1")
-        w(f"  - P{1000 + 10 * n + 2:04d} -> A{130 + n:03d}.in2")
+        w(f"  - A{seg_amp(N, n, 'y'):03d} -> P{tension_pot(N, n, 1):04d}")
+        w(f"  - A{seg_amp(N, n, 'x'):03d} -> P{tension_pot(N, n, 2):04d}")
+        w(f"  - P{tension_pot(N, n, 1):04d} -> A{tension_amp(N, n):03d}.in1")
+        w(f"  - P{tension_pot(N, n, 2):04d} -> A{tension_amp(N, n):03d}.in2")
     w("recorders:")
     w("  stripchart:")
     w(f"    title: \"Case {dsg.case}: tension perturbations T' (top, middle, bottom)\"")
     w("    channels:")
     for pos, n in tension_channels(dsg).items():
-        w(f"      - {{signal: A{130 + n:03d}, label: \"T'_{n} {pos}\", scale: {_num(al[n] / sc.s_T[n])}, unit: lb}}")
+        w(f"      - {{signal: A{tension_amp(N, n):03d}, label: \"T'_{n} {pos}\", scale: {_num(al[n] / sc.s_T[n])}, unit: lb}}")
     w("  xy:")
     for n in range(1, N):
         ys = -al[n] / sc.s_d
@@ -765,8 +807,8 @@ def reduce_result(dsg: Design, result, periods) -> dyn.PeriodicRun:
     # T'_n of every segment from the machine's difference summers (eqs 44/45, 48)
     Tp = np.zeros((nrec + 1, N, 1))
     for n in range(1, N + 1):
-        dy = result.signal(f"A{100 + 2 * n - 1:03d}")[sl] / (-al[n] * sc.s_ddy[n])
-        dx = result.signal(f"A{100 + 2 * n:03d}")[sl] / (-al[n] * sc.s_ddx[n])
+        dy = result.signal(f"A{seg_amp(N, n, 'y'):03d}")[sl] / (-al[n] * sc.s_ddy[n])
+        dx = result.signal(f"A{seg_amp(N, n, 'x'):03d}")[sl] / (-al[n] * sc.s_ddx[n])
         th = cm.rest.theta[n]
         Tp[:, n - 1, 0] = cm.kappa[n] * (dy * math.sin(th) + dx * math.cos(th)) / cm.rest.s[n]
     return dyn.PeriodicRun(cm=cm, t=tp, x=X, y=Y, xd=xd, yd=yd, Tp=Tp, periods=periods,
@@ -781,7 +823,7 @@ def machine_tension_table(dsg: Design, result, prun) -> list[dict]:
     rows = []
     sl = slice(-dsg.nrec, None)      # one period, the repeated end point dropped
     for pos, n in tension_channels(dsg).items():
-        Tp = result.signal(f"A{130 + n:03d}")[sl] * al[n] / dsg.scales.s_T[n]
+        Tp = result.signal(f"A{tension_amp(dsg.N, n):03d}")[sl] * al[n] / dsg.scales.s_T[n]
         Tt = rs.T[n] + Tp
         rows.append({"where": pos, "segment": n, "rest_lb": float(rs.T[n]), "mean_lb": float(Tt.mean()),
                      "min_lb": float(Tt.min()), "max_lb": float(Tt.max()),

@@ -16,8 +16,12 @@ templates:
       segment differences above (n) and below (n+1); drag eqs 52-60 through two diode
       squarers (|V|V) with constant phi_n; the rest-state current and drag from ungrounded
       pots across the reference.
-    parameters: [n, icvy, icy, icvx, icx, gp, gv, gy, gx, kj, ki, ay1, ay2, by1, by2, bx1, bx2, cx1, cx2,
-                 tn, vcn, vct, qyn, qyt, qy0, qxn, qxt, qx0, gqn, gqt, gyn, gyt, gxn, gxt, gt]
+    parameters: {sa: 100, n: null, icvy: null, icy: null, icvx: null, icx: null, gp: null,
+                 gv: null, gy: null, gx: null, kj: null, ki: null, ay1: null, ay2: null,
+                 by1: null, by2: null, bx1: null, bx2: null, cx1: null, cx2: null, tn: null,
+                 vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null, qxt: null,
+                 qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null,
+                 gt: null}
     components:
       "A{10*n:03d}": {type: summer, gains: {in1: "=gy", in2: "=gy", in3: "=gy", in4: "=gy", in5: "=gqn"}, note: "+a y''_{n} (Ay)"}
       "A{10*n+1:03d}": {type: summer, gains: {in1: "=gx", in2: "=gx", in3: "=gx", in4: "=gx", in5: "=gqt"}, note: "-a x''_{n} (Ax)"}
@@ -68,11 +72,11 @@ templates:
       - "I{4*n-3:02d} -> I{4*n-2:02d}.in1"
       - "A{10*n+3:03d} -> I{4*n-1:02d}.in1"
       - "I{4*n-1:02d} -> I{4*n:02d}.in1, A{10*n+6:03d}"
-      # tension forces: segment n above (difference summers A(100+2n-1), A(100+2n)), n+1 below
-      - "A{100+2*n-1:03d} -> P{100*n+3:04d}, P{100*n+7:04d}"
-      - "A{100+2*n+1:03d} -> P{100*n+4:04d}, P{100*n+8:04d}"
-      - "A{100+2*n:03d} -> P{100*n+5:04d}, P{100*n+9:04d}"
-      - "A{100+2*n+2:03d} -> P{100*n+6:04d}, P{100*n+10:04d}"
+      # tension forces: segment n above (difference summers A(sa+2n-1), A(sa+2n)), n+1 below
+      - "A{sa+2*n-1:03d} -> P{100*n+3:04d}, P{100*n+7:04d}"
+      - "A{sa+2*n+1:03d} -> P{100*n+4:04d}, P{100*n+8:04d}"
+      - "A{sa+2*n:03d} -> P{100*n+5:04d}, P{100*n+9:04d}"
+      - "A{sa+2*n+2:03d} -> P{100*n+6:04d}, P{100*n+10:04d}"
       - "P{100*n+3:04d} -> A{10*n:03d}.in1"
       - "P{100*n+4:04d} -> A{10*n:03d}.in2"
       - "P{100*n+5:04d} -> A{10*n:03d}.in3"
@@ -110,15 +114,15 @@ templates:
     note: >-
       Segment n (2..N-1): the differences y'_(n-1) - y'_n and x'_n - x'_(n-1) (eqs 48, 50,
       72-74), each shared by the node above and the node below. Plain gain-1 or gain-10 cords (ry, rx).
-    parameters: [n, ry, rx]
+    parameters: {n: null, ry: null, rx: null, sa: 100}
     components:
-      "A{100+2*n-1:03d}": {type: summer, gains: {in1: "=ry", in2: "=ry"}, note: "-a dy_{n}"}
-      "A{100+2*n:03d}": {type: summer, gains: {in1: "=rx", in2: "=rx"}, note: "-a dx_{n}"}
+      "A{sa+2*n-1:03d}": {type: summer, gains: {in1: "=ry", in2: "=ry"}, note: "-a dy_{n}"}
+      "A{sa+2*n:03d}": {type: summer, gains: {in1: "=rx", in2: "=rx"}, note: "-a dx_{n}"}
     wires:
-      - "I{4*n-6:02d} -> A{100+2*n-1:03d}.in1"
-      - "I{4*n-2:02d} -> A{100+2*n-1:03d}.in2"
-      - "I{4*n:02d} -> A{100+2*n:03d}.in1"
-      - "I{4*n-4:02d} -> A{100+2*n:03d}.in2"
+      - "I{4*n-6:02d} -> A{sa+2*n-1:03d}.in1"
+      - "I{4*n-2:02d} -> A{sa+2*n-1:03d}.in2"
+      - "I{4*n:02d} -> A{sa+2*n:03d}.in1"
+      - "I{4*n-4:02d} -> A{sa+2*n:03d}.in2"
 components:
   R1: {type: ramp, slope: 1.5625, note: "start-up: the ellipse grows over 2 periods, then the ramp rests at the reference"}
   SC1: {type: sine_cosine, frequency: 0.03125, note: "buoy ellipse: resolver at the wave frequency"}
