@@ -355,9 +355,10 @@ def tension_pot(N, n, k):
 
 
 def machine_for(N):
-    """The console the circuit fits: the 231-R of TR65-79 up to ten segments, else the
-    hypothetical larger installations (analogsim/machines)."""
-    return "pace-231r" if N <= 10 else ("pace-231r-large" if N <= 20 else "pace-231r-x4")
+    """The console the circuit fits: the 231-R of TR65-79 up to ten segments, else a
+    hypothetical five-console installation (analogsim/machines/pace-231r-x5.yaml: the
+    40-segment circuit needs about 630 amplifiers)."""
+    return "pace-231r" if N <= 10 else "pace-231r-x5"
 
 
 NODE_TEMPLATE = """\

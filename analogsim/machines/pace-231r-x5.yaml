@@ -1,17 +1,17 @@
-# Machine description: four PACE 231-R consoles of the TR65-79 size slaved to one mode control,
+# Machine description: five PACE 231-R consoles of the TR65-79 size slaved to one mode control,
 # for the segment-count scaling benchmark (the 20- and 40-segment Figure 29 circuits,
 # benchmarks/bench_phase2.py), which no 1965 installation ran.
 #
-# This is a HYPOTHETICAL machine [estimate]: every count of pace-231r times four. EAI did expand 231-R
+# This is a HYPOTHETICAL machine [estimate]: every count of pace-231r times five. EAI did expand 231-R
 # installations with additional consoles, but these exact figures are not from a source.
 # Everything else (reference, gains, time scales, cups) is that of pace-231r.
 #
 # Integrators are amplifiers with integrating networks: an integrator uses
-# {amplifier: 1, integrator: 1}, so the 600 amplifiers include the 160 integrators.
+# {amplifier: 1, integrator: 1}, so the 750 amplifiers include the 200 integrators.
 # The reference supply (REF) is built in and not counted.
 
-name: pace-231r-x4
-title: EAI PACE 231-R, four slaved consoles (hypothetical)
+name: pace-231r-x5
+title: EAI PACE 231-R, five slaved consoles (hypothetical)
 
 v_ref: 100
 gains: [1, 10]
@@ -23,15 +23,15 @@ servo_cups: 5
 resolver_cups: 2
 
 resources:
-  amplifier: 600          # 4 x 150 (integrators included)
-  integrator: 160         # 4 x 40
-  servo_multiplier: 40    # 4 x 10
-  resolver: 16            # 4 x 4
-  pot: 720                # 4 x 180 [estimate]
-  squarer: 80             # 4 x 20 [estimate]
-  function_generator: 40  # 4 x 10 [estimate]
-  limiter: 80             # 4 x 20 [estimate]
-  comparator: 40          # 4 x 10 [estimate]
+  amplifier: 750          # 5 x 150 (integrators included)
+  integrator: 200         # 5 x 40
+  servo_multiplier: 50    # 5 x 10
+  resolver: 20            # 5 x 4
+  pot: 900                # 5 x 180 [estimate]
+  squarer: 100            # 5 x 20 [estimate]
+  function_generator: 50  # 5 x 10 [estimate]
+  limiter: 100            # 5 x 20 [estimate]
+  comparator: 50          # 5 x 10 [estimate]
 
 type_resources:
   pot: {pot: 1}
@@ -48,9 +48,9 @@ resource_aliases:
   fixed_dfg: squarer
 
 recorders:
-  oscillographs: 8
+  oscillographs: 10
   oscillograph_channels: 8
-  xy_plotters: 4
+  xy_plotters: 5
   typewriters: 1
 
 id_prefixes:
