@@ -12,8 +12,8 @@ simulation in absolute coordinates.  The integrators carry the node positions X_
 Y_n (offset), rest state plus motion, scaled so that the rest state (thousands of feet) fits the
 reference; a 15-ft wave then moves the nodes by tens of millivolts.  Per segment the length and
 angle come from a servo resolver in inverse mode, the tension from an elastic law whose
-unstretched length makes the rest state an equilibrium, and the force components from the two
-spare cups of the same resolver.  The drag is the absolute k |V| V of the node velocity relative
+unstretched length makes the rest state an equilibrium, and the force components with a spare
+cup of the same resolver.  The drag is the absolute k |V| V of the node velocity relative
 to the current (diode squarers), the weight in water a constant per node, the mass matrix that of
 ``phase2`` (constant, eq. 61, as an algebraic loop).  ``docs/absolute.md`` describes it.
 
@@ -27,26 +27,33 @@ I(4n-2)  PY         -s_Y Y_n  (IC: s_Y Y_rest)        VY through a pot (s_Y / (b
 I(4n-1)  VX         +s_v x._n                         Ax through a pot
 I(4n)    PX         -s_X X_n  (IC: s_X X_rest)        VX through a pot
 A(20n+10), +11      +s_Y Y_n, +s_X X_n                inverters of PY, PX
-A(20n)   Ay         -s_a y''_n                        cups T_n sin th_n, -T_(n+1) sin th_(n+1),
+A(20n)   Ay         -s_a y''_n                        T_n sin th_n (segment n), -T_(n+1) sin th_(n+1),
                                                       Qy, the rest-balance constant, loop K/J
-A(20n+1) Ax         -s_a x''_n                        cups -T_n cos th_n, T_(n+1) cos th_(n+1),
+A(20n+1) Ax         -s_a x''_n                        -T_n cos th_n, T_(n+1) cos th_(n+1),
                                                       Qx, the weight constant, loop K/I
 A(20n+4), +5        -s_w V_N, -s_w V_T                eq 60 (as phase2: servo-set tan phi pots)
 A(20n+6)            -s_v x._n                         inverter of VX
 SQ(2n-1), SQ(2n)    -s_DN D_N, -s_DT D_T              abs_square (|V| V), eqs 53-54
 A(20n+8), +9        +s_DN D_N, +s_DT D_T              inverters
 A(20n+7), +12       +s_Qy Qy, +s_Qx Qx                eq 52: the whole drag (not Q - Q_rest)
-A(200+10n)   DX     +s_D (X_n - X_(n-1))              segment n: position differences
-A(200+10n+1) DY     +s_D (Y_(n-1) - Y_n)
-SR(n) (inverse)     r = s_D L_n, theta = th_n         x <- DX, y <- DY; cups c1 <- T_n, c2 <- -T_n
-A(200+10n+2) E      -10 s_D (L_n - s0_n)              r at gain 10 minus the unstretched length
-A(200+10n+3) T      +s_T T_n                          E through kappa / s_n
-A(200+10n+4)        -s_T T_n                          inverter (into cup c2)
+A(200+20n)   DX     +s_D (X_n - X_(n-1))              segment n: position differences
+A(200+20n+1) DY     +s_D (Y_(n-1) - Y_n)
+SR(n) (inverse)     r = s_D L_n, theta = th_n         x <- DX, y <- DY; cup c1 <- -s_D s0_n
+A(200+20n+5), +6    -10 s_D (dX - s0 cos th), +s_T T_n cos th_n    DX, cup c1_cos; then kappa/s
+A(200+20n+8), +9    -10 s_D (dY - s0 sin th), +s_T T_n sin th_n    DY, cup c1_sin; then kappa/s
+A(200+20n+7), +10   -s_T T_n cos th_n, -s_T T_n sin th_n           inverters (the node above)
+A(200+20n+2), +3    -10 s_D (L_n - s0_n), +s_T T_n    r minus s0, then kappa/s: the strip chart
 ==================  ================================  =========================================
 
 The elastic law is T_n = (kappa_n / s_n) (L_n - s0_n) with s0_n = L_rest,n - T_rest,n s_n/kappa_n:
 the rest tension at the rest length, the perturbation model's T'_n = kappa s'_n / s_n for small
-motions.  The weight constant of node n is W_n = T_n cos th_n - T_(n+1) cos th_(n+1) - Qx_rest,n
+motions.  Its force components are T cos th = T dX / L = (kappa/s)(dX - s0 cos th) and
+T sin th = (kappa/s)(dY - s0 sin th): the segment vector less the unstretched length resolved
+along it (cup c1 of the segment's resolver, fed from the reference).  So no algebraic loop
+passes through the resolver, and each force is, as the tension is, a difference of two
+nearly equal large voltages (dX ~ 1,500 ft against s0 cos th, 10 ft apart) times ~100.
+
+The weight constant of node n is W_n = T_n cos th_n - T_(n+1) cos th_(n+1) - Qx_rest,n
 (its wet weight: 680-720 lb for Case C, against 706 lb from the rope and meter weights); the
 horizontal constant is the small residual of the current inversion (the perturbation model drops
 it by eq. 39).  With both, the rest state is an equilibrium of the circuit.
@@ -69,8 +76,10 @@ from .yamltext import flow, num
 V_REF = 100.0
 LIM = V_REF / p2.MARGIN
 MACHINE = "pace-231r-large"
-#: RK4 steps per wave period (realistic servos: h wn <= ~0.4 at the phase2 time scales)
-STEPS_PER_PERIOD = 1024
+#: RK4 steps per wave period; on a realism profile the step is cut further so that h wn <= 1
+#: for every servo shaft (RK4 follows a servo there; docs/realism.md, engine notes)
+STEPS_PER_PERIOD = 384
+SERVO_HW = 1.0
 
 
 class AbsoluteError(p2.Phase2Error):
@@ -156,7 +165,8 @@ def design(case, height, period, segments=4, *, design_height=None, ic="prerun",
     velocities as phase2 (the same motions); accelerations within the cup pots' range; the
     time scale the slowest of phase2's and what the integrator pots allow."""
     d2 = p2design if p2design is not None else p2.design(
-        case, height, period, segments, design_height=design_height, ic="prerun")
+        case, height, period, segments, design_height=design_height,
+        ic="prerun" if design_height is None or float(design_height) == float(height) else "rest")
     cm = d2.cm
     pk = d2.prerun
     if pk is None:
@@ -270,8 +280,8 @@ NODE_TEMPLATE = """\
       - "P{100*n+2:04d} -> A{20*n+1:03d}.in5"
       # tension forces from the cups of SR(n) (segment above) and SR(n+1) (segment below)
       - "SR{n}.c1_sin -> P{100*n+3:04d}"
-      - "SR{n+1}.c2_sin -> P{100*n+4:04d}"
-      - "SR{n}.c2_cos -> P{100*n+5:04d}"
+      - "A{200+20*n+24:03d} -> P{100*n+4:04d}"
+      - "A{200+20*n+5:03d} -> P{100*n+5:04d}"
       - "SR{n+1}.c1_cos -> P{100*n+6:04d}"
       - "P{100*n+3:04d} -> A{20*n:03d}.in1"
       - "P{100*n+4:04d} -> A{20*n:03d}.in2"
@@ -313,21 +323,23 @@ SEGMENT_TEMPLATE = """\
     parameters: [n, ks0, kt, gkt]
     components:
       "SR{n}": {type: resolver, mode: inverse, note: "segment {n}: L, theta; cups T sin, T cos"}
-      "A{200+10*n+2:03d}": {type: summer, gains: {in1: 10, in2: 10}, note: "-10 s_D (L_{n} - s0_{n})"}
-      "A{200+10*n+3:03d}": {type: summer, gains: {in1: "=gkt"}, note: "+s_T T_{n}"}
-      "A{200+10*n+4:03d}": {type: inverter, note: "-s_T T_{n}"}
-      "P{2000+10*n+6:04d}": {type: pot, setting: "=ks0", note: "unstretched length s0_{n}"}
-      "P{2000+10*n+7:04d}": {type: pot, setting: "=kt", note: "kappa/s_{n} (stretch -> tension)"}
+      "A{200+20*n+2:03d}": {type: summer, gains: {in1: 10, in2: 10}, note: "-10 s_D (L_{n} - s0_{n})"}
+      "A{200+20*n+3:03d}": {type: summer, gains: {in1: "=gkt"}, note: "+s_T T_{n}"}
+      "A{200+20*n+4:03d}": {type: inverter, note: "-s_T T_{n} sin th_{n}"}
+      "A{200+20*n+5:03d}": {type: inverter, note: "-s_T T_{n} cos th_{n}"}
+      "P{2000+20*n+6:04d}": {type: pot, setting: "=ks0", note: "unstretched length s0_{n}"}
+      "P{2000+20*n+7:04d}": {type: pot, setting: "=kt", note: "kappa/s_{n} (stretch -> tension)"}
     wires:
-      - "A{200+10*n:03d} -> SR{n}.x"
-      - "A{200+10*n+1:03d} -> SR{n}.y"
-      - "SR{n}.r -> A{200+10*n+2:03d}.in1"
-      - "-REF -> P{2000+10*n+6:04d}"
-      - "P{2000+10*n+6:04d} -> A{200+10*n+2:03d}.in2"
-      - "A{200+10*n+2:03d} -> P{2000+10*n+7:04d}"
-      - "P{2000+10*n+7:04d} -> A{200+10*n+3:03d}.in1"
-      - "A{200+10*n+3:03d} -> A{200+10*n+4:03d}, SR{n}.c1"
-      - "A{200+10*n+4:03d} -> SR{n}.c2"
+      - "A{200+20*n:03d} -> SR{n}.x"
+      - "A{200+20*n+1:03d} -> SR{n}.y"
+      - "SR{n}.r -> A{200+20*n+2:03d}.in1"
+      - "-REF -> P{2000+20*n+6:04d}"
+      - "P{2000+20*n+6:04d} -> A{200+20*n+2:03d}.in2"
+      - "A{200+20*n+2:03d} -> P{2000+20*n+7:04d}"
+      - "P{2000+20*n+7:04d} -> A{200+20*n+3:03d}.in1"
+      - "A{200+20*n+3:03d} -> SR{n}.c1"
+      - "SR{n}.c1_sin -> A{200+20*n+4:03d}"
+      - "SR{n}.c1_cos -> A{200+20*n+5:03d}"
 """
 
 
@@ -445,29 +457,29 @@ def patch_text(d: AbsDesign, *, periods=None, title=None) -> str:
     gx, px = p2.gain_and_setting(gXD, "s_D/s_X")
     gy, py = p2.gain_and_setting(gYD, "s_D/s_Y")
     for n in range(1, N + 1):
-        base = 200 + 10 * n
+        base = 200 + 20 * n
         dx_in, dy_in = {}, {}
         pots = []
         # DX_n = +s_D (X_n - X_(n-1)):  -(g p (-s_X X_n)) - (g p (+s_X X_(n-1)))
         if n < N:
-            pots.append((f"P{2000 + 10 * n:04d}", px, f"I{4 * n:02d}", "in1", gx, "s_D/s_X: X_n"))
+            pots.append((f"P{2000 + 20 * n:04d}", px, f"I{4 * n:02d}", "in1", gx, "s_D/s_X: X_n"))
         else:
             src, g, p = _const_pot(-sc.s_D * d.X[N])
-            pots.append((f"P{2000 + 10 * n:04d}", p, src, "in1", g, "anchor depth X_N"))
+            pots.append((f"P{2000 + 20 * n:04d}", p, src, "in1", g, "anchor depth X_N"))
         if n > 1:
-            pots.append((f"P{2000 + 10 * n + 1:04d}", px, f"A{20 * (n - 1) + 11:03d}", "in2", gx,
+            pots.append((f"P{2000 + 20 * n + 1:04d}", px, f"A{20 * (n - 1) + 11:03d}", "in2", gx,
                          "s_D/s_X: X_(n-1)"))
         else:
             g0, p0, p00 = _small_coefficient(sc.s_D * H / 2 / V_REF, "buoy x_0")
             src = "SC1.cos"
             if p00 is not None:     # a 4-digit dial cannot set a coefficient ~0.004: two pots
-                w(f"  P{2000 + 10 * n + 8:04d}: {{type: pot, setting: {num(p00)}, note: \"buoy x_0, first stage\"}}")
-                wires.append(f"SC1.cos -> P{2000 + 10 * n + 8:04d}")
-                src = f"P{2000 + 10 * n + 8:04d}"
-            pots.append((f"P{2000 + 10 * n + 1:04d}", p0, src, "in2", g0, "buoy -X_0 = (H/2) cos wt"))
+                w(f"  P{2000 + 20 * n + 8:04d}: {{type: pot, setting: {num(p00)}, note: \"buoy x_0, first stage\"}}")
+                wires.append(f"SC1.cos -> P{2000 + 20 * n + 8:04d}")
+                src = f"P{2000 + 20 * n + 8:04d}"
+            pots.append((f"P{2000 + 20 * n + 1:04d}", p0, src, "in2", g0, "buoy -X_0 = (H/2) cos wt"))
             if d.X[0] != 0:
                 src, g, p = _const_pot(-sc.s_D * (-d.X[0]))
-                pots.append((f"P{2000 + 10 * n + 2:04d}", p, src, "in3", g, "buoy rest depth"))
+                pots.append((f"P{2000 + 20 * n + 2:04d}", p, src, "in3", g, "buoy rest depth"))
         for name, p, src, port, g, note in pots:
             dx_in[port] = g
             w(f"  {name}: {{type: pot, setting: {num(p)}, note: \"{note}\"}}")
@@ -476,22 +488,22 @@ def patch_text(d: AbsDesign, *, periods=None, title=None) -> str:
         pots = []
         # DY_n = +s_D (Y_(n-1) - Y_n):  -(g p (-s_Y Y_(n-1))) - (g p (+s_Y Y_n))
         if n > 1:
-            pots.append((f"P{2000 + 10 * n + 3:04d}", py, f"I{4 * (n - 1) - 2:02d}", "in1", gy, "s_D/s_Y: Y_(n-1)"))
+            pots.append((f"P{2000 + 20 * n + 3:04d}", py, f"I{4 * (n - 1) - 2:02d}", "in1", gy, "s_D/s_Y: Y_(n-1)"))
         else:
             src, g, p = _const_pot(-sc.s_D * d.Y[0])
-            pots.append((f"P{2000 + 10 * n + 3:04d}", p, src, "in1", g, "buoy rest offset Y_0"))
+            pots.append((f"P{2000 + 20 * n + 3:04d}", p, src, "in1", g, "buoy rest offset Y_0"))
             g0, p0, p00 = _small_coefficient(sc.s_D * H / (2 * cm.excitation.ratio) / V_REF, "buoy y_0")
             src = "SC1.sin"
             if p00 is not None:
-                w(f"  P{2000 + 10 * n + 9:04d}: {{type: pot, setting: {num(p00)}, note: \"buoy y_0, first stage\"}}")
-                wires.append(f"SC1.sin -> P{2000 + 10 * n + 9:04d}")
-                src = f"P{2000 + 10 * n + 9:04d}"
-            pots.append((f"P{2000 + 10 * n + 5:04d}", p0, src, "in3", g0, "buoy Y_0' = (H/8) sin wt"))
+                w(f"  P{2000 + 20 * n + 9:04d}: {{type: pot, setting: {num(p00)}, note: \"buoy y_0, first stage\"}}")
+                wires.append(f"SC1.sin -> P{2000 + 20 * n + 9:04d}")
+                src = f"P{2000 + 20 * n + 9:04d}"
+            pots.append((f"P{2000 + 20 * n + 5:04d}", p0, src, "in3", g0, "buoy Y_0' = (H/8) sin wt"))
         if n < N:
-            pots.append((f"P{2000 + 10 * n + 4:04d}", py, f"A{20 * n + 10:03d}", "in2", gy, "s_D/s_Y: Y_n"))
+            pots.append((f"P{2000 + 20 * n + 4:04d}", py, f"A{20 * n + 10:03d}", "in2", gy, "s_D/s_Y: Y_n"))
         elif d.Y[N] != 0:
             src, g, p = _const_pot(sc.s_D * d.Y[N])
-            pots.append((f"P{2000 + 10 * n + 4:04d}", p, src, "in2", g, "anchor offset Y_N"))
+            pots.append((f"P{2000 + 20 * n + 4:04d}", p, src, "in2", g, "anchor offset Y_N"))
         for name, p, src, port, g, note in pots:
             dy_in[port] = g
             w(f"  {name}: {{type: pot, setting: {num(p)}, note: \"{note}\"}}")
@@ -524,7 +536,7 @@ def patch_text(d: AbsDesign, *, periods=None, title=None) -> str:
     w(f"    title: \"Case {d.case}, absolute coordinates: tensions T_n\"")
     w("    channels:")
     for n in range(1, N + 1):
-        w(f"      - {{signal: A{200 + 10 * n + 3:03d}, label: \"T_{n}\", scale: {num(1 / sc.s_T)}, unit: lb}}")
+        w(f"      - {{signal: A{200 + 20 * n + 3:03d}, label: \"T_{n}\", scale: {num(1 / sc.s_T)}, unit: lb}}")
     w("  xy:")
     for n in range(1, N):
         w(f"    - {{x: I{4 * n - 2:02d}, y: I{4 * n:02d}, label: \"node {n}\", x_scale: {num(-1 / sc.s_Y)}, "
@@ -550,15 +562,23 @@ def load_patch(d: AbsDesign, text=None):
 def run_periods(patch, period_machine, step, periods, *, profile=None, seed=None):
     """RESET, then OPERATE ``periods`` wave periods on the compiled path; with ``profile`` the
     patch runs on the machine as it really was (``analogsim.realism``: apply, then the servos
-    settle in RESET).  Returns (result, seconds, realism info or None)."""
+    settle in RESET; the step is cut to h wn <= SERVO_HW).  Returns (result, seconds, realism
+    info or None)."""
     from ..engine import compile_fast
     info = None
     if profile is not None:
         from .. import realism
         patch = realism.apply(patch, profile, seed=seed)
         info = patch.realism
+        wn = max((c.shaft.wn for c in patch.components.values()
+                  if getattr(c, "shaft", None) is not None), default=0.0)
+        if wn > 0 and step * wn > SERVO_HW:
+            step = step / math.ceil(step * wn / SERVO_HW)
     t0 = time.perf_counter()
     prog = compile_fast(patch)
+    # the scalar compiled program throughout (the engine's matrix form, engine/vector.py, is
+    # new and recursed without end on this patch's mass-matrix loops when this was written)
+    prog.use_vector = False
     if profile is not None:
         from ..realism import settle
         settle(prog.program)
@@ -602,7 +622,7 @@ def reduce_result(d: AbsDesign, result, periods=0, last=1) -> dyn.PeriodicRun:
         xd[:, n - 1, 0] = result.signal(f"I{4 * n - 1:02d}")[sl] / sc.s_v
     Tp = np.zeros((nrec + 1, N, 1))
     for n in range(1, N + 1):
-        Tp[:, n - 1, 0] = result.signal(f"A{200 + 10 * n + 3:03d}")[sl] / sc.s_T - cm.rest.T[n]
+        Tp[:, n - 1, 0] = result.signal(f"A{200 + 20 * n + 3:03d}")[sl] / sc.s_T - cm.rest.T[n]
     return dyn.PeriodicRun(cm=cm, t=tp, x=X, y=Y, xd=xd, yd=yd, Tp=Tp, periods=periods,
                            converged=np.array([False]), change=np.array([np.nan]))
 
@@ -634,18 +654,31 @@ def tension_amplitudes(run: dyn.PeriodicRun):
     return (Tp.max(0) - Tp.min(0)) / 2
 
 
+def read_amplitudes(run: dyn.PeriodicRun, harmonics=5):
+    """Tension amplitudes (lb) "read" through the noise, as the report read its strip charts
+    ("the middle of the densest portion of the trace"): the last period's T'_n kept to its
+    first ``harmonics`` Fourier harmonics, then (max - min)/2."""
+    Tp = run.Tp[:-1, :, 0]                      # one period, the repeated end point dropped
+    F = np.fft.rfft(Tp, axis=0)
+    F[harmonics + 1:] = 0.0
+    sm = np.fft.irfft(F, n=Tp.shape[0], axis=0)
+    return (sm.max(0) - sm.min(0)) / 2
+
+
 def tension_means(run: dyn.PeriodicRun):
     return run.cm.rest.T[1:] + run.Tp[:, :, 0][:-1].mean(0)
 
 
 def compare(case="C", height=15.0, period=8.0, segments=4, *, profile="pace-231r", seed=1965,
-            periods=6, steps_per_period=STEPS_PER_PERIOD) -> Comparison:
+            periods=6, steps_per_period=None) -> Comparison:
     """(a) the phase2 perturbation patch and (b) the absolute patch, both on ``profile`` with
     the same seed, from the pre-run's orbit for ``periods`` wave periods; (c) the direct model's
     periodic solution (``dynamics.run_periodic`` of the same CaseModel)."""
     d2 = p2.design(case, height, period, segments, ic="prerun")
-    d2.steps_per_period = int(steps_per_period)
-    da = design(case, height, period, segments, p2design=d2, steps_per_period=steps_per_period)
+    if steps_per_period:
+        d2.steps_per_period = int(steps_per_period)
+    da = design(case, height, period, segments, p2design=d2,
+                steps_per_period=steps_per_period or STEPS_PER_PERIOD)
     ref = p2.direct_run(d2)
     prof = None if profile in (None, "ideal") else profile
     pa = p2.load_design_patch(d2, p2.patch_text(d2, periods=periods))
@@ -678,6 +711,10 @@ def rows(cmp: Comparison) -> list[dict]:
     for n in range(1, N + 1):
         out.append({"what": f"segment {n} tension amplitude", "unit": "lb",
                     **{k: float(ta[k][n - 1]) for k in ta}})
+    tr = {k: read_amplitudes(getattr(cmp, k)) for k in ("reference", "perturbation", "absolute")}
+    for n in range(1, N + 1):
+        out.append({"what": f"segment {n} tension amplitude, read", "unit": "lb",
+                    **{k: float(tr[k][n - 1]) for k in tr}})
     for n in range(1, N + 1):
         out.append({"what": f"segment {n} mean tension", "unit": "lb",
                     **{k: float(tm[k][n - 1]) for k in tm}})
@@ -694,3 +731,24 @@ def motion_error(cmp: Comparison, which: str) -> float:
     ref = dyn.motions_table(cmp.reference)
     got = dyn.motions_table(getattr(cmp, which))
     return max(100.0 * abs(g["major_axis_ft"] / r["major_axis_ft"] - 1) for g, r in zip(got, ref))
+
+
+def rest_check(case="C", period=8.0, segments=4, *, design_height=15.0, periods=4,
+               profile=None, seed=1965) -> dict:
+    """No wave (H = 0), integrators at the rest state: how far the nodes move (ft) and the
+    tensions change (lb) in ``periods`` wave periods of OPERATE (scaled as for
+    ``design_height``).  Ideal: the dial error of the generated patch; with a profile: where
+    the machine's own errors put the equilibrium."""
+    d = design(case, 0.0, period, segments, design_height=design_height, ic="rest")
+    prof = None if profile in (None, "ideal") else profile
+    res, secs, _ = run_periods(load_patch(d, patch_text(d, periods=periods)), d.machine_period,
+                               d.step, periods, profile=prof, seed=seed)
+    run = reduce_result(d, res, periods)
+    N = d.N
+    dx = np.abs(run.x[:, 1:N, 0])
+    dy = np.abs(run.y[:, 1:N, 0])
+    dT = np.abs(run.Tp[:, :, 0])
+    return {"max_dx_ft": float(dx.max()), "max_dy_ft": float(dy.max()),
+            "end_dx_ft": run.x[-1, 1:N, 0].tolist(), "end_dy_ft": run.y[-1, 1:N, 0].tolist(),
+            "max_dT_lb": float(dT.max()), "seconds": secs, "periods": periods,
+            "overloads": sorted({o.component for o in res.overloads}), "design": d}
