@@ -1399,6 +1399,26 @@ def equilibrium_check(dsg, result, tol_volts=None):
     return worst <= tol, worst
 
 
+def design_patches(dsg, overrides_list, *, file="<phase1>"):
+    """The design's patch loaded once per set of parameter overrides (``T1``, ``DB``: the T1
+    dial and the buoy-drag pot are set from them): patches of one structure, for
+    ``engine.run_batch`` (one row per case) or ``engine.compile_fast`` one by one."""
+    from ..patch import load_patch_text
+    text = patch_text(dsg)
+    return [load_patch_text(text, file=file, overrides=dict(o or {})) for o in overrides_list]
+
+
+def machine_run(dsg, result, *, seconds=0.0, text=None):
+    """The :class:`MachineRun` of an engine result of the design's patch run elsewhere (the
+    compiled path, ``engine.compile_fast``, or a case of ``engine.run_batch``): equilibrium
+    check, typewriter page and reduction, as :func:`run_design` does after its run."""
+    conv, resid = equilibrium_check(dsg, result)
+    page = typewriter_page(dsg, result)
+    return MachineRun(dsg, patch_text(dsg) if text is None else text, result, page,
+                      reduce_printout(page), conv, resid, float(seconds),
+                      list(result.overloads))
+
+
 def _read(result, ref):
     return result.final(ref)
 
