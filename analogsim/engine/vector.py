@@ -254,7 +254,32 @@ class VectorPath:
         self.thr_lamp = self.thr.copy()  # handover threshold, NL outputs at their lamp's
         self.thr_lamp[self.nlk] = self.nl_thr
         self.source = "\n".join(src)
+        self._contiguous()
+        # limited outputs in units of their thresholds: one max() tells whether all are inside
+        self.scale = np.where(self.thr_lamp > 0, self.thr_lamp, 1.0)
+        ns_ = self.ns
+        self.M = np.ascontiguousarray(np.vstack([self.M[:ns_], self.M[ns_:] / self.scale[:, None]]))
         return self
+
+    def _contiguous(self):
+        """Renumber z so that each level's outputs (clipped, then raw) are one slice: a level's
+        answer is then stored by slice assignment."""
+        order = list(range(1 + self.ns))
+        for _, _, zi in self.levels:
+            order += [int(k) for k in zi]
+        order += [k for k in range(self.nz) if k not in set(order)]
+        new = np.empty(self.nz, dtype=np.intp)
+        new[np.array(order)] = np.arange(self.nz)
+        inv = np.array(order)
+        for name in ("S", "Srec", "Dz", "Lz", "M"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[:, inv]))
+        levels = []
+        for fn, rows, zi in self.levels:
+            k = new[zi]
+            assert np.array_equal(k, np.arange(k[0], k[0] + len(k)))
+            levels.append((fn, None if rows is None else np.ascontiguousarray(rows[:, inv]),
+                           slice(int(k[0]), int(k[0]) + len(k))))
+        self.levels = levels
 
     # -- one evaluation ------------------------------------------------------------------------
     def _eval(self, t, x, z, P):
@@ -270,7 +295,8 @@ class VectorPath:
         x = np.array(x, dtype=float)
         z = np.zeros(self.nz)
         z[0] = 1.0
-        PK = np.array(LS[0], dtype=float)
+        scale = self.scale
+        PK = np.array(LS[0], dtype=float) / scale
         thr, lo, hi, wx = self.thr, self.x_lo, self.x_hi, self.watch_x
         nst = self.ns
         mask = self.hold_mask if hold else None
@@ -287,13 +313,13 @@ class VectorPath:
             when the next step starts from it (as the scalar program's RK stage 1 lamps)."""
             r = ev(tt, xx, z, P)
             d = r[:nst] if mask is None else r[:nst] * mask
-            a = np.abs(r[nst:])
+            a = np.abs(r[nst:])  # in units of each output's threshold
             if peak:
                 np.maximum(PK, a, out=PK)
             last[0] = a
-            if (a <= thr_lamp).all():  # False for NaN too
+            if a.max() <= 1.0:  # False for NaN too
                 return d, True
-            over = ~(a <= thr_lamp)
+            over = ~(a <= 1.0)
             if (over & ~nl_mask).any() or np.isnan(a[nlk]).any():
                 return d, False  # a linear amplifier near its limit, or NaN: hand over
             for i in np.flatnonzero(over[nlk]):
@@ -303,7 +329,7 @@ class VectorPath:
 
         def step_lamps(ta, tb):
             """runner._Lamps.step for the limiting nonlinear outputs."""
-            an = last[0][nlk]
+            an = last[0][nlk] * nl_thr  # volts
             on = (an > nl_thr) | (PV > nl_thr)
             if on.any():
                 for i in np.flatnonzero(on):
@@ -372,10 +398,10 @@ class VectorPath:
         # lamps: peaks seen, the NL lamps, the step-point |raw| the scalar program goes on from
         if done < len(grid):
             rates(t, x, peak=False)  # the point the scalar program starts from
-        LS[0][:] = np.maximum(PK, np.asarray(LS[0], dtype=float)).tolist()
+        LS[0][:] = np.maximum(PK * scale, np.asarray(LS[0], dtype=float)).tolist()
         a = last[0]
         if lamps:
             for i, k in enumerate(nlk):
                 LS[1][k], LS[2][k] = float(FI[i]), float(OV[i])
-        LS[3][:] = a.tolist()
+        LS[3][:] = (a * scale).tolist()
         return t, x.tolist(), done
