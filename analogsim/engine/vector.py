@@ -90,7 +90,7 @@ class VectorPath:
         for b in nl_blocks:
             for s in b.out_slots:
                 zslot[int(s)] = 1 + ns + len(zslot)
-        clip = {int(s): float(v) for b in blocks for s, v in zip(b.out_slots, b.limits)}
+        clip = {int(s): float(v) for b in blocks for s, v in zip(b.out_slots.tolist(), b.limits.tolist())}
         # a nonlinear output that limits has two entries: clipped (what others read, as the
         # scalar program clips it) and raw (for its lamp and peak)
         zraw = {}
@@ -139,11 +139,26 @@ class VectorPath:
                             Dy[row, ai[q]] += U[j, i]
                         else:
                             D[row, zslot[q]] += U[j, i]
-        try:
-            Y = np.linalg.solve(np.eye(na) - A, B) if na else np.zeros((0, nz))
-        except np.linalg.LinAlgError:
-            self.why = "a linear algebraic loop is singular"
-            return None
+        # y = A y + B z, eliminated in the compiled order: a plain block from the rows before
+        # it, an algebraic loop by one small dense solve (a big LAPACK solve of I - A would
+        # cost more than the whole patch, A being nearly triangular)
+        Y = np.zeros((na, nz))
+        for g in prog.groups:
+            rows = [ai[int(s)] for b in g.blocks if aff[id(b)] for s in b.out_slots]
+            if not rows:
+                continue
+            Ar = A[rows]
+            cols = np.flatnonzero(Ar.any(axis=0))
+            rhs = B[rows] + Ar[:, cols] @ Y[cols]  # the members' own rows of Y are still zero
+            if g.loop:
+                try:
+                    rhs = np.linalg.solve(np.eye(len(rows)) - A[np.ix_(rows, rows)], rhs)
+                except np.linalg.LinAlgError:
+                    self.why = "a linear algebraic loop is singular"
+                    return None
+            elif A[rows][:, rows].any():
+                rhs = np.linalg.solve(np.eye(len(rows)) - A[np.ix_(rows, rows)], rhs)
+            Y[rows] = rhs
         if not np.all(np.isfinite(Y)):
             self.why = "a linear algebraic loop is singular"
             return None
@@ -196,7 +211,7 @@ class VectorPath:
                 if q and port in b.comp.feedthrough:
                     idx |= {k for k in np.flatnonzero(S[q]) if k > ns}
             dep[id(b)] = idx
-        owner = {k: b for b in nl_blocks for s, k in zslot.items() if s in map(int, b.out_slots)}
+        owner = {zslot[int(s)]: b for b in nl_blocks for s in b.out_slots}
         level = {}
 
         def lev(b):
