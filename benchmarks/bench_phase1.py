@@ -4,6 +4,7 @@ machine on the compiled path, one case at a time and batched (65 cases as one ar
     python benchmarks/bench_phase1.py                    # everything (several minutes)
     python benchmarks/bench_phase1.py --quick            # fewer pages, a batch of 8
     python benchmarks/bench_phase1.py --pages 38 62 --relax cascade --batch 65
+    python benchmarks/bench_phase1.py --relax none --batch-relax cascade --groups
 
 1. **direct**: ``statics.coefficients`` + ``statics.solve`` + ``statics.reduce_table`` (what
    ``tools/static_direct.py`` runs) on every transcribed page (``phase1.transcribed_pages``),
@@ -19,7 +20,12 @@ machine on the compiled path, one case at a time and batched (65 cases as one ar
    per case of each, the worst difference between a batched and a single run (volts, over every
    signal and record), the cases whose print-outs reduce to different tables, the cases not at
    rest or with an overload lamp, and the worst difference of the reduced tables from the
-   direct solve at the dial's T1 (four-digit dials: docs/phase1.md, "Agreement").
+   direct solve at the dial's T1 (four-digit dials: docs/phase1.md, "Agreement"). A batch
+   needs one patch structure (wiring, gains) and one run section (only the step may differ):
+   the transcribed pages do not give one (``--groups``: 29 structures among the 30 pages, each
+   page's gains and run length follow its own scaling), the T1 dial of one page's design does.
+   Default span +/-10 %: page 38's T1 pot then runs 0.75-0.92 and no lamp lights; at +/-15 %
+   some cases overload and do not settle (the design's 15 % headroom), at +20 % the pot passes 1.
 
 Everything is measured in one process, one after the other, on this machine's load: the ratios
 mean more than the seconds. Nothing is asserted about the times.
@@ -221,6 +227,7 @@ def bench_batch(page, consts, relax, n, span, singles):
     dial_same = all(p.components["P0121"].params["setting"] ==
                     patches[i].components["P0121"].params["setting"] for i, p in zip(idx, fresh))
     worst_v, tables_differ, t_single_engine, t_single_compile = 0.0, 0, 0.0, 0.0
+    worst_sig = "t"
     for i, p in zip(idx, fresh):
         t0 = now()
         prog = compile_fast(p)
@@ -232,15 +239,44 @@ def bench_batch(page, consts, relax, n, span, singles):
         if len(r.t) != len(rb.t) or r.signals.keys() != rb.signals.keys():
             worst_v = math.inf
             continue
-        worst_v = max(worst_v, float(np.max(np.abs(r.t - rb.t))),
-                      max(float(np.max(np.abs(r.signals[k] - rb.signals[k]))) for k in r.signals))
+        worst_v = max(worst_v, float(np.max(np.abs(r.t - rb.t))))
+        for k in r.signals:
+            dv = float(np.max(np.abs(r.signals[k] - rb.signals[k])))
+            if dv > worst_v:
+                worst_v, worst_sig = dv, k
         run = p1.machine_run(dataclasses.replace(dsg, t1=dial_t1(p)), r, text=text)
         tables_differ += readings_differ(run.table.readings, bruns[i].table.readings)
     out.update(singles=len(idx), single_engine=t_single_engine / len(idx),
                single_compile=t_single_compile / len(idx), worst_volts=worst_v,
-               single_load=t_load, dial_same=dial_same,
+               single_load=t_load, dial_same=dial_same, worst_signal=worst_sig,
                tables_differ=tables_differ)
     return out
+
+
+def page_groups(pages, consts, relax):
+    """The transcribed pages grouped by what a batch needs identical: the generated program's
+    structure (``CodeGen.structure_key``: wiring, gains, loops) and the run section
+    (duration, record interval; only the step may differ)."""
+    from analogsim.engine import compile_patch
+    from analogsim.engine.codegen import CodeGen
+    by_structure, failed = {}, []
+    for k in pages:
+        try:
+            dsg = p1.design(p1.page_case(p1.load_page(k)), consts, relax_mode=relax)
+        except p1.Phase1Error:
+            failed.append(k)
+            continue
+        patch = p1.design_patches(dsg, [{}])[0]
+        key = (CodeGen(compile_patch(patch), scalar=False, nbatch=1).structure_key(),
+               tuple(sorted((w.src, w.src_port, w.dst, w.dst_port) for w in patch.wires)))
+        run = (patch.run.duration, patch.run.record_interval)
+        by_structure.setdefault(key, []).append((k, run))
+    groups = sorted(by_structure.values(), key=len, reverse=True)
+    with_run = {}
+    for g in groups:
+        for k, run in g:
+            with_run.setdefault((id(g), run), []).append(k)
+    return groups, sorted(with_run.values(), key=len, reverse=True), failed
 
 
 def load_text():
@@ -258,22 +294,28 @@ def main(argv=None):
     ap.add_argument("--pages", type=int, nargs="+", default=None,
                     help="pages run one at a time on the compiled path (default 38 62 3)")
     ap.add_argument("--relax", default="cascade,node",
-                    help="relaxation modes of the single runs, comma-separated")
+                    help="relaxation modes of the single runs, comma-separated (none: skip)")
     ap.add_argument("--batch", type=int, default=None, help="cases in the batch (default 65)")
     ap.add_argument("--batch-page", type=int, default=38, help="page whose circuit is batched")
-    ap.add_argument("--batch-relax", default="cascade",
-                    help="relaxation mode(s) of the batched circuit, comma-separated")
-    ap.add_argument("--t1-span", type=float, default=0.05,
-                    help="the batch's T1 dial values: design T1 x (1 -/+ span)")
+    ap.add_argument("--batch-relax", default=None,
+                    help="relaxation mode(s) of the batched circuit, comma-separated (none: "
+                         "skip; default cascade,node; --quick cascade)")
+    ap.add_argument("--t1-span", type=float, default=0.10,
+                    help="the batch's T1 dial values: design T1 x (1 -/+ span) (default 0.10; "
+                         "page 38 lights lamps at 0.15, its T1 pot passes 1 at 0.20)")
+    ap.add_argument("--groups", action="store_true",
+                    help="also group the transcribed pages by patch structure (each page "
+                         "designed and compiled; about a second a page): which could batch")
     ap.add_argument("--singles", type=int, default=None,
-                    help="batch cases also run one by one to compare (default all; --quick 4)")
+                    help="batch cases also run one by one to compare, spread over the batch "
+                         "(default: all for the cascade, 13 for the node relaxation; --quick 4)")
     ap.add_argument("--repeat", type=int, default=3, help="best of this many (direct solve)")
     args = ap.parse_args(argv)
     pages = args.pages or ([38] if args.quick else [38, 62, 3])
     n = args.batch or (8 if args.quick else 65)
-    singles = args.singles or (min(4, n) if args.quick else n)
-    modes = [m.strip() for m in args.relax.split(",") if m.strip()]
-    bmodes = [m.strip() for m in args.batch_relax.split(",") if m.strip()]
+    modes = [m.strip() for m in args.relax.split(",") if m.strip() not in ("", "none")]
+    brelax = args.batch_relax or ("cascade" if args.quick else "cascade,node")
+    bmodes = [m.strip() for m in brelax.split(",") if m.strip() not in ("", "none")]
     for m in modes + bmodes:
         if m not in p1.RELAX_MODES:
             ap.error(f"relaxation mode {m!r} is not one of {', '.join(p1.RELAX_MODES)}")
@@ -295,6 +337,8 @@ def main(argv=None):
           f"(engine.BatchProgram)", flush=True)
     batches = []
     for m in bmodes:
+        singles = args.singles or (min(4, n) if args.quick else n if m == "cascade"
+                                   else min(13, n))
         b = bench_batch(args.batch_page, consts, m, n, args.t1_span, singles)
         batches.append(b)
         print(f"  {m} ({b['relax']}, {b['steps']:.0f} RK4 steps): T1 {b['t1_lo']:.0f}.."
@@ -307,11 +351,23 @@ def main(argv=None):
               f"{b['single_load']:.3f} s (same T1 pot: {'yes' if b['dial_same'] else 'NO'}) + "
               f"compile {b['single_compile']:.3f} s + engine {b['single_engine']:.3f} s "
               f"per case\n"
-              f"  batched against single runs: worst difference {b['worst_volts']:.3g} V, "
+              f"  batched against single runs: worst difference {b['worst_volts']:.3g} V "
+              f"({b['worst_signal']}), "
               f"{b['tables_differ']} of {b['singles']} print-outs reduce differently (> one "
               f"digit); not at rest {b['not_at_rest']}, overload lamps {b['overloads']} of {n}; "
               f"worst reduced-table difference from the direct solve at the dial T1 "
               f"{b['direct_err'] * 100:.3f} % of the column", flush=True)
+
+    if args.groups:
+        for m in bmodes or ["cascade"]:
+            t0 = now()
+            groups, exact, failed = page_groups(p1.transcribed_pages(), consts, m)
+            print(f"\n  pages by structure ({m}, {now() - t0:.0f} s): {len(groups)} structures "
+                  f"among {sum(map(len, groups))} designed pages"
+                  f"{' (no design: ' + ', '.join(map(str, failed)) + ')' if failed else ''}; "
+                  f"largest {len(groups[0]) if groups else 0} "
+                  f"({', '.join(str(k) for k, _ in groups[0]) if groups else ''}); with the "
+                  f"same run section too: largest {len(exact[0]) if exact else 0}", flush=True)
 
     print(f"\nsummary: seconds per static case ({load_text()} at the end)")
     print(f"  direct solve {d['per_case']:.5f} s")
