@@ -39,14 +39,8 @@ from analogsim.mooring import phase2  # noqa: E402
 
 import phase2_numpy as hand  # noqa: E402
 
-
-def best(fn, repeat):
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return min(out)
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from bench_engine import best  # noqa: E402
 
 
 def machine_period(dsg, vector=True, periods=1):

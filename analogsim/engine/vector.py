@@ -105,40 +105,32 @@ class VectorPath:
         B = np.zeros((na, nz))
         D = np.zeros((ns, nz))
         Dy = np.zeros((ns, na))
+        def rows_of(b, fn, nout, Zrows, Yrows, first):
+            """Add an affine map of block b (outputs or rates) into Zrows (on z) and Yrows (on
+            the affine signals) from row ``first`` on."""
+            base, U, X = _probe(fn, len(b.in_slots), b.nx, nout)
+            for o in range(nout):
+                r = first[o]
+                Zrows[r, 0] += base[o]
+                for j in range(b.nx):
+                    Zrows[r, 1 + b.x0 + j] += X[o, j]
+                for i, q in enumerate(b.in_slots.tolist()):
+                    if q == 0 or U[o, i] == 0.0:
+                        continue
+                    if q in ai:
+                        Yrows[r, ai[q]] += U[o, i]
+                    else:
+                        Zrows[r, zslot[q]] += U[o, i]
+
         for b in blocks:
             if not aff[id(b)]:
                 continue
             comp = b.comp
-            nin, nout = len(b.in_slots), len(b.out_slots)
-            base, U, X = _probe(lambda u, x: comp.output(0.0, u, x), nin, b.nx, nout)
-            for o, s in enumerate(b.out_slots):
-                r = ai[int(s)]
-                B[r, 0] += base[o]
-                for j in range(b.nx):
-                    B[r, 1 + b.x0 + j] += X[o, j]
-                for i, q in enumerate(b.in_slots):
-                    q = int(q)
-                    if q == 0 or U[o, i] == 0.0:
-                        continue
-                    if q in ai:
-                        A[r, ai[q]] += U[o, i]
-                    else:
-                        B[r, zslot[q]] += U[o, i]
+            rows_of(b, lambda u, x: comp.output(0.0, u, x), len(b.out_slots), B, A,
+                    [ai[int(s)] for s in b.out_slots])
             if b.nx:
-                base, U, X = _probe(lambda u, x: comp.deriv(0.0, u, x), nin, b.nx, b.nx)
-                for j in range(b.nx):
-                    row = b.x0 + j
-                    D[row, 0] += base[j]
-                    for k in range(b.nx):
-                        D[row, 1 + b.x0 + k] += X[j, k]
-                    for i, q in enumerate(b.in_slots):
-                        q = int(q)
-                        if q == 0 or U[j, i] == 0.0:
-                            continue
-                        if q in ai:
-                            Dy[row, ai[q]] += U[j, i]
-                        else:
-                            D[row, zslot[q]] += U[j, i]
+                rows_of(b, lambda u, x: comp.deriv(0.0, u, x), b.nx, D, Dy,
+                        list(range(b.x0, b.x0 + b.nx)))
         # y = A y + B z, eliminated in the compiled order: a plain block from the rows before
         # it, an algebraic loop by one small dense solve (a big LAPACK solve of I - A would
         # cost more than the whole patch, A being nearly triangular)
