@@ -90,8 +90,10 @@ def bench_direct(pages, consts, repeat):
 
 # -- 2. one case at a time on the compiled path -------------------------------------------------
 
-def run_single(case, consts, relax):
-    """One case, the compiled path, every stage timed: -> (times dict, MachineRun)."""
+def run_single(case, consts, relax, reference=False):
+    """One case, the compiled path, every stage timed: -> (times dict, MachineRun). With
+    ``reference``, the same patch also on the reference path (``compile_patch``, what
+    ``phase1.run_design`` runs on the ideal machine): ``tm["reference"]``."""
     tm = {}
     t0 = now()
     dsg = p1.design(case, consts, relax_mode=relax)
@@ -111,20 +113,26 @@ def run_single(case, consts, relax):
     run = p1.machine_run(dsg, result, seconds=tm["engine"], text=text)
     tm["reduce"] = now() - t0
     tm["total"] = sum(tm.values())
+    if reference:
+        from analogsim.engine import compile_patch
+        t0 = now()
+        compile_patch(p1.design_patches(dsg, [{}])[0]).run()
+        tm["reference"] = now() - t0
     tm["steps"] = dsg.duration / dsg.step
     tm["relax"] = dsg.relax
     return tm, run
 
 
-def bench_compiled(pages, consts, modes):
+def bench_compiled(pages, consts, modes, reference=False):
     rows = []
     for relax in modes:
         for k in pages:
             case = p1.page_case(p1.load_page(k))
             try:
-                tm, run = run_single(case, consts, relax)
+                tm, run = run_single(case, consts, relax, reference)
             except p1.Phase1Error as exc:
                 rows.append(dict(page=k, mode=relax, error=str(exc)))
+                print(f"  page {k:2d} {relax:7s}: no machine run ({exc})", flush=True)
                 continue
             tm.update(page=k, mode=relax, converged=run.converged,
                       overloads=len(run.overloads))
@@ -133,6 +141,8 @@ def bench_compiled(pages, consts, modes):
                   f"design {tm['design']:6.2f}  patch {tm['patch']:5.2f}  compile "
                   f"{tm['compile']:5.2f}  engine {tm['engine']:6.2f}  reduce "
                   f"{tm['reduce']:5.2f}  total {tm['total']:6.2f} s"
+                  + (f"  (reference path: load + compile + run {tm['reference']:6.2f} s)"
+                     if reference else "") +
                   f"{'' if run.converged else '  NOT AT REST'}"
                   f"{'  OVERLOAD' if run.overloads else ''}", flush=True)
     return rows
@@ -253,6 +263,26 @@ def bench_batch(page, consts, relax, n, span, singles):
     return out
 
 
+def batch_scaling(page, consts, relax, sizes, span):
+    """Batch engine seconds (compile and run apart) at several batch sizes, one design."""
+    dsg = p1.design(p1.page_case(p1.load_page(page)), consts, relax_mode=relax)
+    out = []
+    for n in sizes:
+        t1s = dsg.t1 * np.linspace(1.0 - span, 1.0 + span, n) if n > 1 else np.array([dsg.t1])
+        patches = dial_patches(dsg, t1s, file=f"<page {page}>")
+        t0 = now()
+        bprog = BatchProgram(patches)
+        t_build = now() - t0
+        t0 = now()
+        results = bprog.run()
+        t_run = now() - t0
+        bad = sum(bool(r.overloads) for r in results)
+        out.append((n, t_build, t_run, bad))
+        print(f"  batch of {n:4d}: compile {t_build:6.2f} s, run {t_run:7.2f} s, "
+              f"{t_run / n:.4f} s per case{f', {bad} with lamps' if bad else ''}", flush=True)
+    return out
+
+
 def page_groups(pages, consts, relax):
     """The transcribed pages grouped by what a batch needs identical: the generated program's
     structure (``CodeGen.structure_key``: wiring, gains, loops) and the run section
@@ -303,6 +333,11 @@ def main(argv=None):
     ap.add_argument("--t1-span", type=float, default=0.10,
                     help="the batch's T1 dial values: design T1 x (1 -/+ span) (default 0.10; "
                          "page 38 lights lamps at 0.15, its T1 pot passes 1 at 0.20)")
+    ap.add_argument("--reference", action="store_true",
+                    help="also time each single case on the reference path (compile_patch)")
+    ap.add_argument("--scaling", default=None,
+                    help="also time the batch engine at these sizes, e.g. 1,8,32,65,130 "
+                         "(first batch relaxation mode; no single runs)")
     ap.add_argument("--groups", action="store_true",
                     help="also group the transcribed pages by patch structure (each page "
                          "designed and compiled; about a second a page): which could batch")
@@ -324,13 +359,14 @@ def main(argv=None):
           f"one process")
 
     d = bench_direct(p1.transcribed_pages(), consts, args.repeat)
+    failed = (" (no equilibrium: pages " + ", ".join(map(str, d["failed"])) + ")"
+              if d["failed"] else "")
     print(f"\n1. direct solve (statics.coefficients + solve + reduce_table, tools/static_direct.py)"
-          f"\n  {d['cases']} transcribed pages, {d['solved']} solved"
-          f"{' (no equilibrium: pages ' + ', '.join(map(str, d['failed'])) + ')' if d['failed'] else ''}"
-          f": {d['seconds']:.3f} s, {d['per_case'] * 1e3:.2f} ms per case (best of {args.repeat})")
+          f"\n  {d['cases']} transcribed pages, {d['solved']} solved{failed}: "
+          f"{d['seconds']:.3f} s, {d['per_case'] * 1e3:.2f} ms per case (best of {args.repeat})")
 
-    print(f"\n2. the machine, one case at a time, compiled path (engine.compile_fast)")
-    rows = [r for r in bench_compiled(pages, consts, modes) if "error" not in r]
+    print("\n2. the machine, one case at a time, compiled path (engine.compile_fast)")
+    rows = [r for r in bench_compiled(pages, consts, modes, args.reference) if "error" not in r]
 
     print(f"\n3. the machine batched: page {args.batch_page}'s circuit, {n} T1 dial settings "
           f"within +/-{args.t1_span * 100:g} % of the design's T1, one array program "
@@ -358,6 +394,12 @@ def main(argv=None):
               f"worst reduced-table difference from the direct solve at the dial T1 "
               f"{b['direct_err'] * 100:.3f} % of the column", flush=True)
 
+    if args.scaling:
+        sizes = [int(v) for v in args.scaling.split(",") if v.strip()]
+        m = (bmodes or ["cascade"])[0]
+        print(f"\n  batch size against seconds per case ({m}, page {args.batch_page}):")
+        batch_scaling(args.batch_page, consts, m, sizes, args.t1_span)
+
     if args.groups:
         for m in bmodes or ["cascade"]:
             t0 = now()
@@ -377,9 +419,12 @@ def main(argv=None):
             continue
         eng = float(np.mean([r["engine"] for r in rr]))
         tot = float(np.mean([r["total"] for r in rr]))
+        ref = (f"; reference path (load + compile + run) "
+               f"{float(np.mean([r['reference'] for r in rr])):.3f} s"
+               if args.reference else "")
         print(f"  compiled single, {m:7s} (pages {', '.join(str(r['page']) for r in rr)}): "
               f"engine {eng:.3f} s, whole case (design + patch + compile + engine + reduce) "
-              f"{tot:.3f} s; engine / direct {eng / d['per_case']:.0f}x")
+              f"{tot:.3f} s; engine / direct {eng / d['per_case']:.0f}x{ref}")
     for b in batches:
         per = b["run"] / b["n"]
         whole = (b["design"] + b["patch"] + b["build"] + b["run"] + b["reduce"]) / b["n"]
