@@ -5,6 +5,7 @@ machine on the compiled path, one case at a time and batched (65 cases as one ar
     python benchmarks/bench_phase1.py --quick            # fewer pages, a batch of 8
     python benchmarks/bench_phase1.py --pages 38 62 --relax cascade --batch 65
     python benchmarks/bench_phase1.py --relax none --batch-relax cascade --groups
+    python benchmarks/bench_phase1.py --reference --scaling 1,16,65,130   # and more
 
 1. **direct**: ``statics.coefficients`` + ``statics.solve`` + ``statics.reduce_table`` (what
    ``tools/static_direct.py`` runs) on every transcribed page (``phase1.transcribed_pages``),
@@ -26,6 +27,10 @@ machine on the compiled path, one case at a time and batched (65 cases as one ar
    page's gains and run length follow its own scaling), the T1 dial of one page's design does.
    Default span +/-10 %: page 38's T1 pot then runs 0.75-0.92 and no lamp lights; at +/-15 %
    some cases overload and do not settle (the design's 15 % headroom), at +20 % the pot passes 1.
+
+``--reference`` also times each single case on the reference path (``compile_patch``, what
+``phase1.run_design`` uses on the ideal machine); ``--scaling`` the batch engine at several
+batch sizes.
 
 Everything is measured in one process, one after the other, on this machine's load: the ratios
 mean more than the seconds. Nothing is asserted about the times.
