@@ -15,7 +15,9 @@
   whole static combinations (all nine waves of each, drawn by a seeded generator from the
   2,187), so that it shares rest states and pre-runs as the full study does; cases per second
   and the extrapolated hours for the whole study; the per-case time split from the rows'
-  ``static_s``, ``prerun_s``, ``machine_s`` columns.
+  ``static_s``, ``prerun_s``, ``machine_s`` columns; and, from the rows' ``cpu_s``, what the
+  study would take on ``--jobs`` free cores (a loaded machine stretches the wall clock, not
+  the CPU seconds).
 
 Everything of one study is measured in one run, on this machine's load; the ratios and rates
 mean more than the seconds. No study writes outside a temporary folder.
@@ -102,9 +104,11 @@ def bench_multiplicity(combos, jobs, seed=0):
                                                                     "machine_s")}
     failed_static = sum(1 for r in rows if (r.get("error") or "").startswith("static:"))
     rate = len(pick) / wall
+    cpu = sum(float(r.get("cpu_s") or 0.0) for r in ok)
     return {"study": "multiplicity (3^9)", "sample": len(pick), "failed": rep.failed,
             "wall_s": wall, "rate": rate, "total": study.count,
             "extrapolated_s": study.count / rate, "split": split, "ok": len(ok),
+            "cpu_per_case": cpu / len(pick), "cpu_extrapolated_s": cpu / len(pick) * study.count / jobs,
             "failed_static": failed_static,
             "machine_med": statistics.median([float(r["machine_s"]) for r in ok]) if ok else 0,
             "note": f"{len(keep)} of {nblocks} static combinations x {block} waves"}
@@ -123,6 +127,10 @@ def report(r, jobs):
               + ", ".join(f"{k[:-2]} {v:.1f} s ({100 * v / tot:.0f} %)"
                           for k, v in r["split"].items())
               + f"; median machine {r['machine_med']:.2f} s per case")
+        cx = r["cpu_extrapolated_s"]
+        print(f"    CPU {r['cpu_per_case']:.2f} s per case of the sample (failed ones included): "
+              f"{r['total']} cases on {jobs} free cores ~ {cx:.0f} s = {cx / 3600:.2f} h "
+              f"({r['total'] / cx:.2f} cases/s)")
 
 
 def main(argv=None):

@@ -18,7 +18,9 @@ nine values and runs it the way the report's two phases did:
    (``dynamics.build_case_model(rest=...)``, :func:`case_model`).
 3. **Phase II on the machine**: ``phase2.design`` (scaling from the digital pre-run) and
    ``phase2.run_design`` (the compiled path; integrator ICs from the pre-run's orbit), reduced to
-   a few summary columns (:data:`COLUMNS`).
+   a few summary columns (:data:`COLUMNS`; ``static_s``, ``prerun_s``, ``machine_s`` are the
+   wall seconds of each part in this case, 0 where a cached part was reused; ``cpu_s`` the
+   process's CPU seconds for the case, which a loaded machine does not inflate).
 
 What is shared: a worker process keeps the rest state and the CaseModel of the last few
 static combinations (the seven values other than wave height and period), and the digital
@@ -80,7 +82,7 @@ STATIC_VARIABLES = ("diameter_in", "material", "current", "wind_kn", "depth_ft",
 COLUMNS = ("t1_lb", "rope_length_ft", "buoy_offset_ft", "anchor_angle_deg", "buoy_drag_lb",
            "periods", "converged", "overloads", "node1_major_ft", "node1_minor_ft",
            "top_mean_lb", "top_amplitude_lb", "bottom_amplitude_lb", "top_max_fraction",
-           "static_s", "prerun_s", "machine_s")
+           "static_s", "prerun_s", "machine_s", "cpu_s")
 
 #: The basic current of each level, and the Table 1 profile whose fitted buoy-drag ratio it
 #: takes at a 20-kn wind (profile 2: basic B; profile 3: basic A).
@@ -357,6 +359,7 @@ def run_case(values, heights=None):
     ``heights``: the wave heights whose pre-runs are made together (default: this case's)."""
     from . import phase2
     t0 = time.perf_counter()
+    c0 = time.process_time()
     (entry, err), _ = _STATIC.get_or(static_key(values), lambda: _static_entry(values))
     if err:
         raise MultiplicityError(err)
@@ -391,7 +394,7 @@ def run_case(values, heights=None):
             "bottom_amplitude_lb": round(tens["bottom"]["amplitude_lb"], 1),
             "top_max_fraction": round(tens["top"]["max_lb"] / rp.strength_lb, 4),
             "static_s": round(t1 - t0, 3), "prerun_s": round(t2 - t1, 3),
-            "machine_s": round(t3 - t2, 3)}
+            "machine_s": round(t3 - t2, 3), "cpu_s": round(time.process_time() - c0, 3)}
 
 
 class MultiplicityCase:
