@@ -203,11 +203,19 @@ def test_machine_override_replaces_the_file_machine():
 
 
 def test_nothing_fits_means_no_suggestion():
-    patch = load_patch_text(integrator_patch(81), file="huge.yaml")
+    # the largest machine file (pace-231r-x5, the scaling study's) has 200 integrators
+    patch = load_patch_text(integrator_patch(201), file="huge.yaml")
     with pytest.raises(MachineError) as exc:
         check_machine(patch)
     assert "--machine" not in exc.value.one_line()
-    assert "uses 81 integrators, the pace-231r has 40" in exc.value.one_line()
+    assert "uses 201 integrators, the pace-231r has 40" in exc.value.one_line()
+
+
+def test_the_next_machine_that_fits_is_suggested():
+    patch = load_patch_text(integrator_patch(81), file="huge.yaml")
+    with pytest.raises(MachineError) as exc:
+        check_machine(patch)
+    assert exc.value.one_line().endswith("use --machine pace-231r-x5")
 
 
 def test_too_many_strip_charts():
