@@ -20,7 +20,7 @@ segments, the nodes. Four runs of the same design, the same seed:
   excitation: the report's "one of the noisiest" records; at the profile's own estimate the
   noise is too small to see on a tension channel, docs/realism.md).
 
-Each is run ``--settle`` wave periods from the pre-run ICs, then ``--show`` periods are recorded
+Each is run ``--settle`` wave periods (20) from the pre-run ICs, then ``--show`` periods are recorded
 at ``--samples`` per period. The strip chart (``figure9_noisy_stripchart.png``) shows the
 tensions at the top, middle and bottom segment (the report's T1 ... T10 channels, 20 mm wide)
 of the noisiest record, with the midline a reader would draw: the middle of the densest portion
@@ -30,8 +30,8 @@ of the trace, here a running median over ``--window`` of a period (1/32). The ta
 the amplitude and mean read from the midline, and the errors of that reading against the
 clean and the ideal records.
 
-    python tools/figure9.py --out docs/figures                  # Case A, 15 ft / 16 s
-    python tools/figure9.py --case C --height 15 --period 8 --segments 4 --out /tmp/f9
+    python tools/figure9.py --out docs/figures                  # Case C, 15 ft / 8 s
+    python tools/figure9.py --case A --height 15 --period 16 --segments 10 --out /tmp/f9A
 """
 from __future__ import annotations
 
@@ -137,8 +137,8 @@ def table(records, samples, window):
     return rows
 
 
-def figure9(case="A", height=15.0, period=16.0, segments=10, profile="pace-231r", seed=1965,
-            worst=20.0, settle=6, show=3, samples=512, window=1 / 32, records=None):
+def figure9(case="C", height=15.0, period=8.0, segments=4, profile="pace-231r", seed=1965,
+            worst=20.0, settle=20, show=3, samples=512, window=1 / 32, records=None):
     """The four records (``records``: a subset of ideal, clean, profile, noisiest) and the
     table; -> (design, {name: Record}, rows)."""
     prof = rl.load_profile(profile)
@@ -185,11 +185,12 @@ def plot(dsg, recs, samples, window, path, name="noisiest", note=""):
         ax.set_ylabel(f"T{seg[pos]} (lb)\n{pos}", fontsize=8)
         ax.tick_params(labelsize=7)
     axes = np.atleast_1d(axes)
-    axes[0].legend(loc="upper right", fontsize=7, framealpha=0.8)
+    axes[0].legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7,
+                   frameon=False)
     axes[-1].set_xlabel("problem time (s)", fontsize=8)
     fig.suptitle(f"TR65-79 Figure 9 (qualitative): tensions on the strip chart, Case "
                  f"{getattr(dsg, 'case_name', '')} {dsg.height:g} ft / {dsg.period:g} s, "
-                 f"{dsg.N} segments, {name} record: {note}", fontsize=8)
+                 f"{dsg.N} segments\n{name} record: {note}", fontsize=8)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=150, facecolor=fig.get_facecolor())
@@ -198,15 +199,17 @@ def plot(dsg, recs, samples, window, path, name="noisiest", note=""):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--case", default="A")
+    ap.add_argument("--case", default="C")
     ap.add_argument("--height", type=float, default=15.0)
-    ap.add_argument("--period", type=float, default=16.0)
-    ap.add_argument("--segments", type=int, default=10)
+    ap.add_argument("--period", type=float, default=8.0)
+    ap.add_argument("--segments", type=int, default=4)
     ap.add_argument("--profile", default="pace-231r")
     ap.add_argument("--seed", type=int, default=1965)
     ap.add_argument("--worst", type=float, default=20.0,
                     help="the noisiest record's wiper noise, in multiples of the profile's")
-    ap.add_argument("--settle", type=int, default=6, help="wave periods run before the record")
+    ap.add_argument("--settle", type=int, default=20,
+                    help="wave periods run before the record (Case C under pace-231r: ~20 to "
+                         "the steady state)")
     ap.add_argument("--show", type=int, default=3, help="wave periods recorded")
     ap.add_argument("--samples", type=int, default=512, help="record samples per wave period")
     ap.add_argument("--window", type=float, default=1 / 32,
