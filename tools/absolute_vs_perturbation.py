@@ -95,7 +95,7 @@ def markdown(results, rest, profile, case):
     w("Scales: perturbation patch (a) s_d = "
       f"{s2.s_d:g} V/ft on the node displacements; absolute patch (b) s_X = {sa.s_X:g} V/ft "
       f"(depth), s_Y = {sa.s_Y:g} V/ft (offset), s_D = {sa.s_D:g} V/ft (segment lengths), "
-      f"s_T = {sa.s_T:g} V/lb (tensions). A 1-ft motion is {1000 * s2.s_d:g} mV in (a), "
+      f"s_T = {sa.s_T:g} V/lb (tensions). A 1-ft motion is {s2.s_d:g} V in (a), "
       f"{1000 * sa.s_X:g} mV (depth) and {1000 * sa.s_Y:g} mV (offset) in (b).\n\n")
     for (H, T), comps in results.items():
         seeds = [c.seed for c in comps]
@@ -230,10 +230,11 @@ def breakdown(case, H, T, profile, seed, periods, effects=BREAKDOWN):
     return out
 
 
-def breakdown_markdown(rows, H, T, seed):
+def breakdown_markdown(rows, H, T, seed, periods):
     out = io.StringIO()
     w = out.write
-    w(f"## Each effect alone, {H:g} ft / {T:g} s, seed {seed}: largest |error| over nodes / segments\n\n")
+    w(f"## Each effect alone, {H:g} ft / {T:g} s, seed {seed}, {periods} periods: largest |error| "
+      f"over nodes / segments\n\n")
     w("| effect | (a) major | (b) major | (a) minor | (b) minor | (a) T amplitude | (b) T amplitude "
       "| (a) T read | (b) T read | (a) mean T (lb) | (b) mean T (lb) | lamps (a) / (b) |\n")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|\n")
@@ -283,7 +284,7 @@ def main(argv=None):
         except AnalogsimError as err:
             print(f"absolute_vs_perturbation: error: {err.one_line()}", file=sys.stderr)
             return 2
-        text = breakdown_markdown(bd, H, T, seeds[0])
+        text = breakdown_markdown(bd, H, T, seeds[0], args.periods)
         with atomic_write(out / f"{NAME}_breakdown.md") as fh:
             fh.write(text)
         print(text)
