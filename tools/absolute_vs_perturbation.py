@@ -261,7 +261,7 @@ def main(argv=None):
     ap.add_argument("--case", default="C", help="a 4-segment case (C, D, E, F, K, L)")
     ap.add_argument("--waves", default="15:8,5:8", help="H:T pairs, ft:s")
     ap.add_argument("--profile", default="pace-231r")
-    ap.add_argument("--seeds", default="1965", help="comma-separated realism seeds")
+    ap.add_argument("--seeds", default="1965,1,2", help="comma-separated realism seeds")
     ap.add_argument("--periods", type=int, default=8, help="wave periods of OPERATE per run")
     ap.add_argument("--out", default="docs/figures")
     ap.add_argument("--breakdown", action="store_true",
