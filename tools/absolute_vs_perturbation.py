@@ -33,7 +33,6 @@ import numpy as np  # noqa: E402
 
 from analogsim.errors import AnalogsimError  # noqa: E402
 from analogsim.mooring import absolute as ab  # noqa: E402
-from analogsim.mooring import dynamics as dyn  # noqa: E402
 from analogsim.recorders import atomic_write, save_figure  # noqa: E402
 
 NAME = "absolute_vs_perturbation"
@@ -136,7 +135,6 @@ def markdown(results, rest, profile, case):
     return out.getvalue()
 
 
-QUANTS = ("major", "minor", "T")
 
 
 def figure(results, path, profile):
