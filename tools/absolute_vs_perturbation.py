@@ -41,14 +41,15 @@ COLUMNS = ("height_ft", "period_s", "seed", "what", "unit", "reference", "pertur
            "absolute_err_pct")
 
 
-def run_all(case, waves, profile, seeds, periods, segments=4, progress=True):
+def run_all(case, waves, profile, seeds, periods, segments=4, progress=True, trim=False):
     """{(H, T): [Comparison per seed]} and the rest checks (ideal and profile)."""
     out = {}
     for H, T in waves:
         out[(H, T)] = []
         for seed in seeds:
             t0 = time.perf_counter()
-            c = ab.compare(case, H, T, segments, profile=profile, seed=seed, periods=periods)
+            c = ab.compare(case, H, T, segments, profile=profile, seed=seed, periods=periods,
+                           trim=trim)
             out[(H, T)].append(c)
             if progress:
                 print(f"  {case} {H:g} ft / {T:g} s, seed {seed}: {time.perf_counter() - t0:.0f} s "
@@ -265,6 +266,9 @@ def main(argv=None):
     ap.add_argument("--breakdown", action="store_true",
                     help="also each effect alone, at the first wave and seed (slow: ~14 runs)")
     ap.add_argument("--only-breakdown", action="store_true", help="the breakdown alone")
+    ap.add_argument("--trim", action="store_true",
+                    help="balance each machine patch with the wave off first (ab.trim_constants); "
+                         "outputs named absolute_vs_perturbation_trimmed.*")
     args = ap.parse_args(argv)
     try:
         waves = parse_waves(args.waves)
@@ -289,17 +293,23 @@ def main(argv=None):
         if args.only_breakdown:
             return 0
     try:
-        results, rest = run_all(args.case.upper(), waves, args.profile, seeds, args.periods)
+        results, rest = run_all(args.case.upper(), waves, args.profile, seeds, args.periods,
+                                trim=args.trim)
     except AnalogsimError as err:
         print(f"absolute_vs_perturbation: error: {err.one_line()}", file=sys.stderr)
         return 2
-    write_csv(table_rows(results), out / f"{NAME}.csv")
+    name = NAME + ("_trimmed" if args.trim else "")
+    write_csv(table_rows(results), out / f"{name}.csv")
     md = markdown(results, rest, args.profile, args.case.upper())
-    with atomic_write(out / f"{NAME}.md") as fh:
+    if args.trim:
+        md = md.replace("\n\n", "\n\nBoth machine patches balanced with the wave off before each run "
+                        "(`absolute.trim_constants`: the constant pots into the acceleration summers "
+                        "trimmed until these read zero at rest). The rest check below is untrimmed.\n\n", 1)
+    with atomic_write(out / f"{name}.md") as fh:
         fh.write(md)
-    figure(results, out / f"{NAME}.png", args.profile)
+    figure(results, out / f"{name}.png", args.profile)
     print(md)
-    print(f"wrote {out / NAME}.png, .csv, .md")
+    print(f"wrote {out / name}.png, .csv, .md")
     return 0
 
 

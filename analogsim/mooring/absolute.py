@@ -559,11 +559,19 @@ def load_patch(d: AbsDesign, text=None):
 # ----------------------------------------------------------------------------------------------
 # Running (ideal or realistic), period by period
 # ----------------------------------------------------------------------------------------------
-def run_periods(patch, period_machine, step, periods, *, profile=None, seed=None):
+def _set_pots(patch, settings):
+    for name, value in (settings or {}).items():
+        comp = patch.components[name]
+        comp.params["setting"] = value
+        comp.setting = value
+
+
+def run_periods(patch, period_machine, step, periods, *, profile=None, seed=None, settings=None):
     """RESET, then OPERATE ``periods`` wave periods on the compiled path; with ``profile`` the
     patch runs on the machine as it really was (``analogsim.realism``: apply, then the servos
-    settle in RESET; the step is cut to h wn <= SERVO_HW).  Returns (result, seconds, realism
-    info or None)."""
+    settle in RESET; the step is cut to h wn <= SERVO_HW).  ``settings``: pot settings
+    {name: value} put on the (realistic) patch before compiling (a trim, ``trim_constants``).
+    Returns (result, seconds, realism info or None)."""
     from ..engine import compile_fast
     info = None
     if profile is not None:
@@ -574,6 +582,7 @@ def run_periods(patch, period_machine, step, periods, *, profile=None, seed=None
                   if getattr(c, "shaft", None) is not None), default=0.0)
         if wn > 0 and step * wn > SERVO_HW:
             step = step / math.ceil(step * wn / SERVO_HW)
+    _set_pots(patch, settings)
     t0 = time.perf_counter()
     prog = compile_fast(patch)
     # the scalar compiled program throughout (the engine's matrix form, engine/vector.py, is
@@ -632,6 +641,63 @@ def p2_reduce(d2: p2.Design, result, periods=0) -> dyn.PeriodicRun:
     return p2.reduce_result(d2, result, periods)
 
 
+def trim_constants(patch, trims, *, profile, seed, samples=500, span=10.0, iterations=6):
+    """Balance the circuit with the wave off, as an operator would before a run: in RESET (the
+    rest state, no motion) each acceleration summer should read zero; the constant pot feeding
+    it is trimmed until the reading, averaged over ``samples`` instants of ``span`` machine
+    seconds (the resolvers' noise), is zero.  ``patch`` is the no-wave patch; ``trims`` maps
+    pot name -> acceleration amplifier.  Returns {pot: setting} (the dial keeps its digits)."""
+    from .. import realism
+    from ..engine import compile_fast
+    from ..realism import settle
+    real = realism.apply(patch, profile, seed=seed)
+    prog = compile_fast(real)
+    prog.use_vector = False
+    settle(prog.program)
+    ts = np.linspace(0.0, span, samples)
+    slots = {pot: prog.slot_index[f"{amp}.out"] if f"{amp}.out" in prog.slot_index
+             else prog.slot_names.index(f"{amp}.out") for pot, amp in trims.items()}
+
+    def readings():
+        prog._build()
+        x = prog.reset(0.0)
+        vals = np.array([prog.evaluate(t, x) for t in ts]).mean(0)
+        return {pot: float(vals[i]) for pot, i in slots.items()}
+
+    base = {pot: float(real.components[pot].setting) for pot in trims}
+    cur = dict(base)
+    r0 = readings()
+    d = 1e-3
+    _set_pots(real, {pot: v + d for pot, v in cur.items()})
+    r1 = readings()
+    slope = {pot: (r1[pot] - r0[pot]) / d for pot in trims}
+    _set_pots(real, cur)
+    r = r0
+    for _ in range(iterations):
+        prev, rprev = dict(cur), dict(r)
+        for pot in trims:
+            if abs(slope[pot]) > 1e-12:
+                cur[pot] = min(max(cur[pot] - r[pot] / slope[pot], 0.0), 1.0)
+        _set_pots(real, cur)
+        r = readings()
+        for pot in trims:          # secant: the slope from the last two readings
+            if abs(cur[pot] - prev[pot]) > 5e-4 and abs(r[pot] - rprev[pot]) > 1e-9:
+                slope[pot] = (r[pot] - rprev[pot]) / (cur[pot] - prev[pot])
+    return {pot: round(v, p2.POT_DIGITS + 1) for pot, v in cur.items()}, r0, r
+
+
+def trims_perturbation(d2: p2.Design) -> dict:
+    """phase2: the rest-drag pots (qy0, qx0) into Qy, Qx; nulled at Ay, Ax."""
+    return {**{f"P{100 * n + 17:04d}": f"A{10 * n:03d}" for n in range(1, d2.N)},
+            **{f"P{100 * n + 20:04d}": f"A{10 * n + 1:03d}" for n in range(1, d2.N)}}
+
+
+def trims_absolute(d: AbsDesign) -> dict:
+    """absolute: the rest-balance and weight pots (cy, cx) into Ay, Ax."""
+    return {**{f"P{100 * n + 7:04d}": f"A{20 * n:03d}" for n in range(1, d.N)},
+            **{f"P{100 * n + 8:04d}": f"A{20 * n + 1:03d}" for n in range(1, d.N)}}
+
+
 @dataclass
 class Comparison:
     """One wave: the reference and the two machine runs, each reduced to per-node motions and
@@ -670,10 +736,11 @@ def tension_means(run: dyn.PeriodicRun):
 
 
 def compare(case="C", height=15.0, period=8.0, segments=4, *, profile="pace-231r", seed=1965,
-            periods=6, steps_per_period=None) -> Comparison:
+            periods=6, steps_per_period=None, trim=False) -> Comparison:
     """(a) the phase2 perturbation patch and (b) the absolute patch, both on ``profile`` with
     the same seed, from the pre-run's orbit for ``periods`` wave periods; (c) the direct model's
-    periodic solution (``dynamics.run_periodic`` of the same CaseModel)."""
+    periodic solution (``dynamics.run_periodic`` of the same CaseModel).  ``trim``: each
+    machine patch is first balanced with the wave off (``trim_constants``)."""
     d2 = p2.design(case, height, period, segments, ic="prerun")
     if steps_per_period:
         d2.steps_per_period = int(steps_per_period)
@@ -681,10 +748,20 @@ def compare(case="C", height=15.0, period=8.0, segments=4, *, profile="pace-231r
                 steps_per_period=steps_per_period or STEPS_PER_PERIOD)
     ref = p2.direct_run(d2)
     prof = None if profile in (None, "ideal") else profile
+    set_a = set_b = None
+    if trim and prof is not None:
+        z2 = p2.design(case, 0.0, period, segments, design_height=height, ic="rest")
+        set_a = trim_constants(p2.load_design_patch(z2, p2.patch_text(z2, periods=1)),
+                               trims_perturbation(z2), profile=prof, seed=seed)[0]
+        za = design(case, 0.0, period, segments, design_height=height, ic="rest")
+        set_b = trim_constants(load_patch(za, patch_text(za, periods=1)), trims_absolute(za),
+                               profile=prof, seed=seed)[0]
     pa = p2.load_design_patch(d2, p2.patch_text(d2, periods=periods))
-    ra, ta, _ = run_periods(pa, d2.machine_period, d2.step, periods, profile=prof, seed=seed)
+    ra, ta, _ = run_periods(pa, d2.machine_period, d2.step, periods, profile=prof, seed=seed,
+                            settings=set_a)
     pb = load_patch(da, patch_text(da, periods=periods))
-    rb, tb, _ = run_periods(pb, da.machine_period, da.step, periods, profile=prof, seed=seed)
+    rb, tb, _ = run_periods(pb, da.machine_period, da.step, periods, profile=prof, seed=seed,
+                            settings=set_b)
     return Comparison(case=d2.case, height=float(height), period=float(period),
                       profile=profile or "ideal", seed=int(seed), reference=ref,
                       perturbation=p2_reduce(d2, ra, periods), absolute=reduce_result(da, rb, periods),

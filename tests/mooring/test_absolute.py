@@ -106,3 +106,17 @@ def test_scales_put_motions_at_millivolts(H):
     assert 0.3 * ab.V_REF < sc.s_X * d.X.max() < ab.V_REF
     assert sc.s_X <= 0.02 and sc.s_Y <= 0.05
     assert 0.3 * ab.V_REF < sc.s_T * d.cm.rest.T[1] < ab.V_REF
+
+
+def test_trim_balances_the_circuit_at_rest():
+    """The no-wave balance an operator makes before a run: on pace-231r the perturbation
+    patch's acceleration summers read volts at rest (the squarers' chords, the ungrounded
+    constant pots); trimming the rest-drag pots nulls them."""
+    from analogsim.mooring import phase2 as p2
+    z2 = p2.design("C", 0.0, 8, 4, design_height=15, ic="rest")
+    settings, before, after = ab.trim_constants(
+        p2.load_design_patch(z2, p2.patch_text(z2, periods=1)), ab.trims_perturbation(z2),
+        profile="pace-231r", seed=1965, samples=50, span=1.0)
+    assert max(abs(v) for v in before.values()) > 1.0
+    assert max(abs(v) for v in after.values()) < 0.3
+    assert all(0.0 <= v <= 1.0 for v in settings.values())
