@@ -1355,13 +1355,14 @@ def load_design_patch(dsg, file="<phase1>"):
     return load_patch_text(patch_text(dsg), file=file)
 
 
-def run_design(dsg, *, file="<phase1>", patch=None, realism=None, seed=None):
+def run_design(dsg, *, file="<phase1>", patch=None, realism=None, seed=None, fast=True):
     """IC, OPERATE for the planned duration, HOLD; read the typewriter; reduce.
 
     ``realism`` (a profile name, path or Profile; None or "ideal": the ideal machine) runs the
     circuit on the machine as it really was (``analogsim.realism``, seeded by ``seed``), on the
-    compiled path, with the step cut so that RK4 follows the servos (``servo_step``)."""
-    from ..engine import compile_patch
+    compiled path, with the step cut so that RK4 follows the servos (``servo_step``).
+    ``fast=False`` runs the ideal machine on the reference (component-by-component) path."""
+    from ..engine import compile_fast, compile_patch
     text = patch_text(dsg)
     if patch is None:
         from ..patch import load_patch_text
@@ -1373,7 +1374,7 @@ def run_design(dsg, *, file="<phase1>", patch=None, realism=None, seed=None):
         patch = rl.apply(patch, realism, seed=seed)
         result = rl.compile(patch).run(step=rl.servo_step(patch, dsg.step))
     else:
-        result = compile_patch(patch).run()
+        result = (compile_fast(patch) if fast else compile_patch(patch)).run()
     secs = time.perf_counter() - t0
     conv, resid = equilibrium_check(dsg, result)
     page = typewriter_page(dsg, result)
