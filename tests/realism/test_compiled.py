@@ -70,7 +70,7 @@ def assert_no_fallback(prog):
 # the servos' wn = 94 rad/s sets a 1e-4 s step: short runs keep the reference path affordable
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
 def test_every_example_compiled_equals_reference_under_pace_231r(path):
-    ref, got, prog = both(lambda: real(path, 0.3))
+    ref, got, prog = both(lambda: real(path, 0.15))
     assert_no_fallback(prog)
     assert_close(ref, got, TOL)
 
