@@ -343,12 +343,51 @@ def _static_entry(values):
         return None, msg
 
 
+def linear_start(cm, height, period, iters=4):
+    """A start for the pre-run's shooting: the steady harmonic response of the linearised model
+    at t = 0 (state order of ``dynamics.rhs``). The tension forces are linear (eqs 72-74); the
+    drag D = k |V| V is replaced by the gain g = 2 sqrt(V0^2 + (4 b / 3 pi)^2) about the rest
+    velocity V0 (2 |V0| for small motions, the describing function 8 b / 3 pi without current),
+    iterated on the amplitudes b. No mean drift: only a start (Newton then converges as from
+    rest), typically one shooting period fewer."""
+    f = dyn._fast_ops(cm)
+    M = cm.M
+    w = 2 * math.pi / float(period)
+    L = f["L"]
+    lint = L[:, np.r_[1:M + 1, M + 2:2 * M + 2]]
+    ex = cm.excitation
+    # the buoy: y'_0 = sense (H/8) sin wt = Re(-i sense H/8 e^{iwt}), x'_0 = Re(-(H/2) e^{iwt})
+    rhs = L[:, 0] * (-1j * ex.sense * height / (2 * ex.ratio)) + L[:, M + 1] * (-height / 2)
+    perm = np.zeros((2 * M, 2 * M))
+    perm[np.arange(M), M + np.arange(M)] = 1.0          # [y; x] velocities -> [x.; y.]
+    perm[M + np.arange(M), np.arange(M)] = 1.0
+    rp = f["R"] @ perm
+    v0 = -f["V0"][:, 0]
+    knt = f["kNT"][:, 0]
+    b = np.zeros(2 * M)
+    for _ in range(iters):
+        g = 2.0 * np.sqrt(v0 ** 2 + (4.0 * b / (3.0 * math.pi)) ** 2)
+        damp = (f["MRq"] * (knt * g)[None, :]) @ rp       # Minv Rq diag(k g) R: drag gain
+        q = np.linalg.solve(-w * w * np.eye(2 * M) - lint - 1j * w * damp, rhs)
+        b = np.abs(rp @ (1j * w * q))
+    qd = 1j * w * q
+    return np.concatenate([q[M:].real, q[:M].real, qd[M:].real, qd[:M].real])
+
+
 def _prerun_entry(cm, period, heights):
-    """Peaks (``phase2.prerun_peaks``) at every height of the study, one batch run."""
+    """Peaks (``phase2.prerun_peaks``) at every height of the study, one batch run, started
+    from the linearised response (:func:`linear_start`)."""
     from . import phase2
     hs = np.array(sorted({float(h) for h in heights}))
     cmb = cm.with_excitation(height=hs, period=float(period), ramp_periods=0.0)
-    run = dyn.run_periodic(cmb)
+    try:
+        z0 = np.stack([linear_start(cm.with_excitation(height=float(h), period=float(period)),
+                                    float(h), float(period)) for h in hs], 1)
+        if not np.all(np.isfinite(z0)):
+            z0 = None
+    except np.linalg.LinAlgError:
+        z0 = None
+    run = dyn.run_periodic(cmb, state0=z0)
     return {float(h): phase2.prerun_peaks(cm.with_excitation(height=float(h), period=float(period)),
                                           run=run, b=i)
             for i, h in enumerate(hs)}
