@@ -76,7 +76,12 @@ class LineList(list):
         self.item_lines = {}
 
 
-class _LineLoader(yaml.SafeLoader):
+#: libyaml's parser where PyYAML has it (8x faster on the generated mooring patches), else
+#: the pure-Python one; the constructors below are the same Python code on both
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _LineLoader(_BaseLoader):
     """SafeLoader recording lines; refuses duplicate and non-text keys; reads 1e3 as a float."""
 
     error_cls = PatchError
