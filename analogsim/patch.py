@@ -320,6 +320,19 @@ _BINOPS = {
 }
 
 
+@functools.lru_cache(maxsize=4096)
+def _parse_expression(src):
+    """The syntax tree of an expression (a template repeats the same few per copy)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "invalid decimal literal" and the like
+            return ast.parse(src, mode="eval")
+    except SyntaxError as exc:
+        raise ExprError(f"not an expression: {exc.msg}") from None
+    except (ValueError, RecursionError, MemoryError):
+        raise ExprError("not an expression") from None
+
+
 def evaluate_expression(text, lookup=None):
     """Value of an arithmetic expression (leading ``=`` optional).
 
@@ -339,14 +352,7 @@ def evaluate_expression(text, lookup=None):
     if lookup is None:
         lookup = {}
     get = lookup.__getitem__ if not callable(lookup) else lookup
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # "invalid decimal literal" and the like
-            tree = ast.parse(src, mode="eval")
-    except SyntaxError as exc:
-        raise ExprError(f"not an expression: {exc.msg}") from None
-    except (ValueError, RecursionError, MemoryError):
-        raise ExprError("not an expression") from None
+    tree = _parse_expression(src)
 
     def name_value(name):
         if name in CONSTANTS:
@@ -443,15 +449,27 @@ def is_expression(value):
 _FORMAT_SPEC_RE = re.compile(r"^[<>=^]?[+\- ]?#?0?\d{0,2}[,_]?(?:\.\d{1,2})?[bdeEfFgGoxX%]?$")
 
 
+_BRACE = re.compile(r"[{}]")
+
+
 def substitute(text, lookup):
     """Replace ``{expr}`` and ``{expr:spec}`` in a template string (``{{``/``}}`` are braces).
 
     ``spec`` is a short numeric format such as ``03d`` or ``.2f``. A whole-number value is
     written without a decimal point.
     """
+    if "{" not in text and "}" not in text:
+        return text
     out = []
     i, n = 0, len(text)
     while i < n:
+        k = _BRACE.search(text, i)
+        if k is None:
+            out.append(text[i:])
+            break
+        if k.start() > i:
+            out.append(text[i:k.start()])
+            i = k.start()
         ch = text[i]
         if ch == "{":
             if text.startswith("{{", i):
@@ -474,9 +492,6 @@ def substitute(text, lookup):
                 i += 2
                 continue
             raise ExprError(f"unmatched '}}' in {text!r}")
-        else:
-            out.append(ch)
-            i += 1
     return "".join(out)
 
 
