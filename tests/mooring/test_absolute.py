@@ -4,8 +4,8 @@
 * with no wave the nodes stay at the rest state (the rest state is an equilibrium of the circuit);
 * on the pace-231r profile its motions and tensions are worse than the perturbation patch's.
 
-Case C (steel, 4 segments), 8-s waves; each run starts on the pre-run's orbit.  About 30 s on
-one unloaded core, most of it the realistic run of the absolute patch.
+Case C (steel, 4 segments), 8-s waves; each run starts on the pre-run's orbit.  About 40 s (26 s of CPU),
+most of it the realistic run of the absolute patch.
 """
 from __future__ import annotations
 
