@@ -108,7 +108,8 @@ def bench_multiplicity(combos, jobs, seed=0):
     return {"study": "multiplicity (3^9)", "sample": len(pick), "failed": rep.failed,
             "wall_s": wall, "rate": rate, "total": study.count,
             "extrapolated_s": study.count / rate, "split": split, "ok": len(ok),
-            "cpu_per_case": cpu / len(pick), "cpu_extrapolated_s": cpu / len(pick) * study.count / jobs,
+            "cpu_per_case": cpu / len(pick),
+            "cpu_extrapolated_s": cpu / len(pick) * study.count / jobs,
             "failed_static": failed_static,
             "machine_med": statistics.median([float(r["machine_s"]) for r in ok]) if ok else 0,
             "note": f"{len(keep)} of {nblocks} static combinations x {block} waves"}
@@ -150,7 +151,8 @@ def main(argv=None):
         {"static": 6, "dynamic": 12, "multiplicity": 6}
     if args.sample:
         sizes = {k: args.sample for k in sizes}
-    print(f"bench_studies: --jobs {args.jobs}; samples {', '.join(f'{k} {sizes[k]}' for k in which)}")
+    samples = ", ".join(f"{k} {sizes[k]}" for k in which)
+    print(f"bench_studies: --jobs {args.jobs}; samples {samples}")
     for name in which:
         if name == "static":
             r = bench_static(sizes["static"], args.jobs, args.relax)

@@ -45,9 +45,10 @@ from . import dynamics as dyn
 from . import statics
 from .rest_state import RestState
 
-__all__ = ["VARIABLES", "DEFAULTS", "COLUMNS", "MultiplicityError", "Rope", "rope", "check_value",
-           "static_coefficients", "solve_static", "rest_from_solution", "case_model",
-           "run_case", "MultiplicityCase", "static_key"]
+__all__ = ["VARIABLES", "DEFAULTS", "COLUMNS", "MultiplicityError", "Rope", "rope", "check_name",
+           "check_value", "case_values", "static_coefficients", "solve_static",
+           "rest_from_solution", "case_model", "linear_start", "run_case", "MultiplicityCase",
+           "static_key", "study_case_function"]
 
 
 class MultiplicityError(AnalogsimError):
