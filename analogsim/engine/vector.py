@@ -206,13 +206,20 @@ class VectorPath:
         owner = {zslot[int(s)]: b for b in nl_blocks for s in b.out_slots}
         level = {}
 
-        def lev(b):
-            if id(b) not in level:
-                level[id(b)] = 1 + max((lev(owner[k]) for k in dep[id(b)]), default=-1)
-            return level[id(b)]
-
-        for b in nl_blocks:
-            lev(b)
+        # the level of a nonlinear block: one more than the deepest it reads. A cycle can only
+        # come from a component whose declared feedthrough leaves out a port its output reads
+        # at once (so the compiler saw no loop): not taken in matrix form
+        import networkx as nx
+        g = nx.DiGraph()
+        g.add_nodes_from(id(b) for b in nl_blocks)
+        g.add_edges_from((id(owner[k]), id(b)) for b in nl_blocks for k in dep[id(b)])
+        if not nx.is_directed_acyclic_graph(g):
+            cyc = {u for u, _ in nx.find_cycle(g)}
+            names = sorted(b.name for b in nl_blocks if id(b) in cyc)
+            self.why = f"nonlinear components read each other at once ({', '.join(names)})"
+            return None
+        for v in nx.topological_sort(g):
+            level[v] = 1 + max((level[u] for u in g.predecessors(v)), default=-1)
         nlev = 1 + max(level.values(), default=-1)
         self.levels = []
         src = []
