@@ -7,8 +7,9 @@ the report 1.2 % (ideal 1.35 %; the bar, tests/mooring/test_phase2_machine.py: 1
 node against the direct model 0.7 %; tension amplitudes within 0.1 % of the ideal machine's,
 the mean tensions 2.8-5 % higher (the squarer segments' rectified drag); lamps lit on the node
 integrators I06 and I10 (the same offset) and on SC1 (the 100-V ellipse plus its static error and
-wiper noise). The tolerances leave room for the engine's rounding to move: 3 % for the median,
-2 % for the worst node, 1 % for the amplitudes, 1-8 % for the mean shift.
+wiper noise). The tolerances cover seeds 1 and 2 as well (median 0.6, 1.2 %; worst node 2.1,
+3.2 %; amplitudes within 1.4 %; means 2.7-5.2 % high; the same lamps): 3 % for the median, 4 %
+for the worst node, 2 % for the amplitudes, 1-8 % for the mean shift.
 """
 import sys
 from pathlib import Path
@@ -36,7 +37,7 @@ def test_case_c_under_pace_231r_within_the_bar(runs):
     med, dmin = _vs_report(real, "C", 15.0, 8.0)
     assert med < 0.03                     # the bar is 10 %
     rel = _rel_major(real, p2.direct_run(real.design))
-    assert rel.max() < 0.02
+    assert rel.max() < 0.04
 
 
 def test_case_c_under_pace_231r_tensions_offset_and_lamps(runs):
@@ -44,7 +45,7 @@ def test_case_c_under_pace_231r_tensions_offset_and_lamps(runs):
     ti = {r["where"]: r for r in ideal.tensions}
     for r in real.tensions:
         i = ti[r["where"]]
-        assert abs(r["amplitude_lb"] / i["amplitude_lb"] - 1) < 0.01
+        assert abs(r["amplitude_lb"] / i["amplitude_lb"] - 1) < 0.02
         assert 0.01 < r["mean_lb"] / i["mean_lb"] - 1 < 0.08
     lamps = {o.component for o in real.overloads}
     assert {"I06", "I10"} <= lamps
