@@ -88,6 +88,8 @@ class _RealSumming(_Recovery):
 
     def _setup_fx(self):
         self._setup_recovery()
+        # affine (engine/vector.py) unless the recovery state's rate, which is not, is there
+        self.affine = not self.fx_recovery
         self.nstates = 1 if self.fx_recovery else 0
         self.mode_controlled = False
         self.state_limits = ()
@@ -219,6 +221,7 @@ class RealIntegrator(_Recovery, Integrator):
         super()._setup()
         self._setup_recovery()
         self.nstates = 2 if self.fx_recovery else 1
+        self.affine = not self.fx_recovery  # the drift is a constant term: still affine
         # only the capacitor (state 0) limits at the swing; w is an offset, unlimited
         self.state_limits = ((-self.machine.v_ref, self.machine.v_ref),)
         self.state_outputs = ("out",)

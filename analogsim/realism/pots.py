@@ -52,6 +52,8 @@ class RealPot(Potentiometer):
     ``pot_set`` (each None when off). ``setting`` is the wanted coefficient; ``dial`` is what
     the dial is set to; ``ratio()`` is the loaded out/in."""
 
+    affine = True  # out = k (low + a (in - low)): the engine may fold it into its matrices
+
     def __init__(self, name, params=None, machine=None, file=None, *, loading=None,
                  resolution=None, pot_set=False, extra_load=0.0):
         self.fx_loading = loading  # {"resistance_ohm", "gain1_input_ohm", ...} or None

@@ -205,3 +205,19 @@ def test_servo_shaft_starts_settled_on_the_compiled_path():
     assert r.signal("SM1.out1")[0] == pytest.approx(r.signal("A02")[0] * r.signal("A01")[0]
                                                     / V_REF, rel=1e-2, abs=1e-3)
     assert prog.final_state is not None
+
+
+@pytest.mark.parametrize("path", MOORING[:2], ids=lambda p: p.stem)
+def test_static_effects_keep_the_matrix_form(path):
+    # pots, offsets and drift are affine: the engine's matrix form (engine/vector.py) still takes
+    # the patch; servo dynamics and overload recovery are not, and hand it to the scalar program
+    prof = realism.load_profile("pace-231r").only("pot_loading", "pot_set", "pot_resolution",
+                                                  "amplifier_offset", "integrator_drift")
+    ref, got, prog = both(lambda: real(path, 1.0, profile=prof))
+    if not hasattr(prog, "vector"):
+        pytest.skip("engine without the matrix form")
+    assert prog.vector() is not None, prog.vector_why
+    assert_no_fallback(prog)
+    assert_close(ref, got, TOL_MOORING)
+    full = realism.compile(real(path, 0.1))
+    assert full.vector() is None
