@@ -56,3 +56,8 @@ OVERLOAD_FRACTION = 1.0
 #: least this many affine components (summers, pots, integrators...). Below it the generated
 #: scalar code is faster than numpy's per-call overhead (benchmarks/bench_engine.py).
 VECTOR_MIN_AFFINE = 40
+
+#: The matrix form uses sparse products (scipy.sparse) from this many matrix entries on: the
+#: 20- and 40-segment mooring circuits (dense: about 100,000 and 350,000 entries, a few per cent
+#: of them nonzero); below it numpy's dense products cost less.
+VECTOR_SPARSE_MIN = 60_000

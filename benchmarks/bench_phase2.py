@@ -54,6 +54,8 @@ def machine_period(dsg, vector=True, periods=1):
     LS = prog._lamps()
     prog._stage0(0.0, raw, LS)
     prog.wprev = 0.0
+    prog.vector()                     # the matrix form is built on first use: one-off
+    prog.ns["seg_rk4_0"]              # so is the scalar segment's code
     setup = time.perf_counter() - t0
     rec = []
     t = 0.0
@@ -112,7 +114,7 @@ def main(argv=None):
     sca = min(machine_period(dsg, False)[0] for _ in range(a.repeat))
     ref = None if a.no_reference else reference_period(dsg)
     rk, ivp, fast, n = hand_periods(dsg.cm, a.repeat)
-    print(f"one-off: patch load + code generation + RESET {setup:.2f} s")
+    print(f"one-off: patch load, code generation and compile, matrix form, RESET {setup:.2f} s")
     rows = [("machine, compiled (matrix form)" if used else "machine, compiled", vec),
             ("machine, compiled (scalar code)", sca)]
     if ref is not None:

@@ -31,10 +31,18 @@ import re
 
 import numpy as np
 
+from .. import defaults
 from .codegen import declares_affine, lit
 from .compiled import _lstep
 
 _P = re.compile(r"\bp(\d+)\b")
+
+
+def _sparse_if_large(m):
+    if m.size < defaults.VECTOR_SPARSE_MIN:
+        return m
+    from scipy import sparse
+    return sparse.csr_matrix(m)
 
 
 def _probe(fn, nin, nx, nout):
@@ -273,6 +281,11 @@ class VectorPath:
         self.scale = np.where(self.thr_lamp > 0, self.thr_lamp, 1.0)
         ns_ = self.ns
         self.M = np.ascontiguousarray(np.vstack([self.M[:ns_], self.M[ns_:] / self.scale[:, None]]))
+        # a large patch couples each signal to few others: sparse products for large matrices
+        # (scipy's product costs some microseconds more per call, so not for small ones)
+        self.M, self.Srec = _sparse_if_large(self.M), _sparse_if_large(self.Srec)
+        self.levels = [(fn, None if rows is None else _sparse_if_large(rows), sl)
+                       for fn, rows, sl in self.levels]
         return self
 
     def _contiguous(self):
