@@ -49,19 +49,14 @@ def machine_period(dsg, vector=True, periods=1):
     t0 = time.perf_counter()
     prog = compile_fast(patch)
     prog.use_vector = None if vector else False
-    x = prog.reset(0.0)
-    s, raw = prog.ns["evaluate"](0.0, x, prog.P)
-    LS = prog._lamps()
-    prog._stage0(0.0, raw, LS)
-    prog.wprev = 0.0
+    x, LS, rec = prog.start()
     prog.vector()                     # the matrix form is built on first use: one-off
     prog.ns["seg_rk4_0"]              # so is the scalar segment's code
     setup = time.perf_counter() - t0
-    rec = []
     t = 0.0
     t0 = time.perf_counter()
     for _ in range(periods):
-        t, x, _ = prog._segment(t, x, dsg.machine_period, False, LS, rec, "rk4", dsg.step)
+        t, x = prog.advance(t, x, dsg.machine_period, LS, rec, dsg.step)
     used = prog.vector() is not None
     return (time.perf_counter() - t0) / periods, setup, used
 

@@ -481,6 +481,31 @@ class FastProgram:
         self.final_state = np.array(x, dtype=float)
         return self._result(np.array(rec), LS, cycles, stopped_by)
 
+    # -- a run made period by period (the mooring commands) ---------------------------------
+    def start(self):
+        """RESET at t = 0 and its record: -> (x, LS, rec) for :meth:`advance`."""
+        self._build()
+        LS = self._lamps()
+        rec = []
+        x = self.reset(0.0)
+        s, raw = self.ns["evaluate"](0.0, x, self.P)
+        rec.append((0.0,) + tuple(s[1:]))
+        self._stage0(0.0, raw, LS)
+        self.wprev = 0.0
+        return x, LS, rec
+
+    def advance(self, t, x, duration, LS, rec, h):
+        """OPERATE from (t, x) for ``duration`` machine seconds, RK4 step h, recording into
+        rec. -> (t, x); a NaN names the first component."""
+        t, x, _ = self._segment(t, x, duration, False, LS, rec, "rk4", h)
+        if not all(map(math.isfinite, x)):
+            self._nan_error(t, x)
+        return t, x
+
+    def finish(self, LS, rec):
+        """The Result of a run made with :meth:`start` and :meth:`advance`."""
+        return self._result(np.array(rec), LS, [0] * len(rec), None)
+
     def _stage0(self, t, raw, LS):
         """The cycle start: lamps.stage(t, raw) and lamps.step(t, t, raw) with no previous."""
         PK, FI, OV, PV, SF, SO = LS

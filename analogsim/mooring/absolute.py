@@ -104,7 +104,7 @@ class AbsScales:
 
 
 @dataclass
-class AbsDesign:
+class AbsDesign(p2.NodeTiming):
     case: str
     segments: int
     height: float
@@ -123,21 +123,6 @@ class AbsDesign:
     prerun: object = None
     nrec: int = p2.NREC
 
-    @property
-    def N(self):
-        return self.segments
-
-    @property
-    def M(self):
-        return self.segments - 1
-
-    @property
-    def machine_period(self):
-        return self.scales.beta * self.period
-
-    @property
-    def step(self):
-        return self.machine_period / self.steps_per_period
 
 
 def rest_geometry(cm: dyn.CaseModel):
@@ -585,26 +570,17 @@ def run_periods(patch, period_machine, step, periods, *, profile=None, seed=None
     _set_pots(patch, settings)
     t0 = time.perf_counter()
     prog = compile_fast(patch)
-    # the scalar compiled program throughout (the engine's matrix form, engine/vector.py, is
-    # new and recursed without end on this patch's mass-matrix loops when this was written)
+    # the scalar compiled program: the resolver loops keep the matrix form (engine/vector.py)
+    # from this patch anyway
     prog.use_vector = False
     if profile is not None:
         from ..realism import settle
         settle(prog.program)
-    prog._build()
-    LS = prog._lamps()
-    rec = []
-    x = prog.reset(0.0)
-    s, raw = prog.ns["evaluate"](0.0, x, prog.P)
-    rec.append((0.0,) + tuple(s[1:]))
-    prog._stage0(0.0, raw, LS)
-    prog.wprev = 0.0
+    x, LS, rec = prog.start()
     t = 0.0
     for _ in range(int(periods)):
-        t, x, _ = prog._segment(t, x, period_machine, False, LS, rec, "rk4", step)
-        if not all(map(math.isfinite, x)):
-            prog._nan_error(t, x)
-    result = prog._result(np.array(rec), LS, [0] * len(rec), None)
+        t, x = prog.advance(t, x, period_machine, LS, rec, step)
+    result = prog.finish(LS, rec)
     return result, time.perf_counter() - t0, info
 
 

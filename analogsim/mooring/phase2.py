@@ -147,8 +147,30 @@ class Scales:
         return self.rx * self.s_d
 
 
+class NodeTiming:
+    """What a dynamic design knows of its rope and its clock: N segments, M moving nodes, the
+    machine seconds of a wave period (time scale beta) and of an RK4 step (shared by the
+    Figure 29 design here and the absolute-coordinates design, ``absolute.AbsDesign``)."""
+
+    @property
+    def N(self):
+        return self.segments
+
+    @property
+    def M(self):
+        return self.segments - 1
+
+    @property
+    def machine_period(self):
+        return self.scales.beta * self.period
+
+    @property
+    def step(self):
+        return self.machine_period / self.steps_per_period
+
+
 @dataclass
-class Design:
+class Design(NodeTiming):
     case: str
     segments: int
     height: float
@@ -162,24 +184,8 @@ class Design:
     prerun: object = None           # the direct model's periodic run at the design height
 
     @property
-    def N(self):
-        return self.segments
-
-    @property
-    def M(self):
-        return self.segments - 1
-
-    @property
     def alpha(self):
         return np.array([(-1.0) ** (n + 1) for n in range(self.N + 1)])
-
-    @property
-    def machine_period(self):
-        return self.scales.beta * self.period
-
-    @property
-    def step(self):
-        return self.machine_period / self.steps_per_period
 
 
 #: segment counts the generator builds: the report's 10 and 4, and 20 and 40 for the
@@ -720,14 +726,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
     if fast:
         from ..engine import compile_fast
         prog = rl.compile(patch) if real else compile_fast(patch)
-        prog._build()
-        LS = prog._lamps()
-        rec = []
-        x = prog.reset(0.0)
-        s, raw = prog.ns["evaluate"](0.0, x, prog.P)
-        rec.append((0.0,) + tuple(s[1:]))
-        prog._stage0(0.0, raw, LS)
-        prog.wprev = 0.0
+        x, LS, rec = prog.start()
         idx = {name: i for i, name in enumerate(prog.slot_names)}
         pos = [idx[f"I{4 * n - 2:02d}.out"] for n in range(1, N)] + \
               [idx[f"I{4 * n:02d}.out"] for n in range(1, N)]
@@ -737,7 +736,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
         conv = False
         limit = periods or max_periods
         while k < limit:
-            t, x, _ = prog._segment(t, x, Pm, False, LS, rec, "rk4", h)
+            t, x = prog.advance(t, x, Pm, LS, rec, h)
             k += 1
             if k >= 2:
                 last = np.array([rec[-1 - j] for j in range(nrec, -1, -1)])[:, pos]
@@ -745,9 +744,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
                 change, conv = _loop_change(last, prev, N, tol)
                 if periods is None and k >= (MIN_PERIODS if dsg.ic == "rest" else 2) and conv:
                     break
-            if not all(map(math.isfinite, x)):
-                prog._nan_error(t, x)
-        result = prog._result(np.array(rec), LS, [0] * len(rec), None)
+        result = prog.finish(LS, rec)
     else:
         from ..engine import compile_patch
         if periods is None:
