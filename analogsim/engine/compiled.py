@@ -270,7 +270,7 @@ def _watch_slot(program):
     return program.slot_index[f"{hold_on}.{port}"]
 
 
-@functools.lru_cache(maxsize=256)
+@functools.lru_cache(maxsize=16)  # a large patch's segment code is megabytes
 def _compiled(text, filename):
     """Compiled generated source, shared by programs of the same structure (a study's cases)."""
     return compile(text, filename, "exec")
@@ -362,10 +362,12 @@ class FastProgram:
         if self.use_vector is False:
             return None
         if self.use_vector is None:
-            from .codegen import declares_affine
-            n = sum(declares_affine(b.comp) for b in self.blocks)
-            if n < defaults.VECTOR_MIN_AFFINE:
-                self.vector_why = f"{n} affine components, fewer than {defaults.VECTOR_MIN_AFFINE}"
+            if getattr(self, "_n_affine", None) is None:
+                from .codegen import declares_affine
+                self._n_affine = sum(declares_affine(b.comp) for b in self.blocks)
+            if self._n_affine < defaults.VECTOR_MIN_AFFINE:
+                self.vector_why = (f"{self._n_affine} affine components, fewer than "
+                                   f"{defaults.VECTOR_MIN_AFFINE}")
                 return None
         if getattr(self, "_vector_fp", None) != self._fingerprint:
             from .vector import VectorPath

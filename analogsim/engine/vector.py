@@ -294,7 +294,8 @@ class VectorPath:
         order = list(range(1 + self.ns))
         for _, _, zi in self.levels:
             order += [int(k) for k in zi]
-        order += [k for k in range(self.nz) if k not in set(order)]
+        seen = set(order)
+        order += [k for k in range(self.nz) if k not in seen]
         new = np.empty(self.nz, dtype=np.intp)
         new[np.array(order)] = np.arange(self.nz)
         inv = np.array(order)
