@@ -82,6 +82,15 @@ def _connected_gain(comp):
 class _RealSumming(_Recovery):
     """Mixin for summers and high-gain amplifiers (GainedInputs) and inverters."""
 
+    def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
+                 recovery=None):
+        self._init_fx(offset, recovery)
+        super().__init__(name, params, machine, file)
+
+    def _setup(self):
+        super()._setup()
+        self._setup_fx()
+
     def _init_fx(self, offset, recovery):
         self.offset = float(offset or 0.0)  # junction offset e_j, volts
         self.fx_recovery = recovery
@@ -148,14 +157,7 @@ def emit_recovery_rate(comp, ctx, ideal, w):
 
 
 class RealSummer(_RealSumming, Summer):
-    def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
-                 recovery=None):
-        self._init_fx(offset, recovery)
-        super().__init__(name, params, machine, file)
-
-    def _setup(self):
-        super()._setup()
-        self._setup_fx()
+    """A summer with a junction offset (``amplifier_offset``) and overload recovery."""
 
     def ideal(self, u):
         return -self.weighted_sum(u) + (1.0 + self.input_gain()) * self.offset
@@ -167,14 +169,7 @@ class RealSummer(_RealSumming, Summer):
 
 
 class RealInverter(_RealSumming, Inverter):
-    def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
-                 recovery=None):
-        self._init_fx(offset, recovery)
-        super().__init__(name, params, machine, file)
-
-    def _setup(self):
-        super()._setup()
-        self._setup_fx()
+    """An inverter with a junction offset and overload recovery."""
 
     def input_gain(self):
         return 1.0 if "in" in self.connected else 0.0
@@ -189,14 +184,7 @@ class RealInverter(_RealSumming, Inverter):
 
 
 class RealHighGain(_RealSumming, HighGain):
-    def __init__(self, name, params=None, machine=None, file=None, *, offset=0.0,
-                 recovery=None):
-        self._init_fx(offset, recovery)
-        super().__init__(name, params, machine, file)
-
-    def _setup(self):
-        super()._setup()
-        self._setup_fx()
+    """An open-loop amplifier with a junction offset and overload recovery."""
 
     def ideal(self, u):
         return -self.open_loop_gain * (self.weighted_sum(u) - self.input_gain() * self.offset)

@@ -94,7 +94,20 @@ class ServoShaft:
         return 1.0 / math.hypot(1.0 - q * q, 2.0 * self.zeta * q)
 
 
-class RealServoMultiplier(ServoMultiplier):
+class _ShaftStates:
+    """The states of a servo-driven shaft (position, speed): preset by the servo's settling in
+    RESET (``realism.settle``), or at rest; its bandwidth bounds the RK4 step."""
+
+    def initial_state(self):
+        if self.preset is not None and len(self.preset) == self.nstates:
+            return np.array(self.preset, dtype=float)
+        return np.zeros(self.nstates)
+
+    def rate_hint(self):
+        return self.shaft.wn if self.shaft is not None else 0.0
+
+
+class RealServoMultiplier(_ShaftStates, ServoMultiplier):
     """A servo multiplier with ``servo_dynamics`` (dict or None) and
     ``multiplier_static_error`` (dict with fraction_fs or None)."""
 
@@ -146,14 +159,6 @@ class RealServoMultiplier(ServoMultiplier):
         if self.shaft is None:
             return x
         return stack([u[0], 0.0 * u[0]], x)
-
-    def initial_state(self):
-        if self.preset is not None and len(self.preset) == self.nstates:
-            return np.array(self.preset, dtype=float)
-        return np.zeros(self.nstates)
-
-    def rate_hint(self):
-        return self.shaft.wn if self.shaft is not None else 0.0
 
     # -- compiled path -------------------------------------------------------------------------
     def emit(self, ctx):
@@ -246,7 +251,7 @@ class _ResolverFunctions:
         return (f"{value} + {ctx.const(self.noise_rms)} * {ctx.fn('abs', excitation)} * {n}")
 
 
-class RealResolver(_ResolverFunctions, Resolver):
+class RealResolver(_ShaftStates, _ResolverFunctions, Resolver):
     """A servo resolver with ``resolver_dynamics``, ``resolver_static_error``,
     ``resolver_wiper_noise`` (each a dict or None)."""
 
@@ -424,14 +429,6 @@ class RealResolver(_ResolverFunctions, Resolver):
         else:
             pos = np.rad2deg(np.arctan2(u[0], u[1])) * self.volts_per_degree
         return stack([pos, 0.0 * pos], x)
-
-    def initial_state(self):
-        if self.preset is not None and len(self.preset) == self.nstates:
-            return np.array(self.preset, dtype=float)
-        return np.zeros(self.nstates)
-
-    def rate_hint(self):
-        return self.shaft.wn if self.shaft is not None else 0.0
 
 
 class RealSineCosine(_ResolverFunctions, SineCosine):
