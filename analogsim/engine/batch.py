@@ -499,12 +499,7 @@ class BatchProgram:
             s, raw = self.ns["evaluate"](t, x, self.P)
             rec.append(self.ns["_rec"](t, s[1:]))
             self._stage0(t, raw, LS)
-            for mode, dur in Program._mode_items(run):
-                if mode in ("IC", "RESET"):
-                    continue
-                hold = mode == "HOLD"
-                if dur is None:
-                    dur = float(run.duration) if not hold else 0.0
+            for hold, dur in Program._mode_segments(run):
                 if dur <= 0:
                     if hold:
                         s, _ = self.ns["evaluate"](t, x, self.P)

@@ -461,12 +461,7 @@ class FastProgram:
             rec.append((t,) + tuple(s[1:]))
             self._stage0(t, raw, LS)
             self.wprev = s[self.watch] if self.watch is not None else 0.0
-            for mode, dur in Program._mode_items(run):
-                if mode in ("IC", "RESET"):
-                    continue
-                hold = mode == "HOLD"
-                if dur is None:
-                    dur = float(run.duration) if not hold else 0.0
+            for hold, dur in Program._mode_segments(run):
                 if dur <= 0:
                     if hold:
                         s, _ = ns["evaluate"](t, x, self.P)

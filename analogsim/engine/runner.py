@@ -498,13 +498,7 @@ class Program:
             lamps.stage(t, self.raw)
             lamps.step(t, t, self.raw)
             self._watch_prev = self.s[watch] if watch is not None else 0.0
-            for item in self._mode_items(run):
-                mode, dur = item
-                if mode in ("IC", "RESET"):
-                    continue
-                hold = mode == "HOLD"
-                if dur is None:
-                    dur = float(run.duration) if not hold else 0.0
+            for hold, dur in self._mode_segments(run):
                 if dur <= 0:
                     if hold:
                         rec(t, x, True)
@@ -525,6 +519,21 @@ class Program:
         result.printouts = self._printouts(result)
         self.final_state = x
         return result
+
+    @staticmethod
+    def _mode_segments(run):
+        """The run's OPERATE and HOLD segments, in order: (hold, machine seconds). IC/RESET are
+        the cycle start; an OPERATE without a time runs ``run.duration``, a HOLD without one
+        is a single record."""
+        out = []
+        for mode, dur in Program._mode_items(run):
+            if mode in ("IC", "RESET"):
+                continue
+            hold = mode == "HOLD"
+            if dur is None:
+                dur = float(run.duration) if not hold else 0.0
+            out.append((hold, dur))
+        return out
 
     @staticmethod
     def _mode_items(run):
