@@ -165,6 +165,9 @@ def build_parser():
     from .sweep import add_sweep_parser
     add_sweep_parser(sub)
 
+    from .console import add_console_parser  # the console (issue 14): its own block
+    add_console_parser(sub)
+
     try:
         from .mooring.cli import add_mooring_parser
     except ImportError:

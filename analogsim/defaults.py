@@ -61,3 +61,14 @@ VECTOR_MIN_AFFINE = 40
 #: 20- and 40-segment mooring circuits (dense: about 100,000 and 350,000 entries, a few per cent
 #: of them nonzero); below it numpy's dense products cost less.
 VECTOR_SPARSE_MIN = 60_000
+
+#: The console (analogsim console): its port on 127.0.0.1 (231 for the PACE 231-R), the machine
+#: thread's tick (seconds of wall time per OPERATE chunk), how long it waits for a page that
+#: went away before it stops, the event stream's keep-alive, the frames kept for a slow page,
+#: and the largest command it reads (bytes).
+CONSOLE_PORT = 8231
+CONSOLE_TICK = 0.05
+CONSOLE_LINGER = 3.0
+CONSOLE_HEARTBEAT = 1.0
+CONSOLE_FRAMES_KEPT = 64
+CONSOLE_MAX_POST = 65536
