@@ -140,7 +140,8 @@ class Console:
         the lamps, the mode."""
         m = self.machine
         cols = self.traced["columns"]
-        rows = [[r[0]] + [r[c] for c in cols] for r in (frame.rows if frame else [])]
+        new = frame.rows if frame else ([m.last] if reset else [])  # RESET: the t = 0 record
+        rows = [[r[0]] + [r[c] for c in cols] for r in new]
         lamps = {}
         if not reset:
             v_ref = m.patch.machine.v_ref
@@ -358,6 +359,7 @@ def _nan_safe(obj):
 class _Handler(BaseHTTPRequestHandler):
     console: Console = None  # set on the subclass made per server
     protocol_version = "HTTP/1.1"
+    timeout = 10  # seconds a connection may stay silent (no idle socket keeps a thread)
 
     def log_message(self, fmt, *args):  # quiet: the console prints its address only
         pass
@@ -368,7 +370,9 @@ class _Handler(BaseHTTPRequestHandler):
         self.send_header("Content-Type", ctype)
         self.send_header("Content-Length", str(len(data)))
         self.send_header("Cache-Control", "no-store")
+        self.send_header("Connection", "close")  # one request per connection: none left idle
         self.end_headers()
+        self.close_connection = True
         self.wfile.write(data)
 
     def do_GET(self):  # noqa: N802

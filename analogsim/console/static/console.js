@@ -145,7 +145,6 @@ function buildPots() {
     input.id = "pot-" + p.name;
     input.className = "num";
     input.addEventListener("keydown", (e) => { if (e.key === "Enter") setPot(p.name, input.value); });
-    input.addEventListener("change", () => setPot(p.name, input.value));
     d.appendChild(input);
     dial.addEventListener("pointerdown", (e) => {
       dial.setPointerCapture(e.pointerId);
@@ -251,6 +250,7 @@ function drawXY() {
   line(ghost, "#2e6b3f", 1);
   line(trace, "#7CFC8A", 1.6);
   c.dataset.points = trace.length;
+  c.dataset.first = trace.length ? trace[0].join(",") : "";
   c.dataset.last = trace.length ? trace[trace.length - 1].join(",") : "";
 }
 
