@@ -12,15 +12,14 @@ never over something that is not a regular file.
 """
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from pathlib import Path
 
 import yaml
 
 from ..errors import PatchError
 from ..patch import load_patch_text
+from ..recorders import atomic_write
 
 _SETTING = re.compile(r"(\bsetting\s*:\s*)(\"[^\"]*\"|'[^']*'|[^,}\s#]+)")
 _KEY = re.compile(r"^(\s*)[\"']?([A-Za-z0-9_{}*+\-: ]+?)[\"']?\s*:")
@@ -58,7 +57,8 @@ def save_patch(patch, settings, target, *, original=None, time_scale=None):
         if not _reproduces(edited, target, patch, settings, time_scale):
             raise PatchError("the dialled settings could not be written as a patch that loads "
                              "back the same", file=str(target), field="save")
-    _write_atomic(target, edited)
+    with atomic_write(target) as fh:
+        fh.write(edited)
     return how
 
 
@@ -123,7 +123,7 @@ def dump(patch, settings, time_scale=None):
             continue
         entry = {"type": comp.type_name}
         for key, value in comp.params.items():
-            if value is None or key in ("time_scale",) and value is None:
+            if value is None:
                 continue
             entry[key] = _plain(value)
         if name in settings:
@@ -132,8 +132,7 @@ def dump(patch, settings, time_scale=None):
         if note:
             entry["note"] = note
         comps[name] = entry
-    wires = [f"{_end(w.src, w.src_port, True)} -> {_end(w.dst, w.dst_port, False)}"
-             for w in patch.wires]
+    wires = [f"{_end(w.src, w.src_port)} -> {_end(w.dst, w.dst_port)}" for w in patch.wires]
     # parameters, recorders and run as the sheet gives them (never made by templates)
     sheet = yaml.safe_load(Path(patch.file).read_text()) or {}
     doc = {"analogsim": 1, "title": patch.title, "machine": patch.machine.name,
@@ -150,7 +149,7 @@ def dump(patch, settings, time_scale=None):
     return head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=100)
 
 
-def _end(comp, port, source):
+def _end(comp, port):
     if comp == "REF":
         return "+REF" if port == "pos" else "-REF"
     return f"{comp}.{port}"
@@ -181,17 +180,3 @@ def _reproduces(text, target, patch, settings, time_scale):
         if want is not None and float(new.components[name].params["setting"]) != float(want):
             return False
     return True
-
-
-def _write_atomic(target, text):
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

@@ -13,18 +13,24 @@ CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
 
 
-@pytest.fixture(scope="session")
-def browser():
+def make_driver(window="1500,1250"):
+    """Headless Chromium through Selenium, the system's driver named (nothing downloaded)."""
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
     assert os.path.exists(CHROMEDRIVER), "apt-get install chromium chromium-driver (.ci/run does)"
     opts = webdriver.ChromeOptions()
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-                "--window-size=1500,1250"):
+                "--hide-scrollbars", f"--window-size={window}"):
         opts.add_argument(arg)
     opts.binary_location = CHROMIUM
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
     driver.set_page_load_timeout(60)
+    return driver
+
+
+@pytest.fixture(scope="session")
+def browser():
+    driver = make_driver()
     yield driver
     driver.quit()
 
