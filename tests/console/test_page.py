@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import pytest
+from selenium.webdriver.common.action_chains import ActionChains
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 from selenium.webdriver.support.ui import Select, WebDriverWait
@@ -82,9 +83,15 @@ def test_pot_operate_chart_dvm_and_save_match_a_run(browser, launch, tmp_path):
     assert console.close(browser) == 0  # the page closed: the console stopped
 
 
-def test_bad_setting_is_one_line_on_the_page(browser, launch):
+def test_bad_setting_is_one_line_on_the_page_and_a_dial_drags(browser, launch):
     console = launch(EXAMPLES / "vanderpol.yaml")
     open_console(browser, console)
+    knob = browser.find_element(By.CSS_SELECTOR, "#pot-P04").find_element(
+        By.XPATH, "preceding-sibling::*[local-name()='svg']")
+    ActionChains(browser).click_and_hold(knob).move_by_offset(0, -25).release().perform()
+    # 0.002 per pixel upwards: 0.1600 + 25 * 0.002 = 0.2100, applied on release
+    wait(browser, lambda: by_id(browser, "ovp-P04").text == "0.2100")
+    assert by_id(browser, "pot-P04").get_attribute("value") == "0.2100"
     dial(browser, "P03", "1.5")
     wait(browser, lambda: by_id(browser, "error").text)
     assert by_id(browser, "error").text.endswith(
