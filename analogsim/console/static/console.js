@@ -5,6 +5,7 @@
 const $ = (id) => document.getElementById(id);
 const COLOURS = ["#7CFC8A", "#ffcc33", "#66ccff", "#ff7f66", "#d59cff", "#b8e986"];
 const MAX_POINTS = 20000;     // per strip-chart channel and per X-Y trace
+const PAPER = 60;             // machine seconds of strip-chart paper shown at most
 const SVGNS = "http://www.w3.org/2000/svg";
 
 let info = null;              // /api/info: the patch, its pots, lamps, recorders
@@ -188,7 +189,7 @@ function showDvm() {
 
 function windowSeconds() {
   const st = info.state;
-  return st.repop ? st.period : (st.stop_at || info.duration);
+  return Math.min(st.repop ? st.period : (st.stop_at || info.duration), PAPER);
 }
 
 function grid(ctx, W, H, xs, ys) {
