@@ -89,8 +89,9 @@ class Console:
                               ch["signal"], "scale": ch.get("scale") or 1.0,
                               "unit": ch.get("unit") or "V"})
         if not chart:
-            chart = [{"signal": s, "label": s, "scale": 1.0, "unit": "V"}
-                     for s in m.signals if s.startswith("I")][:4]
+            chart = [{"signal": f"{n}.{c.default_output}", "label": n, "scale": 1.0,
+                      "unit": "V"} for n, c in m.patch.components.items()
+                     if c.type_name == "integrator"][:4]
         xy = []
         for p in rec.get("xy") or []:
             xy.append({"x": m.ref(p["x"]), "y": m.ref(p["y"]), "label": p.get("label") or "",
