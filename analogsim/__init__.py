@@ -3,7 +3,7 @@
 From Python (notebooks)::
 
     import analogsim
-    patch = analogsim.load("patches/examples/oscillator.yaml", set={"omega": 2})
+    patch = analogsim.load(analogsim.example_path("oscillator"), set={"omega": 2})
     report = analogsim.check(patch)          # inventory, loops, static check
     result = analogsim.run(patch)            # traces as numpy arrays
     x = result.signal("I01")                 # volts
@@ -17,6 +17,20 @@ def load(path, set=None):  # noqa: A002  (the CLI's --set)
     """Load and validate a patch file; ``set`` overrides named parameters."""
     from .patch import load_patch
     return load_patch(path, overrides=set)
+
+
+def compile_fast(patch):
+    """Compile a loaded patch to a FastProgram: one generated array program (the path
+    ``analogsim run`` and the mooring commands use); ``run()`` gives the same Result as the
+    reference ``compile(patch).run()``."""
+    from .engine import compile_fast as _compile_fast
+    return _compile_fast(patch)
+
+
+def example_path(name):
+    """The installed file of an example patch (``"spring_mass"``, ``"mooring/static_10seg"``)."""
+    from .examples import example_path as _example_path
+    return _example_path(name)
 
 
 def compile(patch, fast=False):  # noqa: A001
@@ -44,5 +58,5 @@ def run_batch(patches, method=None, step=None):
     return _run_batch(patches, method=method, step=step)
 
 
-__all__ = ["load", "compile", "check", "run", "run_batch", "AnalogsimError", "PatchError", "MachineError",
+__all__ = ["load", "compile", "compile_fast", "example_path", "check", "run", "run_batch", "AnalogsimError", "PatchError", "MachineError",
            "LoopError", "RunError"]

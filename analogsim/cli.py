@@ -129,9 +129,37 @@ def cmd_draw(args):
     return 0
 
 
+def cmd_examples(args):
+    """``analogsim examples [list|copy DIR]``: the patches installed with the package."""
+    from .examples import copy_examples, list_examples
+    if args.action == "copy":
+        if not args.dir:
+            raise PatchError("examples copy needs a folder: analogsim examples copy DIR",
+                             field="DIR")
+        for path in copy_examples(args.dir):
+            print(f"wrote {path}")
+        return 0
+    if args.dir:
+        raise PatchError(f"examples list takes no folder (got {args.dir!r})", field="DIR")
+    rows = list_examples()
+    width = max(len(n) for n, _ in rows)
+    for name, title in rows:
+        print(f"{name:<{width}s}  {title}")
+    return 0
+
+
+def add_examples_parser(sub):
+    sp = sub.add_parser("examples", help="list the example and mooring patches, or copy them")
+    sp.add_argument("action", nargs="?", default="list", choices=["list", "copy"])
+    sp.add_argument("dir", nargs="?", metavar="DIR", help="with copy: the folder to copy into")
+    sp.set_defaults(func=cmd_examples)
+
+
 def build_parser():
+    from . import __version__
     p = argparse.ArgumentParser(prog="analogsim",
                                 description="An emulated EAI PACE 231-R analog computer.")
+    p.add_argument("--version", action="version", version=f"analogsim {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     def common(sp):
@@ -164,6 +192,7 @@ def build_parser():
 
     from .sweep import add_sweep_parser
     add_sweep_parser(sub)
+    add_examples_parser(sub)
 
     try:
         from .mooring.cli import add_mooring_parser
