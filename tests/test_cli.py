@@ -19,6 +19,7 @@ def analogsim(*args, cwd=None):
                           capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
+@pytest.mark.slow
 def test_run_writes_records_and_summary(tmp_path):
     out = tmp_path / "osc"
     r = analogsim("run", EX / "oscillator.yaml", "--set", "omega=2", "--out", out)
@@ -43,6 +44,7 @@ def test_check_prints_inventory_loops_and_static_values():
     assert "A02.out" in r.stdout and "+30.0000" in r.stdout
 
 
+@pytest.mark.slow
 def test_draw(tmp_path):
     r = analogsim("draw", EX / "vanderpol.yaml", "-o", tmp_path / "v.svg")
     assert r.returncode == 0, r.stderr
@@ -65,6 +67,7 @@ def patch_text(body):
     return "analogsim: 1\ntitle: bad\n" + body + "run: {duration: 1.0}\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(BAD))
 def test_every_validation_error_is_one_line_exit_2(tmp_path, case):
     body, comp = BAD[case]
@@ -80,6 +83,7 @@ def test_every_validation_error_is_one_line_exit_2(tmp_path, case):
         assert r.stdout == ""
 
 
+@pytest.mark.slow
 def test_patch_bigger_than_machine_is_refused(tmp_path):
     comps = "".join(f"  I{i:02d}: {{type: integrator, ic: 0}}\n" for i in range(1, 42))
     f = tmp_path / "big.yaml"
@@ -91,6 +95,7 @@ def test_patch_bigger_than_machine_is_refused(tmp_path):
     assert r.returncode == 0, r.stderr
 
 
+@pytest.mark.slow
 def test_bad_set_and_missing_file(tmp_path):
     r = analogsim("run", EX / "oscillator.yaml", "--set", "omega")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
@@ -144,6 +149,7 @@ def test_mutated_patches_run_or_fail_in_one_line(tmp_path_factory, edits, junk):
         assert "\n" not in err.one_line()
 
 
+@pytest.mark.slow
 def test_realism_profile_on_the_command_line(tmp_path):
     a = analogsim("run", EX / "spring_mass.yaml", "--realism", "pace-231r", "--seed", "3",
                   "--out", tmp_path / "a")

@@ -158,6 +158,7 @@ def test_png_and_svg(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["osc.png", "osc.svg"]
 
 
+@pytest.mark.slow
 def test_big_png_stays_legible(tmp_path):
     path = tmp_path / "big.png"
     draw_patch(big_patch(), path)

@@ -807,6 +807,7 @@ def _mutate(text, data):
     return "".join(lines)
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data(), which=st.sampled_from(["base", "templates"]))
 def test_mutated_patches_load_or_refuse_in_one_line(data, which):

@@ -208,6 +208,7 @@ def test_jobs_2_gives_the_same_rows(small_study, tmp_path):
     same_rows(sweep.read_results(tmp_path / "jobs2"), ref)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_rows(small_study, tmp_path):
     distributed = pytest.importorskip("distributed")
     study, ref = small_study
@@ -225,6 +226,7 @@ def analogsim_cli(*args, cwd=None):
                           capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
+@pytest.mark.slow
 def test_cli_sweep_runs_and_resumes(tmp_path):
     f = write_study(tmp_path, "vary: {omega: [1.0, 2.0]}\nduration: 0.3\n")
     out = tmp_path / "out"
@@ -260,6 +262,7 @@ BAD = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(BAD))
 def test_bad_study_is_one_line_exit_2(tmp_path, case):
     text, fld, words = BAD[case]

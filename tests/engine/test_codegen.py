@@ -70,6 +70,7 @@ def both(make, method=None, step=None):
 
 # -- every example patch -------------------------------------------------------------------------
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.slow
 def test_every_example_equals_reference(path):
     ref, got = both(lambda: short(path))
     # lamps: the same first time; time over within a step (here: to rounding)
@@ -99,6 +100,7 @@ def test_division_loop_on_the_rounding_floor_of_the_exact_answer():
     assert np.max(np.abs(z - (-100 * x / (y + 100.0 / p.machine.high_gain)))) < 1e-7
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", MOORING, ids=lambda p: p.stem)
 def test_mooring_patches_equal_reference(path):
     # both paths stop their loop Newton at LOOP_TOL * (1 + |z|) (~1e-7 V at full scale); the
@@ -293,18 +295,21 @@ def batch_vs_single(path, sets, duration=2.0, method=None, tol=TOL):
     return results
 
 
+@pytest.mark.slow
 def test_batch_of_pot_settings_equals_single_runs():
     # different omega: different pots and different automatic RK4 steps per case
     sets = [{"omega": w} for w in (0.5, 1.0, 1.7, 2.0, 3.3)]
     batch_vs_single(ROOT / "patches/examples/oscillator.yaml", sets)
 
 
+@pytest.mark.slow
 def test_batch_lamps_per_case():
     sets = [{"omega": w} for w in (1.0, 2.0, 3.0)]
     rs = batch_vs_single(ROOT / "patches/examples/misscaled.yaml", sets)
     assert not rs[0].overloads and rs[2].overloads
 
 
+@pytest.mark.slow
 def test_batch_loops_per_case():
     batch_vs_single(ROOT / "patches/examples/division.yaml", [{"f": f} for f in (0.05, 0.1, 0.3)])
 
@@ -314,6 +319,7 @@ def test_batch_nonlinear_and_ics():
                     [{"mu": m, "x0": x} for m, x in ((1.0, 0.5), (0.4, 0.9), (0.8, 0.1))])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,sets", [("oscillator", [{"omega": 1.0}, {"omega": 2.5}]),
                                        ("misscaled", [{"omega": 3.0}, {"omega": 1.0}]),
                                        ("division", [{"f": 0.1}, {"f": 0.25}])])

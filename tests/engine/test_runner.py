@@ -16,6 +16,7 @@ def oscillator(**kw):
         ["I2.out -> I1.in1", "I1.out -> A1.in", "A1.out -> I2.in1"], **kw)
 
 
+@pytest.mark.slow
 def test_harmonic_oscillator_rk4_matches_cosine_and_keeps_amplitude():
     # I2 = x = 80 cos t ; I1 = -int x = -80 sin t; RK4 at h = 0.01: global error ~ t h^4/120
     r = compile_patch(oscillator(duration=20 * np.pi, record_interval=0.05)).run()
@@ -28,6 +29,7 @@ def test_harmonic_oscillator_rk4_matches_cosine_and_keeps_amplitude():
     assert r.peaks["I2.out"] == pytest.approx(80.0, rel=2e-5)
 
 
+@pytest.mark.slow
 def test_adaptive_matches_rk4():
     a = compile_patch(oscillator(duration=10.0, method="adaptive")).run()
     assert np.max(np.abs(a.signal("I2") - 80 * np.cos(a.t))) < 1e-3

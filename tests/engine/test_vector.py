@@ -32,6 +32,7 @@ def forced(make):
     return prog
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
 def test_every_example_in_matrix_form_equals_reference(path):
     duration = 2.0 if path.stem == "lorenz" else 10.0
@@ -57,6 +58,7 @@ def test_overload_hands_over_to_the_scalar_program():
     assert_same(ref, got, lamp_dt=step)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", [p for p in MOORING if "dynamic" in p.stem], ids=lambda p: p.stem)
 def test_dynamic_mooring_patches_run_in_matrix_form(path):
     # large enough for the automatic choice, and equal to the reference within the loop

@@ -27,6 +27,7 @@ def _errors(cmp, which):
     return major, minor, tamp, tread
 
 
+@pytest.mark.slow
 def test_patch_needs_the_large_machine():
     """4 segment resolvers and the buoy drive: 5 resolvers, the 231-R of TR65-79 had 4."""
     d = ab.design("C", 15, 8, 4)
@@ -37,6 +38,7 @@ def test_patch_needs_the_large_machine():
     assert rows["resolver"].used == 5
 
 
+@pytest.mark.slow
 def test_ideal_absolute_reproduces_the_direct_model():
     """Ideal components, a 5-ft wave: the nonlinear absolute circuit against the linearised
     model.  The difference is the rope's geometric nonlinearity (strain and rotation to second
@@ -58,6 +60,7 @@ def test_ideal_absolute_reproduces_the_direct_model():
     assert np.abs(pmajor).max() < 0.002 and np.abs(ptamp).max() < 0.002
 
 
+@pytest.mark.slow
 def test_rest_state_is_an_equilibrium():
     """No wave, ideal components: in 3 wave periods the nodes stay at the rest state within the
     dial error of the generated patch (a few hundredths of a foot: 1-2 mV at 0.01-0.02 V/ft)."""
@@ -69,6 +72,7 @@ def test_rest_state_is_an_equilibrium():
     assert r["max_dT_lb"] < 100.0      # of 7,700-9,600 lb
 
 
+@pytest.mark.slow
 def test_pace_231r_absolute_is_worse_than_perturbation():
     """The report's reason for two phases, on the machine as it really was (seeded): the
     absolute patch's motions and tensions are further from the direct model than the
@@ -87,6 +91,7 @@ def test_pace_231r_absolute_is_worse_than_perturbation():
     assert np.abs(b_read).max() > np.abs(a_read).max()
 
 
+@pytest.mark.slow
 def test_realism_draws_are_seeded():
     """Repeatable: the same seed draws the same offsets, drifts and noise; another seed not."""
     from analogsim import realism
@@ -98,6 +103,7 @@ def test_realism_draws_are_seeded():
     assert one and one == two and one != other
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("H", [15.0])
 def test_scales_put_motions_at_millivolts(H):
     d = ab.design("C", H, 8, 4)

@@ -161,6 +161,7 @@ def test_energy_conserved_without_drag_and_decays_with_drag(cm_c):
     assert E[-1] < 0.9 * E[0]
 
 
+@pytest.mark.slow
 def test_hb_matches_rk4_shooting(cm_c):
     cm = cm_c.with_excitation(height=50.0, period=16.0)
     r1 = dyn.run_periodic(cm, method="shooting")

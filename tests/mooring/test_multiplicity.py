@@ -103,6 +103,7 @@ def test_case_G_combination_matches_the_printed_rest_state():
     assert cm.kappa[1] == pytest.approx(cg.kappa[1], rel=0.01)
 
 
+@pytest.mark.slow
 def test_machine_case_near_the_direct_model():
     """Page 38's combination (steel, 6,000 ft, T1 10,000 lb, profile 3) at 15 ft / 8 s on the
     machine: node-1 major axis within 1 % of the direct model of the same CaseModel and within
@@ -144,6 +145,7 @@ def test_bad_values_give_one_line_errors(tmp_path, body, where, words):
     assert "\n" not in text and where in text and words in text
 
 
+@pytest.mark.slow
 def test_small_sweep_resumes(tmp_path):
     """Three cases: two whose rope cannot hold the buoy drag (failed rows, one line each) and
     one on the machine; an interrupted results.csv (last row cut) runs only that case again."""

@@ -31,6 +31,7 @@ def batch():
     return dsg, overrides, batched, single
 
 
+@pytest.mark.slow
 def test_batch_equals_single_compiled_runs(batch):
     dsg, overrides, batched, single = batch
     assert len(batched) == len(single) == len(FACTORS)

@@ -119,6 +119,7 @@ def machine_run(page, segments, consts, digits=p1.POT_DIGITS, relax_mode="cascad
     return p1.run_design(dsg, file=f"page{page}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page, digits", PAGES_10)
 def test_machine_agrees_with_direct_solve_10_segments(page, digits, consts):
     run = machine_run(page, 10, consts, digits)
@@ -160,6 +161,7 @@ def test_every_page_on_the_machine(page, consts):
     check_agreement(run)
 
 
+@pytest.mark.slow
 def test_no_overload_expected_on_any_shared_page(consts):
     """The scaling: the digital run of each page's relaxation, with the machine's own masses,
     damping and step, keeps every variable inside the reference and settles."""
@@ -248,6 +250,7 @@ def consts_path(tmp_path_factory, consts):
     return p
 
 
+@pytest.mark.slow
 def test_cli_csv(tmp_path, consts_path, capsys):
     out = tmp_path / "shape.csv"
     rc = _cli(["--material", "steel", "--diameter", "0.5", "--profile", "3", "--depth", "1800",

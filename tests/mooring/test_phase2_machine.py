@@ -48,6 +48,7 @@ def c_rest():
     return p2.run_case("C", 15, 8, 4, ic="rest")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case,H,P", [("A", 15.0, 8.0), ("G", 5.0, 16.0), ("I", 15.0, 16.0)])
 def test_machine_vs_report_and_direct(case, H, P):
     mr = p2.run_case(case, H, P, 10)
@@ -60,6 +61,7 @@ def test_machine_vs_report_and_direct(case, H, P):
     assert med < 0.10, f"case {case}: median relative error of the major axes {100 * med:.1f} % (report)"
 
 
+@pytest.mark.slow
 def test_case_c_from_rest(c_rest):
     mr = c_rest
     assert mr.converged and mr.periods > 2 and not mr.overloads
@@ -95,6 +97,7 @@ def test_ten_segment_patch_fits_and_loops():
                    for lp in rep.loops), f"mass-matrix loop of node {n} not found"
 
 
+@pytest.mark.slow
 def test_scaled_for_30ft_overloads_at_50ft():
     """The report substituted 30 or 40 ft for 50 ft 'when amplifier limiting demanded'."""
     low = p2.run_design(p2.design("C", 50, 8, 4, design_height=30, ic="rest"), periods=3)
@@ -106,6 +109,7 @@ def test_scaled_for_30ft_overloads_at_50ft():
     assert not full.overloads
 
 
+@pytest.mark.slow
 def test_case_d_4_vs_10_segments_at_50ft_32s():
     m10 = p2.run_case("D", 50, 32, 10, periods=3)
     m4 = p2.run_case("D", 50, 32, 4, periods=3)
@@ -119,6 +123,7 @@ def test_case_d_4_vs_10_segments_at_50ft_32s():
     assert 2.5 < ratio < 4.0, f"ratio {ratio:.2f}; the report says the 4-segment tension is 3x"
 
 
+@pytest.mark.slow
 def test_cli_dynamic(tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-c", "import sys; from analogsim.cli import main; sys.exit(main())",
@@ -138,6 +143,7 @@ def test_cli_dynamic(tmp_path):
     assert bad.returncode == 2 and "case" in bad.stderr
 
 
+@pytest.mark.slow
 def test_fast_path_equals_reference_path():
     """The compiled path (used for every run above) against the component-by-component one."""
     dsg = p2.design("C", 15, 8, 4, ic="rest")
@@ -148,6 +154,7 @@ def test_fast_path_equals_reference_path():
         assert abs(x["minor_axis_ft"] - y["minor_axis_ft"]) < 5e-3 * y["major_axis_ft"]
 
 
+@pytest.mark.slow
 def test_study_smoke(tmp_path):
     rep = p2.run_study(tmp_path, cases="C", waves=((15, 8),), progress=False)
     assert rep.failed == 0 and rep.ran == 1

@@ -1,9 +1,12 @@
 """`analogsim mooring study --phase static` as a sweep: one row per page, resumable."""
 import csv
 
+import pytest
+
 from analogsim.mooring import phase1 as p1
 
 
+@pytest.mark.slow
 def test_static_study_rows_and_resume(tmp_path):
     rep = p1.run_static_study(tmp_path, pages=[38, 62], relax_mode="cascade", progress=False)
     assert rep.failed == 0 and rep.cases == 2

@@ -34,6 +34,7 @@ def rk4_direct(f, y0, t):
     return np.array(out)
 
 
+@pytest.mark.slow
 def test_oscillator_ten_cycles_amplitude_drift_below_1e4():
     patch, r = run("oscillator.yaml")
     x, v = r.signal("I02") / 100.0, r.signal("I01") / 100.0  # metres, (m/s)/omega
@@ -50,6 +51,7 @@ def test_oscillator_frequency_parameter_from_command_line():
     assert np.max(np.abs(r.signal("I02") / 100 - 0.8 * np.cos(2 * r.t_problem))) < 1e-4
 
 
+@pytest.mark.slow
 def test_damped_spring_mass_matches_analytic():
     patch, r = run("spring_mass.yaml")
     c, k, x0 = 0.8, 4.0, 0.5
@@ -81,6 +83,7 @@ def test_division_through_high_gain_loop():
     assert np.max(np.abs(z - (-100 * x / (y + 100.0 / gain)))) < 1e-7
 
 
+@pytest.mark.slow
 def test_van_der_pol_against_direct_integration_and_limit_cycle():
     patch, r = run("vanderpol.yaml")
     mu = 1.0
@@ -97,6 +100,7 @@ def test_van_der_pol_against_direct_integration_and_limit_cycle():
     assert np.max(x[late]) == pytest.approx(2.0086, abs=0.005)  # the mu = 1 limit cycle
 
 
+@pytest.mark.slow
 def test_lorenz_scaled_short_horizon_and_bounded():
     patch, r = run("lorenz.yaml", duration=30.0)  # 3 problem seconds, before chaos separates
 
@@ -111,6 +115,7 @@ def test_lorenz_scaled_short_horizon_and_bounded():
     assert r.overloads == []
 
 
+@pytest.mark.slow
 def test_lag_same_answer_at_two_time_scales():
     pa, slow = run("lag.yaml")
     pb, fast = run("lag_fast.yaml")

@@ -69,12 +69,14 @@ def assert_no_fallback(prog):
 
 # the servos' wn = 94 rad/s sets a 1e-4 s step: short runs keep the reference path affordable
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.slow
 def test_every_example_compiled_equals_reference_under_pace_231r(path):
     ref, got, prog = both(lambda: real(path, 0.15))
     assert_no_fallback(prog)
     assert_close(ref, got, TOL)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", MOORING, ids=lambda p: p.stem)
 def test_mooring_patches_compiled_equal_reference_under_pace_231r(path):
     ref, got, prog = both(lambda: real(path, 1.0))
@@ -147,6 +149,7 @@ def kitchen(seed=SEED, profile="pace-231r", duration=None):
     return realism.apply(p, profile, seed=seed)
 
 
+@pytest.mark.slow
 def test_every_effect_on_every_kind_same_trace_on_both_paths():
     ref, got, prog = both(kitchen)
     assert_no_fallback(prog)
@@ -156,6 +159,7 @@ def test_every_effect_on_every_kind_same_trace_on_both_paths():
     assert any(o.component == "A01" for o in got.overloads)
 
 
+@pytest.mark.slow
 def test_noise_same_seed_same_trace_other_seed_other_trace_on_the_compiled_path():
     prof = realism.load_profile("pace-231r").only("resolver_wiper_noise")
     a = realism.compile(kitchen(11, prof)).run()
@@ -173,6 +177,7 @@ def test_noise_same_seed_same_trace_other_seed_other_trace_on_the_compiled_path(
     assert_close(ref, a, TOL)
 
 
+@pytest.mark.slow
 def test_batch_of_seeds_equals_single_compiled_runs():
     # one batch text for every seed: the drawn numbers are parameters of the program
     seeds = (3, 4)
@@ -207,6 +212,7 @@ def test_servo_shaft_starts_settled_on_the_compiled_path():
     assert prog.final_state is not None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", MOORING[:2], ids=lambda p: p.stem)
 def test_static_effects_keep_the_matrix_form(path):
     # pots, offsets and drift are affine: the engine's matrix form (engine/vector.py) still takes

@@ -33,6 +33,7 @@ def rows(case_c, record):
     return {r["channel"]: r for r in case_c[2] if r["record"] == record}
 
 
+@pytest.mark.slow
 def test_noise_visible_on_the_noisiest_record_not_at_the_profile_estimate(case_c):
     noisy, prof = rows(case_c, "noisiest"), rows(case_c, "profile")
     assert noisy["top"]["noise_rms_pct_of_amplitude"] >= 2.0

@@ -31,6 +31,7 @@ def runs():
     return real, ideal
 
 
+@pytest.mark.slow
 def test_case_c_under_pace_231r_within_the_bar(runs):
     real, ideal = runs
     assert real.converged and real.periods > ideal.periods

@@ -48,6 +48,7 @@ def test_time_scaled_patch_on_the_ideal_machine(coarse_steps):
     assert case["err_x_pct"] < 1e-6 and case["err_z_pct"] < 1e-5 and case["err_r_pct"] < 1e-6
 
 
+@pytest.mark.slow
 def test_tool_writes_tables_figures_and_summary(tmp_path, coarse_steps):
     rc = study.main(["--out", str(tmp_path), "--scales", "0.01,0.5", "--duration", "2",
                      "--betas", "0.1", "--steps-per-period", "600"])

@@ -34,6 +34,7 @@ def test_contract_drops_the_shaft_feedthrough_and_adds_two_states():
     assert m.output(0.0, u, np.array([10.0, 0.0]))[0] == pytest.approx(10.0)  # the shaft, not u
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("f_hz", [1.0, 3.0, 6.0])
 def test_servo_lags_a_sine_by_the_second_order_phase(f_hz):
     # 10 V sine: peak rate 2 pi f 10 <= 377 V/s, well below the 1000 V/s rate limit
@@ -129,6 +130,7 @@ def wrap(v):
     return (v + 100.0) % 200.0 - 100.0
 
 
+@pytest.mark.slow
 def test_inverse_resolver_theta_lags_a_turning_vector():
     # (x, y) turns at 0.5 Hz: a ramp in angle of 100 V/s (180 deg/s). The servo nulling
     # r sin(dtheta) settles at sin(dtheta) = 2 zeta Omega / wn behind (type-1 velocity lag).
@@ -145,6 +147,7 @@ def test_inverse_resolver_theta_lags_a_turning_vector():
     assert r.signal("SR1.theta").max() <= 100.0 and r.signal("SR1.theta").min() > -100.0
 
 
+@pytest.mark.slow
 def test_inverse_resolver_servo_is_slower_at_small_radius():
     f = 0.5
     _, _, r100 = run(inverse_patch(f, 100.0), effects=["resolver_dynamics"])
@@ -158,6 +161,7 @@ def test_inverse_resolver_servo_is_slower_at_small_radius():
         4 * math.sin(math.radians(lag100 * 1.8)), rel=5e-3)
 
 
+@pytest.mark.slow
 def test_forward_resolver_shaft_lags_theta():
     f = 2.0
     p = patch([f"SC1: {{type: sine_cosine, frequency: {f}, amplitude: 20}}",
@@ -197,6 +201,7 @@ def noise_patch(duration=2.0):
                  record_interval=0.001)
 
 
+@pytest.mark.slow
 def test_wiper_noise_same_seed_same_trace_other_seed_other_trace():
     p = noise_patch()
     _, _, a = run(p, seed=11, effects=["resolver_wiper_noise"])

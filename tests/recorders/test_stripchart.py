@@ -48,6 +48,7 @@ def test_png_written_with_20_mm_channels(tmp_path):
     assert os.listdir(tmp_path) == ["stripchart.png"]
 
 
+@pytest.mark.slow
 def test_more_than_eight_channels_go_on_a_second_recorder(tmp_path):
     names = [f"A{k:02d}" for k in range(1, 12)]
     r = fake_result({"stripchart": {"channels": names}}, nsig=11)

@@ -4,10 +4,13 @@ Section VI), at a somewhat longer period because of damping."""
 import sys
 from pathlib import Path
 
+import pytest
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
 import resonance_scan  # noqa: E402
 
 
+@pytest.mark.slow
 def test_node1_tension_dips_near_the_quarter_wave_period():
     rows = resonance_scan.scan([2.0, 2.5, 2.75, 4.0], height=5.0)
     amp = {p: a for p, a, *_ in rows}

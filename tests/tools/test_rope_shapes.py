@@ -11,6 +11,7 @@ import rope_shapes  # noqa: E402
 from analogsim.mooring import phase1 as p1  # noqa: E402
 
 
+@pytest.mark.slow
 def test_half_inch_nylon_carried_out_3_7_times_the_two_inch():
     consts = p1.constants()
     y0 = {}
