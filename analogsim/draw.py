@@ -67,6 +67,8 @@ BOX_SYMBOL = {
     "ramp": "RAMP", "sine_cosine": "SIN/COS",
 }
 SOURCES = {"step", "ramp", "sine_cosine"}
+#: Off-sheet connectors: a signal arriving from another sheet, a signal leaving for others.
+CONNECTORS = {"offsheet_in", "offsheet_out"}
 REF_NAMES = {"REF", "+REF", "-REF"}
 FEEDBACK_COLOURS = ["#c0392b", "#1f77b4", "#2ca02c", "#9467bd", "#d35400", "#17becf",
                     "#8c564b", "#e377c2", "#7f7f00", "#34495e"]
@@ -253,6 +255,8 @@ def _pot_setting(comp):
 
 def _below_text(kind, comp):
     """The settings line under a block."""
+    if kind in CONNECTORS:
+        return comp.below
     if kind in ("summer", "inverter"):
         return ""
     if kind == "highgain":
@@ -280,7 +284,9 @@ def _make_node(name, comp, in_ports, out_ports, layer):
         in_ports = [p for p in in_ports if p != "ic"]
         bottom_ports = ["ic"]
     nin, nout = len(in_ports), len(out_ports)
-    if kind in AMPLIFIERS:
+    if kind in CONNECTORS:
+        w, h = _text_w(comp.label, 7.0) + 0.45, 0.42
+    elif kind in AMPLIFIERS:
         w, h = 1.0, max(0.9, 0.3 * (nin + 1))
     elif kind == "integrator":
         w, h = 1.3, max(0.9, 0.3 * (nin + 1))
@@ -297,12 +303,12 @@ def _make_node(name, comp, in_ports, out_ports, layer):
     below = _below_text(kind, comp)
     node = NodeBox(name=name, kind=kind, layer=layer, w=w, h=h, in_ports=list(in_ports),
                    bottom_ports=bottom_ports, out_ports=list(out_ports), comp=comp)
-    node.top = NAME_H
+    node.top = 0.04 if kind in CONNECTORS else NAME_H
     if kind == "integrator":
         node.bottom = 0.34  # the IC stub with its mark beside it
     else:
         node.bottom = 0.04 + (TEXT_H if below else 0.0)
-    node.label_w = max(_text_w(name, 7.5), _text_w(below, 6.0))
+    node.label_w = max(0.0 if kind in CONNECTORS else _text_w(name, 7.5), _text_w(below, 6.0))
     return node
 
 
@@ -386,10 +392,14 @@ def _layers(names, edges):
     for n in topo:
         preds = list(g.predecessors(n))
         layer[n] = max((layer[p] + 1 for p in preds), default=0)
-    # blocks fed by nothing sit just before the first block they feed
+    # blocks fed by nothing sit just before the first block they feed; so do blocks fed only
+    # by those (a pot on an off-sheet signal), moved right only
+    free = {n for n in topo if g.in_degree(n) == 0}
     for n in reversed(topo):
-        if g.in_degree(n) == 0 and g.out_degree(n) > 0:
-            layer[n] = max(0, min(layer[s] for s in g.successors(n)) - 1)
+        if g.out_degree(n) == 0 or not all(p in free for p in g.predecessors(n)):
+            continue
+        target = min(layer[s] for s in g.successors(n)) - 1
+        layer[n] = max(0, target) if n in free else max(layer[n], target)
     return layer
 
 
@@ -429,14 +439,14 @@ def _isotonic(target, weight):
     return out
 
 
-def _place_layer(lay, nodes, desired):
+def _place_layer(lay, nodes, desired, row_gap=ROW_GAP):
     """Put the blocks of a layer as near ``desired`` as the order and spacing allow."""
     if not lay:
         return
     seps = [0.0]
     for a, b in zip(lay[:-1], lay[1:]):
         na, nb = nodes[a], nodes[b]
-        gap = DUMMY_GAP if (na.dummy or nb.dummy) else ROW_GAP
+        gap = DUMMY_GAP if (na.dummy or nb.dummy) else row_gap
         seps.append(seps[-1] + na.below() + nb.above() + gap)
     weight = [0.3 if nodes[n].dummy else 1.0 for n in lay]
     z = _isotonic([desired[n] - c for n, c in zip(lay, seps)], weight)
@@ -444,8 +454,10 @@ def _place_layer(lay, nodes, desired):
         nodes[n].y = zi + c
 
 
-def layout_patch(patch, *, sweeps=12):
-    """Place every block of ``patch``: the :class:`Layout` that ``draw_patch`` draws."""
+def layout_patch(patch, *, sweeps=12, channel=CHANNEL_BASE, row_gap=ROW_GAP):
+    """Place every block of ``patch``: the :class:`Layout` that ``draw_patch`` draws.
+    ``channel``: the gap between columns before feedback tracks, ``row_gap`` between the
+    blocks of a column (layout units)."""
     comps, names, edges, refs, used_in, used_out = _graph(patch)
     dfs_order = _break_cycles(names, edges, comps)
     layer = _layers(names, edges)
@@ -515,7 +527,7 @@ def layout_patch(patch, *, sweeps=12):
 
     # heights: stack, then relax towards the neighbours' ports
     for lay in layers:
-        _place_layer(lay, nodes, {n: 0.0 for n in lay})
+        _place_layer(lay, nodes, {n: 0.0 for n in lay}, row_gap)
         if lay:
             mid = (nodes[lay[0]].y + nodes[lay[-1]].y) / 2.0
             for n in lay:
@@ -543,10 +555,10 @@ def layout_patch(patch, *, sweeps=12):
         order = range(1, nlayers) if it % 2 == 0 else range(nlayers - 2, -1, -1)
         for L in order:
             nb_map = preds if it % 2 == 0 else succs
-            _place_layer(layers[L], nodes, desired_from(nb_map, layers[L]))
+            _place_layer(layers[L], nodes, desired_from(nb_map, layers[L]), row_gap)
     for L in range(nlayers):  # a last pass from both sides
         both = {n: preds[n] + succs[n] for n in layers[L]}
-        _place_layer(layers[L], nodes, desired_from(both, layers[L]))
+        _place_layer(layers[L], nodes, desired_from(both, layers[L]), row_gap)
 
     # feedback routes: lanes below the blocks they pass, tracks in the column gaps
     fb = [e for e in edges if e.feedback]
@@ -597,7 +609,7 @@ def layout_patch(patch, *, sweeps=12):
         refs_in.setdefault(layer.get(r.dst, 0) - 1, True)
 
     def chan_w(c):
-        return CHANNEL_BASE + TRACK * (n_out.get(c, 0) + n_in.get(c, 0)) + \
+        return channel + TRACK * (n_out.get(c, 0) + n_in.get(c, 0)) + \
             (0.4 if refs_in.get(c) and n_in.get(c) else 0.0)
 
     x = chan_w(-1) if (n_in.get(-1) or refs_in.get(-1)) else 0.9
@@ -683,6 +695,15 @@ def _draw_node(ax, nd, fontsize=7.5):
     kind, comp = nd.kind, nd.comp
     face, edge = "white", "black"
     x0, x1, y0, y1 = x - w / 2, x + w / 2, y - h / 2, y + h / 2
+    if kind in CONNECTORS:  # a flag pointing the way the signal goes
+        tip = 0.2
+        pts = [(x0, y0), (x1 - tip, y0), (x1, y), (x1 - tip, y1), (x0, y1)]
+        ax.add_patch(Polygon(pts, closed=True, fc="#eef3fb", ec="#1f4e8c", lw=1.0, zorder=3))
+        ax.text(x - tip / 2, y, comp.label, ha="center", va="center", fontsize=7,
+                fontweight="bold", color="#1f4e8c", zorder=4)
+        ax.text(x, y1 + 0.03, comp.below, ha="center", va="top", fontsize=6,
+                color="#1f4e8c", zorder=4)
+        return
     if kind in AMPLIFIERS:
         ax.add_patch(Polygon([(x0, y0), (x0, y1), (x1, y)], closed=True, fc=face, ec=edge,
                              lw=1.0, zorder=3))
@@ -799,6 +820,43 @@ def _forward_path(lay, e):
     return MPath(verts, codes)
 
 
+def _render_layout(ax, lay):
+    """Draw a laid-out patch (wires, reference stubs, blocks) on ``ax`` in layout units."""
+    from matplotlib.patches import FancyArrowPatch
+    from matplotlib.path import Path as MPath
+
+    for e in lay.edges:
+        if e.feedback:
+            p = MPath(e.points, [MPath.MOVETO] + [MPath.LINETO] * (len(e.points) - 1))
+            colour, lw = e.colour, 0.9
+        else:
+            p = _forward_path(lay, e)
+            colour, lw = WIRE, 0.8
+        ax.add_patch(FancyArrowPatch(path=p, arrowstyle="-|>", mutation_scale=7, lw=lw,
+                                     color=colour, zorder=2, shrinkA=0, shrinkB=0))
+    for r in lay.refs:
+        nd = lay.nodes[r.dst]
+        px, py = nd.in_point(r.dst_port)
+        label = f"{r.sign}REF"
+        if r.dst_port in nd.bottom_ports:
+            y0 = py + 0.3
+            ax.add_patch(FancyArrowPatch((px, y0), (px, py), arrowstyle="-|>",
+                                         mutation_scale=6, lw=0.8, color="#6b3e00", zorder=2,
+                                         shrinkA=0, shrinkB=0))
+            ax.text(px - 0.04, y0, label, ha="right", va="center", fontsize=6,
+                    color="#6b3e00", fontweight="bold")
+        else:
+            x0 = px - 0.45
+            ax.add_patch(FancyArrowPatch((x0, py), (px, py), arrowstyle="-|>",
+                                         mutation_scale=6, lw=0.8, color="#6b3e00", zorder=2,
+                                         shrinkA=0, shrinkB=0))
+            ax.text(x0 - 0.03, py, label, ha="right", va="center", fontsize=6,
+                    color="#6b3e00", fontweight="bold")
+    for nd in lay.nodes.values():
+        if not nd.dummy:
+            _draw_node(ax, nd)
+
+
 def draw_patch(patch, path, *, title=None, dpi=None):
     """Draw ``patch`` as a block diagram into ``path`` (``.svg`` or ``.png`` by suffix).
 
@@ -834,36 +892,7 @@ def draw_patch(patch, path, *, title=None, dpi=None):
             f"({nfb} feedback, drawn in colour below the blocks)", ha="left", va="top",
             fontsize=7, color="#555555")
 
-    for e in lay.edges:
-        if e.feedback:
-            p = MPath(e.points, [MPath.MOVETO] + [MPath.LINETO] * (len(e.points) - 1))
-            colour, lw = e.colour, 0.9
-        else:
-            p = _forward_path(lay, e)
-            colour, lw = WIRE, 0.8
-        ax.add_patch(FancyArrowPatch(path=p, arrowstyle="-|>", mutation_scale=7, lw=lw,
-                                     color=colour, zorder=2, shrinkA=0, shrinkB=0))
-    for r in lay.refs:
-        nd = lay.nodes[r.dst]
-        px, py = nd.in_point(r.dst_port)
-        label = f"{r.sign}REF"
-        if r.dst_port in nd.bottom_ports:
-            y0 = py + 0.3
-            ax.add_patch(FancyArrowPatch((px, y0), (px, py), arrowstyle="-|>",
-                                         mutation_scale=6, lw=0.8, color="#6b3e00", zorder=2,
-                                         shrinkA=0, shrinkB=0))
-            ax.text(px - 0.04, y0, label, ha="right", va="center", fontsize=6,
-                    color="#6b3e00", fontweight="bold")
-        else:
-            x0 = px - 0.45
-            ax.add_patch(FancyArrowPatch((x0, py), (px, py), arrowstyle="-|>",
-                                         mutation_scale=6, lw=0.8, color="#6b3e00", zorder=2,
-                                         shrinkA=0, shrinkB=0))
-            ax.text(x0 - 0.03, py, label, ha="right", va="center", fontsize=6,
-                    color="#6b3e00", fontweight="bold")
-    for nd in lay.nodes.values():
-        if not nd.dummy:
-            _draw_node(ax, nd)
+    _render_layout(ax, lay)
 
     if dpi is None:  # labels stay >= 10 px high; PNGs stay under 12000 px a side
         longest = max(W, H) * UNIT_IN
@@ -871,3 +900,484 @@ def draw_patch(patch, path, *, title=None, dpi=None):
     with matplotlib.rc_context({"svg.fonttype": "none"}):
         save_figure(fig, path, fmt=fmt, dpi=dpi)
     return lay
+
+
+# -- sheets: a large patch as the programmer's patch sheets ---------------------------------------
+#: The page every sheet is drawn on, inches: what an A4 and a US-letter sheet both hold
+#: (landscape; a sheet taller than wide is turned to portrait).
+PAGE_IN = (11.0, 8.27)
+PAGE_MARGIN_IN = 0.35
+#: A sheet that does not fit the page at full size is shrunk, never below this scale; its
+#: labels shrink less, never below FONT_FLOOR of their size: block names (7.5 pt) stay at
+#: 6 pt or more, dial settings and connector names (6-7 pt) at 4.8 pt or more.
+MIN_SCALE = 0.65
+FONT_FLOOR = 0.8
+HEAD_PT = 11.0  # the sheet's title
+HEAD_IN = 0.75  # room for the title and two lines under it (inches)
+SUB_PT = 7.5  # the lines under it
+_ORIGIN_RE = re.compile(r"^template (?P<t>\S+)(?: with (?P<p>.*?))?, instance at line \d+$")
+
+
+@dataclass
+class OffSheet:
+    """An off-sheet connector: a signal arriving from another sheet (``offsheet_in``) or
+    leaving for others (``offsheet_out``), named by the signal."""
+
+    name: str
+    type_name: str
+    signal: str  # "I05.out"
+    label: str  # "I05" (the port left out when it is the default output)
+    below: str = ""  # "from sheet 3" / "to sheets 2, 4"
+    sheets: list = field(default_factory=list)
+    inputs: tuple = ()
+    outputs: tuple = ()
+    default_output: str = "out"
+    default_input: str = "in"
+
+
+@dataclass
+class Sheet:
+    """One page: a circuit (an instance of a template, or the patch's own components) with
+    its off-sheet connectors, or the overview of how the circuits connect."""
+
+    number: int
+    title: str
+    notes: list  # lines under the title (never cut: wrapped to the page)
+    names: list  # the components drawn on it
+    kind: str = "circuit"  # "circuit" | "overview"
+    parts: list = field(default_factory=list)  # [Layout]: the rows, placed one under another
+    connectors: dict = field(default_factory=dict)  # name -> OffSheet
+    links: dict = field(default_factory=dict)  # overview: (from, to) -> [signals]
+    column: str = ""  # its template ("" for the patch's own components)
+    entries: list = field(default_factory=list)  # overview: [(number, title, column)]
+    scale: float = 1.0  # as drawn on its page
+    page: tuple = PAGE_IN
+
+    @property
+    def size(self):
+        """(width, height) in layout units."""
+        if self.kind == "overview":
+            return _overview_size(self)
+        return (max((p.width for p in self.parts), default=2.0),
+                sum(p.height for p in self.parts) + ROW_GAP_SHEET * (len(self.parts) - 1))
+
+    def blocks(self):
+        """Every block drawn on the sheet (connectors included), name -> NodeBox."""
+        out = {}
+        for p in self.parts:
+            out.update(p.blocks())
+        return out
+
+
+def _instance_params(origin):
+    """``(template, {param: text})`` of an instance's origin, or ``(None, {})``."""
+    m = _ORIGIN_RE.match(origin or "")
+    if not m:
+        return None, {}
+    params = {}
+    for part in (m.group("p") or "").split(", "):
+        key, eq, value = part.partition("=")
+        if eq:
+            params[key.strip()] = value.strip()
+    return m.group("t"), params
+
+
+def _signal_label(comps, src, port):
+    comp = comps.get(src)
+    return src if comp is not None and port == getattr(comp, "default_output", "out") \
+        else f"{src}.{port}"
+
+
+def _sheet_list(numbers):
+    nums = sorted(set(numbers))
+    parts, k = [], 0
+    while k < len(nums):
+        j = k
+        while j + 1 < len(nums) and nums[j + 1] == nums[j] + 1:
+            j += 1
+        parts.append(f"{nums[k]}" if j == k else (f"{nums[k]}, {nums[j]}" if j == k + 1
+                                                  else f"{nums[k]}-{nums[j]}"))
+        k = j + 1
+    return ", ".join(parts)
+
+
+def _groups(patch):
+    """``[(title, notes, names, template)]``: the patch's own components first, then each
+    instance."""
+    comps = patch.components
+    origins = getattr(patch, "origins", None) or {}
+    order, members = [], {}
+    for n, comp in comps.items():
+        if _is_ref(n, comps):
+            continue
+        key = origins.get(n, "")
+        if key not in members:
+            order.append(key)
+            members[key] = []
+        members[key].append(n)
+    parsed = {key: _instance_params(key) for key in order}
+    values = {}
+    for key, (tname, params) in parsed.items():
+        for k, v in params.items():
+            values.setdefault((tname, k), set()).add(v)
+    counts = {}
+    for tname, _ in parsed.values():
+        counts[tname] = counts.get(tname, 0) + 1
+    out = []
+    for i, key in enumerate(order):
+        tname, params = parsed[key]
+        if not key:
+            title = "main circuit" if len(order) > 1 else "the whole patch"
+            notes = ["the patch's own components (not from a template)"] if len(order) > 1 else []
+        elif tname is None:
+            title, notes = f"instance {i}", [key]
+        else:
+            vary = [f"{k}={v}" for k, v in params.items() if len(values[(tname, k)]) > 1]
+            index = [f"{k}={v}" for k, v in params.items() if v.isdigit() and
+                     len(values[(tname, k)]) == counts[tname]]
+            vary = index[:1] or vary
+            title = f"{tname} " + (", ".join(vary[:2]) if vary else f"#{i}")
+            notes = [f"instance of template {tname}; its settings are on the pots"]
+        out.append((title, notes, members[key], tname or ""))
+    return out
+
+
+def _split(comps, wires, part_of):
+    """Cut the cords between parts (sheets, or rows of one sheet) into pairs of connectors
+    named by the signal: one outgoing connector per signal and part it leaves, one incoming
+    connector per block it feeds. Returns ``(connectors, cords, links)`` per part:
+    ``{part: {name: OffSheet}}``, ``{part: [cord]}``, ``{(from, to): [signals]}``."""
+    conns = {k: {} for k in dict.fromkeys(part_of.values())}
+    cords = {k: [] for k in conns}
+    links = {}
+    for w in wires:
+        src, sp, dst, dp = _wire_ports(w, comps)
+        if _is_ref(dst, comps):
+            continue
+        d_part = part_of[dst]
+        if _is_ref(src, comps) or part_of[src] == d_part:
+            cords[d_part].append(w)
+            continue
+        s_part, origin = part_of[src], comps.get(src)
+        signal = origin.signal if isinstance(origin, OffSheet) else f"{src}.{sp}"
+        label = origin.label if isinstance(origin, OffSheet) else _signal_label(comps, src, sp)
+        sigs = links.setdefault((s_part, d_part), [])
+        if signal not in sigs:
+            sigs.append(signal)
+        key = f"<{signal}>{dst}"  # one per block it feeds: the signal named at the input
+        cin = conns[d_part].setdefault(key, OffSheet(
+            key, "offsheet_in", signal, label, outputs=("out",), sheets=[s_part]))
+        cout = conns[s_part].setdefault(f">{signal}", OffSheet(
+            f">{signal}", "offsheet_out", signal, label, inputs=("in",)))
+        if d_part not in cout.sheets:
+            cout.sheets.append(d_part)
+            cords[s_part].append(_Cord(src, sp, cout.name, "in"))
+        cords[d_part].append(_Cord(cin.name, "out", dst, dp))
+    return conns, cords, links
+
+
+def _where(c, word, notes=None):
+    """The line under a connector: where the signal comes from or goes to."""
+    if c.type_name == "offsheet_in":
+        text = f"from {word} {_sheet_list(c.sheets)}"
+        note = (notes or {}).get(c.signal.split(".")[0])
+        return _short(f"{text}: {note}") if note else text
+    return f"to {word}{'s' if len(c.sheets) > 1 else ''} {_sheet_list(c.sheets)}"
+
+
+#: Layout units between the columns of a sheet (tighter than a one-page drawing).
+SHEET_CHANNEL = 1.0
+SHEET_ROW_GAP = 0.12
+ROW_GAP_SHEET = 0.6
+
+
+#: The most rows a wide sheet is cut into.
+MAX_ROWS = 4
+
+
+def _sheet_parts(comps, cords, head_in):
+    """Lay a sheet out; when it would show larger on the page so, cut it into rows of whole
+    columns of even widths (1 to ``MAX_ROWS``), the cords between rows as connectors
+    (``from row 1``). Returns ``(parts, connectors)``: the laid-out rows of the cut that shows
+    largest on an A4 / letter page, shifted to their places one under another."""
+    whole = layout_patch(_SheetPatch(comps, cords), channel=SHEET_CHANNEL,
+                         row_gap=SHEET_ROW_GAP)
+    best = ([whole], {}, _fit(whole.width * UNIT_IN, whole.height * UNIT_IN, head_in)[1])
+    left, right = {}, {}
+    for nd in whole.nodes.values():
+        hw = 0.0 if nd.dummy else nd.width / 2.0
+        left[nd.layer] = min(left.get(nd.layer, math.inf), nd.x - hw)
+        right[nd.layer] = max(right.get(nd.layer, -math.inf), nd.x + hw)
+    for rows in range(2, MAX_ROWS + 1):
+        if best[2] >= 1.0 or rows > len(left):
+            break
+        target = whole.width / rows
+        row_of = {L: min(rows, 1 + int(((left[L] + right[L]) / 2.0) // target)) for L in left}
+        part_of = {n: row_of[nd.layer] for n, nd in whole.blocks().items()}
+        part_of.update({n: 1 for n in comps if _is_ref(n, comps)})
+        conns, row_cords, _ = _split(comps, cords, part_of)
+        parts, y, added = [], 0.0, {}
+        for r in sorted(conns):
+            for c in conns[r].values():
+                c.below = _where(c, "row")
+            sub = {n: comps[n] for n in comps if part_of.get(n) == r or _is_ref(n, comps)}
+            lay = layout_patch(_SheetPatch({**sub, **conns[r]}, row_cords[r]),
+                               channel=SHEET_CHANNEL,
+                         row_gap=SHEET_ROW_GAP)
+            _shift(lay, 0.0, y)
+            y += lay.height + ROW_GAP_SHEET
+            parts.append(lay)
+            added.update(conns[r])
+        w = max(p.width for p in parts)
+        scale = _fit(w * UNIT_IN, (y - ROW_GAP_SHEET) * UNIT_IN, head_in)[1]
+        if scale > best[2] + 1e-9:
+            best = (parts, added, scale)
+    return best[0], best[1]
+
+
+def _shift(lay, dx, dy):
+    for nd in lay.nodes.values():
+        nd.x += dx
+        nd.y += dy
+    for e in lay.edges:
+        if e.feedback:
+            e.points = [(px + dx, py + dy) for (px, py) in e.points]
+
+
+def has_sheets(patch):
+    """True when the patch has template instances: it is drawn as sheets."""
+    return len(_groups(patch)) > 1
+
+
+def patch_sheets(patch):
+    """The patch as sheets: an overview first when there are several circuits, then one sheet
+    per circuit (the patch's own components, each template instance), every cord between
+    sheets drawn as a pair of off-sheet connectors named by the signal. A circuit wider than
+    the page is cut into rows the same way."""
+    comps = dict(patch.components)
+    groups = _groups(patch)
+    first = 2 if len(groups) > 1 else 1
+    part_of = {n: first + i for i, (_, _, names, _) in enumerate(groups) for n in names}
+    part_of.update({n: first for n in comps if _is_ref(n, comps)})
+    conns, cords, links = _split(comps, patch.wires, part_of)
+    notes = getattr(patch, "notes", None) or {}
+    refs = {n: c for n, c in comps.items() if _is_ref(n, comps)}
+    sheets = []
+    for i, (title, sub_notes, names, column) in enumerate(groups):
+        sh = Sheet(first + i, title, sub_notes, list(names),
+                   connectors=dict(conns.get(first + i, {})), column=column)
+        for c in sh.connectors.values():
+            c.below = _where(c, "sheet", notes)
+        sheet_comps = {**{n: comps[n] for n in names}, **sh.connectors, **refs}
+        sh.parts, rows = _sheet_parts(sheet_comps, cords.get(first + i, []), HEAD_IN)
+        sh.connectors.update(rows)
+        sheets.append(sh)
+    if len(groups) > 1:
+        over = Sheet(1, "overview: how the sheets connect",
+                     [f"{len(sheets)} circuit sheets, a column per template; a line joins two "
+                      f"sheets that share signals (their off-sheet connectors name them)"],
+                     [], kind="overview", links=links)
+        over.entries = [(sh.number, sh.title, sh.column) for sh in sheets]
+        sheets.insert(0, over)
+    return sheets
+
+
+@dataclass
+class _SheetPatch:
+    components: dict
+    wires: list
+
+
+@dataclass
+class _Cord:
+    src: str
+    src_port: str
+    dst: str
+    dst_port: str
+
+
+def _wrap(text, width_in, size):
+    """Lines of ``text`` no wider than ``width_in`` at ``size`` points (never cut)."""
+    import textwrap
+    chars = max(20, int(width_in * 72.0 / (0.56 * size)))
+    return textwrap.wrap(text, chars) or [""]
+
+
+def _heading(patch, sheet, total, page_w):
+    t = str(getattr(patch, "title", "") or "")
+    pf = getattr(patch, "file", None)
+    top = f"Sheet {sheet.number} of {total}: {sheet.title}"
+    lines = [(ln, HEAD_PT, "bold") for ln in _wrap(top, page_w, HEAD_PT)]
+    for text in [" \u2014 ".join(x for x in (t, Path(str(pf)).name if pf else "") if x),
+                 *sheet.notes]:
+        lines += [(ln, SUB_PT, "normal") for ln in _wrap(text, page_w, SUB_PT)]
+    return lines
+
+
+def _fit(w_in, h_in, head_in):
+    """(page size, scale): the orientation that shows the sheet largest, at most full size."""
+    best = None
+    for page in (PAGE_IN, PAGE_IN[::-1]):
+        aw, ah = page[0] - 2 * PAGE_MARGIN_IN, page[1] - 2 * PAGE_MARGIN_IN - head_in
+        s = min(1.0, aw / w_in, ah / h_in)
+        if best is None or s > best[1] + 1e-9:
+            best = (page, s)
+    return best
+
+
+def _scale_artists(ax, s):
+    """Shrink every line and arrow head drawn on ``ax`` by ``s``, every label by ``s`` but
+    never below ``FONT_FLOOR`` of its size (the layout leaves the room)."""
+    if s >= 1.0:
+        return
+    for t in ax.texts:
+        t.set_fontsize(t.get_fontsize() * max(s, FONT_FLOOR))
+    for p in ax.patches:
+        p.set_linewidth(p.get_linewidth() * s)
+        if hasattr(p, "set_mutation_scale"):
+            p.set_mutation_scale(p.get_mutation_scale() * s)
+    for ln in ax.lines:
+        ln.set_linewidth(ln.get_linewidth() * s)
+
+
+OV_BOX_W, OV_BOX_H, OV_GAP_X, OV_GAP_Y = 5.0, 1.0, 2.2, 0.45
+
+
+def _overview_columns(sheet):
+    """The circuit sheets in columns, one per template (the patch's own components first),
+    each column in instance order: ``[[(number, title, sends, receives)]]``."""
+    cols = {}
+    for number, title, column in sheet.entries:
+        sends = sorted({b for (a, b) in sheet.links if a == number})
+        gets = sorted({a for (a, b) in sheet.links if b == number})
+        cols.setdefault(column, []).append((number, title, sends, gets))
+    return list(cols.values())
+
+
+def _overview_size(sheet):
+    cols = _overview_columns(sheet)
+    rows = max(len(c) for c in cols)
+    return (len(cols) * (OV_BOX_W + OV_GAP_X) - OV_GAP_X + 1.0,
+            rows * (OV_BOX_H + OV_GAP_Y) - OV_GAP_Y + 1.0)
+
+
+def _draw_overview(ax, sheet):
+    """A box per circuit sheet, a column per template; each box says which sheets it sends
+    signals to and receives them from, and a line joins every two sheets that share any."""
+    from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
+    box = {}
+    for c, column in enumerate(_overview_columns(sheet)):
+        for r, (number, title, sends, gets) in enumerate(column):
+            x, y = 0.5 + c * (OV_BOX_W + OV_GAP_X), 0.5 + r * (OV_BOX_H + OV_GAP_Y)
+            box[number] = (x, y)
+            ax.add_patch(FancyBboxPatch((x, y), OV_BOX_W, OV_BOX_H,
+                                        boxstyle="round,pad=0,rounding_size=0.12",
+                                        fc="#eef3fb", ec="#1f4e8c", lw=1.0, zorder=3))
+            ax.text(x + 0.15, y + 0.3, f"sheet {number}: {title}", ha="left", va="center",
+                    fontsize=7.5, fontweight="bold", zorder=4)
+            ax.text(x + 0.15, y + 0.72, f"to {_sheet_list(sends) or '-'}; from "
+                    f"{_sheet_list(gets) or '-'}", ha="left", va="center", fontsize=6,
+                    color="#333333", zorder=4)
+    done = set()
+    for (a, b) in sorted(sheet.links):
+        if (b, a) in done or a == b:
+            continue
+        done.add((a, b))
+        (xa, ya), (xb, yb) = box[a], box[b]
+        if abs(xa - xb) < 1e-9:  # same column: an arc beside it
+            p, q, rad = (xa + OV_BOX_W, ya + OV_BOX_H / 2), (xb + OV_BOX_W, yb + OV_BOX_H / 2), -0.4
+        else:
+            if xa > xb:
+                (xa, ya), (xb, yb) = (xb, yb), (xa, ya)
+            p, q, rad = (xa + OV_BOX_W, ya + OV_BOX_H / 2), (xb, yb + OV_BOX_H / 2), 0.0
+        ax.add_patch(FancyArrowPatch(p, q, arrowstyle="-", lw=0.6, color="#7a8aa6", zorder=2,
+                                     connectionstyle=f"arc3,rad={rad}", shrinkA=0, shrinkB=0))
+
+
+def sheet_figures(patch):
+    """``[(Sheet, Figure)]``: every sheet drawn on its page (A4 / letter)."""
+    from matplotlib.figure import Figure
+    sheets = patch_sheets(patch)
+    out = []
+    for sh in sheets:
+        W, H = sh.size
+        w_in, h_in = W * UNIT_IN, H * UNIT_IN
+        lines = _heading(patch, sh, len(sheets), PAGE_IN[1] - 2 * PAGE_MARGIN_IN)
+        head_in = sum(size for _, size, _ in lines) * 1.35 / 72.0 + 0.15
+        page, s = _fit(w_in, h_in, head_in)
+        lines = _heading(patch, sh, len(sheets), page[0] - 2 * PAGE_MARGIN_IN)
+        head_in = sum(size for _, size, _ in lines) * 1.35 / 72.0 + 0.15
+        s = min(s, (page[1] - 2 * PAGE_MARGIN_IN - head_in) / h_in)
+        fig = Figure(figsize=page, facecolor="white")
+        y = page[1] - PAGE_MARGIN_IN
+        for text, size, weight in lines:
+            fig.text(PAGE_MARGIN_IN / page[0], y / page[1], text, ha="left", va="top",
+                     fontsize=size, fontweight=weight)
+            y -= size * 1.35 / 72.0
+        top = page[1] - PAGE_MARGIN_IN - head_in
+        ax = fig.add_axes((PAGE_MARGIN_IN / page[0], (top - h_in * s) / page[1],
+                           w_in * s / page[0], h_in * s / page[1]))
+        ax.set_xlim(0, W)
+        ax.set_ylim(H, 0)
+        ax.set_axis_off()
+        if sh.kind == "overview":
+            _draw_overview(ax, sh)
+        else:
+            for part in sh.parts:
+                _render_layout(ax, part)
+        _scale_artists(ax, s)
+        sh.scale, sh.page = s, page
+        out.append((sh, fig))
+    return out
+
+
+def sheet_paths(path, sheets):
+    """One file per sheet beside ``path``: ``stem-01-overview.svg``, ``stem-02-node-n-1.svg``."""
+    path = Path(path)
+    out = []
+    for sh in sheets:
+        slug = re.sub(r"[^A-Za-z0-9]+", "-", sh.title.split(":")[0]).strip("-").lower()
+        out.append(path.with_name(f"{path.stem}-{sh.number:02d}-{slug}{path.suffix}"))
+    return out
+
+
+def draw_sheets(patch, path):
+    """Draw ``patch`` as sheets: ``.pdf`` one page per sheet; ``.svg`` / ``.png`` one file per
+    sheet (:func:`sheet_paths`). Written whole or not at all. Returns the paths written."""
+    import contextlib
+    import os
+
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    from .recorders import atomic_write
+
+    path = Path(path)
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in ("pdf", "svg", "png"):
+        raise ValueError(f"draw_sheets writes .pdf, .svg or .png, not {path.suffix or 'none'}")
+    figs = sheet_figures(patch)
+    with matplotlib.rc_context({"svg.fonttype": "none", "pdf.fonttype": 42}):
+        if fmt == "pdf":
+            with atomic_write(path, binary=True) as fh, PdfPages(fh) as pdf:
+                for _, fig in figs:
+                    FigureCanvasAgg(fig)
+                    pdf.savefig(fig)
+            return [path]
+        targets = sheet_paths(path, [sh for sh, _ in figs])
+        done = []
+        try:  # every sheet to a temporary name first, then all moved into place
+            for (sh, fig), target in zip(figs, targets):
+                tmp = target.with_name(f".{target.name}.part")
+                FigureCanvasAgg(fig)
+                with atomic_write(tmp, binary=True) as fh:
+                    fig.savefig(fh, format=fmt, dpi=150)
+                done.append((tmp, target))
+            for tmp, target in done:
+                os.replace(tmp, target)
+        finally:
+            for tmp, _ in done:
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+        return targets

@@ -114,6 +114,7 @@ def test_scales_put_motions_at_millivolts(H):
     assert 0.3 * ab.V_REF < sc.s_T * d.cm.rest.T[1] < ab.V_REF
 
 
+@pytest.mark.slow
 def test_trim_balances_the_circuit_at_rest():
     """The no-wave balance an operator makes before a run: on pace-231r the perturbation
     patch's acceleration summers read volts at rest (the squarers' chords, the ungrounded

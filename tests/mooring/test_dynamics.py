@@ -107,6 +107,7 @@ def test_mass_and_stiffness_symmetric_positive(cm_a, cm_c):
         assert np.all(cm.I * cm.J - cm.K ** 2 > 0)
 
 
+@pytest.mark.slow
 def test_small_amplitude_response_linear_and_symmetric(cm_c):
     """Small buoy motion: response proportional to H and odd in H (mirror ellipse)."""
     runs = {}
@@ -143,6 +144,7 @@ def test_drag_never_feeds_energy(cm_a):
         assert np.all(qx * xd + qy * yd <= 1e-12)
 
 
+@pytest.mark.slow
 def test_energy_conserved_without_drag_and_decays_with_drag(cm_c):
     M = cm_c.M
     z = np.zeros((cm_c.nstate, 1))
@@ -192,6 +194,7 @@ def test_ellipse_reduction_conventions():
 
 
 # ---------------------------------------------------------------------- case A, node 1
+@pytest.mark.slow
 def test_case_a_node1_convention():
     """Node 1 of Case A at 50 ft / 32 s: major axis = wave height, angle 0 (from the vertical)."""
     cm = dyn.build_case_model("A", height=50.0, period=32.0)
@@ -209,6 +212,7 @@ FAST_SUBSET = {"A": [8.0], "C": [8.0, 16.0], "G": [16.0], "I": [16.0]}
 MAJOR_LIMIT = {"A": 0.10, "C": 0.10, "G": 0.10, "I": 0.10}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["A", "C", "G", "I"])
 def test_agreement_with_report_node_motions(case):
     if SLOW:   # every combination, default collocation (docs/phase2-model.md, section 7)

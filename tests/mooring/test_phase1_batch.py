@@ -15,6 +15,8 @@ from analogsim.engine import BatchProgram, compile_fast
 from analogsim.mooring import phase1 as p1
 from analogsim.mooring import statics as st
 
+pytestmark = pytest.mark.slow  # module fixtures run whole mooring cases
+
 PAGE = 38
 FACTORS = (0.96, 1.0, 1.04)
 

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # module fixtures run whole mooring cases
+
 TOOL = Path(__file__).resolve().parents[2] / "tools" / "figure9.py"
 spec = importlib.util.spec_from_file_location("figure9", TOOL)
 fig9 = importlib.util.module_from_spec(spec)

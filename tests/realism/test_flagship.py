@@ -23,6 +23,8 @@ from analogsim.mooring import phase2 as p2
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "mooring"))
 from test_phase2_machine import _rel_major, _vs_report  # noqa: E402
 
+pytestmark = pytest.mark.slow  # module fixtures run whole mooring cases
+
 
 @pytest.fixture(scope="module")
 def runs():
