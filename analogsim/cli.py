@@ -118,14 +118,21 @@ def cmd_check(args):
 
 
 def cmd_draw(args):
-    from .draw import draw_patch
+    from .draw import draw_panel, draw_patch, draw_sheets, has_sheets
     patch = _load(args)
     out = Path(args.output)
-    if out.suffix.lower() not in (".svg", ".png"):
-        raise PatchError(f"draw writes .svg or .png, not {out.suffix or 'no suffix'}",
+    if out.suffix.lower() not in (".svg", ".png", ".pdf"):
+        raise PatchError(f"draw writes .svg, .png or .pdf, not {out.suffix or 'no suffix'}",
                          file=str(out), field="-o")
-    draw_patch(patch, out)
-    print(f"wrote {out}")
+    if args.panel:
+        written = draw_panel(patch, out)
+    elif out.suffix.lower() == ".pdf" or (has_sheets(patch) and not args.whole):
+        written = draw_sheets(patch, out)
+    else:
+        draw_patch(patch, out)
+        written = [out]
+    for path in written:
+        print(f"wrote {path}")
     return 0
 
 
@@ -187,7 +194,15 @@ def build_parser():
 
     sp = sub.add_parser("draw", help="draw the patch as a block diagram")
     common(sp)
-    sp.add_argument("-o", "--output", required=True, help="FILE.svg or FILE.png")
+    sp.add_argument("-o", "--output", required=True,
+                    help="FILE.pdf (every sheet, one page each), FILE.svg or FILE.png (a patch "
+                         "with template instances: one file per sheet, FILE-01-overview.svg, "
+                         "...)")
+    sp.add_argument("--whole", action="store_true",
+                    help="draw the whole patch as one diagram, not as sheets")
+    sp.add_argument("--panel", action="store_true",
+                    help="the PACE 231-R patch board as corded: amplifiers and pots in their "
+                         "places, every cord")
     sp.set_defaults(func=cmd_draw)
 
     from .sweep import add_sweep_parser

@@ -1381,3 +1381,157 @@ def draw_sheets(patch, path):
                 with contextlib.suppress(OSError):
                     os.unlink(tmp)
         return targets
+
+
+# -- the patch panel: the board as the user would cord it -------------------------------------------
+#: The fields of the patch panel, in drawing order: (resource, heading, columns, place). Each
+#: field has as many jacks as the machine description has of the resource; ``place`` is the
+#: field's top-left corner on the page (inches). [emulator's estimate: the 231-R panel's own
+#: layout is in no source read; the fields are grouped as the 231R-V manual lists them]
+PANEL_FIELDS = (
+    ("amplifier", "amplifiers (summers, inverters, high-gain)", 15, (0.45, 1.05)),
+    ("integrator", "integrators", 10, (0.45, 4.55)),
+    ("servo_multiplier", "servo multipliers", 10, (0.45, 6.05)),
+    ("resolver", "servo resolvers", 10, (0.45, 6.85)),
+    ("pot", "coefficient potentiometers", 18, (5.45, 1.05)),
+    ("squarer", "diode squarers", 10, (5.45, 4.55)),
+    ("function_generator", "diode function generators", 10, (5.45, 5.35)),
+    ("limiter", "limiters", 10, (5.45, 6.05)),
+    ("comparator", "comparators", 10, (5.45, 6.85)),
+)
+#: Jack spacing on the panel (inches) and the field of the reference and the sources.
+PANEL_PITCH = 0.3
+PANEL_SOURCES = ("reference and sources", (8.75, 6.85), 6)
+#: The order a component's resources are looked at to find its field (most specific first).
+PANEL_PREFERENCE = ("integrator", "servo_multiplier", "resolver", "squarer",
+                    "function_generator", "limiter", "comparator", "pot", "amplifier")
+PANEL_COLOURS = {"amplifier": "#1f77b4", "integrator": "#2ca02c", "pot": "#d35400",
+                 "servo_multiplier": "#9467bd", "resolver": "#8c564b", "squarer": "#17becf",
+                 "function_generator": "#7f7f00", "limiter": "#e377c2",
+                 "comparator": "#c0392b", "sources": "#6b3e00"}
+
+
+@dataclass
+class Panel:
+    """The patch panel as corded: ``jacks`` unit name -> (x, y) inches from the page's top
+    left, ``fields`` resource -> (heading, [(slot, x, y)]), ``cords`` one per wire
+    ``(src, dst, (x0, y0), (x1, y1))``; ``page`` inches."""
+
+    jacks: dict
+    fields: dict
+    cords: list
+    field_of: dict
+    page: tuple = PAGE_IN
+
+
+def _number(name):
+    m = re.search(r"(\d+)$", name)
+    return int(m.group(1)) if m else None
+
+
+def panel_layout(patch):
+    """Place every component of ``patch`` on the panel field of its machine resource, at the
+    jack of its number when the numbers fit the field (``A012`` at amplifier 12), else in the
+    order of its number; every cord from jack to jack."""
+    comps = patch.components
+    machine = patch.machine
+    available = dict(getattr(machine, "resources", {}) or {})
+    field_of, members = {}, {}
+    for name, comp in comps.items():
+        used = machine.usage(comp)
+        res = next((r for r in PANEL_PREFERENCE if r in used), "sources")
+        field_of[name] = res
+        members.setdefault(res, []).append(name)
+    fields, jacks = {}, {}
+    specs = [(res, head, cols, place, available.get(res, 0)) for res, head, cols, place in
+             PANEL_FIELDS]
+    head, place, cols = PANEL_SOURCES
+    specs.append(("sources", head, cols, place, len(members.get("sources", []))))
+    for res, heading, cols, (x0, y0), count in specs:
+        names = members.get(res, [])
+        count = max(count, len(names))
+        nums = [_number(n) for n in names]
+        literal = all(n is not None and 1 <= n <= count for n in nums) and \
+            len(set(nums)) == len(nums) and res != "sources"
+        order = sorted(names, key=lambda n: (_number(n) is None, _number(n) or 0, n))
+        slot_of = {n: (_number(n) - 1 if literal else k) for k, n in enumerate(order)}
+        slots = []
+        for k in range(count):
+            r, c = divmod(k, cols)
+            slots.append((k + 1, x0 + c * PANEL_PITCH + PANEL_PITCH / 2,
+                          y0 + 0.2 + r * PANEL_PITCH + PANEL_PITCH / 2))
+        for n in names:
+            _, x, y = slots[slot_of[n]]
+            jacks[n] = (x, y)
+        fields[res] = (heading, slots)
+    cords = []
+    for w in patch.wires:
+        src, _, dst, _ = _wire_ports(w, comps)
+        cords.append((src, dst, jacks[src], jacks[dst]))
+    return Panel(jacks, fields, cords, field_of)
+
+
+def draw_panel(patch, path):
+    """The PACE 231-R patch panel as the user would cord it: every field of jacks with its
+    numbers, the patch's units in their places, every cord drawn (coloured by the field it
+    comes from). ``.pdf``, ``.svg`` or ``.png``; one page. Returns ``[path]``."""
+    import matplotlib
+    from matplotlib.figure import Figure
+    from matplotlib.patches import FancyBboxPatch, PathPatch
+    from matplotlib.path import Path as MPath
+
+    from .recorders import save_figure
+
+    path = Path(path)
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in ("pdf", "svg", "png"):
+        raise ValueError(f"draw_panel writes .pdf, .svg or .png, not {path.suffix or 'none'}")
+    panel = panel_layout(patch)
+    W, H = panel.page
+    fig = Figure(figsize=(W, H), facecolor="white")
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, W)
+    ax.set_ylim(H, 0)
+    ax.set_axis_off()
+    title = str(getattr(patch, "title", "") or "")
+    pf = getattr(patch, "file", None)
+    lines = _wrap(f"Patch panel: {title}" + (f" \u2014 {Path(str(pf)).name}" if pf else ""),
+                  W - 2 * PAGE_MARGIN_IN, HEAD_PT)
+    y = PAGE_MARGIN_IN
+    for ln in lines:
+        ax.text(PAGE_MARGIN_IN, y, ln, ha="left", va="top", fontsize=HEAD_PT,
+                fontweight="bold")
+        y += HEAD_PT * 1.35 / 72
+    machine = getattr(patch.machine, "title", "") or getattr(patch.machine, "name", "")
+    ax.text(PAGE_MARGIN_IN, y, f"{machine}: {len(panel.jacks) - 1} units corded with "
+            f"{len(panel.cords)} cords; the field layout is the emulator's estimate",
+            ha="left", va="top", fontsize=SUB_PT, color="#333333")
+    used = set(panel.jacks)
+    at = {xy: n for n, xy in panel.jacks.items()}
+    for res, (heading, slots) in panel.fields.items():
+        if not slots:
+            continue
+        colour = PANEL_COLOURS.get(res, "#333333")
+        x0 = min(x for _, x, _ in slots) - PANEL_PITCH / 2
+        y0 = min(y for _, _, y in slots) - PANEL_PITCH / 2
+        ax.text(x0, y0 - 0.04, f"{heading} ({len(slots)})", ha="left", va="bottom",
+                fontsize=6.5, fontweight="bold", color=colour)
+        for slot, x, y in slots:
+            name = at.get((x, y))
+            on = name in used
+            ax.add_patch(FancyBboxPatch((x - 0.12, y - 0.08), 0.24, 0.16,
+                                        boxstyle="round,pad=0,rounding_size=0.03",
+                                        fc="white" if on else "#f2f2f2",
+                                        ec=colour if on else "#cccccc", lw=0.6, zorder=3))
+            ax.text(x, y, name if on else str(slot), ha="center", va="center",
+                    fontsize=4.6 if on else 4.0, color="black" if on else "#aaaaaa",
+                    zorder=4)
+    for k, (src, dst, (xa, ya), (xb, yb)) in enumerate(panel.cords):
+        sag = 0.12 + 0.04 * (k % 5)  # cords hang a little, each its own way
+        mid = ((xa + xb) / 2, (ya + yb) / 2 + sag)
+        cord = MPath([(xa, ya), mid, (xb, yb)], [MPath.MOVETO, MPath.CURVE3, MPath.CURVE3])
+        ax.add_patch(PathPatch(cord, fc="none", lw=0.35, alpha=0.55, zorder=2,
+                               ec=PANEL_COLOURS.get(panel.field_of.get(src), "#333333")))
+    with matplotlib.rc_context({"svg.fonttype": "none", "pdf.fonttype": 42}):
+        save_figure(fig, path, fmt=fmt, dpi=200)
+    return [path]
