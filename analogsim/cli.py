@@ -12,6 +12,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from .errors import AnalogsimError, PatchError
 
 EXIT_USER_ERROR = 2
@@ -63,11 +65,23 @@ class OutputDir:
 
 
 def summary_lines(patch, result):
-    """The end-of-run summary: inventory, overload lamps, scaling check (peak |V| %)."""
+    """The end-of-run summary: inventory, overload lamps (with what each input asked for),
+    scaling check (peak |V| % of every amplifier), and the peaks of every other output
+    (servo-multiplier and resolver cups, comparators, sources; pots left out) at the record
+    points."""
+    from .overloads import asked_for
     lines = [f"{patch.title or patch.file}: {len(result.t)} samples, "
              f"{result.t[-1]:.6g} machine s ({result.t_problem[-1]:.6g} {patch.problem_time_unit})"]
     if result.stopped_by:
         lines.append(f"HOLD by comparator {result.stopped_by} at t = {result.t[-1]:.6g} s")
+    hold_on = getattr(patch.run, "hold_on", None)
+    if hold_on and not result.stopped_by:
+        comp = patch.components[hold_on]
+        port = "state" if "state" in comp.outputs else comp.default_output
+        trace = result.signals.get(f"{hold_on}.{port}")
+        if trace is not None and len(trace) and trace[0] > 0:
+            lines.append(f"hold_on {hold_on} was at {trace[0]:+.0f} V from t = 0: HOLD fires "
+                         f"when it turns to +100 V, and it never did")
     lines.append("Inventory used:")
     for res, used, avail in patch.machine.inventory(patch):
         if used:
@@ -76,13 +90,23 @@ def summary_lines(patch, result):
         lines.append(f"OVERLOAD lamps: {len(result.overloads)}")
         for o in result.overloads:
             lines.append(f"  {o.signal:<14s} first at {o.first_time:.6g} s, over for "
-                         f"{o.time_over:.6g} s, asked for {o.peak:.4g} V")
+                         f"{o.time_over:.6g} s, asked for {asked_for(patch, result, o):.4g} V")
     else:
         lines.append("Overload lamps: none")
     lines.append("Peak |V| per amplifier (% of reference):")
     for name, pct in sorted(result.peak_percent().items()):
         note = "  overload" if pct > 100.0 + 1e-9 else ("  low (< 10 %)" if pct < 10.0 else "")
         lines.append(f"  {name:<14s} {pct:7.2f}{note}")
+    skip = {n for n, c in patch.components.items() if c.type_name in ("reference", "pot")}
+    used = {f"{w.src}.{w.src_port}" for w in patch.wires}
+    others = {k: v for k, v in result.signals.items()
+              if k not in result.peaks and k.split(".")[0] not in skip and k in used}
+    if others:
+        lines.append("Peak |V| of the other outputs in use (servo and resolver cups, "
+                     "comparators, sources; % of reference, at the record points):")
+        for name in sorted(others):
+            pct = 100.0 * float(np.max(np.abs(others[name]))) / result.v_ref
+            lines.append(f"  {name:<14s} {pct:7.2f}")
     return lines
 
 
