@@ -19,6 +19,12 @@ def load(path, set=None):  # noqa: A002  (the CLI's --set)
     return load_patch(path, overrides=set)
 
 
+def loads(source, set=None):  # noqa: A002
+    """Load a patch from YAML text or from a mapping with the keys of a patch file."""
+    from .notebook import loads as _loads
+    return _loads(source, set=set)
+
+
 def compile_fast(patch):
     """Compile a loaded patch to a FastProgram: one generated array program (the path
     ``analogsim run`` and the mooring commands use); ``run()`` gives the same Result as the
@@ -58,5 +64,5 @@ def run_batch(patches, method=None, step=None):
     return _run_batch(patches, method=method, step=step)
 
 
-__all__ = ["load", "compile", "compile_fast", "example_path", "check", "run", "run_batch", "AnalogsimError", "PatchError", "MachineError",
+__all__ = ["load", "loads", "compile", "compile_fast", "example_path", "check", "run", "run_batch", "AnalogsimError", "PatchError", "MachineError",
            "LoopError", "RunError"]

@@ -715,6 +715,15 @@ class Patch:
     def inventory(self) -> list[InventoryRow]:
         return self.machine.inventory(self)
 
+    # notebooks: the block diagram and the inventory inline (analogsim/notebook.py)
+    def _repr_svg_(self):
+        from .notebook import patch_svg
+        return patch_svg(self)
+
+    def _repr_html_(self):
+        from .notebook import patch_html
+        return patch_html(self)
+
 
 def _resolve_signal(components, ref):
     m = _REF_RE.match(ref) if isinstance(ref, str) else None

@@ -72,3 +72,18 @@ class Result:
 
     def final(self, name):
         return float(self.signal(name)[-1])
+
+    # -- notebooks (analogsim/notebook.py) ----------------------------------------------------
+    def plot(self, signals=None, ax=None, problem_units=True):
+        """The traces against problem time (a matplotlib Figure)."""
+        from ..notebook import plot
+        return plot(self, signals, ax, problem_units)
+
+    def to_dataframe(self, all=False):  # noqa: A002
+        """The columns of traces.csv (``all``: every output) as a pandas DataFrame."""
+        from ..notebook import to_dataframe
+        return to_dataframe(self, all)
+
+    def _repr_html_(self):
+        from ..notebook import result_html
+        return result_html(self)
