@@ -186,6 +186,16 @@ def add_examples_parser(sub):
     sp.set_defaults(func=cmd_examples)
 
 
+def add_realism_args(sp):
+    """``--realism PROFILE --seed N``: the machine as it really was (run, mooring static and
+    dynamic)."""
+    sp.add_argument("--realism", default="ideal", metavar="PROFILE",
+                    help="ideal (default) or pace-231r, or a profile YAML: the machine's "
+                         "imperfections (docs/realism.md)")
+    sp.add_argument("--seed", type=int, default=None,
+                    help="seed of the realism profile's noise and offsets (repeatable runs)")
+
+
 def build_parser():
     from . import __version__
     p = argparse.ArgumentParser(prog="analogsim",
@@ -203,11 +213,7 @@ def build_parser():
     common(sp)
     sp.add_argument("--out", help="folder for traces.csv, stripchart.png, xy.png, printout.txt")
     sp.add_argument("--method", choices=["rk4", "adaptive"], help="integration method")
-    sp.add_argument("--realism", default="ideal", metavar="PROFILE",
-                    help="ideal (default) or pace-231r, or a profile YAML: the machine's "
-                         "imperfections (docs/realism.md)")
-    sp.add_argument("--seed", type=int, default=None,
-                    help="seed of the realism profile's noise and offsets (repeatable runs)")
+    add_realism_args(sp)
     sp.add_argument("--reference", action="store_true",
                     help="run the reference (component-by-component) path, not the compiled one")
     sp.set_defaults(func=cmd_run)

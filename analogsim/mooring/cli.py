@@ -55,6 +55,8 @@ def add_mooring_parser(subparsers):
                     help="fitted constants (default analogsim/mooring/data/constants.yaml)")
     sp.add_argument("--printout", action="store_true",
                     help="also print the typewriter print-out")
+    from ..cli import add_realism_args
+    add_realism_args(sp)
     sp.set_defaults(func=cmd_static)
     from .phase2 import add_phase2_parsers   # Phase II: 'dynamic' and 'study --phase dynamic'
     add_phase2_parsers(msub)
@@ -106,7 +108,8 @@ def cmd_static(args):
     consts = p1.constants(args.constants)
     run = p1.run_case(case, consts, shape=args.shape, file=f"static_{segments}seg",
                       relax_mode=args.relax,
-                      pot_digits=None if args.ideal_pots else p1.POT_DIGITS)
+                      pot_digits=None if args.ideal_pots else p1.POT_DIGITS,
+                      realism=args.realism, seed=args.seed)
     to_stdout_csv = args.csv == "-"
     out = sys.stdout
     if not to_stdout_csv:

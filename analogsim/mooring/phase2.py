@@ -850,8 +850,65 @@ def direct_run(dsg: Design) -> dyn.PeriodicRun:
 # ----------------------------------------------------------------------------------------------
 # Tables, CSV, files
 # ----------------------------------------------------------------------------------------------
-MOTION_COLUMNS = ("node", "rope_angle_deg", "major_axis_angle_deg", "major_axis_ft", "minor_axis_ft", "cw")
+MOTION_COLUMNS = ("node", "rope_angle_deg", "major_axis_angle_deg", "major_axis_ft", "minor_axis_ft",
+                  "sense")
 TENSION_COLUMNS = ("where", "mean_lb", "min_lb", "max_lb", "amplitude_lb")
+#: The motion columns compared with the report's printed "Motions of nodes" (key, heading,
+#: format, difference as a percentage of the printed value).
+REPORT_COLUMNS = (("rope_angle_deg", "ROPE ANGLE", ".1f", False),
+                  ("major_axis_angle_deg", "MAJOR ANGLE", ".1f", False),
+                  ("major_axis_ft", "MAJOR FT", ".2f", True),
+                  ("minor_axis_ft", "MINOR FT", ".2f", False))
+SENSE_NOTE = ("SENSE: the loop's direction in the report's picture (downstream to the right, "
+              "up upward); the report prints X for cw and nothing for ccw")
+
+
+def _sense(cw):
+    return "cw" if cw else "ccw"
+
+
+def report_motions(d) -> list[dict]:
+    """The report's printed motions of nodes for this case and wave (node_motions.csv), or
+    ``[]`` when the project holds none for it."""
+    return [r for r in dyn.load_node_motions(d.case)
+            if r["wave_height_ft"] == float(d.height) and r["wave_period_s"] == float(d.period)]
+
+
+def format_report_comparison(mr: MachineRun) -> str:
+    """The machine's motions beside the report's printed values, with the differences (the
+    major axis also in percent), as ``mooring static --page`` prints Phase I; empty when the
+    project holds no printed values for the case and wave."""
+    ref = {r["node"]: r for r in report_motions(mr.design)}
+    if not ref:
+        return ""
+
+    def cell(v, fmt):
+        return f"{v:{fmt}}" if v is not None and math.isfinite(v) else ""
+
+    d = mr.design
+    out = [f"BESIDE THE REPORT (Motions of nodes, case {d.case}, {d.height:g} ft, "
+           f"{d.period:g} s): MACH machine, PAGE printed, DIFF machine - printed", "",
+           f"{'':<5s}" + "".join(f"{h:>24s}" for _, h, _, _ in REPORT_COLUMNS) +
+           f"{'MAJOR':>7s}{'SENSE':>12s}",
+           f"{'NODE':<5s}" + f"{'MACH':>8s}{'PAGE':>8s}{'DIFF':>8s}" * len(REPORT_COLUMNS) +
+           f"{'DIFF %':>7s}{'MACH':>6s}{'PAGE':>6s}"]
+    for r in mr.motions:
+        p = ref.get(r["node"])
+        line = f"{r['node']:<5d}"
+        pct = ""
+        for key, _, fmt, percent in REPORT_COLUMNS:
+            m, q = r[key], (p[key] if p else float("nan"))
+            diff = m - q if math.isfinite(q) else float("nan")
+            line += f"{cell(m, fmt):>8s}{cell(q, fmt):>8s}{cell(diff, '+' + fmt):>8s}"
+            if percent and math.isfinite(q) and q > 0:
+                pct = f"{100.0 * diff / q:+.1f}"
+        line += f"{pct:>7s}{_sense(r['cw']):>6s}{_sense(p['cw']) if p else '':>6s}"
+        if p and p.get("flag"):
+            line += f"  ({p['flag']})"
+        out.append(line)
+    out += ["", "(printed values as transcribed in node_motions.csv; a flag says how a value "
+            "was read)"]
+    return "\n".join(out) + "\n"
 
 
 def format_tables(mr: MachineRun) -> str:
@@ -860,15 +917,20 @@ def format_tables(mr: MachineRun) -> str:
     w = out.write
     w(f"MOTIONS OF NODES   case {d.case}, {d.N} segments, wave height {d.height:g} ft, "
       f"period {d.period:g} s\n")
-    w(f"{'NODE':>4} {'ROPE ANGLE':>11} {'MAJOR AXIS':>11} {'MAJOR AXIS':>11} {'MINOR AXIS':>11} {'CW':>3}\n")
+    w(f"{'NODE':>4} {'ROPE ANGLE':>11} {'MAJOR AXIS':>11} {'MAJOR AXIS':>11} {'MINOR AXIS':>11} "
+      f"{'SENSE':>6}\n")
     w(f"{'':>4} {'DEG':>11} {'ANGLE DEG':>11} {'FT':>11} {'FT':>11}\n")
     for r in mr.motions:
         w(f"{r['node']:>4} {r['rope_angle_deg']:>11.1f} {r['major_axis_angle_deg']:>11.1f} "
-          f"{r['major_axis_ft']:>11.2f} {r['minor_axis_ft']:>11.2f} {'X' if r['cw'] else '':>3}\n")
+          f"{r['major_axis_ft']:>11.2f} {r['minor_axis_ft']:>11.2f} {_sense(r['cw']):>6}\n")
+    w(f"({SENSE_NOTE})\n")
     w("\nTENSIONS (lb)\n")
     w(f"{'':>8} {'MEAN':>9} {'MIN':>9} {'MAX':>9} {'AMPLITUDE':>10}\n")
     for r in mr.tensions:
         w(f"{r['where']:>8} {r['mean_lb']:>9.0f} {r['min_lb']:>9.0f} {r['max_lb']:>9.0f} {r['amplitude_lb']:>10.0f}\n")
+    comparison = format_report_comparison(mr)
+    if comparison:
+        w("\n" + comparison)
     return out.getvalue()
 
 
@@ -888,7 +950,7 @@ def motions_csv(rows) -> str:
     wr.writerow(MOTION_COLUMNS)
     for r in rows:
         wr.writerow([r["node"], f"{r['rope_angle_deg']:.2f}", f"{r['major_axis_angle_deg']:.2f}",
-                     f"{r['major_axis_ft']:.3f}", f"{r['minor_axis_ft']:.3f}", "X" if r["cw"] else ""])
+                     f"{r['major_axis_ft']:.3f}", f"{r['minor_axis_ft']:.3f}", _sense(r["cw"])])
     return buf.getvalue()
 
 
@@ -901,11 +963,111 @@ def tensions_csv(rows) -> str:
     return buf.getvalue()
 
 
+def xy_loops(mr: MachineRun):
+    """``[(label, downstream_ft, down_ft, phase_marks)]`` of every node pen of the X-Y record:
+    each pen's volts times its scale, the downstream pen (``y'``) first."""
+    from ..recorders import xy_specs
+    out = []
+    for pen, xc, yc in xy_specs(mr.result):
+        h = np.asarray(mr.result.signals[xc.ref], dtype=float) * (xc.scale or 1.0)
+        v = np.asarray(mr.result.signals[yc.ref], dtype=float) * (yc.scale or 1.0)
+        out.append((pen.get("label") or yc.signal, h, v, pen.get("phase_marks")))
+    return out
+
+
+def write_xy_loops(mr: MachineRun, path, dpi=100):
+    """The X-Y record as the report drew it: one panel per node, in feet, downstream to the
+    right and down downward (up upward), equal scales, the last wave period bold over the
+    whole record, the phase marks of the last period."""
+    from matplotlib.figure import Figure
+
+    from ..recorders import save_figure
+    from ..recorders.xyplotter import SHEET_IN, _grid_shape, _interp_at, phase_mark_times
+    loops = xy_loops(mr)
+    d = mr.design
+    rows, cols = _grid_shape(max(len(loops), 1))
+    fig = Figure(figsize=SHEET_IN, facecolor="white")
+    fig.suptitle(f"Case {d.case}, {d.N} segments: node loops, H {d.height:g} ft, T {d.period:g} "
+                 f"s (downstream to the right, up upward)", fontsize=11, fontweight="bold",
+                 y=0.985)
+    gs = fig.add_gridspec(rows, cols, left=0.06, right=0.97, bottom=0.06, top=0.90,
+                          wspace=0.4, hspace=0.5)
+    last = slice(-d.nrec - 1, None)
+    t_last = float(mr.result.t[-d.nrec - 1]) if len(mr.result.t) > d.nrec else 0.0
+    for k, (label, h, v, marks) in enumerate(loops):
+        ax = fig.add_subplot(gs[k // cols, k % cols])
+        ax.plot(h, v, color="#b8c4dc", lw=0.5)
+        ax.plot(h[last], v[last], color="#1b3f8f", lw=1.1)
+        span = max(float(np.ptp(h[last])), float(np.ptp(v[last])), 1e-3) * 0.65
+        hc, vc = float(np.mean(h[last])), float(np.mean(v[last]))
+        ax.set_xlim(hc - span, hc + span)
+        ax.set_ylim(vc + span, vc - span)  # down downward
+        ax.set_aspect("equal")
+        ax.grid(True, color="#dddddd", lw=0.5)
+        ax.tick_params(labelsize=7)
+        ax.set_xlabel("y' downstream (ft) \u2192", fontsize=8)
+        ax.set_ylabel("x' down (ft)", fontsize=8)
+        ax.set_title(label, fontsize=9)
+        for j, (mark, times) in enumerate(phase_mark_times(marks, mr.result)):
+            times = [tm for tm in times if tm >= t_last - 1e-9]
+            px, py = _interp_at(mr.result, h, v, times)
+            ax.plot(px, py, ls="none", marker="o", ms=4, mec="#c0392b",
+                    mfc="#c0392b" if j == 0 else "white", label=mark)
+        if marks:
+            ax.legend(fontsize=6, loc="upper right")
+    return save_figure(fig, Path(path), dpi=dpi)
+
+
+def tension_traces(mr: MachineRun):
+    """``[(row, t_problem, lb)]``: the total tension T = T_rest + T' of each strip-chart
+    channel (top, middle, bottom) in lb over the whole record."""
+    rs, al = mr.design.cm.rest, mr.design.alpha
+    t = np.asarray(mr.result.t_problem, dtype=float)
+    out = []
+    for row in mr.tensions:
+        n = row["segment"]
+        Tp = mr.result.signal(f"A{tension_amp(mr.design.N, n):03d}") * al[n] / \
+            mr.design.scales.s_T[n]
+        out.append((row, t, rs.T[n] + Tp))
+    return out
+
+
+def write_tension_chart(mr: MachineRun, path, dpi=100):
+    """The strip chart of the tensions at top, middle and bottom in lb (total tension: rest
+    plus perturbation), the last two wave periods, each with its mean as a dashed line."""
+    from matplotlib.figure import Figure
+
+    from ..recorders import save_figure
+    d = mr.design
+    traces = tension_traces(mr)
+    fig = Figure(figsize=(11.0, 2.2 * len(traces) + 0.8), facecolor="white")
+    fig.suptitle(f"Case {d.case}: tension at top, middle and bottom (lb), H {d.height:g} ft, "
+                 f"T {d.period:g} s", fontsize=11, fontweight="bold")
+    t_end = float(traces[0][1][-1]) if traces else 0.0
+    for k, (row, t, lb) in enumerate(traces):
+        ax = fig.add_subplot(len(traces), 1, k + 1)
+        keep = t >= t_end - 2 * d.period - 1e-9
+        ax.plot(t[keep], lb[keep], color="#1b3f8f", lw=0.9)
+        ax.axhline(row["mean_lb"], color="#c0392b", lw=0.8, ls="--")
+        ax.text(1.0, row["mean_lb"], f" mean {row['mean_lb']:,.0f} lb", transform=ax.get_yaxis_transform(),
+                va="center", ha="left", fontsize=8, color="#c0392b")
+        ax.set_ylabel(f"{row['where']}\nT{row['segment']} (lb)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, color="#dddddd", lw=0.5)
+        ax.set_title(f"{row['where']}: mean {row['mean_lb']:,.0f} lb, amplitude "
+                     f"{row['amplitude_lb']:,.0f} lb (rest {row['rest_lb']:,.0f} lb)",
+                     fontsize=8, loc="left")
+    if traces:
+        ax.set_xlabel("time (s)", fontsize=8)
+    fig.subplots_adjust(right=0.88, hspace=0.6, top=0.88)
+    return save_figure(fig, Path(path), dpi=dpi)
+
+
 def write_outputs(mr: MachineRun, folder, plots=True) -> list:
-    """motions.csv, tensions.csv, xy.png, stripchart.png and the patch, each written whole."""
+    """motions.csv, tensions.csv, tables.txt, xy.png (the node loops in feet, downstream to
+    the right), stripchart.png (the tensions in lb with their means) and the patch, each
+    written whole."""
     from ..recorders import atomic_write
-    from ..recorders.stripchart import write_stripchart
-    from ..recorders.xyplotter import write_xy
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     d = mr.design
@@ -917,8 +1079,8 @@ def write_outputs(mr: MachineRun, folder, plots=True) -> list:
             fh.write(text)
         written.append(folder / name)
     if plots:
-        written.append(write_xy(mr.result, folder / "xy.png"))
-        written.append(write_stripchart(mr.result, folder / "stripchart.png"))
+        written.append(write_xy_loops(mr, folder / "xy.png"))
+        written.append(write_tension_chart(mr, folder / "stripchart.png"))
     return written
 
 
@@ -997,6 +1159,8 @@ def add_phase2_parsers(msub):
     dp.add_argument("--csv", metavar="PATH|-", help="write the motions table as CSV (- for stdout)")
     dp.add_argument("--out", metavar="DIR", help="write motions.csv, tensions.csv, xy.png, "
                                                   "stripchart.png and the patch")
+    from ..cli import add_realism_args
+    add_realism_args(dp)
     dp.set_defaults(func=cmd_dynamic)
     sp = msub.add_parser("study", help="a whole study of the report on the machine",
                          description="Run the report's cases and waves on the machine "
@@ -1038,7 +1202,7 @@ def cmd_dynamic(args):
     if args.ic not in ("prerun", "rest"):
         raise Phase2Error(f"--ic must be prerun or rest, got {args.ic!r}", field="--ic")
     dsg = design(case, H, P, seg, design_height=Hd, ic=args.ic)
-    mr = run_design(dsg, periods=periods)
+    mr = run_design(dsg, periods=periods, realism=args.realism, seed=args.seed)
     to_stdout = args.csv == "-"
     if not to_stdout:
         sys.stdout.write(format_tables(mr) + "\n" + machine_summary(mr) + "\n")
