@@ -33,6 +33,20 @@ Layout (a layered, Sugiyama-style drawing built with networkx):
 
 The figure grows with the number of layers and rows (half an inch per layout unit), so labels
 keep their size for patches of 150 and more blocks.
+
+Sheets (``draw_sheets``, ``analogsim draw PATCH -o FILE.pdf``): a patch with template
+instances is drawn as the analog programmer's patch sheets, each on an A4 / US-letter page:
+an overview of how the sheets connect, then one sheet per circuit (the patch's own components,
+then each instance: a node circuit of Figure 24 or 29 on one page). A cord between sheets is a
+pair of off-sheet connectors (flags) named by the signal, ``to sheet 12`` where it leaves and
+``from sheet 3`` at each input it feeds; a sheet too wide for the page is cut into rows the
+same way (``from row 1``). A sheet larger than its page is shrunk, never below ``MIN_SCALE``,
+its labels never below ``FONT_FLOOR`` of their size; every title is wrapped, never cut.
+
+The patch panel (``draw_panel``, ``analogsim draw --panel``): the board as the user would cord
+it, a field of jacks per machine resource (as many as the machine description has), each unit
+at the jack of its number, every cord drawn from jack to jack (``PANEL_FIELDS``; the field
+layout is the emulator's estimate).
 """
 from __future__ import annotations
 
@@ -873,24 +887,29 @@ def draw_patch(patch, path, *, title=None, dpi=None):
     if fmt not in ("svg", "png"):
         raise ValueError(f"draw_patch writes .svg or .png, not {path.suffix or 'no suffix'}")
     lay = layout_patch(patch)
-    head = 0.9
-    W, H = lay.width, lay.height + head
-    fig = Figure(figsize=(max(W * UNIT_IN, 4.0), max(H * UNIT_IN, 2.5)), facecolor="white")
-    ax = fig.add_axes((0, 0, 1, 1))
-    ax.set_xlim(0, max(W, 4.0 / UNIT_IN))
-    ax.set_ylim(max(H, 2.5 / UNIT_IN) - head, -head)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_axis_off()
     t = title or getattr(patch, "title", None) or ""
     pf = getattr(patch, "file", None)
     heading = " \u2014 ".join([s for s in (str(t), Path(str(pf)).name if pf else "") if s])
     ncomp = len(lay.blocks())
     nfb = sum(1 for e in lay.edges if e.feedback)
-    ax.text(0.3, -head + 0.25, heading or "patch", ha="left", va="top", fontsize=11,
-            fontweight="bold")
-    ax.text(0.3, -head + 0.62, f"{ncomp} blocks, {len(lay.edges) + len(lay.refs)} wires "
-            f"({nfb} feedback, drawn in colour below the blocks)", ha="left", va="top",
-            fontsize=7, color="#555555")
+    sub = (f"{ncomp} blocks, {len(lay.edges) + len(lay.refs)} wires ({nfb} feedback, drawn "
+           f"in colour below the blocks)")
+    width_in = max(lay.width * UNIT_IN, 4.0)
+    lines = [(ln, 11, "bold") for ln in _wrap(heading or "patch", width_in - 0.4, 11)]
+    lines += [(ln, 7, "normal") for ln in _wrap(sub, width_in - 0.4, 7)]
+    head = 0.25 + sum(size * 1.35 / 72.0 for _, size, _ in lines) / UNIT_IN
+    W, H = lay.width, lay.height + head
+    fig = Figure(figsize=(width_in, max(H * UNIT_IN, 2.5)), facecolor="white")
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, max(W, 4.0 / UNIT_IN))
+    ax.set_ylim(max(H, 2.5 / UNIT_IN) - head, -head)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_axis_off()
+    y = -head + 0.25
+    for text, size, weight in lines:  # the title wrapped to the figure, never cut
+        ax.text(0.3, y, text, ha="left", va="top", fontsize=size, fontweight=weight,
+                color="black" if weight == "bold" else "#555555")
+        y += size * 1.35 / 72.0 / UNIT_IN
 
     _render_layout(ax, lay)
 

@@ -179,3 +179,27 @@ def test_panel_cli(tmp_path):
                      "-o", str(out)]) == 0
     text = out.read_text()
     assert "Patch panel" in text and "A010" in text and "P0101" in text
+
+
+def test_long_title_of_a_small_diagram_is_wrapped_not_cut(tmp_path):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    saved = {}
+    orig = Figure.savefig
+
+    def keep(self, *a, **k):
+        saved["fig"] = self
+        return orig(self, *a, **k)
+    patch = analogsim.load(ROOT / "patches/examples/lag.yaml")
+    patch.title = "A first-order lag whose title goes on and on " * 4
+    import unittest.mock
+    with unittest.mock.patch.object(Figure, "savefig", keep):
+        draw.draw_patch(patch, tmp_path / "lag.svg")
+    fig = saved["fig"]
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    texts = [t for ax in fig.axes for t in ax.texts]
+    heading = " ".join(t.get_text() for t in texts if t.get_fontsize() == 11)
+    assert " ".join(patch.title.split()) in " ".join(heading.split())
+    for t in texts:
+        bb = t.get_window_extent(renderer)
+        assert bb.x1 <= fig.bbox.width + 0.5 and bb.x0 >= -0.5, t.get_text()
