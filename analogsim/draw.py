@@ -1168,7 +1168,7 @@ def has_sheets(patch):
     return len(_groups(patch)) > 1
 
 
-def patch_sheets(patch):
+def patch_sheets(patch, layout=True):
     """The patch as sheets: an overview first when there are several circuits, then one sheet
     per circuit (the patch's own components, each template instance), every cord between
     sheets drawn as a pair of off-sheet connectors named by the signal. A circuit wider than
@@ -1187,9 +1187,10 @@ def patch_sheets(patch):
                    connectors=dict(conns.get(first + i, {})), column=column)
         for c in sh.connectors.values():
             c.below = _where(c, "sheet", notes)
-        sheet_comps = {**{n: comps[n] for n in names}, **sh.connectors, **refs}
-        sh.parts, rows = _sheet_parts(sheet_comps, cords.get(first + i, []), HEAD_IN)
-        sh.connectors.update(rows)
+        if layout:  # (the overview alone needs none)
+            sheet_comps = {**{n: comps[n] for n in names}, **sh.connectors, **refs}
+            sh.parts, rows = _sheet_parts(sheet_comps, cords.get(first + i, []), HEAD_IN)
+            sh.connectors.update(rows)
         sheets.append(sh)
     if len(groups) > 1:
         over = Sheet(1, "overview: how the sheets connect",
@@ -1313,18 +1314,22 @@ def _draw_overview(ax, sheet):
                                      connectionstyle=f"arc3,rad={rad}", shrinkA=0, shrinkB=0))
 
 
-def sheet_figures(patch):
-    """``[(Sheet, Figure)]``: every sheet drawn on its page (A4 / letter)."""
+def sheet_figures(patch, overview_only=False):
+    """``[(Sheet, Figure)]``: every sheet drawn on its page (A4 / letter); with
+    ``overview_only`` the overview sheet alone (of a patch with instances)."""
     from matplotlib.figure import Figure
-    sheets = patch_sheets(patch)
+    sheets = patch_sheets(patch, layout=not overview_only)
+    total = len(sheets)
+    if overview_only:
+        sheets = [sh for sh in sheets if sh.kind == "overview"]
     out = []
     for sh in sheets:
         W, H = sh.size
         w_in, h_in = W * UNIT_IN, H * UNIT_IN
-        lines = _heading(patch, sh, len(sheets), PAGE_IN[1] - 2 * PAGE_MARGIN_IN)
+        lines = _heading(patch, sh, total, PAGE_IN[1] - 2 * PAGE_MARGIN_IN)
         head_in = sum(size for _, size, _ in lines) * 1.35 / 72.0 + 0.15
         page, s = _fit(w_in, h_in, head_in)
-        lines = _heading(patch, sh, len(sheets), page[0] - 2 * PAGE_MARGIN_IN)
+        lines = _heading(patch, sh, total, page[0] - 2 * PAGE_MARGIN_IN)
         head_in = sum(size for _, size, _ in lines) * 1.35 / 72.0 + 0.15
         s = min(s, (page[1] - 2 * PAGE_MARGIN_IN - head_in) / h_in)
         fig = Figure(figsize=page, facecolor="white")

@@ -110,8 +110,7 @@ def patch_figure(patch):
     template instances the overview sheet."""
     from . import draw
     if draw.has_sheets(patch):
-        figs = draw.sheet_figures(patch)
-        return figs[0][1]
+        return draw.sheet_figures(patch, overview_only=True)[0][1]
     from matplotlib.figure import Figure
     lay = draw.layout_patch(patch)
     fig = Figure(figsize=(max(lay.width * draw.UNIT_IN, 3.0), max(lay.height * draw.UNIT_IN,
