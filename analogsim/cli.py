@@ -12,6 +12,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from .errors import AnalogsimError, PatchError
 
 EXIT_USER_ERROR = 2
@@ -63,11 +65,23 @@ class OutputDir:
 
 
 def summary_lines(patch, result):
-    """The end-of-run summary: inventory, overload lamps, scaling check (peak |V| %)."""
+    """The end-of-run summary: inventory, overload lamps (with what each input asked for),
+    scaling check (peak |V| % of every amplifier), and the peaks of every other output
+    (servo-multiplier and resolver cups, comparators, sources; pots left out) at the record
+    points."""
+    from .overloads import asked_for
     lines = [f"{patch.title or patch.file}: {len(result.t)} samples, "
              f"{result.t[-1]:.6g} machine s ({result.t_problem[-1]:.6g} {patch.problem_time_unit})"]
     if result.stopped_by:
         lines.append(f"HOLD by comparator {result.stopped_by} at t = {result.t[-1]:.6g} s")
+    hold_on = getattr(patch.run, "hold_on", None)
+    if hold_on and not result.stopped_by:
+        comp = patch.components[hold_on]
+        port = "state" if "state" in comp.outputs else comp.default_output
+        trace = result.signals.get(f"{hold_on}.{port}")
+        if trace is not None and len(trace) and trace[0] > 0:
+            lines.append(f"hold_on {hold_on} was at {trace[0]:+.0f} V from t = 0: HOLD fires "
+                         f"when it turns to +100 V, and it never did")
     lines.append("Inventory used:")
     for res, used, avail in patch.machine.inventory(patch):
         if used:
@@ -76,13 +90,23 @@ def summary_lines(patch, result):
         lines.append(f"OVERLOAD lamps: {len(result.overloads)}")
         for o in result.overloads:
             lines.append(f"  {o.signal:<14s} first at {o.first_time:.6g} s, over for "
-                         f"{o.time_over:.6g} s, asked for {o.peak:.4g} V")
+                         f"{o.time_over:.6g} s, asked for {asked_for(patch, result, o):.4g} V")
     else:
         lines.append("Overload lamps: none")
     lines.append("Peak |V| per amplifier (% of reference):")
     for name, pct in sorted(result.peak_percent().items()):
         note = "  overload" if pct > 100.0 + 1e-9 else ("  low (< 10 %)" if pct < 10.0 else "")
         lines.append(f"  {name:<14s} {pct:7.2f}{note}")
+    skip = {n for n, c in patch.components.items() if c.type_name in ("reference", "pot")}
+    used = {f"{w.src}.{w.src_port}" for w in patch.wires}
+    others = {k: v for k, v in result.signals.items()
+              if k not in result.peaks and k.split(".")[0] not in skip and k in used}
+    if others:
+        lines.append("Peak |V| of the other outputs in use (servo and resolver cups, "
+                     "comparators, sources; % of reference, at the record points):")
+        for name in sorted(others):
+            pct = 100.0 * float(np.max(np.abs(others[name]))) / result.v_ref
+            lines.append(f"  {name:<14s} {pct:7.2f}")
     return lines
 
 
@@ -118,20 +142,65 @@ def cmd_check(args):
 
 
 def cmd_draw(args):
-    from .draw import draw_patch
+    from .draw import draw_panel, draw_patch, draw_sheets, has_sheets
     patch = _load(args)
     out = Path(args.output)
-    if out.suffix.lower() not in (".svg", ".png"):
-        raise PatchError(f"draw writes .svg or .png, not {out.suffix or 'no suffix'}",
+    if out.suffix.lower() not in (".svg", ".png", ".pdf"):
+        raise PatchError(f"draw writes .svg, .png or .pdf, not {out.suffix or 'no suffix'}",
                          file=str(out), field="-o")
-    draw_patch(patch, out)
-    print(f"wrote {out}")
+    if args.panel:
+        written = draw_panel(patch, out)
+    elif out.suffix.lower() == ".pdf" or (has_sheets(patch) and not args.whole):
+        written = draw_sheets(patch, out)
+    else:
+        draw_patch(patch, out)
+        written = [out]
+    for path in written:
+        print(f"wrote {path}")
     return 0
 
 
+def cmd_examples(args):
+    """``analogsim examples [list|copy DIR]``: the patches installed with the package."""
+    from .examples import copy_examples, list_examples
+    if args.action == "copy":
+        if not args.dir:
+            raise PatchError("examples copy needs a folder: analogsim examples copy DIR",
+                             field="DIR")
+        for path in copy_examples(args.dir):
+            print(f"wrote {path}")
+        return 0
+    if args.dir:
+        raise PatchError(f"examples list takes no folder (got {args.dir!r})", field="DIR")
+    rows = list_examples()
+    width = max(len(n) for n, _ in rows)
+    for name, title in rows:
+        print(f"{name:<{width}s}  {title}")
+    return 0
+
+
+def add_examples_parser(sub):
+    sp = sub.add_parser("examples", help="list the example and mooring patches, or copy them")
+    sp.add_argument("action", nargs="?", default="list", choices=["list", "copy"])
+    sp.add_argument("dir", nargs="?", metavar="DIR", help="with copy: the folder to copy into")
+    sp.set_defaults(func=cmd_examples)
+
+
+def add_realism_args(sp):
+    """``--realism PROFILE --seed N``: the machine as it really was (run, mooring static and
+    dynamic)."""
+    sp.add_argument("--realism", default="ideal", metavar="PROFILE",
+                    help="ideal (default) or pace-231r, or a profile YAML: the machine's "
+                         "imperfections (docs/realism.md)")
+    sp.add_argument("--seed", type=int, default=None,
+                    help="seed of the realism profile's noise and offsets (repeatable runs)")
+
+
 def build_parser():
+    from . import __version__
     p = argparse.ArgumentParser(prog="analogsim",
                                 description="An emulated EAI PACE 231-R analog computer.")
+    p.add_argument("--version", action="version", version=f"analogsim {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     def common(sp):
@@ -144,11 +213,7 @@ def build_parser():
     common(sp)
     sp.add_argument("--out", help="folder for traces.csv, stripchart.png, xy.png, printout.txt")
     sp.add_argument("--method", choices=["rk4", "adaptive"], help="integration method")
-    sp.add_argument("--realism", default="ideal", metavar="PROFILE",
-                    help="ideal (default) or pace-231r, or a profile YAML: the machine's "
-                         "imperfections (docs/realism.md)")
-    sp.add_argument("--seed", type=int, default=None,
-                    help="seed of the realism profile's noise and offsets (repeatable runs)")
+    add_realism_args(sp)
     sp.add_argument("--reference", action="store_true",
                     help="run the reference (component-by-component) path, not the compiled one")
     sp.set_defaults(func=cmd_run)
@@ -159,11 +224,20 @@ def build_parser():
 
     sp = sub.add_parser("draw", help="draw the patch as a block diagram")
     common(sp)
-    sp.add_argument("-o", "--output", required=True, help="FILE.svg or FILE.png")
+    sp.add_argument("-o", "--output", required=True,
+                    help="FILE.pdf (every sheet, one page each), FILE.svg or FILE.png (a patch "
+                         "with template instances: one file per sheet, FILE-01-overview.svg, "
+                         "...)")
+    sp.add_argument("--whole", action="store_true",
+                    help="draw the whole patch as one diagram, not as sheets")
+    sp.add_argument("--panel", action="store_true",
+                    help="the PACE 231-R patch board as corded: amplifiers and pots in their "
+                         "places, every cord")
     sp.set_defaults(func=cmd_draw)
 
     from .sweep import add_sweep_parser
     add_sweep_parser(sub)
+    add_examples_parser(sub)
 
     from .console import add_console_parser  # the console (issue 14): its own block
     add_console_parser(sub)

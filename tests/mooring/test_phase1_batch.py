@@ -15,6 +15,8 @@ from analogsim.engine import BatchProgram, compile_fast
 from analogsim.mooring import phase1 as p1
 from analogsim.mooring import statics as st
 
+pytestmark = pytest.mark.slow  # module fixtures run whole mooring cases
+
 PAGE = 38
 FACTORS = (0.96, 1.0, 1.04)
 
@@ -31,6 +33,7 @@ def batch():
     return dsg, overrides, batched, single
 
 
+@pytest.mark.slow
 def test_batch_equals_single_compiled_runs(batch):
     dsg, overrides, batched, single = batch
     assert len(batched) == len(single) == len(FACTORS)
