@@ -165,6 +165,9 @@ def build_parser():
     from .sweep import add_sweep_parser
     add_sweep_parser(sub)
 
+    from .scaling.cli import add_scaling_parsers  # analogsim scale, analogsim compare
+    add_scaling_parsers(sub)
+
     try:
         from .mooring.cli import add_mooring_parser
     except ImportError:

@@ -61,3 +61,21 @@ VECTOR_MIN_AFFINE = 40
 #: 20- and 40-segment mooring circuits (dense: about 100,000 and 350,000 entries, a few per cent
 #: of them nonzero); below it numpy's dense products cost less.
 VECTOR_SPARSE_MIN = 60_000
+
+# ---- scaling (analogsim/scaling) -------------------------------------------------------------
+#: The preferred series of scale factors and time scales: 1, 2, 5 per decade (their ratios are
+#: short decimals a four-digit pot sets exactly).
+SCALING_SERIES = (1.0, 2.0, 5.0)
+#: The one relative tolerance of the coefficient arithmetic (a weight within it of 1 or 10 is a
+#: direct cord; a weight within it of 10 still fits a gain-10 input).
+SCALING_TOL = 1.0e-9
+#: Headroom kept between a digitally pre-run peak and the reference (peak at <= 100/margin V).
+SCALING_MARGIN = 1.1
+#: Fastest rate of change (rad per machine second) a servo multiplier or resolver is asked to
+#: follow: 1/30 of the servos' 15-Hz natural frequency (realism profile pace-231r, an estimate),
+#: where a second-order servo's lag is a few hundredths of a radian.
+SCALING_SERVO_OMEGA = 3.0
+#: Samples of the digital pre-run (and of the ideal answer in a comparison) over the time span.
+SCALING_PRERUN_SAMPLES = 4001
+#: Recorded samples per run of a scaled patch.
+SCALING_RECORD_SAMPLES = 1000

@@ -5,8 +5,9 @@
 
         x'' + c x' + k x = F,   x(0) = x'(0) = 0,   c = 0.8, k = 4, F = 2  (x_ss = 0.5 m)
 
-    patched with amplitude scale factor a (X = 100 a x, V = 100 a x' volts): only the forcing
-    pot changes (0.2 a, on -REF into a gain-10 input). Small a: the signals are small beside the
+    (patches/problems/forced_spring_mass.yaml) scaled by analogsim.scaling with amplitude
+    factor a (X = 100 a x, V = 100 a x' volts; `analogsim compare` with --scalings a ...):
+    only the forcing pot changes (2 a on -REF into a gain-1 input, 0.2 a on gain 10 above 0.5). Small a: the signals are small beside the
     offsets, drift and the four-digit dials (a coefficient of 0.000356 is set as 0.0004); large
     a: the amplifiers overload (peak |V| > 100). Error = largest |x_machine - x_exact| over the
     run, in % of the problem's peak |x| (0.763 m), against the largest amplifier's peak |V|.
@@ -43,41 +44,31 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from analogsim.patch import load_patch_text  # noqa: E402
+from analogsim.scaling import load_problem, scale_problem  # noqa: E402
+from analogsim.scaling.compare import recovered, run_scaled  # noqa: E402
 from analogsim.realism import apply, load_profile  # noqa: E402
 from analogsim.realism import compile as realism_compile  # noqa: E402
 
 # ---------------------------------------------------------------------------------------------
-# (a) amplitude scaling
+# (a) amplitude scaling: the problem file patches/problems/forced_spring_mass.yaml, scaled by
+# analogsim.scaling (the same code as `analogsim compare ... --scalings A B C`)
 # ---------------------------------------------------------------------------------------------
+PROBLEM = ROOT / "patches" / "problems" / "forced_spring_mass.yaml"
 C, K, F = 0.8, 4.0, 2.0
 AMPLITUDE_SCALES = [10 ** (e / 4) for e in range(-11, 3)]  # 0.0018 .. 3.16
 QUICK_SCALES = [0.003, 0.03, 0.3, 1.0, 2.0]
 
 
+def amplitude_scaled(a, duration=15.0):
+    """The forced spring-mass at amplitude scale a (X = 100 a x): a Scaled (patch and sheet)."""
+    problem = load_problem(PROBLEM)
+    problem.t_end = float(duration)
+    return scale_problem(problem, "bounds", amplitude=a)
+
+
 def amplitude_patch(a, duration=15.0):
-    """The forced spring-mass at amplitude scale a (X = 100 a x)."""
-    return f"""analogsim: 1
-title: forced spring-mass, amplitude scale {a:.4g}
-machine: pace-231r
-time_scale: 1
-problem_time: {{beta: 1.0, unit: s}}
-components:
-  I01: {{type: integrator, gains: {{in1: 1, in2: 10, in3: 10}}, ic: 0}}   # V = 100 a x'
-  I02: {{type: integrator, ic: 0}}                                        # X = 100 a x
-  A01: {{type: inverter}}                                                 # -V
-  P01: {{type: pot, setting: {C}}}                                         # c V
-  P02: {{type: pot, setting: {K / 10}}}                                    # k/10 X  (x10)
-  P03: {{type: pot, setting: {a * F / 10!r}}}                              # 100 a F (x10 on -REF)
-wires:
-  - I01 -> P01, A01
-  - I02 -> P02
-  - P01 -> I01.in1
-  - P02 -> I01.in2
-  - -REF -> P03
-  - P03 -> I01.in3
-  - A01 -> I02.in1
-run: {{duration: {duration}, record_interval: 0.02}}
-"""
+    """The patch text of the forced spring-mass at amplitude scale a."""
+    return amplitude_scaled(a, duration).text()
 
 
 def forced_exact(t):
@@ -100,15 +91,15 @@ def run_text(text, profile, seed, step=None):
 
 
 def amplitude_case(a, profile, seed, duration):
-    r, prog = run_text(amplitude_patch(a, duration), profile, seed)
-    op = np.r_[True, np.diff(r.t) > 0]
-    x = r.signal("I02")[op] / (100 * a)
-    err = np.max(np.abs(x - forced_exact(r.t_problem[op])))
+    scaled = amplitude_scaled(a, duration)
+    r = run_scaled(scaled, profile, seed)
+    t, got = recovered(scaled, r)
+    err = np.max(np.abs(got["x"] - forced_exact(t)))
     peak_v = max(r.peaks.values())
-    pot = prog.patch.components["P03"]
-    dial = getattr(pot, "dial", pot.setting)
+    forcing = [c for c in scaled.circuit.coefficients if c["term"].endswith("*1")]
     return {"err_pct": 100 * err / FORCED_PEAK, "peak_v": peak_v,
-            "overloads": " ".join(o.signal for o in r.overloads), "forcing_dial": dial}
+            "overloads": " ".join(o.signal for o in r.overloads),
+            "forcing_dial": forcing[0]["setting"] if forcing else None}
 
 
 def amplitude_study(profile, seeds, scales, duration, breakdown):
@@ -120,7 +111,7 @@ def amplitude_study(profile, seeds, scales, duration, breakdown):
     rows = []
     for a in scales:
         t0 = time.time()
-        row = {"scale": a, "forcing_pot": a * F / 10, "peak_needed_v": a * unit_peak}
+        row = {"scale": a, "peak_needed_v": a * unit_peak}
         base = amplitude_case(a, ideal, 0, duration)
         row.update(peak_v=base["peak_v"], err_ideal_pct=base["err_pct"],
                    overloads_ideal=base["overloads"])
