@@ -228,7 +228,9 @@ def plot(rows, problem, path, title=None):
         ax.set_ylabel("max |error|, % of the variable's peak")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(title or f"{problem.title}: error against scaling")
+    import textwrap
+    fig.suptitle("\n".join(textwrap.wrap(title or f"{problem.title}: error against scaling",
+                                         70 * len(axes_kinds))), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
