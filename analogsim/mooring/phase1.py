@@ -64,8 +64,8 @@ import numpy as np
 
 from ..errors import AnalogsimError
 from . import statics as st
+from ..scaling import factors
 from .yamltext import clean, flow, num
-from .yamltext import nice_ceil as _nice_ceil, nice_floor as _nice_floor
 
 #: Where the generated example patches live.
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
@@ -203,32 +203,22 @@ def four_segment_coefficients(case, consts, shape):
 
 def nice_ceil(x, series=SERIES_125):
     """Smallest value of ``series`` x 10^k that is >= x (x > 0)."""
-    return _nice_ceil(x, series, Phase1Error)
+    return factors.nice_ceil(x, series, Phase1Error)
 
 
 def nice_floor(x, series=SERIES_125):
     """Largest value of ``series`` x 10^k that is <= x (x > 0)."""
-    return _nice_floor(x, series, Phase1Error)
+    return factors.nice_floor(x, series, Phase1Error)
 
 
 _clean = clean
-
-
-def is_exact(setting, digits=POT_DIGITS):
-    return abs(round(setting, digits) - setting) <= 1e-9 * max(1.0, abs(setting))
+is_exact = factors.is_exact
 
 
 def gain_and_setting(k, what, digits=POT_DIGITS):
     """An input coefficient k (gain x pot) as (gain, pot setting), gain 1 or 10, setting rounded
-    to the dial. k must lie in [0, 10]."""
-    if not math.isfinite(k) or k < 0:
-        raise Phase1Error(f"{what}: coefficient {k!r} is negative or not finite (sign error)")
-    if k > 10.0 * (1 + 1e-9):
-        raise Phase1Error(f"{what}: coefficient {k:.4g} exceeds gain 10 x pot 1.0 "
-                          f"(rescale the problem)")
-    if k > 1.0 + 1e-12:
-        return 10, round(k / 10.0, digits)
-    return 1, round(min(k, 1.0), digits)
+    to the dial (``analogsim.scaling.factors.gain_and_setting``)."""
+    return factors.gain_and_setting(k, what, digits, Phase1Error)
 
 
 def _effective(gain, setting):

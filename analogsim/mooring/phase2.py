@@ -56,12 +56,13 @@ import numpy as np
 
 from ..errors import AnalogsimError
 from . import dynamics as dyn
+from ..scaling import factors
 from .yamltext import clean, flow, num
-from .yamltext import nice_floor as _nice_floor
 
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
 
-SERIES_125 = (1.0, 2.0, 5.0)
+#: the preferred series of analogsim.scaling (1, 2, 5 per decade)
+SERIES_125 = factors.SERIES
 V_REF = 100.0
 #: programmer's margin on the estimated peaks (the peak is put at 100/MARGIN volts)
 MARGIN = 1.25
@@ -89,20 +90,14 @@ _clean = clean
 
 def nice_floor(x, series=SERIES_125):
     """Largest value of ``series`` x 10^k that is <= x (x > 0)."""
-    return _nice_floor(x, series, Phase2Error)
+    return factors.nice_floor(x, series, Phase2Error)
 
 
 def gain_and_setting(k, what, digits=None):
-    """A coefficient k = gain x pot (gain 1 or 10, pot in [0, 1], rounded to the dial)."""
-    digits = POT_DIGITS if digits is None else digits
-    if not math.isfinite(k) or k < -1e-12:
-        raise Phase2Error(f"{what}: coefficient {k!r} is negative or not finite (sign error)")
-    k = max(k, 0.0)
-    if k > 10.0 * (1 + 1e-9):
-        raise Phase2Error(f"{what}: coefficient {k:.4g} exceeds gain 10 x pot 1.0 (rescale)")
-    if k > 1.0 + 1e-12:
-        return 10, round(k / 10.0, digits)
-    return 1, round(min(k, 1.0), digits)
+    """A coefficient k = gain x pot (gain 1 or 10, pot in [0, 1], rounded to the dial;
+    ``analogsim.scaling.factors.gain_and_setting``)."""
+    return factors.gain_and_setting(k, what, POT_DIGITS if digits is None else digits,
+                                    Phase2Error)
 
 
 def const_setting(volts, gain=1):
