@@ -56,7 +56,7 @@ import numpy as np
 
 from ..errors import AnalogsimError
 from . import dynamics as dyn
-from ..scaling import factors
+from ..scaling import builder, factors
 from .yamltext import clean, flow, num
 
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
@@ -362,130 +362,131 @@ def machine_for(N):
     return "pace-231r" if N <= 10 else "pace-231r-x5"
 
 
-NODE_TEMPLATE = """\
-  node:
-    note: >-
-      Figure 29, the n-th node circuit (n = 1..N-1). Mass matrix eq 40 as an algebraic loop:
-      A(10n) forms y'' = (Fy' - K x'')/J, A(10n+1) forms x'' = (Fx' - K y'')/I, each fed from
-      the other's inverter through a pot (K/J, K/I). Tension forces eqs 72-74 from the
-      segment differences above (n) and below (n+1); drag eqs 52-60 through two diode
-      squarers (|V|V) with constant phi_n; the rest-state current and drag from ungrounded
-      pots across the reference.
-    parameters: {sa: 100, n: null, icvy: null, icy: null, icvx: null, icx: null, gp: null,
-                 gv: null, gy: null, gx: null, kj: null, ki: null, ay1: null, ay2: null,
-                 by1: null, by2: null, bx1: null, bx2: null, cx1: null, cx2: null, tn: null,
-                 vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null, qxt: null,
-                 qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null,
-                 gt: null}
-    components:
-      "A{10*n:03d}": {type: summer, gains: {in1: "=gy", in2: "=gy", in3: "=gy", in4: "=gy", in5: "=gqn"}, note: "+a y''_{n} (Ay)"}
-      "A{10*n+1:03d}": {type: summer, gains: {in1: "=gx", in2: "=gx", in3: "=gx", in4: "=gx", in5: "=gqt"}, note: "-a x''_{n} (Ax)"}
-      "A{10*n+2:03d}": {type: inverter, note: "-a y''_{n}"}
-      "A{10*n+3:03d}": {type: inverter, note: "+a x''_{n}"}
-      "I{4*n-3:02d}": {type: integrator, ic: "=icvy", gains: {in1: "=gv"}, note: "+a y._{n}"}
-      "I{4*n-2:02d}": {type: integrator, ic: "=icy", gains: {in1: "=gp"}, note: "-a y'_{n}"}
-      "I{4*n-1:02d}": {type: integrator, ic: "=icvx", gains: {in1: "=gv"}, note: "-a x._{n}"}
-      "I{4*n:02d}": {type: integrator, ic: "=icx", gains: {in1: "=gp"}, note: "+a x'_{n}"}
-      "A{10*n+6:03d}": {type: inverter, note: "+a x._{n}"}
-      "A{10*n+4:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_N{n}"}
-      "A{10*n+5:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_T{n}"}
-      "SQ{2*n-1:02d}": {type: squarer, function: abs_square, note: "-a D_N{n}"}
-      "SQ{2*n:02d}": {type: squarer, function: abs_square, note: "-a D_T{n}"}
-      "A{10*n+9:03d}": {type: inverter, note: "+a D_N{n}"}
-      "A{10*n+7:03d}": {type: summer, gains: {in1: "=gyn", in2: "=gyt"}, note: "-a Qy'_{n}"}
-      "A{10*n+8:03d}": {type: summer, gains: {in1: "=gxn", in2: "=gxt"}, note: "+a Qx'_{n}"}
-      "P{100*n+1:04d}": {type: pot, setting: "=kj", note: "K/J node {n}"}
-      "P{100*n+2:04d}": {type: pot, setting: "=ki", note: "K/I node {n}"}
-      "P{100*n+3:04d}": {type: pot, setting: "=ay1", note: "a_{n}/J"}
-      "P{100*n+4:04d}": {type: pot, setting: "=ay2", note: "a_{n+1}/J"}
-      "P{100*n+5:04d}": {type: pot, setting: "=by1", note: "b_{n}/J"}
-      "P{100*n+6:04d}": {type: pot, setting: "=by2", note: "b_{n+1}/J"}
-      "P{100*n+7:04d}": {type: pot, setting: "=bx1", note: "b_{n}/I"}
-      "P{100*n+8:04d}": {type: pot, setting: "=bx2", note: "b_{n+1}/I"}
-      "P{100*n+9:04d}": {type: pot, setting: "=cx1", note: "c_{n}/I"}
-      "P{100*n+10:04d}": {type: pot, setting: "=cx2", note: "c_{n+1}/I"}
-      "P{100*n+11:04d}": {type: pot, setting: "=tn", note: "tan phi_{n}: the shaft of SM{n}"}
-      "SM{n}": {type: servo_multiplier, note: "servo-set pots: tan phi_{n} on two cups"}
-      "P{100*n+13:04d}": {type: pot, setting: "=vcn", grounded: false, note: "V_c cos phi"}
-      "P{100*n+14:04d}": {type: pot, setting: "=vct", grounded: false, note: "V_c sin phi"}
-      "P{100*n+15:04d}": {type: pot, setting: "=qyn", note: "D_N cos phi into Qy"}
-      "P{100*n+16:04d}": {type: pot, setting: "=qyt", note: "D_T sin phi into Qy"}
-      "P{100*n+17:04d}": {type: pot, setting: "=qy0", grounded: false, note: "rest drag Qy"}
-      "P{100*n+18:04d}": {type: pot, setting: "=qxn", note: "D_N sin phi into Qx"}
-      "P{100*n+19:04d}": {type: pot, setting: "=qxt", note: "D_T cos phi into Qx"}
-      "P{100*n+20:04d}": {type: pot, setting: "=qx0", grounded: false, note: "rest drag Qx"}
-    wires:
-      # mass-matrix loop
-      - "A{10*n:03d} -> A{10*n+2:03d}"
-      - "A{10*n+1:03d} -> A{10*n+3:03d}"
-      - "A{10*n+3:03d} -> P{100*n+1:04d}"
-      - "P{100*n+1:04d} -> A{10*n:03d}.in6"
-      - "A{10*n+2:03d} -> P{100*n+2:04d}"
-      - "P{100*n+2:04d} -> A{10*n+1:03d}.in6"
-      # integrator pairs
-      - "A{10*n+2:03d} -> I{4*n-3:02d}.in1"
-      - "I{4*n-3:02d} -> I{4*n-2:02d}.in1"
-      - "A{10*n+3:03d} -> I{4*n-1:02d}.in1"
-      - "I{4*n-1:02d} -> I{4*n:02d}.in1, A{10*n+6:03d}"
-      # tension forces: segment n above (difference summers A(sa+2n-1), A(sa+2n)), n+1 below
-      - "A{sa+2*n-1:03d} -> P{100*n+3:04d}, P{100*n+7:04d}"
-      - "A{sa+2*n+1:03d} -> P{100*n+4:04d}, P{100*n+8:04d}"
-      - "A{sa+2*n:03d} -> P{100*n+5:04d}, P{100*n+9:04d}"
-      - "A{sa+2*n+2:03d} -> P{100*n+6:04d}, P{100*n+10:04d}"
-      - "P{100*n+3:04d} -> A{10*n:03d}.in1"
-      - "P{100*n+4:04d} -> A{10*n:03d}.in2"
-      - "P{100*n+5:04d} -> A{10*n:03d}.in3"
-      - "P{100*n+6:04d} -> A{10*n:03d}.in4"
-      - "P{100*n+7:04d} -> A{10*n+1:03d}.in1"
-      - "P{100*n+8:04d} -> A{10*n+1:03d}.in2"
-      - "P{100*n+9:04d} -> A{10*n+1:03d}.in3"
-      - "P{100*n+10:04d} -> A{10*n+1:03d}.in4"
-      # drag: velocity resolution (eq 60), |V|V, resolution back (eq 52)
-      - "+REF -> P{100*n+11:04d}"
-      - "P{100*n+11:04d} -> SM{n}.shaft"
-      - "I{4*n-3:02d} -> A{10*n+4:03d}.in1, SM{n}.in2"
-      - "A{10*n+6:03d} -> SM{n}.in1"
-      - "SM{n}.out1 -> A{10*n+4:03d}.in2"
-      - "+REF -> P{100*n+13:04d}.in, P{100*n+14:04d}.in, P{100*n+17:04d}.in, P{100*n+20:04d}.in"
-      - "-REF -> P{100*n+13:04d}.low, P{100*n+14:04d}.low, P{100*n+17:04d}.low, P{100*n+20:04d}.low"
-      - "P{100*n+13:04d} -> A{10*n+4:03d}.in3"
-      - "I{4*n-1:02d} -> A{10*n+5:03d}.in1"
-      - "SM{n}.out2 -> A{10*n+5:03d}.in2"
-      - "P{100*n+14:04d} -> A{10*n+5:03d}.in3"
-      - "A{10*n+4:03d} -> SQ{2*n-1:02d}"
-      - "A{10*n+5:03d} -> SQ{2*n:02d}"
-      - "SQ{2*n-1:02d} -> P{100*n+15:04d}, A{10*n+9:03d}"
-      - "SQ{2*n:02d} -> P{100*n+16:04d}, P{100*n+19:04d}"
-      - "A{10*n+9:03d} -> P{100*n+18:04d}"
-      - "P{100*n+15:04d} -> A{10*n+7:03d}.in1"
-      - "P{100*n+16:04d} -> A{10*n+7:03d}.in2"
-      - "P{100*n+17:04d} -> A{10*n+7:03d}.in3"
-      - "P{100*n+18:04d} -> A{10*n+8:03d}.in1"
-      - "P{100*n+19:04d} -> A{10*n+8:03d}.in2"
-      - "P{100*n+20:04d} -> A{10*n+8:03d}.in3"
-      - "A{10*n+7:03d} -> A{10*n:03d}.in5"
-      - "A{10*n+8:03d} -> A{10*n+1:03d}.in5"
-"""
+#: The per-node template parameters (the node circuit's settings, one list over n = 1..N-1).
+NODE_COLUMNS = ("n", "icvy", "icy", "icvx", "icx", "gp", "gv", "gy", "gx", "kj", "ki", "ay1",
+                "ay2", "by1", "by2", "bx1", "bx2", "cx1", "cx2", "tn", "vcn", "vct", "qyn",
+                "qyt", "qy0", "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt")
 
-SEGMENT_TEMPLATE = """\
-  segment:
-    note: >-
-      Segment n (2..N-1): the differences y'_(n-1) - y'_n and x'_n - x'_(n-1) (eqs 48, 50,
-      72-74), each shared by the node above and the node below. Plain gain-1 or gain-10 cords (ry, rx).
-    parameters: {n: null, ry: null, rx: null, sa: 100}
-    components:
-      "A{sa+2*n-1:03d}": {type: summer, gains: {in1: "=ry", in2: "=ry"}, note: "-a dy_{n}"}
-      "A{sa+2*n:03d}": {type: summer, gains: {in1: "=rx", in2: "=rx"}, note: "-a dx_{n}"}
-    wires:
-      - "I{4*n-6:02d} -> A{sa+2*n-1:03d}.in1"
-      - "I{4*n-2:02d} -> A{sa+2*n-1:03d}.in2"
-      - "I{4*n:02d} -> A{sa+2*n:03d}.in1"
-      - "I{4*n-4:02d} -> A{sa+2*n:03d}.in2"
-"""
+#: Figure 29's node circuit and the segment differences, as patch-template data.
+NODE_TEMPLATE = {
+    "note": (
+        'Figure 29, the n-th node circuit (n = 1..N-1). Mass matrix eq 40 as an algebraic loop: '
+        "A(10n) forms y'' = (Fy' - K x'')/J, A(10n+1) forms x'' = (Fx' - K y'')/I, each fed from "
+        "the other's inverter through a pot (K/J, K/I). Tension forces eqs 72-74 from the segment "
+        'differences above (n) and below (n+1); drag eqs 52-60 through two diode squarers (|V|V) '
+        'with constant phi_n; the rest-state current and drag from ungrounded pots across the '
+        'reference. '
+    ),
+    "parameters": {"sa": 100, "n": None, **{k: None for k in NODE_COLUMNS[1:]}},
+    "components": {
+        'A{10*n:03d}': {'type': 'summer', 'gains': {'in1': '=gy', 'in2': '=gy', 'in3': '=gy', 'in4': '=gy', 'in5': '=gqn'}, 'note': "+a y''_{n} (Ay)"},
+        'A{10*n+1:03d}': {'type': 'summer', 'gains': {'in1': '=gx', 'in2': '=gx', 'in3': '=gx', 'in4': '=gx', 'in5': '=gqt'}, 'note': "-a x''_{n} (Ax)"},
+        'A{10*n+2:03d}': {'type': 'inverter', 'note': "-a y''_{n}"},
+        'A{10*n+3:03d}': {'type': 'inverter', 'note': "+a x''_{n}"},
+        'I{4*n-3:02d}': {'type': 'integrator', 'ic': '=icvy', 'gains': {'in1': '=gv'}, 'note': '+a y._{n}'},
+        'I{4*n-2:02d}': {'type': 'integrator', 'ic': '=icy', 'gains': {'in1': '=gp'}, 'note': "-a y'_{n}"},
+        'I{4*n-1:02d}': {'type': 'integrator', 'ic': '=icvx', 'gains': {'in1': '=gv'}, 'note': '-a x._{n}'},
+        'I{4*n:02d}': {'type': 'integrator', 'ic': '=icx', 'gains': {'in1': '=gp'}, 'note': "+a x'_{n}"},
+        'A{10*n+6:03d}': {'type': 'inverter', 'note': '+a x._{n}'},
+        'A{10*n+4:03d}': {'type': 'summer', 'gains': {'in2': '=gt'}, 'note': '-a V_N{n}'},
+        'A{10*n+5:03d}': {'type': 'summer', 'gains': {'in2': '=gt'}, 'note': '-a V_T{n}'},
+        'SQ{2*n-1:02d}': {'type': 'squarer', 'function': 'abs_square', 'note': '-a D_N{n}'},
+        'SQ{2*n:02d}': {'type': 'squarer', 'function': 'abs_square', 'note': '-a D_T{n}'},
+        'A{10*n+9:03d}': {'type': 'inverter', 'note': '+a D_N{n}'},
+        'A{10*n+7:03d}': {'type': 'summer', 'gains': {'in1': '=gyn', 'in2': '=gyt'}, 'note': "-a Qy'_{n}"},
+        'A{10*n+8:03d}': {'type': 'summer', 'gains': {'in1': '=gxn', 'in2': '=gxt'}, 'note': "+a Qx'_{n}"},
+        'P{100*n+1:04d}': {'type': 'pot', 'setting': '=kj', 'note': 'K/J node {n}'},
+        'P{100*n+2:04d}': {'type': 'pot', 'setting': '=ki', 'note': 'K/I node {n}'},
+        'P{100*n+3:04d}': {'type': 'pot', 'setting': '=ay1', 'note': 'a_{n}/J'},
+        'P{100*n+4:04d}': {'type': 'pot', 'setting': '=ay2', 'note': 'a_{n+1}/J'},
+        'P{100*n+5:04d}': {'type': 'pot', 'setting': '=by1', 'note': 'b_{n}/J'},
+        'P{100*n+6:04d}': {'type': 'pot', 'setting': '=by2', 'note': 'b_{n+1}/J'},
+        'P{100*n+7:04d}': {'type': 'pot', 'setting': '=bx1', 'note': 'b_{n}/I'},
+        'P{100*n+8:04d}': {'type': 'pot', 'setting': '=bx2', 'note': 'b_{n+1}/I'},
+        'P{100*n+9:04d}': {'type': 'pot', 'setting': '=cx1', 'note': 'c_{n}/I'},
+        'P{100*n+10:04d}': {'type': 'pot', 'setting': '=cx2', 'note': 'c_{n+1}/I'},
+        'P{100*n+11:04d}': {'type': 'pot', 'setting': '=tn', 'note': 'tan phi_{n}: the shaft of SM{n}'},
+        'SM{n}': {'type': 'servo_multiplier', 'note': 'servo-set pots: tan phi_{n} on two cups'},
+        'P{100*n+13:04d}': {'type': 'pot', 'setting': '=vcn', 'grounded': False, 'note': 'V_c cos phi'},
+        'P{100*n+14:04d}': {'type': 'pot', 'setting': '=vct', 'grounded': False, 'note': 'V_c sin phi'},
+        'P{100*n+15:04d}': {'type': 'pot', 'setting': '=qyn', 'note': 'D_N cos phi into Qy'},
+        'P{100*n+16:04d}': {'type': 'pot', 'setting': '=qyt', 'note': 'D_T sin phi into Qy'},
+        'P{100*n+17:04d}': {'type': 'pot', 'setting': '=qy0', 'grounded': False, 'note': 'rest drag Qy'},
+        'P{100*n+18:04d}': {'type': 'pot', 'setting': '=qxn', 'note': 'D_N sin phi into Qx'},
+        'P{100*n+19:04d}': {'type': 'pot', 'setting': '=qxt', 'note': 'D_T cos phi into Qx'},
+        'P{100*n+20:04d}': {'type': 'pot', 'setting': '=qx0', 'grounded': False, 'note': 'rest drag Qx'},
+    },
+    "wires": [
+        'A{10*n:03d} -> A{10*n+2:03d}',
+        'A{10*n+1:03d} -> A{10*n+3:03d}',
+        'A{10*n+3:03d} -> P{100*n+1:04d}',
+        'P{100*n+1:04d} -> A{10*n:03d}.in6',
+        'A{10*n+2:03d} -> P{100*n+2:04d}',
+        'P{100*n+2:04d} -> A{10*n+1:03d}.in6',
+        'A{10*n+2:03d} -> I{4*n-3:02d}.in1',
+        'I{4*n-3:02d} -> I{4*n-2:02d}.in1',
+        'A{10*n+3:03d} -> I{4*n-1:02d}.in1',
+        'I{4*n-1:02d} -> I{4*n:02d}.in1, A{10*n+6:03d}',
+        'A{sa+2*n-1:03d} -> P{100*n+3:04d}, P{100*n+7:04d}',
+        'A{sa+2*n+1:03d} -> P{100*n+4:04d}, P{100*n+8:04d}',
+        'A{sa+2*n:03d} -> P{100*n+5:04d}, P{100*n+9:04d}',
+        'A{sa+2*n+2:03d} -> P{100*n+6:04d}, P{100*n+10:04d}',
+        'P{100*n+3:04d} -> A{10*n:03d}.in1',
+        'P{100*n+4:04d} -> A{10*n:03d}.in2',
+        'P{100*n+5:04d} -> A{10*n:03d}.in3',
+        'P{100*n+6:04d} -> A{10*n:03d}.in4',
+        'P{100*n+7:04d} -> A{10*n+1:03d}.in1',
+        'P{100*n+8:04d} -> A{10*n+1:03d}.in2',
+        'P{100*n+9:04d} -> A{10*n+1:03d}.in3',
+        'P{100*n+10:04d} -> A{10*n+1:03d}.in4',
+        '+REF -> P{100*n+11:04d}',
+        'P{100*n+11:04d} -> SM{n}.shaft',
+        'I{4*n-3:02d} -> A{10*n+4:03d}.in1, SM{n}.in2',
+        'A{10*n+6:03d} -> SM{n}.in1',
+        'SM{n}.out1 -> A{10*n+4:03d}.in2',
+        '+REF -> P{100*n+13:04d}.in, P{100*n+14:04d}.in, P{100*n+17:04d}.in, P{100*n+20:04d}.in',
+        '-REF -> P{100*n+13:04d}.low, P{100*n+14:04d}.low, P{100*n+17:04d}.low, P{100*n+20:04d}.low',
+        'P{100*n+13:04d} -> A{10*n+4:03d}.in3',
+        'I{4*n-1:02d} -> A{10*n+5:03d}.in1',
+        'SM{n}.out2 -> A{10*n+5:03d}.in2',
+        'P{100*n+14:04d} -> A{10*n+5:03d}.in3',
+        'A{10*n+4:03d} -> SQ{2*n-1:02d}',
+        'A{10*n+5:03d} -> SQ{2*n:02d}',
+        'SQ{2*n-1:02d} -> P{100*n+15:04d}, A{10*n+9:03d}',
+        'SQ{2*n:02d} -> P{100*n+16:04d}, P{100*n+19:04d}',
+        'A{10*n+9:03d} -> P{100*n+18:04d}',
+        'P{100*n+15:04d} -> A{10*n+7:03d}.in1',
+        'P{100*n+16:04d} -> A{10*n+7:03d}.in2',
+        'P{100*n+17:04d} -> A{10*n+7:03d}.in3',
+        'P{100*n+18:04d} -> A{10*n+8:03d}.in1',
+        'P{100*n+19:04d} -> A{10*n+8:03d}.in2',
+        'P{100*n+20:04d} -> A{10*n+8:03d}.in3',
+        'A{10*n+7:03d} -> A{10*n:03d}.in5',
+        'A{10*n+8:03d} -> A{10*n+1:03d}.in5',
+    ],
+}
+
+SEGMENT_TEMPLATE = {
+    "note": (
+        "Segment n (2..N-1): the differences y'_(n-1) - y'_n and x'_n - x'_(n-1) (eqs 48, 50, "
+        '72-74), each shared by the node above and the node below. Plain gain-1 or gain-10 cords '
+        '(ry, rx). '
+    ),
+    "parameters": {'n': None, 'ry': None, 'rx': None, 'sa': 100},
+    "components": {
+        'A{sa+2*n-1:03d}': {'type': 'summer', 'gains': {'in1': '=ry', 'in2': '=ry'}, 'note': '-a dy_{n}'},
+        'A{sa+2*n:03d}': {'type': 'summer', 'gains': {'in1': '=rx', 'in2': '=rx'}, 'note': '-a dx_{n}'},
+    },
+    "wires": [
+        'I{4*n-6:02d} -> A{sa+2*n-1:03d}.in1',
+        'I{4*n-2:02d} -> A{sa+2*n-1:03d}.in2',
+        'I{4*n:02d} -> A{sa+2*n:03d}.in1',
+        'I{4*n-4:02d} -> A{sa+2*n:03d}.in2',
+    ],
+}
 
 
 _num = num
-_flow = flow
 
 
 def node_settings(dsg: Design) -> dict:
@@ -493,9 +494,7 @@ def node_settings(dsg: Design) -> dict:
     cm, sc = dsg.cm, dsg.scales
     M, N = dsg.M, dsg.N
     al = dsg.alpha
-    cols = {k: [] for k in ("n", "icvy", "icy", "icvx", "icx", "gp", "gv", "gy", "gx", "kj", "ki", "ay1", "ay2", "by1", "by2",
-                            "bx1", "bx2", "cx1", "cx2", "tn", "vcn", "vct", "qyn", "qyt", "qy0",
-                            "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt")}
+    cols = {k: [] for k in NODE_COLUMNS}
     a, b, c = cm.a, cm.b, cm.c
     sdy, sdx = sc.s_ddy, sc.s_ddx
     for i in range(M):
@@ -571,52 +570,67 @@ def tension_channels(dsg: Design):
     return {"top": 1, "middle": (N + 1) // 2, "bottom": N}
 
 
-def patch_text(dsg: Design, *, title=None, periods=None) -> str:
-    """The whole patch (YAML text) of one design."""
+def patch_document(dsg: Design, *, title=None, periods=None) -> dict:
+    """The whole patch of one design, as data. Its structure depends only on the case family
+    (segments, the start: from rest or from the pre-run); every number of the case (scales,
+    pots, gains, ICs, the period) is a named parameter, so patches of one family differ only in
+    ``parameters:`` (and their title), as a batch run wants."""
     cm, sc = dsg.cm, dsg.scales
-    N, M = dsg.N, dsg.M
+    N = dsg.N
     al = dsg.alpha
     Pm = dsg.machine_period
     cols = node_settings(dsg)
     H = dsg.height
+    par = {"period_machine": Pm, "beta": sc.beta}
+
+    def p(name, value):
+        """A parameter of the case, used as an expression."""
+        par[name] = value
+        return f"={name}"
+
     # the buoy: SC1 (r from the ramp R1) -> pots into the segment-1 difference summers
     ky0 = sc.s_ddy[1] * (H / (2 * cm.excitation.ratio)) / V_REF     # y'_0 = (H/8) sin
     kx0 = sc.s_ddx[1] * (H / 2) / V_REF                              # -x'_0 = (H/2) cos
     gy0, py0 = gain_and_setting(ky0, "buoy y'_0")
     gx0, px0 = gain_and_setting(kx0, "buoy x'_0")
-    lines = []
-    w = lines.append
-    title = title or (f"TR65-79 Phase II (Figure 29): case {dsg.case}, {N} segments, "
-                      f"H {H:g} ft, T {dsg.period:g} s")
-    w("analogsim: 1")
-    w(f"title: \"{title}\"")
-    w("# generated by analogsim.mooring.phase2 (tools/make_phase2_patches.py); do not edit by hand")
-    w(f"# scales: s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2), "
-      f"differences x{_flow(sc.ry[1:])} / x{_flow(sc.rx[1:])}; beta {sc.beta:g}; designed for H = {sc.design_height:g} ft")
-    w(f"machine: {machine_for(N)}")
-    w("time_scale: 1")
-    w(f"problem_time: {{beta: {_num(sc.beta)}, unit: s}}")
-    w("parameters:")
-    w(f"  period_machine: {_num(Pm)}    # machine seconds per wave period")
-    w("templates:")
-    lines.extend(NODE_TEMPLATE.rstrip("\n").split("\n"))
-    lines.extend(SEGMENT_TEMPLATE.rstrip("\n").split("\n"))
-    w("components:")
-    if dsg.ic == "rest":
-        w(f"  R1: {{type: ramp, slope: {_num(V_REF / (RAMP_PERIODS * Pm))}, note: \"start-up: the ellipse grows over "
-          f"{RAMP_PERIODS} periods, then the ramp rests at the reference\"}}")
-        w(f"  SC1: {{type: sine_cosine, frequency: {_num(1.0 / Pm)}, note: \"buoy ellipse: resolver at the wave frequency\"}}")
-    else:
-        w(f"  SC1: {{type: sine_cosine, frequency: {_num(1.0 / Pm)}, amplitude: 100, note: \"buoy ellipse: resolver "
-          f"at the wave frequency (ICs from the pre-run: no start-up ramp)\"}}")
-    w(f"  P0001: {{type: pot, setting: {_num(py0)}, note: \"buoy y'_0 = (H/8) sin wt\"}}")
-    w(f"  P0002: {{type: pot, setting: {_num(px0)}, note: \"buoy -x'_0 = (H/2) cos wt\"}}")
-    # segment 1 (buoy above) and segment N (anchor below): written out, the rest from the template
     ry, rx = sc.ry, sc.rx
-    w(f"  A{seg_amp(N, 1, 'y'):03d}: {{type: summer, gains: {{in1: {gy0}, in2: {ry[1]}}}, note: \"-a dy_1\"}}")
-    w(f"  A{seg_amp(N, 1, 'x'):03d}: {{type: summer, gains: {{in1: {rx[1]}, in2: {gx0}}}, note: \"-a dx_1\"}}")
-    w(f"  A{seg_amp(N, N, 'y'):03d}: {{type: summer, gains: {{in1: {ry[N]}}}, note: \"-a dy_{N} (anchor)\"}}")
-    w(f"  A{seg_amp(N, N, 'x'):03d}: {{type: summer, gains: {{in2: {rx[N]}}}, note: \"-a dx_{N} (anchor)\"}}")
+    sy1, sx1, syN, sxN = (seg_amp(N, 1, "y"), seg_amp(N, 1, "x"), seg_amp(N, N, "y"),
+                          seg_amp(N, N, "x"))
+    comps = {}
+    wires = []
+    if dsg.ic == "rest":
+        comps["R1"] = {"type": "ramp", "slope": f"={V_REF:g}/({RAMP_PERIODS}*period_machine)",
+                       "note": f"start-up: the ellipse grows over {RAMP_PERIODS} periods, then "
+                               f"the ramp rests at the reference"}
+        comps["SC1"] = {"type": "sine_cosine", "frequency": "=1/period_machine",
+                        "note": "buoy ellipse: resolver at the wave frequency"}
+        wires.append("R1 -> SC1.r")
+    else:
+        comps["SC1"] = {"type": "sine_cosine", "frequency": "=1/period_machine",
+                        "amplitude": 100,
+                        "note": "buoy ellipse: resolver at the wave frequency (ICs from the "
+                                "pre-run: no start-up ramp)"}
+    comps["P0001"] = {"type": "pot", "setting": p("py0", py0),
+                      "note": "buoy y'_0 = (H/8) sin wt"}
+    comps["P0002"] = {"type": "pot", "setting": p("px0", px0),
+                      "note": "buoy -x'_0 = (H/2) cos wt"}
+    # segment 1 (buoy above) and segment N (anchor below): written out, the rest from the
+    # template
+    comps[f"A{sy1:03d}"] = {"type": "summer", "gains": {"in1": p("gy0", gy0),
+                                                        "in2": p("ry_1", ry[1])},
+                            "note": "-a dy_1"}
+    comps[f"A{sx1:03d}"] = {"type": "summer", "gains": {"in1": p("rx_1", rx[1]),
+                                                        "in2": p("gx0", gx0)},
+                            "note": "-a dx_1"}
+    comps[f"A{syN:03d}"] = {"type": "summer", "gains": {"in1": p(f"ry_{N}", ry[N])},
+                            "note": f"-a dy_{N} (anchor)"}
+    comps[f"A{sxN:03d}"] = {"type": "summer", "gains": {"in2": p(f"rx_{N}", rx[N])},
+                            "note": f"-a dx_{N} (anchor)"}
+    wires += ["SC1.sin -> P0001", "SC1.cos -> P0002", f"P0001 -> A{sy1:03d}.in1",
+              f"I02 -> A{sy1:03d}.in2", f"I04 -> A{sx1:03d}.in1", f"P0002 -> A{sx1:03d}.in2",
+              f"I{4 * (N - 1) - 2:02d} -> A{syN:03d}.in1",
+              f"I{4 * (N - 1):02d} -> A{sxN:03d}.in2"]
+    channels = []
     for pos, n in tension_channels(dsg).items():
         th = cm.rest.theta[n]
         kap, s = cm.kappa[n], cm.rest.s[n]
@@ -624,54 +638,68 @@ def patch_text(dsg: Design, *, title=None, periods=None) -> str:
         k2 = sc.s_T[n] * kap * math.cos(th) / (s * sc.s_ddx[n])
         g1, p1 = gain_and_setting(k1, f"T'_{n} sin")
         g2, p2 = gain_and_setting(k2, f"T'_{n} cos")
-        w(f"  A{tension_amp(N, n):03d}: {{type: summer, gains: {{in1: {g1}, in2: {g2}}}, note: \"T'_{n} ({pos})\"}}")
-        w(f"  P{tension_pot(N, n, 1):04d}: {{type: pot, setting: {_num(p1)}, note: \"kappa sin th / s, segment {n}\"}}")
-        w(f"  P{tension_pot(N, n, 2):04d}: {{type: pot, setting: {_num(p2)}, note: \"kappa cos th / s, segment {n}\"}}")
-    w("instances:")
-    w("  - template: node")
+        amp, pot1, pot2 = tension_amp(N, n), tension_pot(N, n, 1), tension_pot(N, n, 2)
+        comps[f"A{amp:03d}"] = {"type": "summer", "gains": {"in1": p(f"gts_{n}", g1),
+                                                            "in2": p(f"gtc_{n}", g2)},
+                                "note": f"T'_{n} ({pos})"}
+        comps[f"P{pot1:04d}"] = {"type": "pot", "setting": p(f"pts_{n}", p1),
+                                 "note": f"kappa sin th / s, segment {n}"}
+        comps[f"P{pot2:04d}"] = {"type": "pot", "setting": p(f"ptc_{n}", p2),
+                                 "note": f"kappa cos th / s, segment {n}"}
+        wires += [f"A{seg_amp(N, n, 'y'):03d} -> P{pot1:04d}",
+                  f"A{seg_amp(N, n, 'x'):03d} -> P{pot2:04d}",
+                  f"P{pot1:04d} -> A{amp:03d}.in1", f"P{pot2:04d} -> A{amp:03d}.in2"]
+        channels.append({"signal": f"A{amp:03d}", "label": f"T'_{n} {pos}",
+                         "scale": p(f"tscale_{n}", al[n] / sc.s_T[n]), "unit": "lb"})
+    node = {"template": "node"}
     if seg_base(N) != 100:
-        w(f"    sa: {seg_base(N)}")
-    for k, v in cols.items():
-        w(f"    {k}: {_flow(v)}")
+        node["sa"] = seg_base(N)
+    for k, values in cols.items():
+        node[k] = values if k == "n" else [p(f"{k}_{n}", v) for n, v in zip(cols["n"], values)]
+    instances = [node]
     if N > 2:
-        sa = f", sa: {seg_base(N)}" if seg_base(N) != 100 else ""
-        w(f"  - {{template: segment, n: {_flow(range(2, N))}, ry: {_flow(ry[2:N])}, rx: {_flow(rx[2:N])}{sa}}}")
-    w("wires:")
-    if dsg.ic == "rest":
-        w("  - R1 -> SC1.r")
-    w("  - SC1.sin -> P0001")
-    w("  - SC1.cos -> P0002")
-    w(f"  - P0001 -> A{seg_amp(N, 1, 'y'):03d}.in1")
-    w(f"  - I02 -> A{seg_amp(N, 1, 'y'):03d}.in2")
-    w(f"  - I04 -> A{seg_amp(N, 1, 'x'):03d}.in1")
-    w(f"  - P0002 -> A{seg_amp(N, 1, 'x'):03d}.in2")
-    w(f"  - I{4 * (N - 1) - 2:02d} -> A{seg_amp(N, N, 'y'):03d}.in1")
-    w(f"  - I{4 * (N - 1):02d} -> A{seg_amp(N, N, 'x'):03d}.in2")
-    for pos, n in tension_channels(dsg).items():
-        w(f"  - A{seg_amp(N, n, 'y'):03d} -> P{tension_pot(N, n, 1):04d}")
-        w(f"  - A{seg_amp(N, n, 'x'):03d} -> P{tension_pot(N, n, 2):04d}")
-        w(f"  - P{tension_pot(N, n, 1):04d} -> A{tension_amp(N, n):03d}.in1")
-        w(f"  - P{tension_pot(N, n, 2):04d} -> A{tension_amp(N, n):03d}.in2")
-    w("recorders:")
-    w("  stripchart:")
-    w(f"    title: \"Case {dsg.case}: tension perturbations T' (top, middle, bottom)\"")
-    w("    channels:")
-    for pos, n in tension_channels(dsg).items():
-        w(f"      - {{signal: A{tension_amp(N, n):03d}, label: \"T'_{n} {pos}\", scale: {_num(al[n] / sc.s_T[n])}, unit: lb}}")
-    w("  xy:")
+        seg = {"template": "segment", "n": list(range(2, N)),
+               "ry": [p(f"ry_{n}", ry[n]) for n in range(2, N)],
+               "rx": [p(f"rx_{n}", rx[n]) for n in range(2, N)]}
+        if seg_base(N) != 100:
+            seg["sa"] = seg_base(N)
+        instances.append(seg)
+    xy = []
     for n in range(1, N):
-        ys = -al[n] / sc.s_d
-        xs = al[n] / sc.s_d
-        w(f"    - {{x: I{4 * n - 2:02d}, y: I{4 * n:02d}, label: \"node {n}\", x_scale: {_num(ys)}, "
-          f"y_scale: {_num(xs)}, x_unit: ft, y_unit: ft, x_label: \"y' (downstream)\", "
-          f"y_label: \"x' (down)\", phase_marks: {{period: {_num(Pm)}, phases: [0, 180]}}}}")
+        xy.append({"x": f"I{4 * n - 2:02d}", "y": f"I{4 * n:02d}", "label": f"node {n}",
+                   "x_scale": p(f"xscale_{n}", -al[n] / sc.s_d),
+                   "y_scale": p(f"yscale_{n}", al[n] / sc.s_d), "x_unit": "ft", "y_unit": "ft",
+                   "x_label": "y' (downstream)", "y_label": "x' (down)",
+                   "phase_marks": {"period": "=period_machine", "phases": [0, 180]}})
     nper = periods if periods else MIN_PERIODS
-    w("run:")
-    w(f"  duration: {_num(nper * Pm)}   # machine seconds; analogsim mooring dynamic runs period by period")
-    w("  method: rk4")
-    w(f"  step: {_num(dsg.step)}")
-    w(f"  record_interval: {_num(Pm / dsg.nrec)}")
-    return "\n".join(lines) + "\n"
+    run = {"duration": f"={nper}*period_machine", "method": "rk4",
+           "step": p("step", dsg.step), "record_interval": f"=period_machine/{dsg.nrec}"}
+    return {"analogsim": 1,
+            "title": title or (f"TR65-79 Phase II (Figure 29): case {dsg.case}, {N} segments, "
+                               f"H {H:g} ft, T {dsg.period:g} s"),
+            "machine": machine_for(N), "time_scale": 1,
+            "problem_time": {"beta": "=beta", "unit": "s"},
+            "parameters": par,
+            "templates": {"node": NODE_TEMPLATE, "segment": SEGMENT_TEMPLATE},
+            "components": comps, "wires": wires, "instances": instances,
+            "recorders": {"stripchart": {"title": f"Case {dsg.case}: tension perturbations T' "
+                                                  f"(top, middle, bottom)",
+                                         "channels": channels},
+                          "xy": xy},
+            "run": run}
+
+
+def patch_text(dsg: Design, *, title=None, periods=None) -> str:
+    """The whole patch (YAML text) of one design: ``patch_document`` dumped as YAML."""
+    sc = dsg.scales
+    return builder.document_text(patch_document(dsg, title=title, periods=periods), [
+        "generated by analogsim.mooring.phase2 (tools/make_phase2_patches.py); do not edit by "
+        "hand",
+        f"scales: s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2), "
+        f"differences x{flow(sc.ry[1:])} / x{flow(sc.rx[1:])}; beta {sc.beta:g}; designed "
+        f"for H = {sc.design_height:g} ft",
+        "the structure depends only on the case family (segments, start); the case is in "
+        "parameters:"])
 
 
 # ----------------------------------------------------------------------------------------------

@@ -111,11 +111,15 @@ class PatchBuilder:
         return _numbers(doc)
 
     def text(self, header=None):
-        body = dump(self.document())
-        if header:
-            lines = "".join(f"# {h}\n" if h else "#\n" for h in header)
-            return lines + body
-        return body
+        return document_text(self.document(), header)
+
+
+def document_text(doc, header=None):
+    """A patch document as YAML text, after ``header`` lines as comments (the sheet's margin)."""
+    body = dump(_numbers(doc))
+    if header:
+        return "".join(f"# {h}\n" if h else "#\n" for h in header) + body
+    return body
 
 
 def dump(doc):
