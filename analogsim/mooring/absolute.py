@@ -71,7 +71,7 @@ import numpy as np
 
 from . import dynamics as dyn
 from . import phase2 as p2
-from .yamltext import flow, num
+from ..scaling import builder
 
 V_REF = 100.0
 LIM = V_REF / p2.MARGIN
@@ -201,131 +201,132 @@ def design(case, height, period, segments=4, *, design_height=None, ic="prerun",
 # ----------------------------------------------------------------------------------------------
 # The patch
 # ----------------------------------------------------------------------------------------------
-NODE_TEMPLATE = """\
-  node:
-    note: >-
-      Node n in absolute coordinates: X_n, Y_n (rest + motion) on the position integrators.
-      Ay/Ax form y'' = (Fy - K x'')/J, x'' = (Fx - K y'')/I (eq 40 with 61, an algebraic
-      loop); Fy, Fx from the cups of the resolvers of segment n (above) and n+1 (below), the
-      absolute drag (eqs 52-60, |V|V by diode squarers), and the weight / rest-balance constants.
-    parameters: [n, icvy, icy, icvx, icx, kvy, gvy, kpy, gpy, kvx, gvx, kpx, gpx, kj, ki, ky, kx,
-                 cy, cx, gc, tn, gt, vcn, vct, qyn, gyn, qyt, gyt, qxn, gxn, qxt, gxt, gqy, gqx]
-    components:
-      "I{4*n-3:02d}": {type: integrator, ic: "=icvy", gains: {in1: "=gvy"}, note: "+s_v y._{n}"}
-      "I{4*n-2:02d}": {type: integrator, ic: "=icy", gains: {in1: "=gpy"}, note: "-s_Y Y_{n}"}
-      "I{4*n-1:02d}": {type: integrator, ic: "=icvx", gains: {in1: "=gvx"}, note: "+s_v x._{n}"}
-      "I{4*n:02d}": {type: integrator, ic: "=icx", gains: {in1: "=gpx"}, note: "-s_X X_{n}"}
-      "A{20*n+10:03d}": {type: inverter, note: "+s_Y Y_{n}"}
-      "A{20*n+11:03d}": {type: inverter, note: "+s_X X_{n}"}
-      "A{20*n:03d}": {type: summer, gains: {in1: 10, in2: 10, in3: "=gqy", in4: "=gc", in5: 1}, note: "-s_a y''_{n} (Ay)"}
-      "A{20*n+1:03d}": {type: summer, gains: {in1: 10, in2: 10, in3: "=gqx", in4: "=gc", in5: 1}, note: "-s_a x''_{n} (Ax)"}
-      "A{20*n+4:03d}": {type: summer, gains: {in2: "=gt"}, note: "-s_w V_N{n}"}
-      "A{20*n+5:03d}": {type: summer, gains: {in1: "=gt"}, note: "-s_w V_T{n}"}
-      "A{20*n+6:03d}": {type: inverter, note: "-s_v x._{n}"}
-      "SQ{2*n-1:02d}": {type: squarer, function: abs_square, note: "-s_DN D_N{n}"}
-      "SQ{2*n:02d}": {type: squarer, function: abs_square, note: "-s_DT D_T{n}"}
-      "A{20*n+8:03d}": {type: inverter, note: "+s_DN D_N{n}"}
-      "A{20*n+9:03d}": {type: inverter, note: "+s_DT D_T{n}"}
-      "A{20*n+7:03d}": {type: summer, gains: {in1: "=gyn", in2: "=gyt"}, note: "+s_Qy Qy{n} (whole drag)"}
-      "A{20*n+12:03d}": {type: summer, gains: {in1: "=gxn", in2: "=gxt"}, note: "+s_Qx Qx{n} (whole drag)"}
-      "SM{n}": {type: servo_multiplier, note: "servo-set pots: tan phi_{n} on two cups"}
-      "P{100*n+1:04d}": {type: pot, setting: "=kj", note: "K/J node {n}"}
-      "P{100*n+2:04d}": {type: pot, setting: "=ki", note: "K/I node {n}"}
-      "P{100*n+3:04d}": {type: pot, setting: "=ky", note: "s_a/(10 J s_T): T_{n} sin th_{n}"}
-      "P{100*n+4:04d}": {type: pot, setting: "=ky", note: "s_a/(10 J s_T): -T_(n+1) sin th_(n+1)"}
-      "P{100*n+5:04d}": {type: pot, setting: "=kx", note: "s_a/(10 I s_T): -T_{n} cos th_{n}"}
-      "P{100*n+6:04d}": {type: pot, setting: "=kx", note: "s_a/(10 I s_T): T_(n+1) cos th_(n+1)"}
-      "P{100*n+7:04d}": {type: pot, setting: "=cy", grounded: false, note: "rest balance, horizontal"}
-      "P{100*n+8:04d}": {type: pot, setting: "=cx", grounded: false, note: "weight in water"}
-      "P{100*n+9:04d}": {type: pot, setting: "=kvy", note: "velocity integrator y"}
-      "P{100*n+10:04d}": {type: pot, setting: "=kpy", note: "position integrator Y"}
-      "P{100*n+11:04d}": {type: pot, setting: "=kvx", note: "velocity integrator x"}
-      "P{100*n+12:04d}": {type: pot, setting: "=kpx", note: "position integrator X"}
-      "P{100*n+13:04d}": {type: pot, setting: "=tn", note: "tan phi_{n}: the shaft of SM{n}"}
-      "P{100*n+14:04d}": {type: pot, setting: "=vcn", grounded: false, note: "V_c into V_N"}
-      "P{100*n+15:04d}": {type: pot, setting: "=vct", grounded: false, note: "V_c into V_T"}
-      "P{100*n+16:04d}": {type: pot, setting: "=qyn", note: "D_N cos phi into Qy"}
-      "P{100*n+17:04d}": {type: pot, setting: "=qyt", note: "D_T sin phi into Qy"}
-      "P{100*n+18:04d}": {type: pot, setting: "=qxn", note: "D_N sin phi into Qx"}
-      "P{100*n+19:04d}": {type: pot, setting: "=qxt", note: "D_T cos phi into Qx"}
-    wires:
-      # integrators: y'' -> y. -> Y, x'' -> x. -> X
-      - "A{20*n:03d} -> P{100*n+9:04d}, P{100*n+2:04d}"
-      - "P{100*n+9:04d} -> I{4*n-3:02d}.in1"
-      - "I{4*n-3:02d} -> P{100*n+10:04d}, A{20*n+4:03d}.in1, SM{n}.in2"
-      - "P{100*n+10:04d} -> I{4*n-2:02d}.in1"
-      - "I{4*n-2:02d} -> A{20*n+10:03d}"
-      - "A{20*n+1:03d} -> P{100*n+11:04d}, P{100*n+1:04d}"
-      - "P{100*n+11:04d} -> I{4*n-1:02d}.in1"
-      - "I{4*n-1:02d} -> P{100*n+12:04d}, A{20*n+6:03d}, SM{n}.in1"
-      - "P{100*n+12:04d} -> I{4*n:02d}.in1"
-      - "I{4*n:02d} -> A{20*n+11:03d}"
-      # mass-matrix loop
-      - "P{100*n+1:04d} -> A{20*n:03d}.in5"
-      - "P{100*n+2:04d} -> A{20*n+1:03d}.in5"
-      # tension forces from the cups of SR(n) (segment above) and SR(n+1) (segment below)
-      - "SR{n}.c1_sin -> P{100*n+3:04d}"
-      - "A{200+20*n+24:03d} -> P{100*n+4:04d}"
-      - "A{200+20*n+5:03d} -> P{100*n+5:04d}"
-      - "SR{n+1}.c1_cos -> P{100*n+6:04d}"
-      - "P{100*n+3:04d} -> A{20*n:03d}.in1"
-      - "P{100*n+4:04d} -> A{20*n:03d}.in2"
-      - "P{100*n+5:04d} -> A{20*n+1:03d}.in1"
-      - "P{100*n+6:04d} -> A{20*n+1:03d}.in2"
-      # weight and rest balance
-      - "+REF -> P{100*n+7:04d}.in, P{100*n+8:04d}.in, P{100*n+13:04d}, P{100*n+14:04d}.in, P{100*n+15:04d}.in"
-      - "-REF -> P{100*n+7:04d}.low, P{100*n+8:04d}.low, P{100*n+14:04d}.low, P{100*n+15:04d}.low"
-      - "P{100*n+7:04d} -> A{20*n:03d}.in4"
-      - "P{100*n+8:04d} -> A{20*n+1:03d}.in4"
-      # drag: V_N, V_T (eq 60), |V|V, resolution back (eq 52)
-      - "P{100*n+13:04d} -> SM{n}.shaft"
-      - "SM{n}.out1 -> A{20*n+4:03d}.in2"
-      - "P{100*n+14:04d} -> A{20*n+4:03d}.in3"
-      - "SM{n}.out2 -> A{20*n+5:03d}.in1"
-      - "A{20*n+6:03d} -> A{20*n+5:03d}.in2"
-      - "P{100*n+15:04d} -> A{20*n+5:03d}.in3"
-      - "A{20*n+4:03d} -> SQ{2*n-1:02d}"
-      - "A{20*n+5:03d} -> SQ{2*n:02d}"
-      - "SQ{2*n-1:02d} -> A{20*n+8:03d}"
-      - "SQ{2*n:02d} -> A{20*n+9:03d}, P{100*n+19:04d}"
-      - "A{20*n+8:03d} -> P{100*n+16:04d}, P{100*n+18:04d}"
-      - "A{20*n+9:03d} -> P{100*n+17:04d}"
-      - "P{100*n+16:04d} -> A{20*n+7:03d}.in1"
-      - "P{100*n+17:04d} -> A{20*n+7:03d}.in2"
-      - "P{100*n+18:04d} -> A{20*n+12:03d}.in1"
-      - "P{100*n+19:04d} -> A{20*n+12:03d}.in2"
-      - "A{20*n+7:03d} -> A{20*n:03d}.in3"
-      - "A{20*n+12:03d} -> A{20*n+1:03d}.in3"
-"""
+#: The node and segment circuits in absolute coordinates, as patch-template data.
+NODE_TEMPLATE = {
+    "note": (
+        'Node n in absolute coordinates: X_n, Y_n (rest + motion) on the position integrators. '
+        "Ay/Ax form y'' = (Fy - K x'')/J, x'' = (Fx - K y'')/I (eq 40 with 61, an algebraic "
+        'loop); Fy, Fx from the cups of the resolvers of segment n (above) and n+1 (below), the '
+        'absolute drag (eqs 52-60, |V|V by diode squarers), and the weight / rest-balance '
+        'constants. '
+    ),
+    "parameters": ['n', 'icvy', 'icy', 'icvx', 'icx', 'kvy', 'gvy', 'kpy', 'gpy', 'kvx', 'gvx', 'kpx', 'gpx', 'kj', 'ki', 'ky', 'kx', 'cy', 'cx', 'gc', 'tn', 'gt', 'vcn', 'vct', 'qyn', 'gyn', 'qyt', 'gyt', 'qxn', 'gxn', 'qxt', 'gxt', 'gqy', 'gqx'],
+    "components": {
+        'I{4*n-3:02d}': {'type': 'integrator', 'ic': '=icvy', 'gains': {'in1': '=gvy'}, 'note': '+s_v y._{n}'},
+        'I{4*n-2:02d}': {'type': 'integrator', 'ic': '=icy', 'gains': {'in1': '=gpy'}, 'note': '-s_Y Y_{n}'},
+        'I{4*n-1:02d}': {'type': 'integrator', 'ic': '=icvx', 'gains': {'in1': '=gvx'}, 'note': '+s_v x._{n}'},
+        'I{4*n:02d}': {'type': 'integrator', 'ic': '=icx', 'gains': {'in1': '=gpx'}, 'note': '-s_X X_{n}'},
+        'A{20*n+10:03d}': {'type': 'inverter', 'note': '+s_Y Y_{n}'},
+        'A{20*n+11:03d}': {'type': 'inverter', 'note': '+s_X X_{n}'},
+        'A{20*n:03d}': {'type': 'summer', 'gains': {'in1': 10, 'in2': 10, 'in3': '=gqy', 'in4': '=gc', 'in5': 1}, 'note': "-s_a y''_{n} (Ay)"},
+        'A{20*n+1:03d}': {'type': 'summer', 'gains': {'in1': 10, 'in2': 10, 'in3': '=gqx', 'in4': '=gc', 'in5': 1}, 'note': "-s_a x''_{n} (Ax)"},
+        'A{20*n+4:03d}': {'type': 'summer', 'gains': {'in2': '=gt'}, 'note': '-s_w V_N{n}'},
+        'A{20*n+5:03d}': {'type': 'summer', 'gains': {'in1': '=gt'}, 'note': '-s_w V_T{n}'},
+        'A{20*n+6:03d}': {'type': 'inverter', 'note': '-s_v x._{n}'},
+        'SQ{2*n-1:02d}': {'type': 'squarer', 'function': 'abs_square', 'note': '-s_DN D_N{n}'},
+        'SQ{2*n:02d}': {'type': 'squarer', 'function': 'abs_square', 'note': '-s_DT D_T{n}'},
+        'A{20*n+8:03d}': {'type': 'inverter', 'note': '+s_DN D_N{n}'},
+        'A{20*n+9:03d}': {'type': 'inverter', 'note': '+s_DT D_T{n}'},
+        'A{20*n+7:03d}': {'type': 'summer', 'gains': {'in1': '=gyn', 'in2': '=gyt'}, 'note': '+s_Qy Qy{n} (whole drag)'},
+        'A{20*n+12:03d}': {'type': 'summer', 'gains': {'in1': '=gxn', 'in2': '=gxt'}, 'note': '+s_Qx Qx{n} (whole drag)'},
+        'SM{n}': {'type': 'servo_multiplier', 'note': 'servo-set pots: tan phi_{n} on two cups'},
+        'P{100*n+1:04d}': {'type': 'pot', 'setting': '=kj', 'note': 'K/J node {n}'},
+        'P{100*n+2:04d}': {'type': 'pot', 'setting': '=ki', 'note': 'K/I node {n}'},
+        'P{100*n+3:04d}': {'type': 'pot', 'setting': '=ky', 'note': 's_a/(10 J s_T): T_{n} sin th_{n}'},
+        'P{100*n+4:04d}': {'type': 'pot', 'setting': '=ky', 'note': 's_a/(10 J s_T): -T_(n+1) sin th_(n+1)'},
+        'P{100*n+5:04d}': {'type': 'pot', 'setting': '=kx', 'note': 's_a/(10 I s_T): -T_{n} cos th_{n}'},
+        'P{100*n+6:04d}': {'type': 'pot', 'setting': '=kx', 'note': 's_a/(10 I s_T): T_(n+1) cos th_(n+1)'},
+        'P{100*n+7:04d}': {'type': 'pot', 'setting': '=cy', 'grounded': False, 'note': 'rest balance, horizontal'},
+        'P{100*n+8:04d}': {'type': 'pot', 'setting': '=cx', 'grounded': False, 'note': 'weight in water'},
+        'P{100*n+9:04d}': {'type': 'pot', 'setting': '=kvy', 'note': 'velocity integrator y'},
+        'P{100*n+10:04d}': {'type': 'pot', 'setting': '=kpy', 'note': 'position integrator Y'},
+        'P{100*n+11:04d}': {'type': 'pot', 'setting': '=kvx', 'note': 'velocity integrator x'},
+        'P{100*n+12:04d}': {'type': 'pot', 'setting': '=kpx', 'note': 'position integrator X'},
+        'P{100*n+13:04d}': {'type': 'pot', 'setting': '=tn', 'note': 'tan phi_{n}: the shaft of SM{n}'},
+        'P{100*n+14:04d}': {'type': 'pot', 'setting': '=vcn', 'grounded': False, 'note': 'V_c into V_N'},
+        'P{100*n+15:04d}': {'type': 'pot', 'setting': '=vct', 'grounded': False, 'note': 'V_c into V_T'},
+        'P{100*n+16:04d}': {'type': 'pot', 'setting': '=qyn', 'note': 'D_N cos phi into Qy'},
+        'P{100*n+17:04d}': {'type': 'pot', 'setting': '=qyt', 'note': 'D_T sin phi into Qy'},
+        'P{100*n+18:04d}': {'type': 'pot', 'setting': '=qxn', 'note': 'D_N sin phi into Qx'},
+        'P{100*n+19:04d}': {'type': 'pot', 'setting': '=qxt', 'note': 'D_T cos phi into Qx'},
+    },
+    "wires": [
+        'A{20*n:03d} -> P{100*n+9:04d}, P{100*n+2:04d}',
+        'P{100*n+9:04d} -> I{4*n-3:02d}.in1',
+        'I{4*n-3:02d} -> P{100*n+10:04d}, A{20*n+4:03d}.in1, SM{n}.in2',
+        'P{100*n+10:04d} -> I{4*n-2:02d}.in1',
+        'I{4*n-2:02d} -> A{20*n+10:03d}',
+        'A{20*n+1:03d} -> P{100*n+11:04d}, P{100*n+1:04d}',
+        'P{100*n+11:04d} -> I{4*n-1:02d}.in1',
+        'I{4*n-1:02d} -> P{100*n+12:04d}, A{20*n+6:03d}, SM{n}.in1',
+        'P{100*n+12:04d} -> I{4*n:02d}.in1',
+        'I{4*n:02d} -> A{20*n+11:03d}',
+        'P{100*n+1:04d} -> A{20*n:03d}.in5',
+        'P{100*n+2:04d} -> A{20*n+1:03d}.in5',
+        'SR{n}.c1_sin -> P{100*n+3:04d}',
+        'A{200+20*n+24:03d} -> P{100*n+4:04d}',
+        'A{200+20*n+5:03d} -> P{100*n+5:04d}',
+        'SR{n+1}.c1_cos -> P{100*n+6:04d}',
+        'P{100*n+3:04d} -> A{20*n:03d}.in1',
+        'P{100*n+4:04d} -> A{20*n:03d}.in2',
+        'P{100*n+5:04d} -> A{20*n+1:03d}.in1',
+        'P{100*n+6:04d} -> A{20*n+1:03d}.in2',
+        '+REF -> P{100*n+7:04d}.in, P{100*n+8:04d}.in, P{100*n+13:04d}, P{100*n+14:04d}.in, P{100*n+15:04d}.in',
+        '-REF -> P{100*n+7:04d}.low, P{100*n+8:04d}.low, P{100*n+14:04d}.low, P{100*n+15:04d}.low',
+        'P{100*n+7:04d} -> A{20*n:03d}.in4',
+        'P{100*n+8:04d} -> A{20*n+1:03d}.in4',
+        'P{100*n+13:04d} -> SM{n}.shaft',
+        'SM{n}.out1 -> A{20*n+4:03d}.in2',
+        'P{100*n+14:04d} -> A{20*n+4:03d}.in3',
+        'SM{n}.out2 -> A{20*n+5:03d}.in1',
+        'A{20*n+6:03d} -> A{20*n+5:03d}.in2',
+        'P{100*n+15:04d} -> A{20*n+5:03d}.in3',
+        'A{20*n+4:03d} -> SQ{2*n-1:02d}',
+        'A{20*n+5:03d} -> SQ{2*n:02d}',
+        'SQ{2*n-1:02d} -> A{20*n+8:03d}',
+        'SQ{2*n:02d} -> A{20*n+9:03d}, P{100*n+19:04d}',
+        'A{20*n+8:03d} -> P{100*n+16:04d}, P{100*n+18:04d}',
+        'A{20*n+9:03d} -> P{100*n+17:04d}',
+        'P{100*n+16:04d} -> A{20*n+7:03d}.in1',
+        'P{100*n+17:04d} -> A{20*n+7:03d}.in2',
+        'P{100*n+18:04d} -> A{20*n+12:03d}.in1',
+        'P{100*n+19:04d} -> A{20*n+12:03d}.in2',
+        'A{20*n+7:03d} -> A{20*n:03d}.in3',
+        'A{20*n+12:03d} -> A{20*n+1:03d}.in3',
+    ],
+}
 
-SEGMENT_TEMPLATE = """\
-  segment:
-    note: >-
-      Segment n: the resolver SR(n) in inverse mode turns the position differences (DX, DY,
-      written per segment) into the length r = s_D L_n and the angle th_n; E = -10 s_D (L_n - s0_n)
-      (the unstretched length s0_n from the reference); T_n = kappa_n (L_n - s0_n)/s_n; the cups
-      c1 (T_n) and c2 (-T_n) give T_n sin th_n, T_n cos th_n for the nodes below and above.
-    parameters: [n, ks0, kt, gkt]
-    components:
-      "SR{n}": {type: resolver, mode: inverse, note: "segment {n}: L, theta; cups T sin, T cos"}
-      "A{200+20*n+2:03d}": {type: summer, gains: {in1: 10, in2: 10}, note: "-10 s_D (L_{n} - s0_{n})"}
-      "A{200+20*n+3:03d}": {type: summer, gains: {in1: "=gkt"}, note: "+s_T T_{n}"}
-      "A{200+20*n+4:03d}": {type: inverter, note: "-s_T T_{n} sin th_{n}"}
-      "A{200+20*n+5:03d}": {type: inverter, note: "-s_T T_{n} cos th_{n}"}
-      "P{2000+20*n+6:04d}": {type: pot, setting: "=ks0", note: "unstretched length s0_{n}"}
-      "P{2000+20*n+7:04d}": {type: pot, setting: "=kt", note: "kappa/s_{n} (stretch -> tension)"}
-    wires:
-      - "A{200+20*n:03d} -> SR{n}.x"
-      - "A{200+20*n+1:03d} -> SR{n}.y"
-      - "SR{n}.r -> A{200+20*n+2:03d}.in1"
-      - "-REF -> P{2000+20*n+6:04d}"
-      - "P{2000+20*n+6:04d} -> A{200+20*n+2:03d}.in2"
-      - "A{200+20*n+2:03d} -> P{2000+20*n+7:04d}"
-      - "P{2000+20*n+7:04d} -> A{200+20*n+3:03d}.in1"
-      - "A{200+20*n+3:03d} -> SR{n}.c1"
-      - "SR{n}.c1_sin -> A{200+20*n+4:03d}"
-      - "SR{n}.c1_cos -> A{200+20*n+5:03d}"
-"""
+SEGMENT_TEMPLATE = {
+    "note": (
+        'Segment n: the resolver SR(n) in inverse mode turns the position differences (DX, DY, '
+        'written per segment) into the length r = s_D L_n and the angle th_n; E = -10 s_D (L_n - '
+        's0_n) (the unstretched length s0_n from the reference); T_n = kappa_n (L_n - s0_n)/s_n; '
+        'the cups c1 (T_n) and c2 (-T_n) give T_n sin th_n, T_n cos th_n for the nodes below and '
+        'above. '
+    ),
+    "parameters": ['n', 'ks0', 'kt', 'gkt'],
+    "components": {
+        'SR{n}': {'type': 'resolver', 'mode': 'inverse', 'note': 'segment {n}: L, theta; cups T sin, T cos'},
+        'A{200+20*n+2:03d}': {'type': 'summer', 'gains': {'in1': 10, 'in2': 10}, 'note': '-10 s_D (L_{n} - s0_{n})'},
+        'A{200+20*n+3:03d}': {'type': 'summer', 'gains': {'in1': '=gkt'}, 'note': '+s_T T_{n}'},
+        'A{200+20*n+4:03d}': {'type': 'inverter', 'note': '-s_T T_{n} sin th_{n}'},
+        'A{200+20*n+5:03d}': {'type': 'inverter', 'note': '-s_T T_{n} cos th_{n}'},
+        'P{2000+20*n+6:04d}': {'type': 'pot', 'setting': '=ks0', 'note': 'unstretched length s0_{n}'},
+        'P{2000+20*n+7:04d}': {'type': 'pot', 'setting': '=kt', 'note': 'kappa/s_{n} (stretch -> tension)'},
+    },
+    "wires": [
+        'A{200+20*n:03d} -> SR{n}.x',
+        'A{200+20*n+1:03d} -> SR{n}.y',
+        'SR{n}.r -> A{200+20*n+2:03d}.in1',
+        '-REF -> P{2000+20*n+6:04d}',
+        'P{2000+20*n+6:04d} -> A{200+20*n+2:03d}.in2',
+        'A{200+20*n+2:03d} -> P{2000+20*n+7:04d}',
+        'P{2000+20*n+7:04d} -> A{200+20*n+3:03d}.in1',
+        'A{200+20*n+3:03d} -> SR{n}.c1',
+        'SR{n}.c1_sin -> A{200+20*n+4:03d}',
+        'SR{n}.c1_cos -> A{200+20*n+5:03d}',
+    ],
+}
 
 
 def _pot(k, what):
@@ -409,41 +410,38 @@ def _const_pot(volts):
     return src, g, round(abs(volts) / (g * V_REF), p2.POT_DIGITS)
 
 
-def patch_text(d: AbsDesign, *, periods=None, title=None) -> str:
+def patch_document(d: AbsDesign, *, periods=None, title=None) -> dict:
+    """The whole patch of the absolute circuit, as data."""
     cm, sc = d.cm, d.scales
-    N, M = d.N, d.M
+    N = d.N
     Pm = d.machine_period
     H = d.height
     cols = node_settings(d)
-    lines = []
-    w = lines.append
-    title = title or (f"TR65-79 Phase II in absolute coordinates: case {d.case}, {N} segments, "
-                      f"H {H:g} ft, T {d.period:g} s")
-    w("analogsim: 1")
-    w(f"title: \"{title}\"")
-    w("# generated by analogsim.mooring.absolute; do not edit by hand")
-    w(f"# scales: s_X {sc.s_X:g} V/ft, s_Y {sc.s_Y:g} V/ft, s_D {sc.s_D:g} V/ft, s_T {sc.s_T:g} V/lb, "
-      f"s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2); beta {sc.beta:g}")
-    w(f"machine: {MACHINE}")
-    w("time_scale: 1")
-    w(f"problem_time: {{beta: {num(sc.beta)}, unit: s}}")
-    w("parameters:")
-    w(f"  period_machine: {num(Pm)}")
-    w("templates:")
-    lines.extend(NODE_TEMPLATE.rstrip("\n").split("\n"))
-    lines.extend(SEGMENT_TEMPLATE.rstrip("\n").split("\n"))
-    w("components:")
+    comps = {}
     # the buoy: phase 180 deg gives -100 sin wt, -100 cos wt
-    w(f"  SC1: {{type: sine_cosine, frequency: {num(1.0 / Pm)}, phase_deg: 180, amplitude: 100, "
-      f"note: \"buoy ellipse: -100 sin wt, -100 cos wt\"}}")
+    comps["SC1"] = {"type": "sine_cosine", "frequency": 1.0 / Pm, "phase_deg": 180,
+                    "amplitude": 100, "note": "buoy ellipse: -100 sin wt, -100 cos wt"}
     wires = []
     gXD = sc.s_D / sc.s_X
     gYD = sc.s_D / sc.s_Y
     gx, px = p2.gain_and_setting(gXD, "s_D/s_X")
     gy, py = p2.gain_and_setting(gYD, "s_D/s_Y")
+
+    def pot(name, setting, note):
+        comps[name] = {"type": "pot", "setting": setting, "note": note}
+
+    def patch_in(pots, amp):
+        """Pots (name, setting, source, port, gain, note) into summer ``amp``: its gains."""
+        gains = {}
+        for name, p, src, port, g, note in pots:
+            gains[port] = g
+            pot(name, p, note)
+            wires.append(f"{src} -> {name}")
+            wires.append(f"{name} -> {amp}.{port}")
+        return dict(sorted(gains.items()))
+
     for n in range(1, N + 1):
         base = 200 + 20 * n
-        dx_in, dy_in = {}, {}
         pots = []
         # DX_n = +s_D (X_n - X_(n-1)):  -(g p (-s_X X_n)) - (g p (+s_X X_(n-1)))
         if n < N:
@@ -458,47 +456,43 @@ def patch_text(d: AbsDesign, *, periods=None, title=None) -> str:
             g0, p0, p00 = _small_coefficient(sc.s_D * H / 2 / V_REF, "buoy x_0")
             src = "SC1.cos"
             if p00 is not None:     # a 4-digit dial cannot set a coefficient ~0.004: two pots
-                w(f"  P{2000 + 20 * n + 8:04d}: {{type: pot, setting: {num(p00)}, note: \"buoy x_0, first stage\"}}")
+                pot(f"P{2000 + 20 * n + 8:04d}", p00, "buoy x_0, first stage")
                 wires.append(f"SC1.cos -> P{2000 + 20 * n + 8:04d}")
                 src = f"P{2000 + 20 * n + 8:04d}"
-            pots.append((f"P{2000 + 20 * n + 1:04d}", p0, src, "in2", g0, "buoy -X_0 = (H/2) cos wt"))
+            pots.append((f"P{2000 + 20 * n + 1:04d}", p0, src, "in2", g0,
+                         "buoy -X_0 = (H/2) cos wt"))
             if d.X[0] != 0:
                 src, g, p = _const_pot(-sc.s_D * (-d.X[0]))
                 pots.append((f"P{2000 + 20 * n + 2:04d}", p, src, "in3", g, "buoy rest depth"))
-        for name, p, src, port, g, note in pots:
-            dx_in[port] = g
-            w(f"  {name}: {{type: pot, setting: {num(p)}, note: \"{note}\"}}")
-            wires.append(f"{src} -> {name}")
-            wires.append(f"{name} -> A{base:03d}.{port}")
+        dx_gains = patch_in(pots, f"A{base:03d}")
         pots = []
         # DY_n = +s_D (Y_(n-1) - Y_n):  -(g p (-s_Y Y_(n-1))) - (g p (+s_Y Y_n))
         if n > 1:
-            pots.append((f"P{2000 + 20 * n + 3:04d}", py, f"I{4 * (n - 1) - 2:02d}", "in1", gy, "s_D/s_Y: Y_(n-1)"))
+            pots.append((f"P{2000 + 20 * n + 3:04d}", py, f"I{4 * (n - 1) - 2:02d}", "in1", gy,
+                         "s_D/s_Y: Y_(n-1)"))
         else:
             src, g, p = _const_pot(-sc.s_D * d.Y[0])
             pots.append((f"P{2000 + 20 * n + 3:04d}", p, src, "in1", g, "buoy rest offset Y_0"))
-            g0, p0, p00 = _small_coefficient(sc.s_D * H / (2 * cm.excitation.ratio) / V_REF, "buoy y_0")
+            g0, p0, p00 = _small_coefficient(sc.s_D * H / (2 * cm.excitation.ratio) / V_REF,
+                                             "buoy y_0")
             src = "SC1.sin"
             if p00 is not None:
-                w(f"  P{2000 + 20 * n + 9:04d}: {{type: pot, setting: {num(p00)}, note: \"buoy y_0, first stage\"}}")
+                pot(f"P{2000 + 20 * n + 9:04d}", p00, "buoy y_0, first stage")
                 wires.append(f"SC1.sin -> P{2000 + 20 * n + 9:04d}")
                 src = f"P{2000 + 20 * n + 9:04d}"
-            pots.append((f"P{2000 + 20 * n + 5:04d}", p0, src, "in3", g0, "buoy Y_0' = (H/8) sin wt"))
+            pots.append((f"P{2000 + 20 * n + 5:04d}", p0, src, "in3", g0,
+                         "buoy Y_0' = (H/8) sin wt"))
         if n < N:
-            pots.append((f"P{2000 + 20 * n + 4:04d}", py, f"A{20 * n + 10:03d}", "in2", gy, "s_D/s_Y: Y_n"))
+            pots.append((f"P{2000 + 20 * n + 4:04d}", py, f"A{20 * n + 10:03d}", "in2", gy,
+                         "s_D/s_Y: Y_n"))
         elif d.Y[N] != 0:
             src, g, p = _const_pot(sc.s_D * d.Y[N])
             pots.append((f"P{2000 + 20 * n + 4:04d}", p, src, "in2", g, "anchor offset Y_N"))
-        for name, p, src, port, g, note in pots:
-            dy_in[port] = g
-            w(f"  {name}: {{type: pot, setting: {num(p)}, note: \"{note}\"}}")
-            wires.append(f"{src} -> {name}")
-            wires.append(f"{name} -> A{base + 1:03d}.{port}")
-        w(f"  A{base:03d}: {{type: summer, gains: {{{', '.join(f'{k}: {v}' for k, v in sorted(dx_in.items()))}}}, "
-          f"note: \"+s_D dX_{n}\"}}")
-        w(f"  A{base + 1:03d}: {{type: summer, gains: {{{', '.join(f'{k}: {v}' for k, v in sorted(dy_in.items()))}}}, "
-          f"note: \"+s_D dY_{n}\"}}")
-    seg = {"n": [], "ks0": [], "kt": [], "gkt": []}
+        dy_gains = patch_in(pots, f"A{base + 1:03d}")
+        comps[f"A{base:03d}"] = {"type": "summer", "gains": dx_gains, "note": f"+s_D dX_{n}"}
+        comps[f"A{base + 1:03d}"] = {"type": "summer", "gains": dy_gains,
+                                     "note": f"+s_D dY_{n}"}
+    seg = {"template": "segment", "n": [], "ks0": [], "kt": [], "gkt": []}
     for n in range(1, N + 1):
         seg["n"].append(n)
         seg["ks0"].append(_pot(sc.s_D * d.s0[n] / V_REF, f"segment {n} s0"))
@@ -506,34 +500,36 @@ def patch_text(d: AbsDesign, *, periods=None, title=None) -> str:
                                    f"segment {n} kappa/s")
         seg["kt"].append(p)
         seg["gkt"].append(g)
-    w("instances:")
-    w("  - template: node")
-    for k, v in cols.items():
-        w(f"    {k}: {flow(v)}")
-    w("  - template: segment")
-    for k, v in seg.items():
-        w(f"    {k}: {flow(v)}")
-    w("wires:")
-    for x in wires:
-        w(f"  - {x}")
-    w("recorders:")
-    w("  stripchart:")
-    w(f"    title: \"Case {d.case}, absolute coordinates: tensions T_n\"")
-    w("    channels:")
-    for n in range(1, N + 1):
-        w(f"      - {{signal: A{200 + 20 * n + 3:03d}, label: \"T_{n}\", scale: {num(1 / sc.s_T)}, unit: lb}}")
-    w("  xy:")
-    for n in range(1, N):
-        w(f"    - {{x: I{4 * n - 2:02d}, y: I{4 * n:02d}, label: \"node {n}\", x_scale: {num(-1 / sc.s_Y)}, "
-          f"y_scale: {num(-1 / sc.s_X)}, x_unit: ft, y_unit: ft, x_label: \"Y (offset)\", "
-          f"y_label: \"X (depth)\"}}")
+    channels = [{"signal": f"A{200 + 20 * n + 3:03d}", "label": f"T_{n}", "scale": 1 / sc.s_T,
+                 "unit": "lb"} for n in range(1, N + 1)]
+    xy = [{"x": f"I{4 * n - 2:02d}", "y": f"I{4 * n:02d}", "label": f"node {n}",
+           "x_scale": -1 / sc.s_Y, "y_scale": -1 / sc.s_X, "x_unit": "ft", "y_unit": "ft",
+           "x_label": "Y (offset)", "y_label": "X (depth)"} for n in range(1, N)]
     nper = periods or 4
-    w("run:")
-    w(f"  duration: {num(nper * Pm)}")
-    w("  method: rk4")
-    w(f"  step: {num(d.step)}")
-    w(f"  record_interval: {num(Pm / d.nrec)}")
-    return "\n".join(lines) + "\n"
+    return {"analogsim": 1,
+            "title": title or (f"TR65-79 Phase II in absolute coordinates: case {d.case}, {N} "
+                               f"segments, H {H:g} ft, T {d.period:g} s"),
+            "machine": MACHINE, "time_scale": 1, "problem_time": {"beta": sc.beta, "unit": "s"},
+            "parameters": {"period_machine": Pm},
+            "templates": {"node": NODE_TEMPLATE, "segment": SEGMENT_TEMPLATE},
+            "components": comps,
+            "instances": [{"template": "node", **cols}, seg],
+            "wires": wires,
+            "recorders": {"stripchart": {"title": f"Case {d.case}, absolute coordinates: "
+                                                  f"tensions T_n", "channels": channels},
+                          "xy": xy},
+            "run": {"duration": nper * Pm, "method": "rk4", "step": d.step,
+                    "record_interval": Pm / d.nrec}}
+
+
+def patch_text(d: AbsDesign, *, periods=None, title=None) -> str:
+    """The whole patch (YAML text): ``patch_document`` dumped as YAML."""
+    sc = d.scales
+    return builder.document_text(patch_document(d, periods=periods, title=title), [
+        "generated by analogsim.mooring.absolute; do not edit by hand",
+        f"scales: s_X {sc.s_X:g} V/ft, s_Y {sc.s_Y:g} V/ft, s_D {sc.s_D:g} V/ft, s_T {sc.s_T:g} "
+        f"V/lb, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2); beta {sc.beta:g}"],
+        digits=p2.PATCH_DIGITS)
 
 
 def load_patch(d: AbsDesign, text=None):

@@ -73,6 +73,8 @@ RAMP_PERIODS = 2
 TOL = 0.005
 MAX_PERIODS = 80
 MIN_PERIODS = RAMP_PERIODS + 3
+#: significant digits of the numbers in the generated patches
+PATCH_DIGITS = 10
 #: records per wave period (the X-Y reduction samples)
 NREC = 128
 BETAS = tuple(m * 10.0 ** k for k in range(-1, 3) for m in SERIES_125)
@@ -585,7 +587,7 @@ def patch_document(dsg: Design, *, title=None, periods=None) -> dict:
 
     def p(name, value):
         """A parameter of the case, used as an expression."""
-        par[name] = value
+        par[name] = builder.number(value, PATCH_DIGITS)
         return f"={name}"
 
     # the buoy: SC1 (r from the ramp R1) -> pots into the segment-1 difference summers
@@ -599,14 +601,14 @@ def patch_document(dsg: Design, *, title=None, periods=None) -> dict:
     comps = {}
     wires = []
     if dsg.ic == "rest":
-        comps["R1"] = {"type": "ramp", "slope": f"={V_REF:g}/({RAMP_PERIODS}*period_machine)",
+        comps["R1"] = {"type": "ramp", "slope": p("ramp_slope", V_REF / (RAMP_PERIODS * Pm)),
                        "note": f"start-up: the ellipse grows over {RAMP_PERIODS} periods, then "
                                f"the ramp rests at the reference"}
-        comps["SC1"] = {"type": "sine_cosine", "frequency": "=1/period_machine",
+        comps["SC1"] = {"type": "sine_cosine", "frequency": p("frequency", 1.0 / Pm),
                         "note": "buoy ellipse: resolver at the wave frequency"}
         wires.append("R1 -> SC1.r")
     else:
-        comps["SC1"] = {"type": "sine_cosine", "frequency": "=1/period_machine",
+        comps["SC1"] = {"type": "sine_cosine", "frequency": p("frequency", 1.0 / Pm),
                         "amplitude": 100,
                         "note": "buoy ellipse: resolver at the wave frequency (ICs from the "
                                 "pre-run: no start-up ramp)"}
@@ -672,8 +674,8 @@ def patch_document(dsg: Design, *, title=None, periods=None) -> dict:
                    "x_label": "y' (downstream)", "y_label": "x' (down)",
                    "phase_marks": {"period": "=period_machine", "phases": [0, 180]}})
     nper = periods if periods else MIN_PERIODS
-    run = {"duration": f"={nper}*period_machine", "method": "rk4",
-           "step": p("step", dsg.step), "record_interval": f"=period_machine/{dsg.nrec}"}
+    run = {"duration": p("duration", nper * Pm), "method": "rk4", "step": p("step", dsg.step),
+           "record_interval": p("record_interval", Pm / dsg.nrec)}
     return {"analogsim": 1,
             "title": title or (f"TR65-79 Phase II (Figure 29): case {dsg.case}, {N} segments, "
                                f"H {H:g} ft, T {dsg.period:g} s"),
@@ -699,7 +701,7 @@ def patch_text(dsg: Design, *, title=None, periods=None) -> str:
         f"differences x{flow(sc.ry[1:])} / x{flow(sc.rx[1:])}; beta {sc.beta:g}; designed "
         f"for H = {sc.design_height:g} ft",
         "the structure depends only on the case family (segments, start); the case is in "
-        "parameters:"])
+        "parameters:"], digits=PATCH_DIGITS)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -11,7 +11,6 @@ import math
 
 import yaml
 
-from .factors import clean
 
 #: Machine numbering prefix and digits per component type.
 PREFIX = {"integrator": ("I", 2), "summer": ("A", 2), "inverter": ("A", 2),
@@ -23,8 +22,9 @@ PREFIX = {"integrator": ("I", 2), "summer": ("A", 2), "inverter": ("A", 2),
 AMPLIFIER_INPUTS = 6
 
 
-def number(v):
-    """A number as the patch file carries it: whole numbers as int, others cleaned floats."""
+def number(v, digits=12):
+    """A number as the patch file carries it: whole numbers as int, others to ``digits``
+    significant digits (no binary tails)."""
     if isinstance(v, bool):
         return v
     if isinstance(v, int):
@@ -32,18 +32,18 @@ def number(v):
     v = float(v)
     if v == int(v) and abs(v) < 1e15:
         return int(v)
-    return clean(v)
+    return float(f"{v:.{digits}g}")
 
 
-def _numbers(obj):
+def _numbers(obj, digits=12):
     if isinstance(obj, dict):
-        return {k: _numbers(v) for k, v in obj.items()}
+        return {k: _numbers(v, digits) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_numbers(v) for v in obj]
+        return [_numbers(v, digits) for v in obj]
     if isinstance(obj, (int, float)) and not isinstance(obj, bool):
-        return number(obj)
+        return number(obj, digits)
     if hasattr(obj, "item"):  # numpy scalars
-        return number(obj.item())
+        return number(obj.item(), digits)
     return obj
 
 
@@ -114,9 +114,10 @@ class PatchBuilder:
         return document_text(self.document(), header)
 
 
-def document_text(doc, header=None):
-    """A patch document as YAML text, after ``header`` lines as comments (the sheet's margin)."""
-    body = dump(_numbers(doc))
+def document_text(doc, header=None, digits=12):
+    """A patch document as YAML text (numbers to ``digits`` significant digits), after
+    ``header`` lines as comments (the sheet's margin)."""
+    body = dump(_numbers(doc, digits))
     if header:
         return "".join(f"# {h}\n" if h else "#\n" for h in header) + body
     return body

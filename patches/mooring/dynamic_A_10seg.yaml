@@ -6,51 +6,51 @@ title: 'TR65-79 Phase II (Figure 29): case A, 10 segments, H 50 ft, T 32 s'
 machine: pace-231r
 time_scale: 1
 problem_time: {beta: =beta, unit: s}
-parameters: {period_machine: 32, beta: 1, py0: 0.125, px0: 0.5, gy0: 1, ry_1: 1, rx_1: 10, gx0: 10, ry_10: 1,
-  rx_10: 1, gts_1: 10, gtc_1: 10, pts_1: 0.3556, ptc_1: 0.508, tscale_1: 50, gts_5: 10, gtc_5: 10, pts_5: 0.1839,
-  ptc_5: 0.4323, tscale_5: 50, gts_10: 10, gtc_10: 10, pts_10: 0.8618, ptc_10: 0.1499, tscale_10: -50,
-  icvy_1: 0, icvy_2: 0, icvy_3: 0, icvy_4: 0, icvy_5: 0, icvy_6: 0, icvy_7: 0, icvy_8: 0, icvy_9: 0, icy_1: 0,
-  icy_2: 0, icy_3: 0, icy_4: 0, icy_5: 0, icy_6: 0, icy_7: 0, icy_8: 0, icy_9: 0, icvx_1: 0, icvx_2: 0,
-  icvx_3: 0, icvx_4: 0, icvx_5: 0, icvx_6: 0, icvx_7: 0, icvx_8: 0, icvx_9: 0, icx_1: 0, icx_2: 0, icx_3: 0,
-  icx_4: 0, icx_5: 0, icx_6: 0, icx_7: 0, icx_8: 0, icx_9: 0, gp_1: 1, gp_2: 1, gp_3: 1, gp_4: 1, gp_5: 1,
-  gp_6: 1, gp_7: 1, gp_8: 1, gp_9: 1, gv_1: 10, gv_2: 10, gv_3: 10, gv_4: 10, gv_5: 10, gv_6: 10, gv_7: 10,
-  gv_8: 10, gv_9: 10, gy_1: 1, gy_2: 1, gy_3: 1, gy_4: 1, gy_5: 1, gy_6: 1, gy_7: 1, gy_8: 10, gy_9: 10,
-  gx_1: 10, gx_2: 10, gx_3: 10, gx_4: 1, gx_5: 1, gx_6: 1, gx_7: 1, gx_8: 1, gx_9: 1, kj_1: 0.0344, kj_2: 0.0496,
-  kj_3: 0.0574, kj_4: 0.0621, kj_5: 0.0726, kj_6: 0.0851, kj_7: 0.0961, kj_8: 0.0957, kj_9: 0.0689, ki_1: 0.0439,
-  ki_2: 0.0603, ki_3: 0.0676, ki_4: 0.0719, ki_5: 0.082, ki_6: 0.092, ki_7: 0.0982, ki_8: 0.0887, ki_9: 0.0591,
-  ay1_1: 0.3163, ay1_2: 0.1965, ay1_3: 0.2013, ay1_4: 0.0936, ay1_5: 0.1225, ay1_6: 0.0165, ay1_7: 0.2846,
-  ay1_8: 0.0925, ay1_9: 0.1293, ay2_1: 0.3085, ay2_2: 0.3135, ay2_3: 0.1222, ay2_4: 0.1252, ay2_5: 0.0172,
-  ay2_6: 0.2362, ay2_7: 0.7287, ay2_8: 0.1121, ay2_9: 0.2374, by1_1: 0.191, by1_2: 0.0834, by1_3: 0.6076,
-  by1_4: 0.2541, by1_5: 0.2797, by1_6: 0.2973, by1_7: 0.3729, by1_8: 0.0805, by1_9: 0.0665, by2_1: 0.131,
-  by2_2: 0.9462, by2_3: 0.3318, by2_4: 0.2858, by2_5: 0.3115, by2_6: 0.3095, by2_7: 0.6343, by2_8: 0.0576,
-  by2_9: 0.0412, bx1_1: 0.2436, bx1_2: 0.1015, bx1_3: 0.0716, bx1_4: 0.2941, bx1_5: 0.3159, bx1_6: 0.0322,
-  bx1_7: 0.3811, bx1_8: 0.7468, bx1_9: 0.5701, bx2_1: 0.1671, bx2_2: 0.1151, bx2_3: 0.0391, bx2_4: 0.3308,
-  bx2_5: 0.0352, bx2_6: 0.3349, bx2_7: 0.6481, bx2_8: 0.5343, bx2_9: 0.3535, cx1_1: 0.3503, cx1_2: 0.0505,
-  cx1_3: 0.2326, cx1_4: 0.8429, cx1_5: 0.7467, cx1_6: 0.5935, cx1_7: 0.5058, cx1_8: 0.6564, cx1_9: 0.2967,
-  cx2_1: 0.0831, cx2_2: 0.3738, cx2_3: 0.1121, cx2_4: 0.782, cx2_5: 0.6492, cx2_6: 0.4444, cx2_7: 0.5697,
-  cx2_8: 0.2781, cx2_9: 0.0654, tn_1: 0.1357, tn_2: 0.2556, tn_3: 0.3304, tn_4: 0.3877, tn_5: 0.4836,
-  tn_6: 0.6457, tn_7: 0.932, tn_8: 0.1471, tn_9: 0.2977, vcn_1: 0.45367, vcn_2: 0.52853, vcn_3: 0.49653,
-  vcn_4: 0.50347, vcn_5: 0.49653, vcn_6: 0.50308, vcn_7: 0.49692, vcn_8: 0.50308, vcn_9: 0.49692, vct_1: 0.49371,
-  vct_2: 0.50729, vct_3: 0.49885, vct_4: 0.50135, vct_5: 0.49832, vct_6: 0.50199, vct_7: 0.49713, vct_8: 0.50453,
-  vct_9: 0.49083, qyn_1: 0.1551, qyn_2: 0.1666, qyn_3: 0.1699, qyn_4: 0.1665, qyn_5: 0.152, qyn_6: 0.1267,
-  qyn_7: 0.8495, qyn_8: 0.3979, qyn_9: 0.7445, qyt_1: 0.005, qyt_2: 0.0094, qyt_3: 0.0119, qyt_4: 0.0135,
-  qyt_5: 0.0154, qyt_6: 0.0171, qyt_7: 0.0166, qyt_8: 0.1242, qyt_9: 0.0474, qy0_1: 0.49334, qy0_2: 0.50271,
-  qy0_3: 0.49996, qy0_4: 0.50004, qy0_5: 0.49996, qy0_6: 0.50002, qy0_7: 0.49998, qy0_8: 0.50008, qy0_9: 0.49998,
-  qxn_1: 0.2683, qxn_2: 0.518, qxn_3: 0.6617, qxn_4: 0.7471, qxn_5: 0.8303, qxn_6: 0.8851, qxn_7: 0.809,
-  qxn_8: 0.5426, qxn_9: 0.1901, qxt_1: 0.0472, qxt_2: 0.0449, qxt_3: 0.0426, qxt_4: 0.0404, qxt_5: 0.0359,
-  qxt_6: 0.0286, qxt_7: 0.0182, qxt_8: 0.0783, qxt_9: 0.0137, qx0_1: 0.50115, qx0_2: 0.49916, qx0_3: 0.50002,
-  qx0_4: 0.49998, qx0_5: 0.50002, qx0_6: 0.49998, qx0_7: 0.50002, qx0_8: 0.4999, qx0_9: 0.50003, gqn_1: 10,
-  gqn_2: 10, gqn_3: 10, gqn_4: 10, gqn_5: 10, gqn_6: 10, gqn_7: 10, gqn_8: 1, gqn_9: 1, gqt_1: 10, gqt_2: 10,
-  gqt_3: 10, gqt_4: 10, gqt_5: 10, gqt_6: 10, gqt_7: 10, gqt_8: 1, gqt_9: 1, gyn_1: 10, gyn_2: 10, gyn_3: 10,
-  gyn_4: 10, gyn_5: 10, gyn_6: 10, gyn_7: 1, gyn_8: 10, gyn_9: 1, gyt_1: 1, gyt_2: 1, gyt_3: 1, gyt_4: 1,
-  gyt_5: 1, gyt_6: 1, gyt_7: 1, gyt_8: 1, gyt_9: 1, gxn_1: 1, gxn_2: 1, gxn_3: 1, gxn_4: 1, gxn_5: 1,
-  gxn_6: 1, gxn_7: 1, gxn_8: 10, gxn_9: 10, gxt_1: 1, gxt_2: 1, gxt_3: 1, gxt_4: 1, gxt_5: 1, gxt_6: 1,
-  gxt_7: 1, gxt_8: 1, gxt_9: 1, gt_1: 1, gt_2: 1, gt_3: 1, gt_4: 1, gt_5: 1, gt_6: 1, gt_7: 1, gt_8: 10,
-  gt_9: 10, ry_2: 1, ry_3: 1, ry_4: 1, ry_5: 1, ry_6: 10, ry_7: 1, ry_8: 1, ry_9: 1, rx_2: 10, rx_3: 1,
-  rx_4: 1, rx_5: 1, rx_6: 1, rx_7: 1, rx_8: 1, rx_9: 1, xscale_1: -0.5, yscale_1: 0.5, xscale_2: 0.5,
-  yscale_2: -0.5, xscale_3: -0.5, yscale_3: 0.5, xscale_4: 0.5, yscale_4: -0.5, xscale_5: -0.5, yscale_5: 0.5,
-  xscale_6: 0.5, yscale_6: -0.5, xscale_7: -0.5, yscale_7: 0.5, xscale_8: 0.5, yscale_8: -0.5, xscale_9: -0.5,
-  yscale_9: 0.5, step: 0.0227272727273}
+parameters: {period_machine: 32, beta: 1, ramp_slope: 1.5625, frequency: 0.03125, py0: 0.125, px0: 0.5,
+  gy0: 1, ry_1: 1, rx_1: 10, gx0: 10, ry_10: 1, rx_10: 1, gts_1: 10, gtc_1: 10, pts_1: 0.3556, ptc_1: 0.508,
+  tscale_1: 50, gts_5: 10, gtc_5: 10, pts_5: 0.1839, ptc_5: 0.4323, tscale_5: 50, gts_10: 10, gtc_10: 10,
+  pts_10: 0.8618, ptc_10: 0.1499, tscale_10: -50, icvy_1: 0, icvy_2: 0, icvy_3: 0, icvy_4: 0, icvy_5: 0,
+  icvy_6: 0, icvy_7: 0, icvy_8: 0, icvy_9: 0, icy_1: 0, icy_2: 0, icy_3: 0, icy_4: 0, icy_5: 0, icy_6: 0,
+  icy_7: 0, icy_8: 0, icy_9: 0, icvx_1: 0, icvx_2: 0, icvx_3: 0, icvx_4: 0, icvx_5: 0, icvx_6: 0, icvx_7: 0,
+  icvx_8: 0, icvx_9: 0, icx_1: 0, icx_2: 0, icx_3: 0, icx_4: 0, icx_5: 0, icx_6: 0, icx_7: 0, icx_8: 0,
+  icx_9: 0, gp_1: 1, gp_2: 1, gp_3: 1, gp_4: 1, gp_5: 1, gp_6: 1, gp_7: 1, gp_8: 1, gp_9: 1, gv_1: 10,
+  gv_2: 10, gv_3: 10, gv_4: 10, gv_5: 10, gv_6: 10, gv_7: 10, gv_8: 10, gv_9: 10, gy_1: 1, gy_2: 1, gy_3: 1,
+  gy_4: 1, gy_5: 1, gy_6: 1, gy_7: 1, gy_8: 10, gy_9: 10, gx_1: 10, gx_2: 10, gx_3: 10, gx_4: 1, gx_5: 1,
+  gx_6: 1, gx_7: 1, gx_8: 1, gx_9: 1, kj_1: 0.0344, kj_2: 0.0496, kj_3: 0.0574, kj_4: 0.0621, kj_5: 0.0726,
+  kj_6: 0.0851, kj_7: 0.0961, kj_8: 0.0957, kj_9: 0.0689, ki_1: 0.0439, ki_2: 0.0603, ki_3: 0.0676, ki_4: 0.0719,
+  ki_5: 0.082, ki_6: 0.092, ki_7: 0.0982, ki_8: 0.0887, ki_9: 0.0591, ay1_1: 0.3163, ay1_2: 0.1965, ay1_3: 0.2013,
+  ay1_4: 0.0936, ay1_5: 0.1225, ay1_6: 0.0165, ay1_7: 0.2846, ay1_8: 0.0925, ay1_9: 0.1293, ay2_1: 0.3085,
+  ay2_2: 0.3135, ay2_3: 0.1222, ay2_4: 0.1252, ay2_5: 0.0172, ay2_6: 0.2362, ay2_7: 0.7287, ay2_8: 0.1121,
+  ay2_9: 0.2374, by1_1: 0.191, by1_2: 0.0834, by1_3: 0.6076, by1_4: 0.2541, by1_5: 0.2797, by1_6: 0.2973,
+  by1_7: 0.3729, by1_8: 0.0805, by1_9: 0.0665, by2_1: 0.131, by2_2: 0.9462, by2_3: 0.3318, by2_4: 0.2858,
+  by2_5: 0.3115, by2_6: 0.3095, by2_7: 0.6343, by2_8: 0.0576, by2_9: 0.0412, bx1_1: 0.2436, bx1_2: 0.1015,
+  bx1_3: 0.0716, bx1_4: 0.2941, bx1_5: 0.3159, bx1_6: 0.0322, bx1_7: 0.3811, bx1_8: 0.7468, bx1_9: 0.5701,
+  bx2_1: 0.1671, bx2_2: 0.1151, bx2_3: 0.0391, bx2_4: 0.3308, bx2_5: 0.0352, bx2_6: 0.3349, bx2_7: 0.6481,
+  bx2_8: 0.5343, bx2_9: 0.3535, cx1_1: 0.3503, cx1_2: 0.0505, cx1_3: 0.2326, cx1_4: 0.8429, cx1_5: 0.7467,
+  cx1_6: 0.5935, cx1_7: 0.5058, cx1_8: 0.6564, cx1_9: 0.2967, cx2_1: 0.0831, cx2_2: 0.3738, cx2_3: 0.1121,
+  cx2_4: 0.782, cx2_5: 0.6492, cx2_6: 0.4444, cx2_7: 0.5697, cx2_8: 0.2781, cx2_9: 0.0654, tn_1: 0.1357,
+  tn_2: 0.2556, tn_3: 0.3304, tn_4: 0.3877, tn_5: 0.4836, tn_6: 0.6457, tn_7: 0.932, tn_8: 0.1471, tn_9: 0.2977,
+  vcn_1: 0.45367, vcn_2: 0.52853, vcn_3: 0.49653, vcn_4: 0.50347, vcn_5: 0.49653, vcn_6: 0.50308, vcn_7: 0.49692,
+  vcn_8: 0.50308, vcn_9: 0.49692, vct_1: 0.49371, vct_2: 0.50729, vct_3: 0.49885, vct_4: 0.50135, vct_5: 0.49832,
+  vct_6: 0.50199, vct_7: 0.49713, vct_8: 0.50453, vct_9: 0.49083, qyn_1: 0.1551, qyn_2: 0.1666, qyn_3: 0.1699,
+  qyn_4: 0.1665, qyn_5: 0.152, qyn_6: 0.1267, qyn_7: 0.8495, qyn_8: 0.3979, qyn_9: 0.7445, qyt_1: 0.005,
+  qyt_2: 0.0094, qyt_3: 0.0119, qyt_4: 0.0135, qyt_5: 0.0154, qyt_6: 0.0171, qyt_7: 0.0166, qyt_8: 0.1242,
+  qyt_9: 0.0474, qy0_1: 0.49334, qy0_2: 0.50271, qy0_3: 0.49996, qy0_4: 0.50004, qy0_5: 0.49996, qy0_6: 0.50002,
+  qy0_7: 0.49998, qy0_8: 0.50008, qy0_9: 0.49998, qxn_1: 0.2683, qxn_2: 0.518, qxn_3: 0.6617, qxn_4: 0.7471,
+  qxn_5: 0.8303, qxn_6: 0.8851, qxn_7: 0.809, qxn_8: 0.5426, qxn_9: 0.1901, qxt_1: 0.0472, qxt_2: 0.0449,
+  qxt_3: 0.0426, qxt_4: 0.0404, qxt_5: 0.0359, qxt_6: 0.0286, qxt_7: 0.0182, qxt_8: 0.0783, qxt_9: 0.0137,
+  qx0_1: 0.50115, qx0_2: 0.49916, qx0_3: 0.50002, qx0_4: 0.49998, qx0_5: 0.50002, qx0_6: 0.49998, qx0_7: 0.50002,
+  qx0_8: 0.4999, qx0_9: 0.50003, gqn_1: 10, gqn_2: 10, gqn_3: 10, gqn_4: 10, gqn_5: 10, gqn_6: 10, gqn_7: 10,
+  gqn_8: 1, gqn_9: 1, gqt_1: 10, gqt_2: 10, gqt_3: 10, gqt_4: 10, gqt_5: 10, gqt_6: 10, gqt_7: 10, gqt_8: 1,
+  gqt_9: 1, gyn_1: 10, gyn_2: 10, gyn_3: 10, gyn_4: 10, gyn_5: 10, gyn_6: 10, gyn_7: 1, gyn_8: 10, gyn_9: 1,
+  gyt_1: 1, gyt_2: 1, gyt_3: 1, gyt_4: 1, gyt_5: 1, gyt_6: 1, gyt_7: 1, gyt_8: 1, gyt_9: 1, gxn_1: 1,
+  gxn_2: 1, gxn_3: 1, gxn_4: 1, gxn_5: 1, gxn_6: 1, gxn_7: 1, gxn_8: 10, gxn_9: 10, gxt_1: 1, gxt_2: 1,
+  gxt_3: 1, gxt_4: 1, gxt_5: 1, gxt_6: 1, gxt_7: 1, gxt_8: 1, gxt_9: 1, gt_1: 1, gt_2: 1, gt_3: 1, gt_4: 1,
+  gt_5: 1, gt_6: 1, gt_7: 1, gt_8: 10, gt_9: 10, ry_2: 1, ry_3: 1, ry_4: 1, ry_5: 1, ry_6: 10, ry_7: 1,
+  ry_8: 1, ry_9: 1, rx_2: 10, rx_3: 1, rx_4: 1, rx_5: 1, rx_6: 1, rx_7: 1, rx_8: 1, rx_9: 1, xscale_1: -0.5,
+  yscale_1: 0.5, xscale_2: 0.5, yscale_2: -0.5, xscale_3: -0.5, yscale_3: 0.5, xscale_4: 0.5, yscale_4: -0.5,
+  xscale_5: -0.5, yscale_5: 0.5, xscale_6: 0.5, yscale_6: -0.5, xscale_7: -0.5, yscale_7: 0.5, xscale_8: 0.5,
+  yscale_8: -0.5, xscale_9: -0.5, yscale_9: 0.5, duration: 1280, step: 0.02272727273, record_interval: 0.25}
 templates:
   node:
     note: 'Figure 29, the n-th node circuit (n = 1..N-1). Mass matrix eq 40 as an algebraic loop: A(10n)
@@ -168,9 +168,9 @@ templates:
     wires: ['I{4*n-6:02d} -> A{sa+2*n-1:03d}.in1', 'I{4*n-2:02d} -> A{sa+2*n-1:03d}.in2', 'I{4*n:02d}
         -> A{sa+2*n:03d}.in1', 'I{4*n-4:02d} -> A{sa+2*n:03d}.in2']
 components:
-  R1: {type: ramp, slope: =100/(2*period_machine), note: 'start-up: the ellipse grows over 2 periods,
-      then the ramp rests at the reference'}
-  SC1: {type: sine_cosine, frequency: =1/period_machine, note: 'buoy ellipse: resolver at the wave frequency'}
+  R1: {type: ramp, slope: =ramp_slope, note: 'start-up: the ellipse grows over 2 periods, then the ramp
+      rests at the reference'}
+  SC1: {type: sine_cosine, frequency: =frequency, note: 'buoy ellipse: resolver at the wave frequency'}
   P0001: {type: pot, setting: =py0, note: buoy y'_0 = (H/8) sin wt}
   P0002: {type: pot, setting: =px0, note: buoy -x'_0 = (H/2) cos wt}
   A101:
@@ -368,4 +368,4 @@ recorders:
     phase_marks:
       period: =period_machine
       phases: [0, 180]
-run: {duration: =40*period_machine, method: rk4, step: =step, record_interval: =period_machine/128}
+run: {duration: =duration, method: rk4, step: =step, record_interval: =record_interval}

@@ -6,23 +6,24 @@ title: 'TR65-79 Phase II (Figure 29): case C, 4 segments, H 15 ft, T 8 s'
 machine: pace-231r
 time_scale: 1
 problem_time: {beta: =beta, unit: s}
-parameters: {period_machine: 1.6, beta: 0.2, py0: 0.1875, px0: 0.75, gy0: 1, ry_1: 1, rx_1: 1, gx0: 1,
-  ry_4: 1, rx_4: 1, gts_1: 1, gtc_1: 10, pts_1: 0.3532, ptc_1: 0.1909, tscale_1: 50, gts_2: 1, gtc_2: 10,
-  pts_2: 0.602, ptc_2: 0.1846, tscale_2: -50, gts_4: 1, gtc_4: 10, pts_4: 0.7131, ptc_4: 0.1806, tscale_4: -50,
-  icvy_1: 0, icvy_2: 0, icvy_3: 0, icy_1: 0, icy_2: 0, icy_3: 0, icvx_1: 0, icvx_2: 0, icvx_3: 0, icx_1: 0,
-  icx_2: 0, icx_3: 0, gp_1: 10, gp_2: 10, gp_3: 10, gv_1: 10, gv_2: 10, gv_3: 10, gy_1: 10, gy_2: 10,
-  gy_3: 10, gx_1: 10, gx_2: 10, gx_3: 10, kj_1: 0.0568, kj_2: 0.0743, kj_3: 0.0803, ki_1: 0.0718, ki_2: 0.0918,
-  ki_3: 0.0982, ay1_1: 0.0237, ay1_2: 0.0618, ay1_3: 0.0731, ay2_1: 0.0612, ay2_2: 0.0728, ay2_3: 0.0853,
-  by1_1: 0.1073, by1_2: 0.1787, by1_3: 0.194, by2_1: 0.1769, by2_2: 0.1931, by2_3: 0.2082, bx1_1: 0.1356,
-  bx1_2: 0.2209, bx1_3: 0.2373, bx2_1: 0.2236, bx2_2: 0.2387, bx2_3: 0.2547, cx1_1: 0.7379, cx1_2: 0.6817,
-  cx1_3: 0.664, cx2_1: 0.6901, cx2_2: 0.6679, cx2_3: 0.6488, tn_1: 0.2544, tn_2: 0.3428, tn_3: 0.3772,
-  vcn_1: 0.42994, vcn_2: 0.51185, vcn_3: 0.48815, vct_1: 0.48218, vct_2: 0.50406, vct_3: 0.49553, qyn_1: 0.2774,
-  qyn_2: 0.2605, qyn_3: 0.2533, qyt_1: 0.0174, qyt_2: 0.022, qyt_3: 0.0235, qy0_1: 0.47275, qy0_2: 0.50073,
-  qy0_3: 0.49929, qxn_1: 0.892, qxn_2: 0.1104, qxn_3: 0.1169, qxt_1: 0.0864, qxt_2: 0.0794, qxt_3: 0.0763,
-  qx0_1: 0.5087, qx0_2: 0.49969, qx0_3: 0.50033, gqn_1: 10, gqn_2: 10, gqn_3: 10, gqt_1: 10, gqt_2: 10,
-  gqt_3: 10, gyn_1: 10, gyn_2: 10, gyn_3: 10, gyt_1: 1, gyt_2: 1, gyt_3: 1, gxn_1: 1, gxn_2: 10, gxn_3: 10,
-  gxt_1: 1, gxt_2: 1, gxt_3: 1, gt_1: 1, gt_2: 1, gt_3: 1, ry_2: 1, ry_3: 1, rx_2: 1, rx_3: 1, xscale_1: -0.1,
-  yscale_1: 0.1, xscale_2: 0.1, yscale_2: -0.1, xscale_3: -0.1, yscale_3: 0.1, step: 0.00416666666667}
+parameters: {period_machine: 1.6, beta: 0.2, ramp_slope: 31.25, frequency: 0.625, py0: 0.1875, px0: 0.75,
+  gy0: 1, ry_1: 1, rx_1: 1, gx0: 1, ry_4: 1, rx_4: 1, gts_1: 1, gtc_1: 10, pts_1: 0.3532, ptc_1: 0.1909,
+  tscale_1: 50, gts_2: 1, gtc_2: 10, pts_2: 0.602, ptc_2: 0.1846, tscale_2: -50, gts_4: 1, gtc_4: 10,
+  pts_4: 0.7131, ptc_4: 0.1806, tscale_4: -50, icvy_1: 0, icvy_2: 0, icvy_3: 0, icy_1: 0, icy_2: 0, icy_3: 0,
+  icvx_1: 0, icvx_2: 0, icvx_3: 0, icx_1: 0, icx_2: 0, icx_3: 0, gp_1: 10, gp_2: 10, gp_3: 10, gv_1: 10,
+  gv_2: 10, gv_3: 10, gy_1: 10, gy_2: 10, gy_3: 10, gx_1: 10, gx_2: 10, gx_3: 10, kj_1: 0.0568, kj_2: 0.0743,
+  kj_3: 0.0803, ki_1: 0.0718, ki_2: 0.0918, ki_3: 0.0982, ay1_1: 0.0237, ay1_2: 0.0618, ay1_3: 0.0731,
+  ay2_1: 0.0612, ay2_2: 0.0728, ay2_3: 0.0853, by1_1: 0.1073, by1_2: 0.1787, by1_3: 0.194, by2_1: 0.1769,
+  by2_2: 0.1931, by2_3: 0.2082, bx1_1: 0.1356, bx1_2: 0.2209, bx1_3: 0.2373, bx2_1: 0.2236, bx2_2: 0.2387,
+  bx2_3: 0.2547, cx1_1: 0.7379, cx1_2: 0.6817, cx1_3: 0.664, cx2_1: 0.6901, cx2_2: 0.6679, cx2_3: 0.6488,
+  tn_1: 0.2544, tn_2: 0.3428, tn_3: 0.3772, vcn_1: 0.42994, vcn_2: 0.51185, vcn_3: 0.48815, vct_1: 0.48218,
+  vct_2: 0.50406, vct_3: 0.49553, qyn_1: 0.2774, qyn_2: 0.2605, qyn_3: 0.2533, qyt_1: 0.0174, qyt_2: 0.022,
+  qyt_3: 0.0235, qy0_1: 0.47275, qy0_2: 0.50073, qy0_3: 0.49929, qxn_1: 0.892, qxn_2: 0.1104, qxn_3: 0.1169,
+  qxt_1: 0.0864, qxt_2: 0.0794, qxt_3: 0.0763, qx0_1: 0.5087, qx0_2: 0.49969, qx0_3: 0.50033, gqn_1: 10,
+  gqn_2: 10, gqn_3: 10, gqt_1: 10, gqt_2: 10, gqt_3: 10, gyn_1: 10, gyn_2: 10, gyn_3: 10, gyt_1: 1, gyt_2: 1,
+  gyt_3: 1, gxn_1: 1, gxn_2: 10, gxn_3: 10, gxt_1: 1, gxt_2: 1, gxt_3: 1, gt_1: 1, gt_2: 1, gt_3: 1, ry_2: 1,
+  ry_3: 1, rx_2: 1, rx_3: 1, xscale_1: -0.1, yscale_1: 0.1, xscale_2: 0.1, yscale_2: -0.1, xscale_3: -0.1,
+  yscale_3: 0.1, duration: 48, step: 0.004166666667, record_interval: 0.0125}
 templates:
   node:
     note: 'Figure 29, the n-th node circuit (n = 1..N-1). Mass matrix eq 40 as an algebraic loop: A(10n)
@@ -140,9 +141,9 @@ templates:
     wires: ['I{4*n-6:02d} -> A{sa+2*n-1:03d}.in1', 'I{4*n-2:02d} -> A{sa+2*n-1:03d}.in2', 'I{4*n:02d}
         -> A{sa+2*n:03d}.in1', 'I{4*n-4:02d} -> A{sa+2*n:03d}.in2']
 components:
-  R1: {type: ramp, slope: =100/(2*period_machine), note: 'start-up: the ellipse grows over 2 periods,
-      then the ramp rests at the reference'}
-  SC1: {type: sine_cosine, frequency: =1/period_machine, note: 'buoy ellipse: resolver at the wave frequency'}
+  R1: {type: ramp, slope: =ramp_slope, note: 'start-up: the ellipse grows over 2 periods, then the ramp
+      rests at the reference'}
+  SC1: {type: sine_cosine, frequency: =frequency, note: 'buoy ellipse: resolver at the wave frequency'}
   P0001: {type: pot, setting: =py0, note: buoy y'_0 = (H/8) sin wt}
   P0002: {type: pot, setting: =px0, note: buoy -x'_0 = (H/2) cos wt}
   A101:
@@ -268,4 +269,4 @@ recorders:
     phase_marks:
       period: =period_machine
       phases: [0, 180]
-run: {duration: =30*period_machine, method: rk4, step: =step, record_interval: =period_machine/128}
+run: {duration: =duration, method: rk4, step: =step, record_interval: =record_interval}
