@@ -208,7 +208,7 @@ NODE_TEMPLATE = {
         "Ay/Ax form y'' = (Fy - K x'')/J, x'' = (Fx - K y'')/I (eq 40 with 61, an algebraic "
         'loop); Fy, Fx from the cups of the resolvers of segment n (above) and n+1 (below), the '
         'absolute drag (eqs 52-60, |V|V by diode squarers), and the weight / rest-balance '
-        'constants. '
+        'constants.'
     ),
     "parameters": ['n', 'icvy', 'icy', 'icvx', 'icx', 'kvy', 'gvy', 'kpy', 'gpy', 'kvx', 'gvx', 'kpx', 'gpx', 'kj', 'ki', 'ky', 'kx', 'cy', 'cx', 'gc', 'tn', 'gt', 'vcn', 'vct', 'qyn', 'gyn', 'qyt', 'gyt', 'qxn', 'gxn', 'qxt', 'gxt', 'gqy', 'gqx'],
     "components": {
@@ -302,7 +302,7 @@ SEGMENT_TEMPLATE = {
         'written per segment) into the length r = s_D L_n and the angle th_n; E = -10 s_D (L_n - '
         's0_n) (the unstretched length s0_n from the reference); T_n = kappa_n (L_n - s0_n)/s_n; '
         'the cups c1 (T_n) and c2 (-T_n) give T_n sin th_n, T_n cos th_n for the nodes below and '
-        'above. '
+        'above.'
     ),
     "parameters": ['n', 'ks0', 'kt', 'gkt'],
     "components": {

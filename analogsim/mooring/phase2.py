@@ -377,7 +377,7 @@ NODE_TEMPLATE = {
         "the other's inverter through a pot (K/J, K/I). Tension forces eqs 72-74 from the segment "
         'differences above (n) and below (n+1); drag eqs 52-60 through two diode squarers (|V|V) '
         'with constant phi_n; the rest-state current and drag from ungrounded pots across the '
-        'reference. '
+        'reference.'
     ),
     "parameters": {"sa": 100, "n": None, **{k: None for k in NODE_COLUMNS[1:]}},
     "components": {
@@ -472,7 +472,7 @@ SEGMENT_TEMPLATE = {
     "note": (
         "Segment n (2..N-1): the differences y'_(n-1) - y'_n and x'_n - x'_(n-1) (eqs 48, 50, "
         '72-74), each shared by the node above and the node below. Plain gain-1 or gain-10 cords '
-        '(ry, rx). '
+        '(ry, rx).'
     ),
     "parameters": {'n': None, 'ry': None, 'rx': None, 'sa': 100},
     "components": {

@@ -30,7 +30,7 @@ templates:
       forms y'''' = (Fy'' - K x'''')/J, A(10n+1) forms x'''' = (Fx'' - K y'''')/I, each fed from the other''s
       inverter through a pot (K/J, K/I). Tension forces eqs 72-74 from the segment differences above (n)
       and below (n+1); drag eqs 52-60 through two diode squarers (|V|V) with constant phi_n; the rest-state
-      current and drag from ungrounded pots across the reference. '
+      current and drag from ungrounded pots across the reference.'
     parameters: {sa: 100, n: null, icvy: null, icy: null, icvx: null, icx: null, gp: null, gv: null, gy: null,
       gx: null, kj: null, ki: null, ay1: null, ay2: null, by1: null, by2: null, bx1: null, bx2: null,
       cx1: null, cx2: null, tn: null, vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null,
@@ -127,7 +127,7 @@ templates:
         A{10*n:03d}.in5', 'A{10*n+8:03d} -> A{10*n+1:03d}.in5']
   segment:
     note: 'Segment n (2..N-1): the differences y''_(n-1) - y''_n and x''_n - x''_(n-1) (eqs 48, 50, 72-74),
-      each shared by the node above and the node below. Plain gain-1 or gain-10 cords (ry, rx). '
+      each shared by the node above and the node below. Plain gain-1 or gain-10 cords (ry, rx).'
     parameters: {n: null, ry: null, rx: null, sa: 100}
     components:
       A{sa+2*n-1:03d}:
