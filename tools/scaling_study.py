@@ -45,6 +45,7 @@ if str(ROOT) not in sys.path:
 
 from analogsim.patch import load_patch_text  # noqa: E402
 from analogsim.scaling import load_problem, scale_problem  # noqa: E402
+from analogsim.scaling.builder import PatchBuilder  # noqa: E402
 from analogsim.scaling.compare import recovered, run_scaled  # noqa: E402
 from analogsim.realism import apply, load_profile  # noqa: E402
 from analogsim.realism import compile as realism_compile  # noqa: E402
@@ -156,36 +157,26 @@ def timescale_patch(beta, periods=1.0):
     g3, p3 = _rate(r_z, k)
     duration = beta * 2 * math.pi * periods
     interval = duration / 500
-    text = f"""analogsim: 1
-title: oscillator with servo product and resolver, beta {beta:g}
-machine: pace-231r
-time_scale: {k}
-problem_time: {{beta: {beta!r}, unit: s}}
-components:
-  I01: {{type: integrator, gains: {{in1: {g1}}}, ic: 0}}    # V = 100 x'
-  I02: {{type: integrator, gains: {{in1: {g1}}}}}            # X = 100 x
-  I03: {{type: integrator, gains: {{in1: {g3}}}, ic: 0}}    # Z = 200 z
-  A01: {{type: inverter}}                                   # -V
-  A02: {{type: inverter}}                                   # -M
-  P01: {{type: pot, setting: {p1!r}}}
-  P02: {{type: pot, setting: {p1!r}}}
-  P03: {{type: pot, setting: {X0}}}                          # X(0) = 80 V
-  P04: {{type: pot, setting: {p3!r}}}
-  SM1: {{type: servo_multiplier}}                           # M = X V / 100
-  SR1: {{type: resolver, mode: inverse}}                    # r = hypot(X, V) = 80 V
-wires:
-  - I02 -> P01, SM1.shaft, SR1.x
-  - P01 -> I01.in1
-  - I01 -> A01, SM1.in1, SR1.y
-  - A01 -> P02
-  - P02 -> I02.in1
-  - -REF -> P03
-  - P03 -> I02.ic
-  - SM1.out1 -> A02
-  - A02 -> P04
-  - P04 -> I03.in1
-run: {{duration: {duration!r}, record_interval: {interval!r}}}
-"""
+    b = PatchBuilder(f"oscillator with servo product and resolver, beta {beta:g}",
+                     time_scale=k, beta=beta)
+    b.add("integrator", name="I01", gains={"in1": g1}, ic=0, note="V = 100 x'")
+    b.add("integrator", name="I02", gains={"in1": g1}, note="X = 100 x")
+    b.add("integrator", name="I03", gains={"in1": g3}, ic=0, note="Z = 200 z")
+    b.add("inverter", name="A01", note="-V")
+    b.add("inverter", name="A02", note="-M")
+    b.add("pot", name="P01", setting=p1)
+    b.add("pot", name="P02", setting=p1)
+    b.add("pot", name="P03", setting=X0, note="X(0) = 80 V")
+    b.add("pot", name="P04", setting=p3)
+    b.add("servo_multiplier", name="SM1", note="M = X V / 100")
+    b.add("resolver", name="SR1", mode="inverse", note="r = hypot(X, V) = 80 V")
+    for src, dst in (("I02", "P01"), ("I02", "SM1.shaft"), ("I02", "SR1.x"), ("P01", "I01.in1"),
+                     ("I01", "A01"), ("I01", "SM1.in1"), ("I01", "SR1.y"), ("A01", "P02"),
+                     ("P02", "I02.in1"), ("-REF", "P03"), ("P03", "I02.ic"), ("SM1.out1", "A02"),
+                     ("A02", "P04"), ("P04", "I03.in1")):
+        b.wire(src, dst)
+    b.run = {"duration": duration, "record_interval": interval}
+    text = b.text()
     return text, {"time_scale": k, "gain": g1, "pot": p1, "duration": duration}
 
 

@@ -19,12 +19,12 @@ from .yamltext import clean
 #: Where the generated example patches live.
 PATCH_DIR = Path(__file__).resolve().parents[2] / "patches" / "mooring"
 
-#: 1-2-5 series for scales whose ratios must be exact on a 4-digit pot.
-SERIES_125 = (1.0, 2.0, 2.5, 5.0)
-#: finer series (two significant digits) for full scales with no exactness constraint.
-SERIES_FINE = (1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
-#: ratios of load scale to tension scale (the stage pot is then 1/r, exact).
-SERIES_RATIO = (1.0, 2.0, 5.0)
+#: the series of analogsim.scaling.factors: for scales whose ratios must be exact on a 4-digit
+#: pot, for full scales with no exactness constraint, and (the preferred series) for ratios of
+#: load scale to tension scale (the stage pot is then 1/r, exact).
+SERIES_125 = factors.SERIES_EXACT
+SERIES_FINE = factors.SERIES_FINE
+SERIES_RATIO = factors.SERIES
 
 V_REF = 100.0
 #: Headroom kept between the largest expected |V| of a variable and the reference.

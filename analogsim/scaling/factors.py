@@ -20,8 +20,14 @@ from dataclasses import dataclass
 from .. import defaults
 from ..errors import AnalogsimError
 
-#: The preferred series of scale factors and time scales (per decade), used everywhere.
+#: The preferred series of scale factors and time scales (per decade), used everywhere a
+#: scale factor is chosen for a signal's range.
 SERIES = defaults.SCALING_SERIES
+#: Series kept for the Phase I generator (TR65-79 Figure 24), whose patches stay as they were:
+#: scale denominators whose quotients must be exact on a four-digit pot (100/2.5 = 40), and a
+#: finer two-digit series for full scales with no exactness constraint.
+SERIES_EXACT = (1.0, 2.0, 2.5, 5.0)
+SERIES_FINE = (1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
 V_REF = defaults.V_REF
 POT_DIGITS = defaults.POT_DIGITS
 #: The smallest pot setting a four-digit dial sets (0.0001) and the largest (1.0000).
