@@ -46,35 +46,26 @@ def clean(v):
     return float(f"{float(v):.12g}")
 
 
-def nice_floor(x, series=None, error=ScalingError):
-    """Largest value of the preferred series x 10^k that is <= x (x > 0)."""
+def _candidates(x, series, error):
+    """The series values x 10^k around a magnitude x > 0, ascending."""
     series = SERIES if series is None else series
     x = float(x)
     if not (x > 0 and math.isfinite(x)):
         raise error(f"cannot scale a magnitude of {x!r}")
     e = math.floor(math.log10(x))
-    best = None
-    for k in (e - 1, e, e + 1):
-        for m in series:
-            v = m * 10.0 ** k
-            if v <= x * (1 + TOL):
-                best = v
-    return clean(best)
+    return x, [m * 10.0 ** k for k in (e - 1, e, e + 1, e + 2) for m in series]
+
+
+def nice_floor(x, series=None, error=ScalingError):
+    """Largest value of the preferred series x 10^k that is <= x (x > 0)."""
+    x, values = _candidates(x, series, error)
+    return clean(max(v for v in values if v <= x * (1 + TOL)))
 
 
 def nice_ceil(x, series=None, error=ScalingError):
     """Smallest value of the preferred series x 10^k that is >= x (x > 0)."""
-    series = SERIES if series is None else series
-    x = float(x)
-    if not (x > 0 and math.isfinite(x)):
-        raise error(f"cannot scale a magnitude of {x!r}")
-    e = math.floor(math.log10(x))
-    for k in (e - 1, e, e + 1):
-        for m in series:
-            v = m * 10.0 ** k
-            if v >= x * (1 - TOL):
-                return clean(v)
-    return clean(series[0] * 10.0 ** (e + 2))
+    x, values = _candidates(x, series, error)
+    return clean(min(v for v in values if v >= x * (1 - TOL)))
 
 
 def scale_factor(peak, margin=1.0, v_ref=V_REF):

@@ -69,14 +69,19 @@ def thaw(fp):
     return dict(fp)
 
 
+def _accumulate(out, m, v):
+    """out[m] += v, dropping a term that cancels."""
+    v = out.get(m, 0.0) + v
+    if v == 0.0:
+        out.pop(m, None)
+    else:
+        out[m] = v
+
+
 def add(a, b, sign=1.0):
     out = dict(a)
     for m, c in b.items():
-        v = out.get(m, 0.0) + sign * c
-        if v == 0.0:
-            out.pop(m, None)
-        else:
-            out[m] = v
+        _accumulate(out, m, sign * c)
     return out
 
 
@@ -88,12 +93,7 @@ def mul(a, b):
     out = {}
     for ma, ca in a.items():
         for mb, cb in b.items():
-            m = mono(*(ma + mb))
-            v = out.get(m, 0.0) + ca * cb
-            if v == 0.0:
-                out.pop(m, None)
-            else:
-                out[m] = v
+            _accumulate(out, mono(*(ma + mb)), ca * cb)
     return out
 
 
