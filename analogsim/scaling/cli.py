@@ -67,7 +67,8 @@ def cmd_scale(args):
 
 def cmd_compare(args):
     from ..cli import OutputDir
-    from .compare import compare, parse_spec, plot, problem_of, row_line, rows_csv
+    from .compare import (compare, parse_spec, peaks_line, plot, problem_of, row_line,
+                          rows_csv)
     problem = problem_of(args.target)
     method = args.method or default_method(problem)
     specs = [parse_spec(s, method) for s in args.scalings]
@@ -84,7 +85,8 @@ def cmd_compare(args):
         with OutputDir(args.out) as tmp:
             (tmp / "compare.csv").write_text(rows_csv(rows, problem))
             plot(rows, problem, tmp / "compare.png")
-            (tmp / "summary.txt").write_text("\n".join(row_line(r) for r in rows) + "\n")
+            (tmp / "summary.txt").write_text("".join(f"{row_line(r)}\n{peaks_line(r)}\n"
+                                                     for r in rows))
         print(f"wrote {args.out}/compare.csv, compare.png, summary.txt")
     return 0
 

@@ -182,6 +182,13 @@ def row_line(row):
             f"  pots lost {100 * a['pot_precision_lost']:.3g} %  overloads {ov}")
 
 
+def peaks_line(row):
+    """Every amplifier's peak |V| on the run, in % of the reference."""
+    peaks = row.assessment["peaks_v"]
+    return "    peaks (% of reference): " + ", ".join(
+        f"{k.removesuffix('.out')} {100 * v / V_REF:.1f}" for k, v in sorted(peaks.items()))
+
+
 def rows_csv(rows, problem):
     names = list(problem.variables)
     buf = io.StringIO()

@@ -64,3 +64,5 @@ def test_compare_a_scaled_patch_through_its_sheet(tmp_path, capsys):
     assert printed.count("overloads -") == 3
     for name in ("compare.csv", "compare.png", "summary.txt"):
         assert (tmp_path / "cmp" / name).stat().st_size > 0
+    summary = (tmp_path / "cmp" / "summary.txt").read_text()
+    assert summary.count("peaks (% of reference): I01 ") == 3
