@@ -238,7 +238,18 @@ def uses_servos(problem):
 
 def scale_problem(problem, method="bounds", *, machine=None, amplitude=1.0, beta=None,
                   margin=None, solution=None):
-    """Scale ``problem`` (a Problem) and build its patch; returns a Scaled."""
+    """Scale ``problem`` (a Problem) and build its patch; returns a Scaled. A refusal names the
+    problem file."""
+    try:
+        return _scale_problem(problem, method, machine, amplitude, beta, margin, solution)
+    except ScalingError as err:
+        if err.file:
+            raise
+        raise ScalingError(err.message, file=problem.file, component=err.component,
+                           field=err.field) from None
+
+
+def _scale_problem(problem, method, machine, amplitude, beta, margin, solution):
     if method not in METHODS:
         raise ScalingError(f"unknown method {method!r} (bounds, prerun, optimise)",
                            field="--method")
@@ -249,6 +260,14 @@ def scale_problem(problem, method="bounds", *, machine=None, amplitude=1.0, beta
     if method != "bounds" and solution is None:
         solution = problem.solve()
     servos = uses_servos(problem)
+    if solution is not None:
+        for v in problem.algebraic:
+            if isinstance(v.rhs, Quotient):
+                den = evaluate(v.rhs.denominator, solution, problem.functions)
+                if float(np.min(den)) <= 0:
+                    raise ScalingError("the denominator reaches zero or below on the digital "
+                                       "pre-run: the division loop needs a positive one",
+                                       component=f"equation {v.name}", field="equations")
     if method == "bounds":
         maxima = estimated_maxima(problem)
         var = {n: scale_factor(mx) for n, mx in maxima.items()}

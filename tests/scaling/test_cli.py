@@ -53,6 +53,15 @@ def test_user_mistakes_are_one_line_and_exit_2(tmp_path, capsys):
                  "--scalings", "1"]) == 2
     assert "scaling sheet" in capsys.readouterr().err
     assert main(["compare", str(PROBLEMS / "lag.yaml"), "--scalings", "amp=0"]) == 2
+    capsys.readouterr()
+    # a division whose denominator crosses zero
+    div = tmp_path / "div.yaml"
+    div.write_text("problem: 1\nvariables: {z: {max: 1}}\nequations:\n  - x = sin(t)\n"
+                   "  - y = cos(t)\n  - z = x/y\ntime: {end: 3}\n")
+    assert main(["scale", str(div), "--method", "prerun", "-o", str(tmp_path / "d.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"analogsim: error: {div}: component equation z:") and \
+        "positive" in err
 
 
 def test_compare_a_scaled_patch_through_its_sheet(tmp_path, capsys):
