@@ -174,7 +174,9 @@ def prerun_maxima(problem, solution):
 
 
 def fixed_scales(problem):
-    t_scale = nice_floor(V_REF / problem.t_end)
+    """The time signal's scale (the ramp ends below the reference by the margin) and each
+    tabulated function's output scale."""
+    t_scale = nice_floor(V_REF / (defaults.SCALING_MARGIN * problem.t_end))
     fn_scale = {}
     for name, (_, ys) in problem.functions.items():
         top = float(np.max(np.abs(ys)))

@@ -48,3 +48,29 @@ def test_the_sheet_lists_scales_coefficients_and_expected_peaks():
     terms = {c["term"]: c for c in sheet["coefficients"]}
     assert terms["v': -1*v*x**2"]["gain"] == 10 and terms["v': -1*v*x**2"]["setting"] == 0.5
     assert sheet["expected_peaks_v"]["Q01"] == pytest.approx(16.14, abs=0.01)
+
+
+TABULATED = """problem: 1
+parameters: {c: 0.8, k: 4.0}
+variables:
+  x: {initial: 0, max: 1.0, unit: m}
+  v: {initial: 0, max: 1.0, unit: m/s}
+functions:
+  F: {x: [0, 1, 2, 4, 10], y: [0, 2, 2, -1, 0]}
+  G: {x: [-1, 0, 1], y: [-0.5, 0, 0.5]}
+equations:
+  - x' = v
+  - v' = -c*v - k*x + F(t) - G(x)
+time: {end: 10, unit: s}
+"""
+
+
+def test_tabulated_functions_of_time_and_of_a_variable():
+    from analogsim.scaling import load_problem_text
+    from analogsim.scaling.compare import assess, run_scaled
+    s = scale_problem(load_problem_text(TABULATED, file="tab.yaml"))
+    kinds = [c["type"] for c in s.document()["components"].values()]
+    assert kinds.count("function_generator") == 2 and "ramp" in kinds
+    a = assess(s, run_scaled(s))
+    assert a["overloads"] == []
+    assert max(e["pct_full_scale"] for e in a["errors"].values()) < 1e-5
