@@ -26,7 +26,7 @@ import numpy as np
 
 from .builder import PatchBuilder, record_interval
 from .factors import V_REF, ScalingError, coefficient, nice_floor
-from .problem import TIME, Quotient, constant_value, evaluate, mono, poly_text, thaw
+from .problem import TIME, Quotient, evaluate, mono, poly_text, thaw
 
 #: Resolver shaft scale: 100 V = 180 degrees, so pi radians per 100 V.
 ANGLE_SCALE = V_REF / math.pi
@@ -220,9 +220,6 @@ class Circuit:
         self.nodes = []            # (amplifier, Signal): every amplifier with its value
 
     # ----- signals -----
-    def _fn(self, name):
-        return self.p.functions
-
     def get(self, sig, sign):
         """A source carrying sign * scale * value."""
         if sig.sign == sign:
@@ -248,7 +245,6 @@ class Circuit:
     def _realise(self, m):
         d = decompose(m)
         kind = d[0]
-        fns = self.p.functions
         if kind == "const":
             return Signal("+REF", 1, V_REF, lambda env: 1.0)
         if kind == "var":
@@ -343,7 +339,7 @@ class Circuit:
         return sig
 
     # ----- weighted inputs -----
-    def feed(self, amp, target, term_sign, weight, sig, what):
+    def feed(self, amp, term_sign, weight, sig, what):
         """One input of amplifier ``amp``: ``weight * get(sig, term_sign)``."""
         src = self.get(sig, term_sign)
         coef = coefficient(weight, what)
@@ -372,13 +368,12 @@ class Circuit:
         for m, c in sorted(poly.items(), key=lambda kv: repr(kv[0])):
             sig = self.mono_signal(m)
             w = abs(c) * target_scale * rate / sig.scale
-            self.feed(amp, None, -1 if c > 0 else 1, w, sig,
+            self.feed(amp, -1 if c > 0 else 1, w, sig,
                       f"{what}: {'-' if c < 0 else '+'}{abs(c):.6g}*{_mt(m)}")
 
     # ----- the whole patch -----
     def build(self, record=True):
         b, p = self.b, self.p
-        fns = p.functions
         # one amplifier per variable first (their numbers follow the equations)
         amps = {}
         for v in p.variables.values():
@@ -434,7 +429,6 @@ class Circuit:
         """z = num/den: a high-gain amplifier whose feedback is a servo multiplier (shaft den,
         cup z): w num + den z / 100 = 0 at the summing junction."""
         num, den = v.rhs.numerator, v.rhs.denominator
-        fns = self.p.functions
         dsig = self._poly_signal(den, f"{v.name} denominator")
         nsig = self._poly_signal(num, f"{v.name} numerator")
         sm = self.b.add("servo_multiplier", note=f"{v.name} = num/den: shaft den, cup {amp}")
@@ -443,7 +437,7 @@ class Circuit:
         port = self.b.free_input(amp, v.name)
         self.b.wire(f"{sm}.out1", f"{amp}.{port}")
         w = S * dsig.scale / (V_REF * nsig.scale)
-        self.feed(amp, None, -1, w, nsig, f"{v.name}: numerator / denominator")
+        self.feed(amp, -1, w, nsig, f"{v.name}: numerator / denominator")
 
     def _poly_signal(self, poly, what):
         """A signal carrying a polynomial: its monomial's own signal when it is one term with

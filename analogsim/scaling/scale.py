@@ -27,7 +27,7 @@ from .builder import dump
 from .circuit import ANGLE_SCALE, Circuit, Scales, decompose, mono_log_scale, monomials, needs_servo
 from .factors import (POT_MIN, V_REF, ScalingError, TimeScale, choose_time_scale, clean,
                       nice_floor, scale_factor)
-from .problem import TIME, Quotient, evaluate, thaw
+from .problem import Quotient, evaluate, thaw
 
 METHODS = ("bounds", "prerun", "optimise")
 
