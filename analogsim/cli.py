@@ -242,6 +242,9 @@ def build_parser():
     from .console import add_console_parser  # the console (issue 14): its own block
     add_console_parser(sub)
 
+    from .scaling.cli import add_scaling_parsers  # analogsim scale, analogsim compare
+    add_scaling_parsers(sub)
+
     try:
         from .mooring.cli import add_mooring_parser
     except ImportError:
