@@ -1,20 +1,28 @@
 """The ``analogsim`` command: run, check and draw patch files (and the mooring studies).
 
-Every mistake a user can make ends as one line on stderr naming the file, the component and the
-field, and exit status 2; never a traceback.
+Everything printed on failure is one line on stderr: a mistake a user can make (a bad file, a
+bad option, an output that cannot be written, a full disk) names the file, the component and
+the field, with exit status 2; the program's own failure says so, with exit status 1, and
+leaves its traceback in a log file it names (``crash_log_dir``). Never a traceback on the
+terminal.
 """
 from __future__ import annotations
 
 import argparse
+import datetime
 import os
-import shutil
 import sys
 import tempfile
+import traceback
 from pathlib import Path
 
 from .errors import AnalogsimError, PatchError
+from .output import OutputDir, check_output_dir, check_output_file  # noqa: F401 (OutputDir)
 
 EXIT_USER_ERROR = 2
+EXIT_PROGRAM_ERROR = 1
+#: --set values longer than this are refused before they are read as numbers.
+MAX_SET_VALUE_LENGTH = 100
 
 
 def _parse_sets(items):
@@ -24,11 +32,19 @@ def _parse_sets(items):
             raise PatchError(f"--set expects NAME=VALUE, got {item!r}", field="--set")
         name, value = item.split("=", 1)
         name = name.strip()
+        text = value.strip()
+        if len(text) > MAX_SET_VALUE_LENGTH:
+            raise PatchError(f"--set {name}: a value of {len(text)} characters is not a number "
+                             f"this machine can set (at most {MAX_SET_VALUE_LENGTH})",
+                             field=name)
         try:
-            num = float(value)
-            out[name] = int(num) if value.strip().lstrip("+-").isdigit() else num
-        except ValueError:
+            num = int(text) if text.lstrip("+-").isdigit() else float(text)
+            finite = float(num) not in (float("inf"), float("-inf")) and num == num
+        except (ValueError, OverflowError):
             raise PatchError(f"--set {name}: {value!r} is not a number", field=name) from None
+        if not finite:
+            raise PatchError(f"--set {name}: {value!r} is not a finite number", field=name)
+        out[name] = num
     return out
 
 
@@ -38,28 +54,6 @@ def _load(args):
     if getattr(args, "machine", None):
         kwargs["machine"] = args.machine
     return load_patch(args.patch, overrides=_parse_sets(getattr(args, "set", None)), **kwargs)
-
-
-class OutputDir:
-    """Write every result file into a temporary folder, then move them into place together:
-    results are written whole or not at all."""
-
-    def __init__(self, target):
-        self.target = Path(target)
-
-    def __enter__(self):
-        self.target.mkdir(parents=True, exist_ok=True)
-        self.tmp = Path(tempfile.mkdtemp(prefix=".analogsim-", dir=self.target))
-        return self.tmp
-
-    def __exit__(self, exc_type, exc, tb):
-        try:
-            if exc_type is None:
-                for f in sorted(self.tmp.iterdir()):
-                    os.replace(f, self.target / f.name)
-        finally:
-            shutil.rmtree(self.tmp, ignore_errors=True)
-        return False
 
 
 def summary_lines(patch, result):
@@ -89,6 +83,8 @@ def summary_lines(patch, result):
 def cmd_run(args):
     from .engine import compile_fast, compile_patch
     from .recorders import write_all
+    if args.out:
+        check_output_dir(args.out)  # a file or an unwritable place: refused before the run
     patch = _load(args)
     patch.machine.check_fits(patch)
     realism = getattr(args, "realism", None) or "ideal"
@@ -124,13 +120,35 @@ def cmd_draw(args):
     if out.suffix.lower() not in (".svg", ".png"):
         raise PatchError(f"draw writes .svg or .png, not {out.suffix or 'no suffix'}",
                          file=str(out), field="-o")
+    check_output_file(out)
+    patch.machine.check_fits(patch)  # a patch that does not fit is refused before it is laid out
     draw_patch(patch, out)
     print(f"wrote {out}")
     return 0
 
 
+def _seed(text):
+    from .realism.profile import check_seed
+    try:
+        return check_seed(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, with its refusals as one line (``analogsim: error: ...``) and exit status 2
+    instead of the usage text and the message."""
+
+    def error(self, message):
+        sub = self.prog.split(" ", 1)[1] if " " in self.prog else ""
+        where = f"{sub}: " if sub else ""
+        print(f"analogsim: error: {where}{' '.join(message.split())} (see analogsim "
+              f"{sub + ' ' if sub else ''}--help)", file=sys.stderr)
+        sys.exit(EXIT_USER_ERROR)
+
+
 def build_parser():
-    p = argparse.ArgumentParser(prog="analogsim",
+    p = OneLineParser(prog="analogsim",
                                 description="An emulated EAI PACE 231-R analog computer.")
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -147,7 +165,7 @@ def build_parser():
     sp.add_argument("--realism", default="ideal", metavar="PROFILE",
                     help="ideal (default) or pace-231r, or a profile YAML: the machine's "
                          "imperfections (docs/realism.md)")
-    sp.add_argument("--seed", type=int, default=None,
+    sp.add_argument("--seed", type=_seed, default=None,
                     help="seed of the realism profile's noise and offsets (repeatable runs)")
     sp.add_argument("--reference", action="store_true",
                     help="run the reference (component-by-component) path, not the compiled one")
@@ -174,24 +192,104 @@ def build_parser():
     return p
 
 
+def _error_line(text):
+    print(f"analogsim: error: {' '.join(str(text).split())}", file=sys.stderr)
+
+
+def _quiet_stdout():
+    """After stdout failed (a closed pipe, a full disk): nothing more goes to it, and the
+    interpreter's own flush at exit has nothing left to fail on."""
+    try:
+        sys.stdout = open(os.devnull, "w")
+    except OSError:
+        pass
+
+
 def main(argv=None):
+    """Run one command; a user's mistake (AnalogsimError) and an environment failure (an
+    OSError with an errno: a full disk, no permission) are one line and exit status 2. Any
+    other exception propagates (``program`` turns it into one line and a log file)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()
+        return status
     except AnalogsimError as err:
-        print(f"analogsim: error: {err.one_line()}", file=sys.stderr)
+        _error_line(err.one_line())
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("analogsim: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # `analogsim check ... | head`
-        try:
-            sys.stdout = open(os.devnull, "w")
-        except OSError:
-            pass
+        _quiet_stdout()
         return 0
+    except OSError as exc:
+        if exc.errno is None:
+            raise
+        what = exc.filename if exc.filename is not None else "the output"
+        reason = "no space left on the device" if exc.errno == 28 else (exc.strerror or exc)
+        _quiet_stdout()
+        _error_line(f"cannot write to {what}: {reason}")
+        return EXIT_USER_ERROR
+
+
+def crash_log_dir():
+    """Where ``program`` leaves the traceback of the program's own failure: $ANALOGSIM_LOG_DIR,
+    else ~/.cache/analogsim, else the temporary folder."""
+    for cand in (os.environ.get("ANALOGSIM_LOG_DIR"),
+                 os.path.join(os.environ.get("XDG_CACHE_HOME") or
+                              os.path.join(os.path.expanduser("~"), ".cache"), "analogsim"),
+                 tempfile.gettempdir()):
+        if not cand:
+            continue
+        try:
+            os.makedirs(cand, exist_ok=True)
+            if os.access(cand, os.W_OK):
+                return cand
+        except OSError:
+            continue
+    return None
+
+
+def _write_crash_log(exc, argv):
+    folder = crash_log_dir()
+    if folder is None:
+        return None
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    try:
+        fd, path = tempfile.mkstemp(prefix=f"crash-{stamp}-", suffix=".log", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(f"analogsim {' '.join(argv)}\n")
+            fh.writelines(traceback.format_exception(exc))
+        return path
+    except OSError:
+        return None
+
+
+def program(argv=None):
+    """The ``analogsim`` program: ``main``, and for the program's own failure (a bug, memory
+    exhausted) one line naming the log file that holds the traceback, and exit status 1."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        return main(argv)
+    except SystemExit:
+        raise
+    except MemoryError as exc:
+        log = _write_crash_log(exc, argv)
+        _error_line(f"out of memory (a limit the budgets did not foresee; please report it)"
+                    + (f"; traceback in {log}" if log else ""))
+        return EXIT_PROGRAM_ERROR
+    except BaseException as exc:  # noqa: BLE001 - the last line of defence
+        if isinstance(exc, KeyboardInterrupt):
+            print("analogsim: interrupted", file=sys.stderr)
+            return 130
+        log = _write_crash_log(exc, argv)
+        text = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+        _error_line(f"internal error ({text}); this is a fault of analogsim, please report it"
+                    + (f"; traceback in {log}" if log else ""))
+        return EXIT_PROGRAM_ERROR
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(program())

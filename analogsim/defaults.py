@@ -61,3 +61,36 @@ VECTOR_MIN_AFFINE = 40
 #: 20- and 40-segment mooring circuits (dense: about 100,000 and 350,000 entries, a few per cent
 #: of them nonzero); below it numpy's dense products cost less.
 VECTOR_SPARSE_MIN = 60_000
+
+# -- limits on input files (analogsim/fileio.py; docs/reliability.md) --------------------------
+#: Largest input file (patch, machine description, realism profile, study) read, in bytes.
+MAX_INPUT_BYTES = 32 * 1024 * 1024
+#: Deepest nesting of mappings and lists a YAML input may have.
+MAX_YAML_DEPTH = 64
+#: Nodes (mappings, lists and scalars) a YAML input may expand to through its aliases.
+MAX_YAML_NODES = 1_000_000
+#: Characters of scalars a YAML input may expand to through its aliases.
+MAX_YAML_CHARS = 64 * 1024 * 1024
+
+# -- budgets: work refused before it is allocated (analogsim/budget.py) -------------------------
+#: Each is overridable (``--limit NAME=VALUE``, ``Budget(limits={...})``); the hard bounds below
+#: them are not.
+BUDGET_LIMITS = {
+    "steps": 200_000_000,  # integration steps of one run (all rep-op cycles)
+    "records": 20_000_000,  # samples recorded by one run (all cycles)
+    "cycles": 1_000_000,  # rep-op cycles of one run
+    "cases": 1_000_000,  # cases of one study
+    "memory": 4 * 1024 ** 3,  # bytes one run's records (or one study's rows) may take
+}
+#: Smallest integration step (machine seconds), and smallest record interval, accepted at all.
+MIN_STEP = 1.0e-9
+#: Longest OPERATE (machine seconds) accepted at all.
+MAX_DURATION = 1.0e7
+#: Smallest adaptive tolerances accepted (rtol, relative; atol, volts): below them the step
+#: size falls under the rounding of the time itself.
+MIN_RTOL = 1.0e-13
+MIN_ATOL = 1.0e-12
+#: Bytes the engine holds per recorded value (a Python float in a tuple, then the arrays).
+BYTES_PER_RECORDED_VALUE = 48
+#: Parallel workers per core at most (``--jobs``).
+JOBS_PER_CORE = 4

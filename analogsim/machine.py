@@ -299,7 +299,7 @@ def machine_path(name_or_path, base_dir=None) -> Path:
     path = Path(text).expanduser()
     if not path.is_absolute() and base_dir is not None and (Path(base_dir) / path).is_file():
         path = Path(base_dir) / path
-    if not path.is_file():
+    if not path.exists():
         raise MachineError(f"machine description file {text!r} not found", field="machine")
     return path
 
@@ -308,18 +308,15 @@ def load_machine(name_or_path=DEFAULT_MACHINE, base_dir=None) -> MachineDescript
     """Read a machine description by built-in name or path; MachineError if it is bad."""
     if isinstance(name_or_path, MachineDescription):
         return name_or_path
+    from .fileio import read_input
     path = machine_path(name_or_path, base_dir)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise MachineError(f"cannot read machine description: {exc.strerror or exc}",
-                           file=str(path)) from None
+    data = read_input(path, MachineError, "machine description")
     return machine_from_text(data, file=str(path), path=path)
 
 
 def machine_from_text(text, file="<machine>", path=None) -> MachineDescription:
     """Build a MachineDescription from YAML text (str or bytes)."""
-    from .patch import read_yaml  # the line-recording YAML reader (patch.py owns it)
+    from .fileio import read_yaml  # the guarded, line-recording YAML reader
 
     doc = read_yaml(text, file=file, error=MachineError)
     if not isinstance(doc, dict):

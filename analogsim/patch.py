@@ -3,7 +3,7 @@
 The format is described for users in ``docs/patch-format.md`` and formally in
 ``analogsim/schema/patch.schema.json``. Loading goes:
 
-1. read the YAML with a line-recording SafeLoader (``read_yaml``): every mapping and list
+1. read the YAML through the guarded file layer (``fileio.read_yaml``): every mapping and list
    remembers the line of each key and item, so every later error can point at its line;
 2. validate the structure against the JSON Schema; the first error (earliest in the file)
    becomes one line naming file, line, component and field;
@@ -31,11 +31,11 @@ import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from . import defaults
 from .component import REGISTRY, Component, MachineContext, component_class
 from .errors import AnalogsimError, MachineError, PatchError
+# the guarded YAML layer: line-recording containers, limits (analogsim/fileio.py)
+from .fileio import LineDict, LineList, line_at, plain, read_input, read_yaml  # noqa: F401
 from .machine import (DEFAULT_MACHINE, REFERENCE_NAME, InventoryRow, MachineDescription,
                       load_machine)
 
@@ -51,197 +51,6 @@ _NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _IDENT_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _REF_RE = re.compile(r"^\s*([+-]?)\s*([A-Za-z][A-Za-z0-9_]*)(?:\.([A-Za-z_][A-Za-z0-9_]*))?\s*$")
 _INPUT_N_RE = re.compile(r"^in(\d+)$")
-
-
-# =============================================================================================
-# YAML with line numbers
-# =============================================================================================
-class LineDict(dict):
-    """A mapping read from YAML: ``line`` is where it starts, ``key_lines[key]`` each key's line."""
-
-    line: int | None = None
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.key_lines = {}
-
-
-class LineList(list):
-    """A list read from YAML: ``line`` is where it starts, ``item_lines[i]`` each item's line."""
-
-    line: int | None = None
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.item_lines = {}
-
-
-#: libyaml's parser where PyYAML has it (8x faster on the generated mooring patches), else
-#: the pure-Python one; the constructors below are the same Python code on both
-_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
-
-class _LineLoader(_BaseLoader):
-    """SafeLoader recording lines; refuses duplicate and non-text keys; reads 1e3 as a float."""
-
-    error_cls = PatchError
-    source_name = None
-
-
-# YAML 1.1 wants a dot and a signed exponent (1.0e+7); people write 1e7 and 1.0e7.
-_LineLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"))
-
-_MERGE_TAG = "tag:yaml.org,2002:merge"
-
-
-def _key_error(loader, node, message):
-    return loader.error_cls(message, file=loader.source_name, line=node.start_mark.line + 1)
-
-
-def _construct_line_mapping(loader, node):
-    data = LineDict()
-    data.line = node.start_mark.line + 1
-    yield data
-    if not isinstance(node, yaml.MappingNode):
-        raise _key_error(loader, node, "expected a mapping")
-    own = sum(1 for key_node, _ in node.value if key_node.tag != _MERGE_TAG)
-    loader.flatten_mapping(node)
-    merged = len(node.value) - own
-    own_lines = {}
-    for i, (key_node, value_node) in enumerate(node.value):
-        key = loader.construct_object(key_node, deep=False)
-        line = key_node.start_mark.line + 1
-        if not isinstance(key, str):
-            if isinstance(key_node, yaml.ScalarNode):
-                raise _key_error(loader, key_node, f"a key must be text; {key_node.value!r} "
-                                 f"reads as {key!r} (write it in quotes)")
-            raise _key_error(loader, key_node, "a key must be text, not a list or mapping")
-        if i >= merged:
-            if key in own_lines:
-                raise _key_error(loader, key_node, f"duplicate key {key!r} (also at line "
-                                 f"{own_lines[key]})")
-            own_lines[key] = line
-        data[key] = loader.construct_object(value_node, deep=False)
-        data.key_lines[key] = line
-
-
-def _construct_line_sequence(loader, node):
-    data = LineList()
-    data.line = node.start_mark.line + 1
-    yield data
-    if not isinstance(node, yaml.SequenceNode):
-        raise _key_error(loader, node, "expected a list")
-    for i, child in enumerate(node.value):
-        data.append(loader.construct_object(child, deep=False))
-        data.item_lines[i] = child.start_mark.line + 1
-
-
-_LineLoader.add_constructor("tag:yaml.org,2002:map", _construct_line_mapping)
-_LineLoader.add_constructor("tag:yaml.org,2002:seq", _construct_line_sequence)
-
-
-def read_yaml(text, file=None, error=PatchError):
-    """Parse one YAML document (str or bytes) into LineDict/LineList/scalars.
-
-    Every failure (bad syntax, non-UTF-8 bytes, unknown tags, duplicate keys, values PyYAML
-    cannot build) raises ``error`` (a PatchError by default) with file and line.
-    Returns None for an empty document.
-    """
-    if isinstance(text, (bytes, bytearray, memoryview)):
-        raw = bytes(text)
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            line = raw[:exc.start].count(b"\n") + 1
-            raise error(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})",
-                        file=file, line=line) from None
-    if not isinstance(text, str):
-        raise error(f"expected YAML text, got {type(text).__name__}", file=file)
-    if text.startswith("\ufeff"):
-        text = text[1:]
-    loader = None
-    try:
-        loader = _LineLoader(text)
-        loader.error_cls = error
-        loader.source_name = file
-        doc = loader.get_single_data()
-        _check_tree(doc, file, error)
-        return doc
-    except AnalogsimError:
-        raise
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = mark.line + 1 if mark is not None else None
-        problem = exc.problem or "unreadable"
-        if exc.context:
-            ctx_mark = exc.context_mark
-            where = f" at line {ctx_mark.line + 1}" if ctx_mark is not None else ""
-            problem = f"{problem} ({exc.context}{where})"
-        raise error(f"bad YAML: {problem}", file=file, line=line) from None
-    except yaml.reader.ReaderError as exc:
-        line = text[:exc.position].count("\n") + 1 if isinstance(exc.position, int) else None
-        raise error(f"bad YAML: character {exc.character!r} is not allowed ({exc.reason})",
-                    file=file, line=line) from None
-    except yaml.YAMLError as exc:
-        raise error(f"bad YAML: {exc}", file=file) from None
-    except RecursionError:
-        raise error("bad YAML: nested too deeply", file=file) from None
-    except Exception as exc:  # noqa: BLE001 - PyYAML building a value it cannot (2001-02-30)
-        raise error(f"bad YAML value: {exc}", file=file) from None
-    finally:
-        if loader is not None:
-            loader.dispose()
-
-
-#: Containers a document may expand to through YAML aliases (a guard against alias bombs).
-MAX_YAML_NODES = 200_000
-
-
-def _check_tree(doc, file, error):
-    """Refuse documents whose aliases make them cyclic or explode when expanded."""
-    budget = MAX_YAML_NODES
-    stack = [(doc, frozenset())]
-    while stack:
-        node, above = stack.pop()
-        if not isinstance(node, (dict, list)):
-            continue
-        budget -= 1
-        if budget < 0:
-            raise error("bad YAML: too large once its aliases (*name) are expanded", file=file)
-        if id(node) in above:
-            raise error("bad YAML: an alias (*name) refers to a mapping or list that contains "
-                        "it", file=file, line=getattr(node, "line", None))
-        inner = above | {id(node)}
-        children = node.values() if isinstance(node, dict) else node
-        stack.extend((child, inner) for child in children)
-
-
-def line_at(root, path):
-    """Line of the deepest key/item of ``path`` that exists under ``root`` (or None)."""
-    line = getattr(root, "line", None)
-    node = root
-    for key in path:
-        if isinstance(node, dict) and key in node:
-            line = getattr(node, "key_lines", {}).get(key, line)
-            node = node[key]
-        elif isinstance(node, list) and isinstance(key, int) and 0 <= key < len(node):
-            line = getattr(node, "item_lines", {}).get(key, line)
-            node = node[key]
-        else:
-            break
-    return line
-
-
-def plain(obj):
-    """LineDict/LineList -> dict/list, recursively."""
-    if isinstance(obj, dict):
-        return {k: plain(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [plain(v) for v in obj]
-    return obj
 
 
 def _path_text(path):
@@ -764,11 +573,7 @@ def load_patch(path, overrides: dict | None = None, *, machine=None, time_scale=
     ``machine:`` (``--machine``). ``time_scale``: replaces the file's ``time_scale:``.
     """
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise PatchError(f"cannot read the patch file: {exc.strerror or exc}",
-                         file=str(path)) from None
+    data = read_input(p, PatchError, "patch file")
     return load_patch_text(data, file=str(path), overrides=overrides, machine=machine,
                            time_scale=time_scale, base_dir=p.parent)
 

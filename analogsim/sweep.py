@@ -33,7 +33,6 @@ import math
 import os
 import pickle
 import sys
-import tempfile
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -304,13 +303,10 @@ def _did_you_mean(name, known):
 
 def load_study(path) -> Study:
     """Read and validate a study file; load its patch to check names, signals and fit."""
-    from .patch import load_patch, plain, read_yaml
+    from .fileio import plain, read_input, read_yaml
+    from .patch import load_patch
     file = str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise StudyError(f"cannot read the study file: {exc.strerror or exc}", file=file) \
-            from None
+    data = read_input(path, StudyError, "study file")
     doc = read_yaml(data, file=file, error=StudyError)
     if doc is None:
         raise StudyError("empty study file (it needs analogsim_study: 1, patch: and vary:)",
@@ -336,10 +332,10 @@ def load_study(path) -> Study:
     if not patch_path.is_absolute():
         patch_path = Path(file).parent / patch_path
     try:
-        patch_text = patch_path.read_bytes()
-    except OSError as exc:
-        raise _study_error(f"cannot read the patch {patch_rel!r} ({patch_path}): "
-                           f"{exc.strerror or exc}", file, doc, ["patch"]) from None
+        patch_text = read_input(patch_path, StudyError, "patch file")
+    except StudyError as err:
+        raise _study_error(f"the patch {patch_rel!r} ({patch_path}): {err.message}", file,
+                           doc, ["patch"]) from None
     base = load_patch(patch_path)  # the patch's own errors name the patch file
     fixed = plain(doc.get("set") or {})
     for name in fixed:
@@ -830,23 +826,8 @@ class _Lock:
 
 
 def _atomic_write(path, data: bytes):
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    from .output import write_bytes
+    write_bytes(path, data)
 
 
 def _csv_line(cells):
@@ -1077,11 +1058,16 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
     names = []
     for c in cases:
         names.extend(k for k in c if k not in names)
+    from .output import OutputError, check_output_dir, clean_stale
     try:
+        check_output_dir(out)
         out.mkdir(parents=True, exist_ok=True)
+    except OutputError as err:
+        raise StudyError(err.message, file=str(out)) from None
     except OSError as exc:
         raise StudyError(f"cannot make the results folder: {exc.strerror or exc}",
                          file=str(out)) from None
+    clean_stale(out)
     results_path = out / RESULTS
     with _Lock(out):
         header, old_rows = _read_results_file(results_path, repair=True)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from .amplifiers import RealHighGain, RealIntegrator, RealInverter, RealSummer
 from .dfg import RealSquarer
 from .pots import RealPot
-from .profile import Profile, load_profile
+from .profile import Profile, RealismError, check_seed, load_profile
 from .servos import RealResolver, RealServoMultiplier, RealSineCosine
 from .signals import draw_uniform
 
@@ -155,7 +155,12 @@ def apply(patch, profile="ideal", seed=None):
     """The patch with its components replaced by their realistic versions under ``profile``
     (a Profile, a built-in name or a path). ``seed`` replaces the profile's seed."""
     prof = profile if isinstance(profile, Profile) else load_profile(profile)
-    seed = prof.seed if seed is None else int(seed)
+    if seed is not None:
+        try:
+            seed = check_seed(seed)
+        except ValueError as exc:
+            raise RealismError(str(exc), field="seed") from None
+    seed = prof.seed if seed is None else seed
     info = RealismInfo(prof.name, seed, prof.active)
     new = copy.copy(patch)
     if getattr(patch, "run", None) is not None:

@@ -26,9 +26,8 @@ import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from ..errors import AnalogsimError
+from ..fileio import line_at, read_yaml_file
 
 PROFILE_DIR = Path(__file__).resolve().parent / "profiles"
 FORMAT_VERSION = 1
@@ -181,6 +180,25 @@ class Profile:
         return out
 
 
+#: Seeds are whole numbers from 0 to this (numpy's generators take any; a bound keeps them
+#: printable and the same on the command line and in a profile).
+MAX_SEED = 2 ** 64 - 1
+
+
+def check_seed(value):
+    """A seed as an int, or ValueError with the one-line reason: a whole number from 0 to
+    ``MAX_SEED``, from a profile (an int) or the command line (its text)."""
+    if isinstance(value, str):
+        text = value.strip()
+        if not text.lstrip("+").isdigit() and not (text.startswith("-") and text[1:].isdigit()):
+            raise ValueError(f"seed must be a whole number from 0 to {MAX_SEED}, got {value!r}")
+        value = int(text) if len(text) <= 40 else MAX_SEED + 1
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
+        shown = value if not isinstance(value, int) or abs(value) < 10 ** 40 else "a huge number"
+        raise ValueError(f"seed must be a whole number from 0 to {MAX_SEED}, got {shown!r}")
+    return value
+
+
 def _check_names(names):
     for n in names:
         if n not in EFFECTS:
@@ -209,20 +227,18 @@ def load_profile(name_or_path) -> Profile:
     builtin = PROFILE_DIR / f"{text_name}.yaml"
     if not path.suffix and builtin.is_file():
         path = builtin
-    if not path.is_file():
+    if not path.exists():
         raise RealismError(f"no realism profile {text_name!r} (built in: "
                            f"{', '.join(available_profiles())}; or give a path to a YAML file)")
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise RealismError(f"cannot read the profile: {exc}", file=str(path)) from None
+    doc = read_yaml_file(path, RealismError, "realism profile")
     return profile_from_dict(doc, file=str(path))
 
 
 def profile_from_dict(doc, file=None) -> Profile:
     """Validate a parsed profile document and build the Profile."""
     def bad(msg, fld=None):
-        raise RealismError(msg, file=file, field=fld)
+        line = line_at(doc, fld.split(".")) if fld and isinstance(doc, dict) else None
+        raise RealismError(msg, file=file, line=line, field=fld)
 
     if not isinstance(doc, dict):
         bad("a realism profile is a mapping (realism: 1, name:, effects:)")
@@ -234,8 +250,10 @@ def profile_from_dict(doc, file=None) -> Profile:
         bad(f"realism: {FORMAT_VERSION} is required (the profile format version)", "realism")
     name = doc.get("name") or (Path(file).stem if file else "profile")
     seed = doc.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        bad(f"seed must be a non-negative whole number, got {seed!r}", "seed")
+    try:
+        seed = check_seed(seed)
+    except ValueError as exc:
+        bad(str(exc), "seed")
     effects = default_effects()
     raw = doc.get("effects") or {}
     if not isinstance(raw, dict):

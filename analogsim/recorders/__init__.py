@@ -15,22 +15,21 @@ What each recorder shows comes from the patch's ``recorders:`` section (``patch.
 
 ``scale`` is problem units per volt: the problem value is ``volts * scale``.
 
-Every writer writes its file to a temporary file in the same folder and then ``os.replace``-s
-it into place, so a file is written whole or not at all (:func:`atomic_write`).
+Every writer writes its file through :func:`analogsim.output.atomic_write`: whole or not at
+all, a symlink followed, a FIFO or a device written to, never replaced.
 
 This module holds what the recorders share (channel lists, the atomic write); the writers are
 imported lazily so that ``import analogsim.recorders`` does not load matplotlib.
 """
 from __future__ import annotations
 
-import contextlib
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ..output import atomic_write
 
 #: File names ``write_all`` uses in a run's output folder.
 FILE_NAMES = {
@@ -281,33 +280,6 @@ def n_cycles(result):
 
 
 # -- writing files whole or not at all ----------------------------------------------------------
-@contextlib.contextmanager
-def atomic_write(path, binary=False):
-    """Open a temporary file beside ``path``; on success move it into place with os.replace.
-
-    If the body raises, the temporary file is removed and ``path`` is left as it was (absent,
-    or the previous complete file)."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    try:
-        mode = "wb" if binary else "w"
-        kwargs = {} if binary else {"encoding": "utf-8", "newline": ""}
-        with os.fdopen(fd, mode, **kwargs) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def save_figure(fig, path, fmt=None, dpi=None):
     """Render a matplotlib Figure with the Agg canvas and write it atomically."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -315,8 +287,17 @@ def save_figure(fig, path, fmt=None, dpi=None):
     path = Path(path)
     fmt = fmt or (path.suffix.lstrip(".").lower() or "png")
     FigureCanvasAgg(fig)
-    with atomic_write(path, binary=True) as fh:
-        fig.savefig(fh, format=fmt, dpi=dpi)
+    try:
+        with atomic_write(path, binary=True) as fh:
+            fig.savefig(fh, format=fmt, dpi=dpi)
+    except ValueError:
+        # a label matplotlib reads as mathtext and cannot parse ("x_$$"): draw every text
+        # as written instead
+        from matplotlib.text import Text
+        for text in fig.findobj(Text):
+            text.set_parsemath(False)
+        with atomic_write(path, binary=True) as fh:
+            fig.savefig(fh, format=fmt, dpi=dpi)
     return path
 
 
