@@ -699,9 +699,52 @@ def _run_chunk(case_function, chunk):
     return done
 
 
-def _ignore_sigint():
+#: Seconds between two looks of a worker's watch at its parent.
+PARENT_WATCH_INTERVAL = 0.5
+_PR_SET_PDEATHSIG = 1
+
+
+def watch_parent(parent_pid):
+    """Make this process (a worker) die with ``parent_pid``, its parent, even when the parent
+    is killed with SIGKILL: the kernel's parent-death signal on Linux (prctl PR_SET_PDEATHSIG,
+    through ctypes), and everywhere a daemon thread that looks at the parent every
+    ``PARENT_WATCH_INTERVAL`` seconds and ends the process when it has gone (reparented).
+    Does nothing when ``parent_pid`` is not this process's parent (a remote worker)."""
+    import signal
+    import threading
+    if os.getppid() != parent_pid:
+        return False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(PARENT_WATCH_INTERVAL)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="analogsim-parent-watch", daemon=True).start()
+    return True
+
+
+def _worker_init(parent_pid):
+    """A process-pool worker: Ctrl-C is the parent's to handle; it dies with its parent."""
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    watch_parent(parent_pid)
+
+
+def max_jobs():
+    """The most worker processes a sweep starts: ``defaults.JOBS_PER_CORE`` per core."""
+    from . import defaults
+    return max(1, (os.cpu_count() or 1) * defaults.JOBS_PER_CORE)
 
 
 def _format_value(v):
@@ -798,29 +841,53 @@ def read_results(out_dir) -> list[dict]:
 
 
 class _Lock:
-    """One sweep per results folder at a time."""
+    """One sweep per results folder at a time: a POSIX record lock (``lockf``) on
+    ``OUT/.sweep.lock``, holding the owner's pid. Such a lock belongs to the process alone
+    (forked workers do not inherit it) and the kernel drops it when its owner dies, however
+    it dies: a lock file left by a killed sweep is stale and taken over."""
+
+    _held = set()  # folders locked by this process (lockf does not refuse its own process)
 
     def __init__(self, folder):
         self.path = Path(folder) / LOCK
         self.fh = None
+        self.key = None
+
+    def _refuse(self, detail=""):
+        return StudyError(f"another sweep{detail} is writing to this folder; wait for it or "
+                          f"use another --out", file=str(self.path.parent))
 
     def __enter__(self):
         try:
             import fcntl
         except ImportError:  # not POSIX: no lock
             return self
-        self.fh = open(self.path, "a+")
+        self.key = os.path.realpath(self.path)
+        if self.key in _Lock._held:
+            raise self._refuse(" of this process")
         try:
-            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            self.fh = open(self.path, "a+")
+        except OSError as exc:
+            raise StudyError(f"cannot make the lock file: {exc.strerror or exc}",
+                             file=str(self.path)) from None
+        try:
+            fcntl.lockf(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
+            self.fh.seek(0)
+            owner = self.fh.read().strip()
             self.fh.close()
             self.fh = None
-            raise StudyError("another sweep is writing to this folder; wait for it or use "
-                             "another --out", file=str(self.path.parent)) from None
+            raise self._refuse(f" (pid {owner})" if owner.isdigit() else "") from None
+        self.fh.seek(0)
+        self.fh.truncate()
+        self.fh.write(f"{os.getpid()}\n")
+        self.fh.flush()
+        _Lock._held.add(self.key)
         return self
 
     def __exit__(self, *exc):
         if self.fh is not None:
+            _Lock._held.discard(self.key)
             self.fh.close()
         return False
 
@@ -908,9 +975,10 @@ class Progress:
                 pass
 
 
-def _dask_client(spec, jobs):
+def _dask_client(spec, jobs, cases=None):
     """(client, [things to close]) for ``dask``: "local", a scheduler address, a Client or a
-    cluster object."""
+    cluster object. A local cluster has ``jobs`` workers (the cores when ``jobs`` is 1), never
+    more than ``cases``, each dying with this process (``watch_parent``)."""
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
@@ -925,11 +993,14 @@ def _dask_client(spec, jobs):
         raise StudyError(f"dask= takes 'local', a scheduler address, a Client or a cluster, "
                          f"not {type(spec).__name__}", field="--dask")
     if spec.strip().lower() == "local":
-        kwargs = {"dashboard_address": None}
-        if jobs > 1:
-            kwargs.update(n_workers=jobs, threads_per_worker=1)
-        cluster = LocalCluster(**kwargs)
+        n = jobs if jobs > 1 else (os.cpu_count() or 1)
+        n = max(1, min(n, max_jobs(), cases if cases else n))
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, dashboard_address=None)
         client = Client(cluster)
+        try:
+            client.run(watch_parent, os.getpid())
+        except Exception:  # noqa: BLE001 - a worker that cannot watch still runs its cases
+            pass
         return client, [client, cluster]
     try:
         client = Client(spec.strip(), timeout="15s")
@@ -963,13 +1034,14 @@ def _check_picklable(case_function):
 
 
 def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
-    """Run the pending cases; ``on_chunk`` gets each finished chunk's results, here."""
+    """Run the pending cases; ``on_chunk`` gets each finished chunk's results, here. Returns
+    the number of workers that ran them."""
     has_batch = getattr(case_function, "batch", None) is not None
     if chunk_size is None:  # the case function's own (e.g. the cases that share a pre-run)
         chunk_size = getattr(case_function, "chunk_size", None)
     if dask is not None:
         _check_picklable(case_function)
-        client, closers = _dask_client(dask, jobs)
+        client, closers = _dask_client(dask, jobs, cases=len(pending))
         try:
             from dask.distributed import as_completed
             try:
@@ -992,15 +1064,18 @@ def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
                     c.close()
                 except Exception:  # noqa: BLE001
                     pass
-        return
+        return workers
+    jobs = min(jobs, max_jobs())
     if jobs <= 1:
         for ch in _chunks(pending, _chunk_size(len(pending), 1, has_batch, chunk_size)):
             on_chunk(_run_chunk(case_function, ch))
-        return
+        return 1
     _check_picklable(case_function)
     from concurrent.futures import ProcessPoolExecutor, as_completed
     chunks = _chunks(pending, _chunk_size(len(pending), jobs, has_batch, chunk_size))
-    ex = ProcessPoolExecutor(max_workers=min(jobs, len(chunks)), initializer=_ignore_sigint)
+    workers = min(jobs, len(chunks))
+    ex = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                             initargs=(os.getpid(),))
     try:
         futures = [ex.submit(_run_chunk, case_function, ch) for ch in chunks]
         for fut in as_completed(futures):
@@ -1017,12 +1092,22 @@ def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
         raise
     else:
         ex.shutdown(wait=True)
+    return workers
 
 
-def _backend_text(jobs, dask):
+def _backend_text(jobs, dask, used=None):
+    """What ran the cases, truthfully: the workers started, and the --jobs asked for when that
+    was not what ran."""
     if dask is not None:
-        return f"dask {dask}" if isinstance(dask, str) else f"dask {type(dask).__name__}"
-    return f"{jobs} processes" if jobs > 1 else "1 process"
+        text = f"dask {dask}" if isinstance(dask, str) else f"dask {type(dask).__name__}"
+        return text + (f", {used} workers" if used else "")
+    n = used if used is not None else min(jobs, max_jobs())
+    text = f"{n} processes" if n > 1 else "1 process"
+    if used is not None and n != jobs:
+        why = f"at most {max_jobs()} on {os.cpu_count() or 1} cores" if jobs > max_jobs() \
+            else "one per chunk of cases"
+        text += f" (--jobs {jobs}: {why})"
+    return text
 
 
 def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None, *,
@@ -1044,6 +1129,7 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
     """
     t0 = time.monotonic()
     out = Path(out_dir)
+    used = 0
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise StudyError(f"jobs must be a whole number of at least 1, got {jobs!r}",
                          field="--jobs")
@@ -1173,7 +1259,7 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
                 pending = [p for p in pending if p[1] != ids[0]]
                 on_chunk([discovered])
             if pending:
-                _execute(pending, case_function, jobs, dask, chunk_size, on_chunk)
+                used = _execute(pending, case_function, jobs, dask, chunk_size, on_chunk)
         except BaseException:
             fh.close()
             bar.close()
@@ -1192,7 +1278,8 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
         write_manifest(True, failed)
     return StudyReport(out_dir=out, columns=columns, rows=rows, cases=len(cases),
                        resumed=resumed, ran=ran, failed=failed,
-                       elapsed=time.monotonic() - t0, backend=_backend_text(jobs, dask))
+                       elapsed=time.monotonic() - t0,
+                       backend=_backend_text(jobs, dask, used or None))
 
 
 def run_study(study, out_dir, jobs=1, dask=None, case_function=None, *, progress=True,
