@@ -32,10 +32,15 @@ def check(patch):
     return check_patch(patch)
 
 
-def run(patch, method=None, step=None, fast=True):
+def run(patch, method=None, step=None, fast=True, budget=None):
     """Compile and run a patch; returns a Result (``result.t``, ``result.signal(name)``).
-    ``fast=False`` runs the reference (component-by-component) path."""
-    return compile(patch, fast=fast).run(method=method, step=step)
+    ``fast=False`` runs the reference (component-by-component) path. ``budget``: a
+    ``analogsim.budget.Budget`` (limits, wall clock); the default limits apply without one,
+    checked before anything is allocated."""
+    from .budget import Budget
+    budget = budget or Budget()
+    budget.check_run(patch, method, step)
+    return budget.run(compile(patch, fast=fast), method=method, step=step)
 
 
 def run_batch(patches, method=None, step=None):

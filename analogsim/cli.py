@@ -17,6 +17,7 @@ import traceback
 from pathlib import Path
 
 from .errors import AnalogsimError, PatchError
+from .budget import add_budget_options
 from .output import OutputDir, check_output_dir, check_output_file  # noqa: F401 (OutputDir)
 
 EXIT_USER_ERROR = 2
@@ -85,17 +86,22 @@ def cmd_run(args):
     from .recorders import write_all
     if args.out:
         check_output_dir(args.out)  # a file or an unwritable place: refused before the run
+    from .budget import Budget
+    budget = Budget.from_args(args)
     patch = _load(args)
     patch.machine.check_fits(patch)
+    budget.check_run(patch, args.method)  # steps, records, cycles, memory: before any of it
     realism = getattr(args, "realism", None) or "ideal"
     if realism != "ideal":
         from . import realism as real
-        result = real.run(patch, real.load_profile(realism), seed=args.seed, method=args.method,
-                          fast=not getattr(args, "reference", False))
+        profile = real.load_profile(realism)
+        with budget.guard():
+            result = real.run(patch, profile, seed=args.seed, method=args.method,
+                              fast=not getattr(args, "reference", False))
     else:
         program = compile_patch(patch) if getattr(args, "reference", False) else \
             compile_fast(patch)
-        result = program.run(method=args.method)
+        result = budget.run(program, method=args.method)
     if args.out:
         with OutputDir(args.out) as tmp:
             write_all(result, tmp)
@@ -169,6 +175,7 @@ def build_parser():
                     help="seed of the realism profile's noise and offsets (repeatable runs)")
     sp.add_argument("--reference", action="store_true",
                     help="run the reference (component-by-component) path, not the compiled one")
+    add_budget_options(sp)
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("check", help="validate, inventory and static check")

@@ -38,6 +38,7 @@ import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import defaults
 from .errors import AnalogsimError, PatchError
 
 #: The study-file format this module reads (``analogsim_study: 1``).
@@ -48,8 +49,9 @@ MANIFEST = "manifest.json"
 LOCK = ".sweep.lock"
 #: Columns every results.csv has besides the case's values and the case function's columns.
 CASE_COLUMN, INDEX_COLUMN, ERROR_COLUMN = "case", "index", "error"
-#: A study expanding to more cases than this is refused (a factorial design grows fast).
-MAX_CASES = 1_000_000
+#: A study expanding to more cases than this is refused (a factorial design grows fast); the
+#: default of the ``cases`` budget (``--limit cases=N``, analogsim/budget.py).
+MAX_CASES = int(defaults.BUDGET_LIMITS["cases"])
 #: Cases per chunk handed to a batch function (``f.batch``) at most.
 BATCH_CHUNK = 32
 #: Report columns ``PatchCase`` writes for each output signal.
@@ -173,12 +175,13 @@ class Study:
         """The cases in a fixed order: factorial varies the last name fastest."""
         return expand(self.vary, self.design)
 
-    def case_function(self, use_batch=None) -> PatchCase:
+    def case_function(self, use_batch=None, limits=None) -> PatchCase:
         if self.mooring:
             return _mooring_module(self.mooring).study_case_function(self.vary, self.fixed)
         return PatchCase(self.patch_file, self.outputs, text=self.patch_text,
                          duration=self.duration, fixed=self.fixed,
-                         machine=getattr(self.patch, "machine", None), use_batch=use_batch)
+                         machine=getattr(self.patch, "machine", None), use_batch=use_batch,
+                         limits=limits)
 
     def fingerprint(self) -> str:
         """What the results depend on besides the cases: the patch and the reporting."""
@@ -270,13 +273,18 @@ def _validate_study_document(doc, file, schema=None):
     raise _study_error(msg, file, line=line or None, path=path)
 
 
-def _values(raw, file, doc, path, distinct=True):
-    """One ``vary`` entry -> a list of plain numbers."""
+def _values(raw, file, doc, path, distinct=True, limit=MAX_CASES):
+    """One ``vary`` entry -> a list of plain numbers (a range of more than ``limit`` values,
+    the cases budget, refused before it is made)."""
     import numpy as np
     if isinstance(raw, list):
         values = [v if isinstance(v, int) else float(v) for v in raw]
     else:
         (kind, (a, b, num)), = raw.items()
+        if num > limit:
+            raise _study_error(f"a {kind} of {num:,} values is more than the {int(limit):,} "
+                               f"cases a study may have (raise it with --limit cases=N)", file,
+                               doc, path + [kind, 2])
         arr = np.linspace(a, b, int(num)) if kind == "range" else np.logspace(a, b, int(num))
         # 15 significant digits: 0.6, not 0.6000000000000001, in the cases and the CSV
         values = [float(f"{float(v):.15g}") for v in arr]
@@ -301,10 +309,14 @@ def _did_you_mean(name, known):
     return f" (known: {', '.join(sorted(known))})" if known else ""
 
 
-def load_study(path) -> Study:
-    """Read and validate a study file; load its patch to check names, signals and fit."""
+def load_study(path, budget=None) -> Study:
+    """Read and validate a study file; load its patch to check names, signals and fit, and
+    check the study against ``budget`` (default limits without one): its cases, and the run of
+    its patch (steps, records, memory) before any case starts."""
+    from .budget import Budget
     from .fileio import plain, read_input, read_yaml
     from .patch import load_patch
+    budget = budget or Budget()
     file = str(path)
     data = read_input(path, StudyError, "study file")
     doc = read_yaml(data, file=file, error=StudyError)
@@ -323,7 +335,7 @@ def load_study(path) -> Study:
             raise StudyError("a study names either patch: (one patch over its parameters) or "
                              "mooring: (a mooring study), not both", file=file,
                              line=doc.key_lines.get("mooring"), field="mooring")
-        return _load_mooring_study(doc, file, data)
+        return _load_mooring_study(doc, file, data, budget)
     _validate_study_document(doc, file)
 
     # the patch, as written relative to the study file
@@ -367,7 +379,8 @@ def load_study(path) -> Study:
                 raise _study_error(f"{name} is both varied and fixed under set:", file, doc,
                                    vpath)
         vary[name] = _values(plain(raw), file, doc, vpath,
-                             distinct=doc.get("design", "factorial") == "factorial")
+                             distinct=doc.get("design", "factorial") == "factorial",
+                             limit=budget.limits["cases"])
         if dot:  # a setting out of range is a mistake in the study, not a failed case
             import copy
             trial = copy.deepcopy(comp)
@@ -397,10 +410,7 @@ def load_study(path) -> Study:
             seen[key] = i
     count = math.prod(len(v) for v in vary.values()) if design == "factorial" \
         else len(next(iter(vary.values())))
-    if count > MAX_CASES:
-        raise _study_error(f"the {design} design has {count:,} cases, more than "
-                           f"{MAX_CASES:,}; vary fewer values", file, doc,
-                           ["design"] if "design" in doc else ["vary"])
+    _check_cases(budget, count, design, len(vary), file, doc)
 
     if "outputs" in doc:
         outputs = [s.strip() for s in doc["outputs"]]
@@ -434,6 +444,9 @@ def load_study(path) -> Study:
             raise _study_error(f"the patch prints out at {late[0]:g} s, after the end of "
                                f"OPERATE ({duration:g} s)", file, doc, ["duration"])
     patch.machine.check_fits(patch)
+    trial = dataclasses.replace(patch, run=dataclasses.replace(patch.run, duration=duration)) \
+        if duration is not None else patch
+    budget.check_run(trial)  # one case's run, before the first case
     title = doc.get("title") or Path(file).stem
     return Study(file=file, text=data, title=title, patch_file=os.path.normpath(patch_path),
                  patch_text=patch_text, vary=vary, design=design, outputs=outputs,
@@ -444,10 +457,21 @@ def _mooring_module(name):
     return importlib.import_module(f"analogsim.mooring.{name}")
 
 
-def _load_mooring_study(doc, file, data) -> Study:
+def _check_cases(budget, count, design, columns, file, doc):
+    from .budget import BudgetError
+    try:
+        budget.check_cases(count, columns + len(OUTPUT_KINDS) * 4)
+    except BudgetError as err:
+        raise _study_error(f"the {design} design has {count:,} cases: {err.message}", file,
+                           doc, ["design"] if "design" in doc else ["vary"]) from None
+
+
+def _load_mooring_study(doc, file, data, budget=None) -> Study:
     """A study of the mooring model over its own variables (``mooring: multiplicity``): the
     values are checked by the study's module (``check_value``), each naming file, line, field."""
+    from .budget import Budget
     from .patch import plain
+    budget = budget or Budget()
     _validate_study_document(doc, file, MOORING_STUDY_SCHEMA)
     name = doc["mooring"]
     mod = _mooring_module(name)
@@ -475,7 +499,8 @@ def _load_mooring_study(doc, file, data) -> Study:
                 except ValueError as exc:
                     raise _study_error(str(exc), file, doc, vpath + [i]) from None
         else:
-            values = _values(raw_plain, file, doc, vpath, distinct=False)
+            values = _values(raw_plain, file, doc, vpath, distinct=False,
+                             limit=budget.limits["cases"])
             for v in values:
                 try:
                     mod.check_value(key, v)
@@ -499,9 +524,7 @@ def _load_mooring_study(doc, file, data) -> Study:
                            ["vary", odd])
     count = math.prod(len(v) for v in vary.values()) if design == "factorial" \
         else len(next(iter(vary.values())))
-    if count > MAX_CASES:
-        raise _study_error(f"the {design} design has {count:,} cases, more than {MAX_CASES:,}; "
-                           f"vary fewer values", file, doc, ["vary"])
+    _check_cases(budget, count, design, len(vary), file, doc)
     return Study(file=file, text=data, title=doc.get("title") or Path(file).stem,
                  patch_file=f"mooring: {name}", patch_text=b"", vary=vary, design=design,
                  outputs=[], fixed=fixed, mooring=name)
@@ -543,7 +566,7 @@ class PatchCase:
     """
 
     def __init__(self, patch_file, outputs, *, text=None, duration=None, fixed=None,
-                 machine=None, use_batch=None):
+                 machine=None, use_batch=None, limits=None):
         self.patch_file = str(patch_file)
         self.text = Path(patch_file).read_bytes() if text is None else text
         self.outputs = list(outputs)
@@ -551,6 +574,7 @@ class PatchCase:
         self.fixed = dict(fixed or {})
         self.machine = machine  # a MachineDescription: workers need not find the file
         self.use_batch = use_batch  # None: when the engine has run_batch; False: never
+        self.limits = dict(limits) if limits else None  # the budgets of each case's run
 
     @property
     def fieldnames(self):
@@ -573,7 +597,12 @@ class PatchCase:
             comp.set_param(fld, value)
         if self.duration is not None:
             patch.run = dataclasses.replace(patch.run, duration=self.duration)
+        self.budget().check_run(patch)  # a case's values may make it longer: refused alone
         return patch
+
+    def budget(self):
+        from .budget import Budget
+        return Budget(getattr(self, "limits", None))
 
     def report(self, patch, result):
         row = {"overloads": len(result.overloads)}
@@ -592,7 +621,7 @@ class PatchCase:
     def __call__(self, params):
         from . import run
         patch = self.load(params)
-        return self.report(patch, run(patch))
+        return self.report(patch, run(patch, budget=self.budget()))
 
     @property
     def batch(self):
@@ -628,7 +657,7 @@ class PatchCase:
                     if results is None:
                         if tried:  # the failed batch may have touched the patch: load afresh
                             patch = self.load(params_list[i])
-                        res = run(patch)
+                        res = run(patch, budget=self.budget())
                     else:
                         res = results[k]
                     out[i] = self.report(patch, res)
@@ -1112,7 +1141,7 @@ def _backend_text(jobs, dask, used=None):
 
 def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None, *,
               chunk_size=None, progress=True, fingerprint=None, retry_failed=False,
-              files=None, manifest=None, label="sweep") -> StudyReport:
+              files=None, manifest=None, label="sweep", budget=None) -> StudyReport:
     """Run every case not already in ``OUT/results.csv``; append a row per finished case.
 
     ``cases``: list of dicts of values (each a case; its id is ``case_id(values)``).
@@ -1124,9 +1153,17 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
     (a results folder written with another fingerprint is refused). ``files``: name -> bytes
     written into OUT beside the results (``study.yaml``); ``manifest``: extra manifest fields.
 
+    ``budget``: a ``Budget`` (analogsim/budget.py): the cases and the memory of their rows are
+    checked before the first case, its wall clock between finished chunks (the rows so far
+    kept, the study resumable).
+
     results.csv columns: ``case, index, <value names>, <fieldnames>, error``; when every case
     has finished the file is rewritten in case order.
     """
+    from .budget import Budget
+    budget = budget or Budget()
+    budget.check_cases(len(cases), len(fieldnames or []) + 3)
+    budget.start()
     t0 = time.monotonic()
     out = Path(out_dir)
     used = 0
@@ -1253,6 +1290,8 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
                 done[cid], done_cells[cid] = _parse_row(columns, cells), cells
                 ran += 1
                 bar.update(1, failed=1 if error else 0)
+            if budget.wall_clock is not None and len(done) < len(cases):
+                budget.check_study_wall_clock(len(done), len(cases))
 
         try:
             if discovered is not None and ids[0] not in done:
@@ -1283,17 +1322,17 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
 
 
 def run_study(study, out_dir, jobs=1, dask=None, case_function=None, *, progress=True,
-              retry_failed=False, chunk_size=None, sample=None) -> StudyReport:
+              retry_failed=False, chunk_size=None, sample=None, budget=None) -> StudyReport:
     """Run a study (a ``Study`` or a study file) into ``out_dir``; see ``run_cases``.
 
     ``case_function``: default ``study.case_function()`` (a ``PatchCase``, or the mooring
     study's). ``sample``: run only a deterministic sample of that many cases
     (``sample_cases``)."""
     if not isinstance(study, Study):
-        study = load_study(study)
+        study = load_study(study, budget)
     default = case_function is None
     if default:
-        case_function = study.case_function()
+        case_function = study.case_function(limits=budget.limits if budget else None)
     who = "" if default else f"{type(case_function).__module__}." \
         f"{getattr(case_function, '__qualname__', type(case_function).__qualname__)}"
     cases = study.cases()
@@ -1312,7 +1351,8 @@ def run_study(study, out_dir, jobs=1, dask=None, case_function=None, *, progress
         cases, case_function, out_dir, jobs=jobs, dask=dask,
         fieldnames=getattr(case_function, "fieldnames", None), chunk_size=chunk_size,
         progress=progress, fingerprint=study.fingerprint() + who, retry_failed=retry_failed,
-        files={STUDY_COPY: study.text}, manifest=manifest, label=Path(study.file).stem)
+        files={STUDY_COPY: study.text}, manifest=manifest, label=Path(study.file).stem,
+        budget=budget)
 
 
 # =============================================================================================
@@ -1348,12 +1388,16 @@ def add_sweep_parser(subparsers):
     sp.add_argument("--sample", type=_jobs, metavar="N",
                     help="run a deterministic sample of N of the study's cases (seeded: the "
                          "same N gives the same cases)")
+    from .budget import add_budget_options
+    add_budget_options(sp)
     sp.set_defaults(func=cmd_sweep)
     return sp
 
 
 def cmd_sweep(args):
-    study = load_study(args.study)
+    from .budget import Budget
+    budget = Budget.from_args(args)
+    study = load_study(args.study, budget)
     out = Path(args.out) if args.out else Path("runs") / Path(args.study).stem
     sample = getattr(args, "sample", None)
     print(f"{study.title}: {study.count} cases ({study.design}: "
@@ -1362,7 +1406,7 @@ def cmd_sweep(args):
           flush=True)
     try:
         report = run_study(study, out, jobs=args.jobs, dask=args.dask,
-                           retry_failed=args.retry_failed, sample=sample)
+                           retry_failed=args.retry_failed, sample=sample, budget=budget)
     except KeyboardInterrupt:
         print(f"analogsim: interrupted; the finished cases are in {out / RESULTS}: run the "
               f"same command to resume", file=sys.stderr)

@@ -12,9 +12,74 @@ Every mistake is one line and exit status 2 (``AnalogsimError``, caught by ``ana
 """
 from __future__ import annotations
 
+import math
 import sys
+from dataclasses import dataclass
 
 from ..errors import AnalogsimError
+
+
+@dataclass(frozen=True)
+class Range:
+    """The values a mooring input may take: what the model holds (``lo``..``hi``, ``lo``
+    excluded when ``open_lo``), and what the report covered (``report``), for the message."""
+
+    name: str
+    unit: str
+    lo: float
+    hi: float
+    report: str
+    open_lo: bool = False
+    whole: bool = False
+
+
+#: Every numeric mooring input and its range. The report (TR65-79) covered T1 from 460 lb
+#: (nylon, 18,000 ft) to 53,000 lb (2-in nylon), waves of 5 to 50 ft and 2 to 32 s; the model
+#: holds about twice that either way (beyond, the linearised rope and the machine's scaling
+#: lose their meaning, and a wave of 1e6 ft or 1e9 s only runs for ever). Depths, diameters
+#: and segment counts are the report's own sets, checked where the case is built.
+RANGES = {
+    "--t1": Range("T1", "lb", 100.0, 100_000.0, "460 to 53,000 lb"),
+    "--height": Range("the wave height", "ft", 0.0, 100.0, "5 to 50 ft", open_lo=True),
+    "--design-height": Range("the design wave height", "ft", 0.0, 100.0, "5 to 50 ft", open_lo=True),
+    "--period": Range("the wave period", "s", 1.0, 64.0, "2 to 32 s"),
+    "--periods": Range("the number of wave periods", "wave periods", 2, 500, "runs of 2 to 80 periods", whole=True),
+}
+
+
+def check_range(option, text, error):
+    """The number ``text`` given for ``option``, or ``error`` (one line) when it is not a
+    number or lies outside ``RANGES[option]``. None stays None."""
+    if text is None:
+        return None
+    r = RANGES[option]
+    shown = str(text) if len(str(text)) <= 30 else str(text)[:27] + "..."
+    try:
+        value = float(str(text)) if len(str(text)) <= 100 else float("nan")
+    except ValueError:
+        raise error(f"{option} expects a number, got {shown!r}", field=option) from None
+    low_ok = value > r.lo if r.open_lo else value >= r.lo
+    if not (math.isfinite(value) and low_ok and value <= r.hi):
+        span = f"{'above' if r.open_lo else 'from'} {r.lo:g} {'and up' if r.open_lo else ''}" \
+            f" to {r.hi:,g} {r.unit}".replace("  ", " ")
+        raise error(f"{r.name} ({option}) {shown} is outside what the model holds ({span}; "
+                    f"the report covered {r.report})", field=option)
+    if r.whole:
+        if value != int(value):
+            raise error(f"{option} expects a whole number, got {shown!r}", field=option)
+        return int(value)
+    return value
+
+
+def _checked_dynamic(cmd):
+    """``mooring dynamic`` with its numbers range-checked before the case is designed."""
+    def run(args):
+        from .phase2 import Phase2Error
+        for option in ("--height", "--period", "--periods", "--design-height"):
+            check_range(option, getattr(args, option[2:].replace("-", "_"), None), Phase2Error)
+        return cmd(args)
+    run.__doc__ = cmd.__doc__
+    return run
 
 
 def add_mooring_parser(subparsers):
@@ -58,6 +123,9 @@ def add_mooring_parser(subparsers):
     sp.set_defaults(func=cmd_static)
     from .phase2 import add_phase2_parsers   # Phase II: 'dynamic' and 'study --phase dynamic'
     add_phase2_parsers(msub)
+    dynamic = msub.choices.get("dynamic")
+    if dynamic is not None:
+        dynamic.set_defaults(func=_checked_dynamic(dynamic.get_default("func")))
     return mp
 
 
@@ -97,12 +165,18 @@ def cmd_static(args):
                                  field=missing[0])
         case = p1.make_case(args.material, args.diameter, args.profile, args.depth, args.t1,
                             segments)
+        check_range("--t1", args.t1, p1.Phase1Error)
     if args.shape not in ("machine", "direct"):
         raise p1.Phase1Error(f"--shape must be machine or direct, got {args.shape!r}",
                              field="--shape")
     if args.relax not in p1.RELAX_MODES:
         raise p1.Phase1Error(f"--relax must be one of {', '.join(p1.RELAX_MODES)}, got "
                              f"{args.relax!r}", field="--relax")
+    from ..output import check_output_dir, check_output_file
+    if args.csv and args.csv != "-":
+        check_output_file(args.csv)  # refused before the case runs, not after
+    if args.out:
+        check_output_dir(args.out)
     consts = p1.constants(args.constants)
     run = p1.run_case(case, consts, shape=args.shape, file=f"static_{segments}seg",
                       relax_mode=args.relax,
@@ -138,4 +212,4 @@ def cmd_static(args):
     return 0
 
 
-__all__ = ["add_mooring_parser", "cmd_static", "AnalogsimError"]
+__all__ = ["add_mooring_parser", "cmd_static", "check_range", "RANGES", "AnalogsimError"]

@@ -295,7 +295,7 @@ def save_figure(fig, path, fmt=None, dpi=None):
         # as written instead
         from matplotlib.text import Text
         for text in fig.findobj(Text):
-            text.set_parsemath(False)
+            text.set_parse_math(False)
         with atomic_write(path, binary=True) as fh:
             fig.savefig(fh, format=fmt, dpi=dpi)
     return path
