@@ -112,10 +112,9 @@ def cmd_run(args):
 def cmd_check(args):
     from .checking import check_patch
     patch = _load(args)
+    patch.machine.check_fits(patch)  # the one-line refusal, before the loops are analysed
     report = check_patch(patch)
     print("\n".join(report.lines()))
-    if not report.fits:
-        patch.machine.check_fits(patch)  # raises the one-line refusal
     return 0
 
 

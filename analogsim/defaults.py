@@ -71,6 +71,9 @@ MAX_YAML_DEPTH = 64
 MAX_YAML_NODES = 1_000_000
 #: Characters of scalars a YAML input may expand to through its aliases.
 MAX_YAML_CHARS = 64 * 1024 * 1024
+#: Components a patch may have once its templates are expanded (refused before they are
+#: built). The largest machine described (five consoles) holds a few thousand.
+MAX_COMPONENTS = 20_000
 
 # -- budgets: work refused before it is allocated (analogsim/budget.py) -------------------------
 #: Each is overridable (``--limit NAME=VALUE``, ``Budget(limits={...})``); the hard bounds below

@@ -909,6 +909,7 @@ class _PatchLoader:
         templates = self.doc.get("templates") or {}
         instances = self.doc.get("instances") or []
         wires = []
+        planned = len(self.components)
         for k, inst in enumerate(instances):
             ipath = ["instances", k]
             tname = inst.get("template")
@@ -955,6 +956,11 @@ class _PatchLoader:
                 else:
                     columns[pname] = self.number(raw, scope, path=ppath)
             count = length if length is not None else 1
+            planned += count * max(1, len(template.get("components") or {}))
+            if planned > defaults.MAX_COMPONENTS:
+                self.fail(f"the instances make more than {defaults.MAX_COMPONENTS:,} components "
+                          f"(the largest machine described holds a few thousand); refused "
+                          f"before they are built", path=ipath, field=_path_text(ipath))
             for j in range(count):
                 local = {p: (v[j] if isinstance(v, list) else v) for p, v in columns.items()}
                 desc = ", ".join(f"{p}={_num_text(v)}" for p, v in local.items())
