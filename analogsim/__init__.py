@@ -40,7 +40,8 @@ def run(patch, method=None, step=None, fast=True, budget=None):
     from .budget import Budget
     budget = budget or Budget()
     budget.check_run(patch, method, step)
-    return budget.run(compile(patch, fast=fast), method=method, step=step)
+    from .engine.stability import mark  # a regenerative high-gain loop lamps its amplifier
+    return mark(budget.run(compile(patch, fast=fast), method=method, step=step))
 
 
 def run_batch(patches, method=None, step=None):

@@ -17,6 +17,7 @@ class CheckReport:
     loops: list  # [str]
     static: dict  # "A01.out" -> volts in RESET
     overloaded: list = field(default_factory=list)  # signals beyond the limit in RESET
+    regenerative: list = field(default_factory=list)  # engine.stability.Regeneration
 
     def lines(self):
         out = ["Inventory (used / machine):"]
@@ -28,6 +29,8 @@ class CheckReport:
         out.append("Algebraic loops: " + (str(len(self.loops)) if self.loops else "none"))
         for i, loop in enumerate(self.loops, 1):
             out.append(f"  loop {i}: {loop}")
+        for r in self.regenerative:
+            out.append(f"  OVERLOAD (regenerative loop) {r.text()}")
         out.append("Static check (RESET, t = 0), volts:")
         for name, v in self.static.items():
             flag = "   OVERLOAD" if name in self.overloaded else ""
@@ -51,4 +54,5 @@ def check_patch(patch):
     static = {k: v for k, v in values.items() if k in limited and limited[k] != float("inf")}
     raw = {n: float(program.raw[i]) for i, n in enumerate(program.slot_names) if i}
     overloaded = [k for k in static if abs(raw[k]) > limited[k]]
-    return CheckReport(rows, fits, describe_loops(program), static, overloaded)
+    return CheckReport(rows, fits, describe_loops(program), static, overloaded,
+                       list(getattr(patch, "regenerative", None) or []))

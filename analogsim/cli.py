@@ -72,6 +72,8 @@ def summary_lines(patch, result):
         for o in result.overloads:
             lines.append(f"  {o.signal:<14s} first at {o.first_time:.6g} s, over for "
                          f"{o.time_over:.6g} s, asked for {o.peak:.4g} V")
+        for r in getattr(patch, "regenerative", None) or []:
+            lines.append(f"  REGENERATIVE {r.text()}")
     else:
         lines.append("Overload lamps: none")
     lines.append("Peak |V| per amplifier (% of reference):")
@@ -102,6 +104,8 @@ def cmd_run(args):
         program = compile_patch(patch) if getattr(args, "reference", False) else \
             compile_fast(patch)
         result = budget.run(program, method=args.method)
+    from .engine.stability import mark
+    mark(result)  # a regenerative high-gain loop: its amplifier's lamp, as on the machine
     if args.out:
         with OutputDir(args.out) as tmp:
             write_all(result, tmp)

@@ -118,8 +118,9 @@ def compile_patch(patch):
         ordered = [blocks[n] for n in comps if n in members]
         groups.append(Group(ordered, is_loop))
 
-    return Program(patch=patch, blocks=list(blocks.values()), groups=groups,
-                   slot_names=names, nstate=nstate, graph=graph)
+    from .stability import attach  # the loop-stability hook: regenerative high-gain loops
+    return attach(Program(patch=patch, blocks=list(blocks.values()), groups=groups,
+                          slot_names=names, nstate=nstate, graph=graph))
 
 
 #: loops up to this many members get an exhaustive (smallest) tear set, larger ones a greedy one
