@@ -40,6 +40,10 @@ class BudgetError(AnalogsimError):
     """Work refused before it starts (past a limit), or a wall-clock budget spent."""
 
 
+class _Spent(BaseException):
+    """The wall-clock timer rang (turned into a BudgetError by ``Budget.guard``)."""
+
+
 def _count(n):
     return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}"
 
@@ -150,17 +154,18 @@ class Budget:
         if self.t0 is None:
             self.start()
         if self.spent():
-            at = f" at machine time {t:.6g} s" if t is not None else ""
-            raise BudgetError(f"the wall-clock budget of {self.wall_clock:g} s is spent{at}; "
-                              f"give a longer --time-limit", field="--time-limit")
+            raise self._spent_error(t)
 
     @contextlib.contextmanager
-    def guard(self):
-        """Interrupt the body with BudgetError when the wall clock runs out (a timer signal;
-        only on the main thread of a POSIX process, elsewhere the body runs unguarded)."""
+    def guard(self, spent=None):
+        """Interrupt the body when the wall clock runs out (a timer signal; only on the main
+        thread of a POSIX process, elsewhere the body runs unguarded) and raise ``spent()``, a
+        BudgetError (by default: the run's). The timer raises a BaseException, so no handler
+        of the body that records a case's failure takes it for the case's own."""
         import signal
         import threading
-        self.start()
+        if self.t0 is None:
+            self.start()
         usable = self.wall_clock is not None and hasattr(signal, "setitimer") and \
             threading.current_thread() is threading.main_thread()
         if not usable:
@@ -168,16 +173,29 @@ class Budget:
             return
 
         def ring(signum, frame):
-            raise BudgetError(f"the wall-clock budget of {self.wall_clock:g} s is spent; give a "
-                              f"longer --time-limit", field="--time-limit")
+            raise _Spent()
 
+        left = max(1e-3, self.wall_clock - (time.monotonic() - self.t0))
         old = signal.signal(signal.SIGALRM, ring)
-        signal.setitimer(signal.ITIMER_REAL, self.wall_clock)
+        signal.setitimer(signal.ITIMER_REAL, left)
         try:
             yield self
+        except _Spent:
+            raise (spent() if spent else self._spent_error()) from None
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old)
+
+    def _spent_error(self, t=None):
+        at = f" at machine time {t:.6g} s" if t is not None else ""
+        return BudgetError(f"the wall-clock budget of {self.wall_clock:g} s is spent{at}; give "
+                           f"a longer --time-limit", field="--time-limit")
+
+    def study_spent(self, done, total):
+        """The BudgetError of a study whose wall clock ran out after ``done`` of ``total``."""
+        return BudgetError(f"the wall-clock budget of {self.wall_clock:g} s is spent after "
+                           f"{done} of {total} cases; the finished rows are kept: run the same "
+                           f"command to resume", field="--time-limit")
 
     def run(self, program, method=None, step=None):
         """``program.run(...)`` within the wall-clock budget: the engine's ``budget=`` argument
@@ -192,6 +210,7 @@ class Budget:
         if takes:
             self.start()
             return program.run(method=method, step=step, budget=self)
+        self.start()
         with self.guard():
             return program.run(method=method, step=step)
 
@@ -267,9 +286,7 @@ class Budget:
         if self.t0 is None:
             self.start()
         if self.spent():
-            raise BudgetError(f"the wall-clock budget of {self.wall_clock:g} s is spent after "
-                              f"{done} of {total} cases; the finished rows are kept: run the "
-                              f"same command to resume", field="--time-limit")
+            raise self.study_spent(done, total)
 
 
 def check_bounds(patch, step=None):

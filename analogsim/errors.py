@@ -15,14 +15,23 @@ class AnalogsimError(Exception):
     def one_line(self):
         where = []
         if self.file:
-            where.append(f"{self.file}:{self.line}" if self.line else str(self.file))
+            where.append(f"{_flat(self.file)}:{self.line}" if self.line else _flat(self.file))
         if self.component:
-            where.append(f"component {self.component}")
+            where.append(f"component {_flat(self.component)}")
         if self.field:
-            where.append(f"field {self.field}")
+            where.append(f"field {_flat(self.field)}")
         head = ": ".join(where)
-        text = " ".join(str(self.message).split())
+        text = _flat(" ".join(str(self.message).split()))
         return f"{head}: {text}" if head else text
+
+
+def _flat(text):
+    """``text`` on one printable line: line breaks, tabs and other control characters (a
+    terminal escape in a file name or a key) written as escapes."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 class PatchError(AnalogsimError):

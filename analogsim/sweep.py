@@ -1298,7 +1298,8 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
                 pending = [p for p in pending if p[1] != ids[0]]
                 on_chunk([discovered])
             if pending:
-                used = _execute(pending, case_function, jobs, dask, chunk_size, on_chunk)
+                with budget.guard(lambda: budget.study_spent(len(done), len(cases))):
+                    used = _execute(pending, case_function, jobs, dask, chunk_size, on_chunk)
         except BaseException:
             fh.close()
             bar.close()

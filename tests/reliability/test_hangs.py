@@ -31,3 +31,21 @@ def test_a_long_run_stops_at_its_wall_clock_budget(tmp_path):
     r.one_line_error(2, "wall-clock budget of 3 s")
     assert r.seconds < 60
     assert not (tmp_path / "o" / "traces.csv").exists()
+
+
+def test_a_study_stops_at_its_wall_clock_budget_and_resumes(tmp_path):
+    study = tmp_path / "s.yaml"
+    values = ", ".join(f"{0.5 + 0.05 * i:.2f}" for i in range(12))
+    study.write_text(f"analogsim_study: 1\npatch: {EX / 'oscillator.yaml'}\n"
+                     f"vary:\n  omega: [{values}]\noutputs: [I02]\nduration: 300\n")
+    out = tmp_path / "o"
+    r = analogsim("sweep", study, "--out", out, "--time-limit", "2", timeout=300)
+    # the progress lines (every 10 %, off a terminal) are not the failure: drop them
+    r.stderr = "\n".join(ln for ln in r.stderr.splitlines() if not ln.startswith("s ["))
+    r.one_line_error(2, "wall-clock budget of 2 s is spent after", "resume")
+    assert r.seconds < 30
+    rows = (out / "results.csv").read_text().splitlines()
+    assert 1 <= len(rows) < 13  # the header and the cases finished in time
+    r = analogsim("sweep", study, "--out", out, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert len((out / "results.csv").read_text().splitlines()) == 13
