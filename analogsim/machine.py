@@ -446,14 +446,6 @@ def machine_from_mapping(doc: dict, file="<machine>", path=None) -> MachineDescr
                                   fld=f"recorders.{k}")
     kw["recorders"] = recorders
     if "extra" in doc:
-        kw["extra"] = _plain(mapping_of("extra"))
+        from .fileio import plain
+        kw["extra"] = plain(mapping_of("extra"))
     return MachineDescription(**kw)
-
-
-def _plain(obj):
-    """Strip the line-recording containers down to plain dicts and lists."""
-    if isinstance(obj, dict):
-        return {k: _plain(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_plain(v) for v in obj]
-    return obj

@@ -97,13 +97,7 @@ def check_output_file(path):
     if err is not None:
         raise err
     if kind == "absent":
-        parent = Path(real).parent
-        while not parent.exists() and parent != parent.parent:
-            parent = parent.parent
-        if not parent.is_dir():
-            raise OutputError(f"cannot write {path}: {parent} is a file, not a folder")
-        if not os.access(parent, os.W_OK | os.X_OK):
-            raise OutputError(f"cannot write {path}: no permission to write into {parent}")
+        _writable_ancestor(Path(real).parent, f"write {path}")
     elif not os.access(real, os.W_OK):
         raise OutputError(f"cannot write {path}: no permission")
     return kind
@@ -115,14 +109,20 @@ def check_output_dir(path):
     err = _refuse_kind(path, kind, want="folder")
     if err is not None:
         raise err
-    probe = Path(real)
+    _writable_ancestor(Path(real), f"make the folder {path}")
+    return kind
+
+
+def _writable_ancestor(folder, doing):
+    """The nearest existing folder at or above ``folder`` must be a folder we may write into
+    (everything below it is made); else OutputError "cannot DOING: ..."."""
+    probe = folder
     while not probe.exists() and probe != probe.parent:
         probe = probe.parent
     if not probe.is_dir():
-        raise OutputError(f"cannot make the folder {path}: {probe} is a file, not a folder")
+        raise OutputError(f"cannot {doing}: {probe} is a file, not a folder")
     if not os.access(probe, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write into {path}: no permission to write into {probe}")
-    return kind
+        raise OutputError(f"cannot {doing}: no permission to write into {probe}")
 
 
 def _alive(pid):

@@ -56,7 +56,9 @@ def _edge_ports(comp, port):
 
 def compile_patch(patch):
     """Turn a loaded (validated) patch into a Program ready to run."""
+    from ..budget import check_bounds
     from .runner import Program
+    check_bounds(patch)  # the hard bounds of a run (step, duration, tolerances): no hang
 
     comps = patch.components
     # -- signal slots: 0 is ground, then every output port of every component --------------
