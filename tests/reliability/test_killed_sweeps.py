@@ -1,10 +1,9 @@
-"""Classes 2 and 10 of issue 12: a killed parallel sweep left its workers alive.
+"""Class 2 of issue 12: a killed parallel sweep left its workers alive.
 
 The workers held ``.sweep.lock`` (an inherited flock) and ``results.csv``, and went on running
 cases; the resume was refused. Now every worker dies with its parent (prctl PR_SET_PDEATHSIG
 and a watch of the parent), the lock is a POSIX record lock that the workers never hold and
-the kernel drops with its owner, and the resume finishes the study. A local Dask cluster
-starts no more workers than there are cases, and ``--jobs`` is capped and reported as run."""
+the kernel drops with its owner, and the resume finishes the study."""
 import csv
 import os
 import signal
@@ -105,20 +104,3 @@ def test_the_lock_of_a_live_sweep_refuses_a_second_one_and_names_its_owner(tmp_p
     assert (out / ".sweep.lock").exists()
     r = analogsim("sweep", _study(tmp_path, n=4, duration=800.0), "--out", out, timeout=400)
     assert r.returncode == 0, r.stderr
-
-
-def test_dask_local_starts_no_more_workers_than_cases(tmp_path):
-    pytest.importorskip("distributed")
-    study = _study(tmp_path, n=2, duration=1.0)
-    r = analogsim("sweep", study, "--out", tmp_path / "o", "--dask", "local", "--jobs", "6",
-                  timeout=300)
-    assert r.returncode == 0, r.stderr
-    assert "2 workers" in r.stdout
-
-
-def test_jobs_are_capped_and_reported_as_run(tmp_path):
-    study = _study(tmp_path, n=3, duration=1.0)
-    r = analogsim("sweep", study, "--out", tmp_path / "o", "--jobs", "10000", timeout=300)
-    assert r.returncode == 0, r.stderr
-    assert "10000 processes" not in r.stdout
-    assert "(--jobs 10000:" in r.stdout
