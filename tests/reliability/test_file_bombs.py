@@ -17,19 +17,26 @@ SCALAR_BOMB = "".join(
     for i in range(9))
 
 
-def bomb_patch(tmp_path):
+#: few lists (10,101 once expanded, under the old guard's 200,000) of many scalars: 1e8 of them
+WIDE_BOMB = ("  w0: &w0 [" + ", ".join(["1.0"] * 10000) + "]\n"
+             "  w1: &w1 [" + ", ".join(["*w0"] * 100) + "]\n"
+             "  w2: &w2 [" + ", ".join(["*w1"] * 100) + "]\n")
+
+
+def bomb_patch(tmp_path, bomb, leaf):
     # the bomb sits in a component field (a function generator's breakpoints)
-    text = (f"analogsim: 1\nmachine: pace-231r\nx-bomb:\n{SCALAR_BOMB}"
-            "components:\n  F01: {type: function_generator, x: *l8, y: *l8}\n"
+    text = (f"analogsim: 1\nmachine: pace-231r\nx-bomb:\n{bomb}"
+            f"components:\n  F01: {{type: function_generator, x: *{leaf}, y: *{leaf}}}\n"
             "run: {duration: 1}\n")
     p = tmp_path / "bomb.yaml"
     p.write_text(text)
     return p
 
 
-def test_a_scalar_alias_bomb_in_a_patch_is_refused_quickly(tmp_path):
-    p = bomb_patch(tmp_path)
-    assert p.stat().st_size < 1000
+@pytest.mark.parametrize("bomb, leaf", [(WIDE_BOMB, "w2"), (SCALAR_BOMB, "l8")])
+def test_a_scalar_alias_bomb_in_a_patch_is_refused_quickly(tmp_path, bomb, leaf):
+    # the wide bomb ran past 60 s before (the old guard counted only mappings and lists)
+    p = bomb_patch(tmp_path, bomb, leaf)
     for cmd in (("check", p), ("run", p), ("draw", p, "-o", tmp_path / "d.svg")):
         r = analogsim(*cmd, timeout=60)
         r.one_line_error(2, "bomb.yaml", "aliases")
