@@ -16,8 +16,8 @@ import tempfile
 import traceback
 from pathlib import Path
 
-from .errors import AnalogsimError, PatchError
 from .budget import add_budget_options
+from .errors import AnalogsimError, PatchError
 from .output import OutputDir, check_output_dir, check_output_file  # noqa: F401 (OutputDir)
 
 EXIT_USER_ERROR = 2
@@ -84,11 +84,12 @@ def summary_lines(patch, result):
 
 
 def cmd_run(args):
+    from .budget import Budget
     from .engine import compile_fast, compile_patch
+    from .engine.stability import mark
     from .recorders import write_all
     if args.out:
         check_output_dir(args.out)  # a file or an unwritable place: refused before the run
-    from .budget import Budget
     budget = Budget.from_args(args)
     patch = _load(args)
     patch.machine.check_fits(patch)
@@ -104,7 +105,6 @@ def cmd_run(args):
         program = compile_patch(patch) if getattr(args, "reference", False) else \
             compile_fast(patch)
         result = budget.run(program, method=args.method)
-    from .engine.stability import mark
     mark(result)  # a regenerative high-gain loop: its amplifier's lamp, as on the machine
     if args.out:
         with OutputDir(args.out) as tmp:
