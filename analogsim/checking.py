@@ -23,6 +23,7 @@ class CheckReport:
     other: dict = field(default_factory=dict)  # every other output in RESET: pots, servo
     #                                            cups, resolver outputs, comparators, sources
     warnings: list = field(default_factory=list)  # [str]: not errors, but likely mistakes
+    regenerative: list = field(default_factory=list)  # engine.stability.Regeneration
 
     def lines(self):
         out = ["Inventory (used / machine):"]
@@ -34,6 +35,8 @@ class CheckReport:
         out.append("Algebraic loops: " + (str(len(self.loops)) if self.loops else "none"))
         for i, loop in enumerate(self.loops, 1):
             out.append(f"  loop {i}: {loop}")
+        for r in self.regenerative:
+            out.append(f"  OVERLOAD (regenerative loop) {r.text()}")
         out.append("Static check (RESET, t = 0), volts:")
         for name, v in self.static.items():
             flag = "   OVERLOAD" if name in self.overloaded else ""
@@ -83,4 +86,4 @@ def check_patch(patch):
                             f"(RESET); HOLD fires when it turns to +100 V, so it never will "
                             f"unless it first turns back")
     return CheckReport(rows, fits, describe_loops(program), static, overloaded, other,
-                       warnings)
+                       warnings, list(getattr(patch, "regenerative", None) or []))

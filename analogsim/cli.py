@@ -1,22 +1,31 @@
 """The ``analogsim`` command: run, check and draw patch files (and the mooring studies).
 
-Every mistake a user can make ends as one line on stderr naming the file, the component and the
-field, and exit status 2; never a traceback.
+Everything printed on failure is one line on stderr: a mistake a user can make (a bad file, a
+bad option, an output that cannot be written, a full disk) names the file, the component and
+the field, with exit status 2; the program's own failure says so, with exit status 1, and
+leaves its traceback in a log file it names (``crash_log_dir``). Never a traceback on the
+terminal.
 """
 from __future__ import annotations
 
 import argparse
+import datetime
 import os
-import shutil
 import sys
 import tempfile
+import traceback
 from pathlib import Path
 
 import numpy as np
 
+from .budget import add_budget_options
 from .errors import AnalogsimError, PatchError
+from .output import OutputDir, check_output_dir, check_output_file  # noqa: F401 (OutputDir)
 
 EXIT_USER_ERROR = 2
+EXIT_PROGRAM_ERROR = 1
+#: --set values longer than this are refused before they are read as numbers.
+MAX_SET_VALUE_LENGTH = 100
 
 
 def _parse_sets(items):
@@ -26,11 +35,19 @@ def _parse_sets(items):
             raise PatchError(f"--set expects NAME=VALUE, got {item!r}", field="--set")
         name, value = item.split("=", 1)
         name = name.strip()
+        text = value.strip()
+        if len(text) > MAX_SET_VALUE_LENGTH:
+            raise PatchError(f"--set {name}: a value of {len(text)} characters is not a number "
+                             f"this machine can set (at most {MAX_SET_VALUE_LENGTH})",
+                             field=name)
         try:
-            num = float(value)
-            out[name] = int(num) if value.strip().lstrip("+-").isdigit() else num
-        except ValueError:
+            num = int(text) if text.lstrip("+-").isdigit() else float(text)
+            finite = float(num) not in (float("inf"), float("-inf")) and num == num
+        except (ValueError, OverflowError):
             raise PatchError(f"--set {name}: {value!r} is not a number", field=name) from None
+        if not finite:
+            raise PatchError(f"--set {name}: {value!r} is not a finite number", field=name)
+        out[name] = num
     return out
 
 
@@ -40,28 +57,6 @@ def _load(args):
     if getattr(args, "machine", None):
         kwargs["machine"] = args.machine
     return load_patch(args.patch, overrides=_parse_sets(getattr(args, "set", None)), **kwargs)
-
-
-class OutputDir:
-    """Write every result file into a temporary folder, then move them into place together:
-    results are written whole or not at all."""
-
-    def __init__(self, target):
-        self.target = Path(target)
-
-    def __enter__(self):
-        self.target.mkdir(parents=True, exist_ok=True)
-        self.tmp = Path(tempfile.mkdtemp(prefix=".analogsim-", dir=self.target))
-        return self.tmp
-
-    def __exit__(self, exc_type, exc, tb):
-        try:
-            if exc_type is None:
-                for f in sorted(self.tmp.iterdir()):
-                    os.replace(f, self.target / f.name)
-        finally:
-            shutil.rmtree(self.tmp, ignore_errors=True)
-        return False
 
 
 def summary_lines(patch, result):
@@ -91,6 +86,8 @@ def summary_lines(patch, result):
         for o in result.overloads:
             lines.append(f"  {o.signal:<14s} first at {o.first_time:.6g} s, over for "
                          f"{o.time_over:.6g} s, asked for {asked_for(patch, result, o):.4g} V")
+        for r in getattr(patch, "regenerative", None) or []:
+            lines.append(f"  REGENERATIVE {r.text()}")
     else:
         lines.append("Overload lamps: none")
     lines.append("Peak |V| per amplifier (% of reference):")
@@ -111,19 +108,28 @@ def summary_lines(patch, result):
 
 
 def cmd_run(args):
+    from .budget import Budget
     from .engine import compile_fast, compile_patch
+    from .engine.stability import mark
     from .recorders import write_all
+    if args.out:
+        check_output_dir(args.out)  # a file or an unwritable place: refused before the run
+    budget = Budget.from_args(args)
     patch = _load(args)
     patch.machine.check_fits(patch)
+    budget.check_run(patch, args.method)  # steps, records, cycles, memory: before any of it
     realism = getattr(args, "realism", None) or "ideal"
     if realism != "ideal":
         from . import realism as real
-        result = real.run(patch, real.load_profile(realism), seed=args.seed, method=args.method,
-                          fast=not getattr(args, "reference", False))
+        profile = real.load_profile(realism)
+        with budget.guard():
+            result = real.run(patch, profile, seed=args.seed, method=args.method,
+                              fast=not getattr(args, "reference", False))
     else:
         program = compile_patch(patch) if getattr(args, "reference", False) else \
             compile_fast(patch)
-        result = program.run(method=args.method)
+        result = budget.run(program, method=args.method)
+    mark(result)  # a regenerative high-gain loop: its amplifier's lamp, as on the machine
     if args.out:
         with OutputDir(args.out) as tmp:
             write_all(result, tmp)
@@ -134,10 +140,9 @@ def cmd_run(args):
 def cmd_check(args):
     from .checking import check_patch
     patch = _load(args)
+    patch.machine.check_fits(patch)  # the one-line refusal, before the loops are analysed
     report = check_patch(patch)
     print("\n".join(report.lines()))
-    if not report.fits:
-        patch.machine.check_fits(patch)  # raises the one-line refusal
     return 0
 
 
@@ -148,6 +153,8 @@ def cmd_draw(args):
     if out.suffix.lower() not in (".svg", ".png", ".pdf"):
         raise PatchError(f"draw writes .svg, .png or .pdf, not {out.suffix or 'no suffix'}",
                          file=str(out), field="-o")
+    check_output_file(out)
+    patch.machine.check_fits(patch)  # a patch that does not fit is refused before it is laid out
     if args.panel:
         written = draw_panel(patch, out)
     elif out.suffix.lower() == ".pdf" or (has_sheets(patch) and not args.whole):
@@ -192,13 +199,33 @@ def add_realism_args(sp):
     sp.add_argument("--realism", default="ideal", metavar="PROFILE",
                     help="ideal (default) or pace-231r, or a profile YAML: the machine's "
                          "imperfections (docs/realism.md)")
-    sp.add_argument("--seed", type=int, default=None,
+    sp.add_argument("--seed", type=_seed, default=None,
                     help="seed of the realism profile's noise and offsets (repeatable runs)")
+
+
+def _seed(text):
+    from .realism.profile import check_seed
+    try:
+        return check_seed(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, with its refusals as one line (``analogsim: error: ...``) and exit status 2
+    instead of the usage text and the message."""
+
+    def error(self, message):
+        sub = self.prog.split(" ", 1)[1] if " " in self.prog else ""
+        where = f"{sub}: " if sub else ""
+        print(f"analogsim: error: {where}{' '.join(message.split())} (see analogsim "
+              f"{sub + ' ' if sub else ''}--help)", file=sys.stderr)
+        sys.exit(EXIT_USER_ERROR)
 
 
 def build_parser():
     from . import __version__
-    p = argparse.ArgumentParser(prog="analogsim",
+    p = OneLineParser(prog="analogsim",
                                 description="An emulated EAI PACE 231-R analog computer.")
     p.add_argument("--version", action="version", version=f"analogsim {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
@@ -216,6 +243,7 @@ def build_parser():
     add_realism_args(sp)
     sp.add_argument("--reference", action="store_true",
                     help="run the reference (component-by-component) path, not the compiled one")
+    add_budget_options(sp)
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("check", help="validate, inventory and static check")
@@ -254,24 +282,104 @@ def build_parser():
     return p
 
 
+def _error_line(text):
+    print(f"analogsim: error: {' '.join(str(text).split())}", file=sys.stderr)
+
+
+def _quiet_stdout():
+    """After stdout failed (a closed pipe, a full disk): nothing more goes to it, and the
+    interpreter's own flush at exit has nothing left to fail on."""
+    try:
+        sys.stdout = open(os.devnull, "w")
+    except OSError:
+        pass
+
+
 def main(argv=None):
+    """Run one command; a user's mistake (AnalogsimError) and an environment failure (an
+    OSError with an errno: a full disk, no permission) are one line and exit status 2. Any
+    other exception propagates (``program`` turns it into one line and a log file)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()
+        return status
     except AnalogsimError as err:
-        print(f"analogsim: error: {err.one_line()}", file=sys.stderr)
+        _error_line(err.one_line())
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("analogsim: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # `analogsim check ... | head`
-        try:
-            sys.stdout = open(os.devnull, "w")
-        except OSError:
-            pass
+        _quiet_stdout()
         return 0
+    except OSError as exc:
+        if exc.errno is None:
+            raise
+        what = exc.filename if exc.filename is not None else "the output"
+        reason = "no space left on the device" if exc.errno == 28 else (exc.strerror or exc)
+        _quiet_stdout()
+        _error_line(f"cannot write to {what}: {reason}")
+        return EXIT_USER_ERROR
+
+
+def crash_log_dir():
+    """Where ``program`` leaves the traceback of the program's own failure: $ANALOGSIM_LOG_DIR,
+    else ~/.cache/analogsim, else the temporary folder."""
+    for cand in (os.environ.get("ANALOGSIM_LOG_DIR"),
+                 os.path.join(os.environ.get("XDG_CACHE_HOME") or
+                              os.path.join(os.path.expanduser("~"), ".cache"), "analogsim"),
+                 tempfile.gettempdir()):
+        if not cand:
+            continue
+        try:
+            os.makedirs(cand, exist_ok=True)
+            if os.access(cand, os.W_OK):
+                return cand
+        except OSError:
+            continue
+    return None
+
+
+def _write_crash_log(exc, argv):
+    folder = crash_log_dir()
+    if folder is None:
+        return None
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    try:
+        fd, path = tempfile.mkstemp(prefix=f"crash-{stamp}-", suffix=".log", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(f"analogsim {' '.join(argv)}\n")
+            fh.writelines(traceback.format_exception(exc))
+        return path
+    except OSError:
+        return None
+
+
+def program(argv=None):
+    """The ``analogsim`` program: ``main``, and for the program's own failure (a bug, memory
+    exhausted) one line naming the log file that holds the traceback, and exit status 1."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        return main(argv)
+    except SystemExit:
+        raise
+    except MemoryError as exc:
+        log = _write_crash_log(exc, argv)
+        _error_line(f"out of memory (a limit the budgets did not foresee; please report it)"
+                    + (f"; traceback in {log}" if log else ""))
+        return EXIT_PROGRAM_ERROR
+    except BaseException as exc:  # noqa: BLE001 - the last line of defence
+        if isinstance(exc, KeyboardInterrupt):
+            print("analogsim: interrupted", file=sys.stderr)
+            return 130
+        log = _write_crash_log(exc, argv)
+        text = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+        _error_line(f"internal error ({text}); this is a fault of analogsim, please report it"
+                    + (f"; traceback in {log}" if log else ""))
+        return EXIT_PROGRAM_ERROR
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(program())

@@ -33,12 +33,12 @@ import math
 import os
 import pickle
 import sys
-import tempfile
 import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import defaults
 from .errors import AnalogsimError, PatchError
 
 #: The study-file format this module reads (``analogsim_study: 1``).
@@ -49,8 +49,9 @@ MANIFEST = "manifest.json"
 LOCK = ".sweep.lock"
 #: Columns every results.csv has besides the case's values and the case function's columns.
 CASE_COLUMN, INDEX_COLUMN, ERROR_COLUMN = "case", "index", "error"
-#: A study expanding to more cases than this is refused (a factorial design grows fast).
-MAX_CASES = 1_000_000
+#: A study expanding to more cases than this is refused (a factorial design grows fast); the
+#: default of the ``cases`` budget (``--limit cases=N``, analogsim/budget.py).
+MAX_CASES = int(defaults.BUDGET_LIMITS["cases"])
 #: Cases per chunk handed to a batch function (``f.batch``) at most.
 BATCH_CHUNK = 32
 #: Report columns ``PatchCase`` writes for each output signal.
@@ -174,12 +175,13 @@ class Study:
         """The cases in a fixed order: factorial varies the last name fastest."""
         return expand(self.vary, self.design)
 
-    def case_function(self, use_batch=None) -> PatchCase:
+    def case_function(self, use_batch=None, limits=None) -> PatchCase:
         if self.mooring:
             return _mooring_module(self.mooring).study_case_function(self.vary, self.fixed)
         return PatchCase(self.patch_file, self.outputs, text=self.patch_text,
                          duration=self.duration, fixed=self.fixed,
-                         machine=getattr(self.patch, "machine", None), use_batch=use_batch)
+                         machine=getattr(self.patch, "machine", None), use_batch=use_batch,
+                         limits=limits)
 
     def fingerprint(self) -> str:
         """What the results depend on besides the cases: the patch and the reporting."""
@@ -271,13 +273,18 @@ def _validate_study_document(doc, file, schema=None):
     raise _study_error(msg, file, line=line or None, path=path)
 
 
-def _values(raw, file, doc, path, distinct=True):
-    """One ``vary`` entry -> a list of plain numbers."""
+def _values(raw, file, doc, path, distinct=True, limit=MAX_CASES):
+    """One ``vary`` entry -> a list of plain numbers (a range of more than ``limit`` values,
+    the cases budget, refused before it is made)."""
     import numpy as np
     if isinstance(raw, list):
         values = [v if isinstance(v, int) else float(v) for v in raw]
     else:
         (kind, (a, b, num)), = raw.items()
+        if num > limit:
+            raise _study_error(f"a {kind} of {num:,} values is more than the {int(limit):,} "
+                               f"cases a study may have (raise it with --limit cases=N)", file,
+                               doc, path + [kind, 2])
         arr = np.linspace(a, b, int(num)) if kind == "range" else np.logspace(a, b, int(num))
         # 15 significant digits: 0.6, not 0.6000000000000001, in the cases and the CSV
         values = [float(f"{float(v):.15g}") for v in arr]
@@ -302,15 +309,16 @@ def _did_you_mean(name, known):
     return f" (known: {', '.join(sorted(known))})" if known else ""
 
 
-def load_study(path) -> Study:
-    """Read and validate a study file; load its patch to check names, signals and fit."""
-    from .patch import load_patch, plain, read_yaml
+def load_study(path, budget=None) -> Study:
+    """Read and validate a study file; load its patch to check names, signals and fit, and
+    check the study against ``budget`` (default limits without one): its cases, and the run of
+    its patch (steps, records, memory) before any case starts."""
+    from .budget import Budget
+    from .fileio import plain, read_input, read_yaml
+    from .patch import load_patch
+    budget = budget or Budget()
     file = str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise StudyError(f"cannot read the study file: {exc.strerror or exc}", file=file) \
-            from None
+    data = read_input(path, StudyError, "study file")
     doc = read_yaml(data, file=file, error=StudyError)
     if doc is None:
         raise StudyError("empty study file (it needs analogsim_study: 1, patch: and vary:)",
@@ -327,7 +335,7 @@ def load_study(path) -> Study:
             raise StudyError("a study names either patch: (one patch over its parameters) or "
                              "mooring: (a mooring study), not both", file=file,
                              line=doc.key_lines.get("mooring"), field="mooring")
-        return _load_mooring_study(doc, file, data)
+        return _load_mooring_study(doc, file, data, budget)
     _validate_study_document(doc, file)
 
     # the patch, as written relative to the study file
@@ -336,10 +344,10 @@ def load_study(path) -> Study:
     if not patch_path.is_absolute():
         patch_path = Path(file).parent / patch_path
     try:
-        patch_text = patch_path.read_bytes()
-    except OSError as exc:
-        raise _study_error(f"cannot read the patch {patch_rel!r} ({patch_path}): "
-                           f"{exc.strerror or exc}", file, doc, ["patch"]) from None
+        patch_text = read_input(patch_path, StudyError, "patch file")
+    except StudyError as err:
+        raise _study_error(f"the patch {patch_rel!r} ({patch_path}): {err.message}", file,
+                           doc, ["patch"]) from None
     base = load_patch(patch_path)  # the patch's own errors name the patch file
     fixed = plain(doc.get("set") or {})
     for name in fixed:
@@ -371,7 +379,8 @@ def load_study(path) -> Study:
                 raise _study_error(f"{name} is both varied and fixed under set:", file, doc,
                                    vpath)
         vary[name] = _values(plain(raw), file, doc, vpath,
-                             distinct=doc.get("design", "factorial") == "factorial")
+                             distinct=doc.get("design", "factorial") == "factorial",
+                             limit=budget.limits["cases"])
         if dot:  # a setting out of range is a mistake in the study, not a failed case
             import copy
             trial = copy.deepcopy(comp)
@@ -401,10 +410,7 @@ def load_study(path) -> Study:
             seen[key] = i
     count = math.prod(len(v) for v in vary.values()) if design == "factorial" \
         else len(next(iter(vary.values())))
-    if count > MAX_CASES:
-        raise _study_error(f"the {design} design has {count:,} cases, more than "
-                           f"{MAX_CASES:,}; vary fewer values", file, doc,
-                           ["design"] if "design" in doc else ["vary"])
+    _check_cases(budget, count, design, len(vary), file, doc)
 
     if "outputs" in doc:
         outputs = [s.strip() for s in doc["outputs"]]
@@ -438,6 +444,9 @@ def load_study(path) -> Study:
             raise _study_error(f"the patch prints out at {late[0]:g} s, after the end of "
                                f"OPERATE ({duration:g} s)", file, doc, ["duration"])
     patch.machine.check_fits(patch)
+    trial = dataclasses.replace(patch, run=dataclasses.replace(patch.run, duration=duration)) \
+        if duration is not None else patch
+    budget.check_run(trial)  # one case's run, before the first case
     title = doc.get("title") or Path(file).stem
     return Study(file=file, text=data, title=title, patch_file=os.path.normpath(patch_path),
                  patch_text=patch_text, vary=vary, design=design, outputs=outputs,
@@ -448,10 +457,21 @@ def _mooring_module(name):
     return importlib.import_module(f"analogsim.mooring.{name}")
 
 
-def _load_mooring_study(doc, file, data) -> Study:
+def _check_cases(budget, count, design, columns, file, doc):
+    from .budget import BudgetError
+    try:
+        budget.check_cases(count, columns + len(OUTPUT_KINDS) * 4)
+    except BudgetError as err:
+        raise _study_error(f"the {design} design has {count:,} cases: {err.message}", file,
+                           doc, ["design"] if "design" in doc else ["vary"]) from None
+
+
+def _load_mooring_study(doc, file, data, budget=None) -> Study:
     """A study of the mooring model over its own variables (``mooring: multiplicity``): the
     values are checked by the study's module (``check_value``), each naming file, line, field."""
+    from .budget import Budget
     from .patch import plain
+    budget = budget or Budget()
     _validate_study_document(doc, file, MOORING_STUDY_SCHEMA)
     name = doc["mooring"]
     mod = _mooring_module(name)
@@ -479,7 +499,8 @@ def _load_mooring_study(doc, file, data) -> Study:
                 except ValueError as exc:
                     raise _study_error(str(exc), file, doc, vpath + [i]) from None
         else:
-            values = _values(raw_plain, file, doc, vpath, distinct=False)
+            values = _values(raw_plain, file, doc, vpath, distinct=False,
+                             limit=budget.limits["cases"])
             for v in values:
                 try:
                     mod.check_value(key, v)
@@ -503,9 +524,7 @@ def _load_mooring_study(doc, file, data) -> Study:
                            ["vary", odd])
     count = math.prod(len(v) for v in vary.values()) if design == "factorial" \
         else len(next(iter(vary.values())))
-    if count > MAX_CASES:
-        raise _study_error(f"the {design} design has {count:,} cases, more than {MAX_CASES:,}; "
-                           f"vary fewer values", file, doc, ["vary"])
+    _check_cases(budget, count, design, len(vary), file, doc)
     return Study(file=file, text=data, title=doc.get("title") or Path(file).stem,
                  patch_file=f"mooring: {name}", patch_text=b"", vary=vary, design=design,
                  outputs=[], fixed=fixed, mooring=name)
@@ -547,7 +566,7 @@ class PatchCase:
     """
 
     def __init__(self, patch_file, outputs, *, text=None, duration=None, fixed=None,
-                 machine=None, use_batch=None):
+                 machine=None, use_batch=None, limits=None):
         self.patch_file = str(patch_file)
         self.text = Path(patch_file).read_bytes() if text is None else text
         self.outputs = list(outputs)
@@ -555,6 +574,7 @@ class PatchCase:
         self.fixed = dict(fixed or {})
         self.machine = machine  # a MachineDescription: workers need not find the file
         self.use_batch = use_batch  # None: when the engine has run_batch; False: never
+        self.limits = dict(limits) if limits else None  # the budgets of each case's run
 
     @property
     def fieldnames(self):
@@ -577,7 +597,12 @@ class PatchCase:
             comp.set_param(fld, value)
         if self.duration is not None:
             patch.run = dataclasses.replace(patch.run, duration=self.duration)
+        self.budget().check_run(patch)  # a case's values may make it longer: refused alone
         return patch
+
+    def budget(self):
+        from .budget import Budget
+        return Budget(getattr(self, "limits", None))
 
     def report(self, patch, result):
         row = {"overloads": len(result.overloads)}
@@ -596,7 +621,7 @@ class PatchCase:
     def __call__(self, params):
         from . import run
         patch = self.load(params)
-        return self.report(patch, run(patch))
+        return self.report(patch, run(patch, budget=self.budget()))
 
     @property
     def batch(self):
@@ -632,7 +657,7 @@ class PatchCase:
                     if results is None:
                         if tried:  # the failed batch may have touched the patch: load afresh
                             patch = self.load(params_list[i])
-                        res = run(patch)
+                        res = run(patch, budget=self.budget())
                     else:
                         res = results[k]
                     out[i] = self.report(patch, res)
@@ -703,9 +728,52 @@ def _run_chunk(case_function, chunk):
     return done
 
 
-def _ignore_sigint():
+#: Seconds between two looks of a worker's watch at its parent.
+PARENT_WATCH_INTERVAL = 0.5
+_PR_SET_PDEATHSIG = 1
+
+
+def watch_parent(parent_pid):
+    """Make this process (a worker) die with ``parent_pid``, its parent, even when the parent
+    is killed with SIGKILL: the kernel's parent-death signal on Linux (prctl PR_SET_PDEATHSIG,
+    through ctypes), and everywhere a daemon thread that looks at the parent every
+    ``PARENT_WATCH_INTERVAL`` seconds and ends the process when it has gone (reparented).
+    Does nothing when ``parent_pid`` is not this process's parent (a remote worker)."""
+    import signal
+    import threading
+    if os.getppid() != parent_pid:
+        return False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(PARENT_WATCH_INTERVAL)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="analogsim-parent-watch", daemon=True).start()
+    return True
+
+
+def _worker_init(parent_pid):
+    """A process-pool worker: Ctrl-C is the parent's to handle; it dies with its parent."""
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    watch_parent(parent_pid)
+
+
+def max_jobs():
+    """The most worker processes a sweep starts: ``defaults.JOBS_PER_CORE`` per core."""
+    from . import defaults
+    return max(1, (os.cpu_count() or 1) * defaults.JOBS_PER_CORE)
 
 
 def _format_value(v):
@@ -802,51 +870,60 @@ def read_results(out_dir) -> list[dict]:
 
 
 class _Lock:
-    """One sweep per results folder at a time."""
+    """One sweep per results folder at a time: a POSIX record lock (``lockf``) on
+    ``OUT/.sweep.lock``, holding the owner's pid. Such a lock belongs to the process alone
+    (forked workers do not inherit it) and the kernel drops it when its owner dies, however
+    it dies: a lock file left by a killed sweep is stale and taken over."""
+
+    _held = set()  # folders locked by this process (lockf does not refuse its own process)
 
     def __init__(self, folder):
         self.path = Path(folder) / LOCK
         self.fh = None
+        self.key = None
+
+    def _refuse(self, detail=""):
+        return StudyError(f"another sweep{detail} is writing to this folder; wait for it or "
+                          f"use another --out", file=str(self.path.parent))
 
     def __enter__(self):
         try:
             import fcntl
         except ImportError:  # not POSIX: no lock
             return self
-        self.fh = open(self.path, "a+")
+        self.key = os.path.realpath(self.path)
+        if self.key in _Lock._held:
+            raise self._refuse(" of this process")
         try:
-            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            self.fh = open(self.path, "a+")
+        except OSError as exc:
+            raise StudyError(f"cannot make the lock file: {exc.strerror or exc}",
+                             file=str(self.path)) from None
+        try:
+            fcntl.lockf(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
+            self.fh.seek(0)
+            owner = self.fh.read().strip()
             self.fh.close()
             self.fh = None
-            raise StudyError("another sweep is writing to this folder; wait for it or use "
-                             "another --out", file=str(self.path.parent)) from None
+            raise self._refuse(f" (pid {owner})" if owner.isdigit() else "") from None
+        self.fh.seek(0)
+        self.fh.truncate()
+        self.fh.write(f"{os.getpid()}\n")
+        self.fh.flush()
+        _Lock._held.add(self.key)
         return self
 
     def __exit__(self, *exc):
         if self.fh is not None:
+            _Lock._held.discard(self.key)
             self.fh.close()
         return False
 
 
 def _atomic_write(path, data: bytes):
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    from .output import write_bytes
+    write_bytes(path, data)
 
 
 def _csv_line(cells):
@@ -927,9 +1004,10 @@ class Progress:
                 pass
 
 
-def _dask_client(spec, jobs):
+def _dask_client(spec, jobs, cases=None):
     """(client, [things to close]) for ``dask``: "local", a scheduler address, a Client or a
-    cluster object."""
+    cluster object. A local cluster has ``jobs`` workers (the cores when ``jobs`` is 1), never
+    more than ``cases``, each dying with this process (``watch_parent``)."""
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
@@ -944,11 +1022,14 @@ def _dask_client(spec, jobs):
         raise StudyError(f"dask= takes 'local', a scheduler address, a Client or a cluster, "
                          f"not {type(spec).__name__}", field="--dask")
     if spec.strip().lower() == "local":
-        kwargs = {"dashboard_address": None}
-        if jobs > 1:
-            kwargs.update(n_workers=jobs, threads_per_worker=1)
-        cluster = LocalCluster(**kwargs)
+        n = jobs if jobs > 1 else (os.cpu_count() or 1)
+        n = max(1, min(n, max_jobs(), cases if cases else n))
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, dashboard_address=None)
         client = Client(cluster)
+        try:
+            client.run(watch_parent, os.getpid())
+        except Exception:  # noqa: BLE001 - a worker that cannot watch still runs its cases
+            pass
         return client, [client, cluster]
     try:
         client = Client(spec.strip(), timeout="15s")
@@ -982,13 +1063,14 @@ def _check_picklable(case_function):
 
 
 def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
-    """Run the pending cases; ``on_chunk`` gets each finished chunk's results, here."""
+    """Run the pending cases; ``on_chunk`` gets each finished chunk's results, here. Returns
+    the number of workers that ran them."""
     has_batch = getattr(case_function, "batch", None) is not None
     if chunk_size is None:  # the case function's own (e.g. the cases that share a pre-run)
         chunk_size = getattr(case_function, "chunk_size", None)
     if dask is not None:
         _check_picklable(case_function)
-        client, closers = _dask_client(dask, jobs)
+        client, closers = _dask_client(dask, jobs, cases=len(pending))
         try:
             from dask.distributed import as_completed
             try:
@@ -1011,15 +1093,18 @@ def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
                     c.close()
                 except Exception:  # noqa: BLE001
                     pass
-        return
+        return workers
+    jobs = min(jobs, max_jobs())
     if jobs <= 1:
         for ch in _chunks(pending, _chunk_size(len(pending), 1, has_batch, chunk_size)):
             on_chunk(_run_chunk(case_function, ch))
-        return
+        return 1
     _check_picklable(case_function)
     from concurrent.futures import ProcessPoolExecutor, as_completed
     chunks = _chunks(pending, _chunk_size(len(pending), jobs, has_batch, chunk_size))
-    ex = ProcessPoolExecutor(max_workers=min(jobs, len(chunks)), initializer=_ignore_sigint)
+    workers = min(jobs, len(chunks))
+    ex = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                             initargs=(os.getpid(),))
     try:
         futures = [ex.submit(_run_chunk, case_function, ch) for ch in chunks]
         for fut in as_completed(futures):
@@ -1036,17 +1121,27 @@ def _execute(pending, case_function, jobs, dask, chunk_size, on_chunk):
         raise
     else:
         ex.shutdown(wait=True)
+    return workers
 
 
-def _backend_text(jobs, dask):
+def _backend_text(jobs, dask, used=None):
+    """What ran the cases, truthfully: the workers started, and the --jobs asked for when that
+    was not what ran."""
     if dask is not None:
-        return f"dask {dask}" if isinstance(dask, str) else f"dask {type(dask).__name__}"
-    return f"{jobs} processes" if jobs > 1 else "1 process"
+        text = f"dask {dask}" if isinstance(dask, str) else f"dask {type(dask).__name__}"
+        return text + (f", {used} workers" if used else "")
+    n = used if used is not None else min(jobs, max_jobs())
+    text = f"{n} processes" if n > 1 else "1 process"
+    if used is not None and n != jobs:
+        why = f"at most {max_jobs()} on {os.cpu_count() or 1} cores" if jobs > max_jobs() \
+            else "one per chunk of cases"
+        text += f" (--jobs {jobs}: {why})"
+    return text
 
 
 def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None, *,
               chunk_size=None, progress=True, fingerprint=None, retry_failed=False,
-              files=None, manifest=None, label="sweep") -> StudyReport:
+              files=None, manifest=None, label="sweep", budget=None) -> StudyReport:
     """Run every case not already in ``OUT/results.csv``; append a row per finished case.
 
     ``cases``: list of dicts of values (each a case; its id is ``case_id(values)``).
@@ -1058,11 +1153,20 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
     (a results folder written with another fingerprint is refused). ``files``: name -> bytes
     written into OUT beside the results (``study.yaml``); ``manifest``: extra manifest fields.
 
+    ``budget``: a ``Budget`` (analogsim/budget.py): the cases and the memory of their rows are
+    checked before the first case, its wall clock between finished chunks (the rows so far
+    kept, the study resumable).
+
     results.csv columns: ``case, index, <value names>, <fieldnames>, error``; when every case
     has finished the file is rewritten in case order.
     """
+    from .budget import Budget
+    budget = budget or Budget()
+    budget.check_cases(len(cases), len(fieldnames or []) + 3)
+    budget.start()
     t0 = time.monotonic()
     out = Path(out_dir)
+    used = 0
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise StudyError(f"jobs must be a whole number of at least 1, got {jobs!r}",
                          field="--jobs")
@@ -1077,11 +1181,16 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
     names = []
     for c in cases:
         names.extend(k for k in c if k not in names)
+    from .output import OutputError, check_output_dir, clean_stale
     try:
+        check_output_dir(out)
         out.mkdir(parents=True, exist_ok=True)
+    except OutputError as err:
+        raise StudyError(err.message, file=str(out)) from None
     except OSError as exc:
         raise StudyError(f"cannot make the results folder: {exc.strerror or exc}",
                          file=str(out)) from None
+    clean_stale(out)
     results_path = out / RESULTS
     with _Lock(out):
         header, old_rows = _read_results_file(results_path, repair=True)
@@ -1181,13 +1290,16 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
                 done[cid], done_cells[cid] = _parse_row(columns, cells), cells
                 ran += 1
                 bar.update(1, failed=1 if error else 0)
+            if budget.wall_clock is not None and len(done) < len(cases):
+                budget.check_study_wall_clock(len(done), len(cases))
 
         try:
             if discovered is not None and ids[0] not in done:
                 pending = [p for p in pending if p[1] != ids[0]]
                 on_chunk([discovered])
             if pending:
-                _execute(pending, case_function, jobs, dask, chunk_size, on_chunk)
+                with budget.guard(lambda: budget.study_spent(len(done), len(cases))):
+                    used = _execute(pending, case_function, jobs, dask, chunk_size, on_chunk)
         except BaseException:
             fh.close()
             bar.close()
@@ -1206,21 +1318,22 @@ def run_cases(cases, case_function, out_dir, jobs=1, dask=None, fieldnames=None,
         write_manifest(True, failed)
     return StudyReport(out_dir=out, columns=columns, rows=rows, cases=len(cases),
                        resumed=resumed, ran=ran, failed=failed,
-                       elapsed=time.monotonic() - t0, backend=_backend_text(jobs, dask))
+                       elapsed=time.monotonic() - t0,
+                       backend=_backend_text(jobs, dask, used or None))
 
 
 def run_study(study, out_dir, jobs=1, dask=None, case_function=None, *, progress=True,
-              retry_failed=False, chunk_size=None, sample=None) -> StudyReport:
+              retry_failed=False, chunk_size=None, sample=None, budget=None) -> StudyReport:
     """Run a study (a ``Study`` or a study file) into ``out_dir``; see ``run_cases``.
 
     ``case_function``: default ``study.case_function()`` (a ``PatchCase``, or the mooring
     study's). ``sample``: run only a deterministic sample of that many cases
     (``sample_cases``)."""
     if not isinstance(study, Study):
-        study = load_study(study)
+        study = load_study(study, budget)
     default = case_function is None
     if default:
-        case_function = study.case_function()
+        case_function = study.case_function(limits=budget.limits if budget else None)
     who = "" if default else f"{type(case_function).__module__}." \
         f"{getattr(case_function, '__qualname__', type(case_function).__qualname__)}"
     cases = study.cases()
@@ -1239,7 +1352,8 @@ def run_study(study, out_dir, jobs=1, dask=None, case_function=None, *, progress
         cases, case_function, out_dir, jobs=jobs, dask=dask,
         fieldnames=getattr(case_function, "fieldnames", None), chunk_size=chunk_size,
         progress=progress, fingerprint=study.fingerprint() + who, retry_failed=retry_failed,
-        files={STUDY_COPY: study.text}, manifest=manifest, label=Path(study.file).stem)
+        files={STUDY_COPY: study.text}, manifest=manifest, label=Path(study.file).stem,
+        budget=budget)
 
 
 # =============================================================================================
@@ -1275,12 +1389,16 @@ def add_sweep_parser(subparsers):
     sp.add_argument("--sample", type=_jobs, metavar="N",
                     help="run a deterministic sample of N of the study's cases (seeded: the "
                          "same N gives the same cases)")
+    from .budget import add_budget_options
+    add_budget_options(sp)
     sp.set_defaults(func=cmd_sweep)
     return sp
 
 
 def cmd_sweep(args):
-    study = load_study(args.study)
+    from .budget import Budget
+    budget = Budget.from_args(args)
+    study = load_study(args.study, budget)
     out = Path(args.out) if args.out else Path("runs") / Path(args.study).stem
     sample = getattr(args, "sample", None)
     print(f"{study.title}: {study.count} cases ({study.design}: "
@@ -1289,7 +1407,7 @@ def cmd_sweep(args):
           flush=True)
     try:
         report = run_study(study, out, jobs=args.jobs, dask=args.dask,
-                           retry_failed=args.retry_failed, sample=sample)
+                           retry_failed=args.retry_failed, sample=sample, budget=budget)
     except KeyboardInterrupt:
         print(f"analogsim: interrupted; the finished cases are in {out / RESULTS}: run the "
               f"same command to resume", file=sys.stderr)

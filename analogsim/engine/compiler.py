@@ -56,7 +56,9 @@ def _edge_ports(comp, port):
 
 def compile_patch(patch):
     """Turn a loaded (validated) patch into a Program ready to run."""
+    from ..budget import check_bounds
     from .runner import Program
+    check_bounds(patch)  # the hard bounds of a run (step, duration, tolerances): no hang
 
     comps = patch.components
     # -- signal slots: 0 is ground, then every output port of every component --------------
@@ -118,8 +120,9 @@ def compile_patch(patch):
         ordered = [blocks[n] for n in comps if n in members]
         groups.append(Group(ordered, is_loop))
 
-    return Program(patch=patch, blocks=list(blocks.values()), groups=groups,
-                   slot_names=names, nstate=nstate, graph=graph)
+    from .stability import attach  # the loop-stability hook: regenerative high-gain loops
+    return attach(Program(patch=patch, blocks=list(blocks.values()), groups=groups,
+                          slot_names=names, nstate=nstate, graph=graph))
 
 
 #: loops up to this many members get an exhaustive (smallest) tear set, larger ones a greedy one
