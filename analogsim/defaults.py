@@ -61,3 +61,14 @@ VECTOR_MIN_AFFINE = 40
 #: 20- and 40-segment mooring circuits (dense: about 100,000 and 350,000 entries, a few per cent
 #: of them nonzero); below it numpy's dense products cost less.
 VECTOR_SPARSE_MIN = 60_000
+
+#: Events (comparator relays, engine/driver.py): a relay's throw is located in time within
+#: this many machine seconds (times max(1, |t|)), in every method.
+EVENT_TIME_TOL = 1.0e-10
+#: A relay thrown back within this time of its last throw is chattering (a sliding mode: a
+#: comparator held on its switching point): the driver holds it in its sliding mode.
+RELAY_CHATTER_TIME = 1.0e-6
+#: Sliding mode: the time step (machine seconds) of the finite difference that measures the
+#: switching function's rate, and the time constant pulling the switching function back to 0.
+RELAY_SLIDE_PROBE = 1.0e-6
+RELAY_SLIDE_TAU = 1.0e-3

@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
 from analogsim.engine import compile_fast, compile_patch  # noqa: E402
-from analogsim.engine.runner import _Lamps  # noqa: E402
+from analogsim.engine.driver import Driver  # noqa: E402
 from analogsim.mooring import dynamics as dyn  # noqa: E402
 from analogsim.mooring import phase2  # noqa: E402
 
@@ -51,7 +51,7 @@ def machine_period(dsg, vector=True, periods=1):
     prog.use_vector = None if vector else False
     x, LS, rec = prog.start()
     prog.vector()                     # the matrix form is built on first use: one-off
-    prog.ns["seg_rk4_0"]              # so is the scalar segment's code
+    prog.ns["evald"]                  # so is the scalar program's evaluation
     setup = time.perf_counter() - t0
     t = 0.0
     t0 = time.perf_counter()
@@ -63,11 +63,10 @@ def machine_period(dsg, vector=True, periods=1):
 
 def reference_period(dsg):
     patch = phase2.load_design_patch(dsg)
-    prog = compile_patch(patch)
-    x = prog.reset(0.0)
-    lamps = _Lamps(prog)
+    drv = Driver(compile_patch(patch))
+    x, lamps, rec = drv.start()
     t0 = time.perf_counter()
-    prog._segment(0.0, x, dsg.machine_period, False, lamps, lambda *_: None, "rk4", dsg.step)
+    drv.advance(0.0, x, dsg.machine_period, lamps, rec, dsg.step)
     return time.perf_counter() - t0
 
 

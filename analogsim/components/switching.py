@@ -10,15 +10,18 @@ from ..component import Component, register
 class Comparator(Component):
     """An electronic comparator of the PACE 231-R driving a relay (function switch).
 
-    The comparator sums its two inputs and drives a relay (or electronic function switch)
+    The comparator sums its two inputs and throws a relay (or electronic function switch)
     whose changeover contact connects the output to ``a`` or to ``b``; ``state`` reports the
-    switch position as a logic voltage::
+    switch position as a logic voltage. The relay has a position q (its one state, +1 or -1,
+    no derivative): the engine throws it when the switching function in1 + in2 changes sign
+    (an event located in time, engine/driver.py), never between events::
 
-        out   = a        if in1 + in2 >= 0 else b
-        state = +v_ref   if in1 + in2 >= 0 else -v_ref
+        out   = a if q > 0 else b            q -> +1 when in1 + in2 rises through 0,
+        state = q * v_ref                    q -> -1 when it falls through 0
 
-    The relay is ideal (no hysteresis, no switching delay). The contact output is not an
-    amplifier output: no limits.
+    Resting exactly on zero, the relay keeps its position. In RESET it settles on the sign of
+    in1 + in2 (at or above 0 selects a). Called without a state (``x`` empty) the output follows
+    in1 + in2 at once. The contact output is not an amplifier output: no limits.
     """
 
     type_name = "comparator"
@@ -27,27 +30,63 @@ class Comparator(Component):
     default_output = "out"
     default_input = "in1"
     THRESHOLD = 0.0  # volts: in1 + in2 at or above this selects a
+    nstates = 1
+    relay_states = (0,)
+    settles_in_reset = True
 
     def _setup(self):
         self.inputs = ("in1", "in2", "a", "b")
         self.outputs = ("out", "state")
-        self.feedthrough = frozenset(self.inputs)
+        # the contact passes a or b at once; in1 + in2 acts only through the relay's position
+        self.feedthrough = frozenset(("a", "b"))
         self.limits = {}
         self.state_limits = ()
         self.resources = {"comparator": 1}
 
+    def switching(self, t, u, x):
+        """The switching function: in1 + in2 - threshold (its sign throws the relay)."""
+        return [u[0] + u[1] - self.THRESHOLD]
+
+    def _position(self, u, x):
+        if len(x):
+            return x[0]
+        return np.where((u[0] + u[1]) >= self.THRESHOLD, 1.0, -1.0)
+
     def output(self, t, u, x):
-        closed = (u[0] + u[1]) >= self.THRESHOLD
+        q = self._position(u, x)
         v = self.machine.v_ref
-        out = np.where(closed, u[2], u[3])
-        state = np.where(closed, v, -v)
-        return [out[()], state[()]]
+        # q strictly between -1 and 1 only in a sliding mode: the duty-cycle average
+        out = np.where(q >= 1.0, u[2], np.where(q <= -1.0, u[3],
+                                                u[3] + (u[2] - u[3]) * (q + 1.0) * 0.5))
+        state = q * v
+        return [out[()], np.asarray(state)[()]]
+
+    def deriv(self, t, u, x):
+        return [0.0 * x[0]]
+
+    def initial_state(self):
+        return np.ones(1)
+
+    def reset_state(self, t, u, x):
+        g = u[0] + u[1] - self.THRESHOLD
+        return [np.where(g > 0, 1.0, np.where(g < 0, -1.0, np.where(x[0] > 0, 1.0, -1.0)))]
 
     def emit(self, ctx):
-        closed = ctx.temp(f"({ctx.u('in1')} + {ctx.u('in2')}) >= {ctx.const(self.THRESHOLD)}")
+        q = ctx.x(0)
         v = self.machine.v_ref
-        return [ctx.where(closed, ctx.u("a"), ctx.u("b")),
-                ctx.where(closed, ctx.const(v), ctx.const(-v))]
+        a, b = ctx.u("a"), ctx.u("b")
+        mix = f"({b} + ({a} - {b}) * ({q} + 1.0) * 0.5)"
+        return [ctx.where(f"{q} >= 1.0", a, ctx.where(f"{q} <= -1.0", b, mix)),
+                f"({q} * {ctx.const(v)})"]
+
+    def emit_deriv(self, ctx):
+        return ["0.0"]
+
+    def emit_reset(self, ctx):
+        g = ctx.temp(f"({ctx.u('in1')} + {ctx.u('in2')} - {ctx.const(self.THRESHOLD)})")
+        q = ctx.x(0)
+        keep = ctx.where(f"{q} > 0.0", "1.0", "-1.0")
+        return [ctx.where(f"{g} > 0.0", "1.0", ctx.where(f"{g} < 0.0", "-1.0", keep))]
 
     def static_values(self):
         return "a if in1+in2>=0"

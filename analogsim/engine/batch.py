@@ -11,8 +11,9 @@ its own active sets in the algebraic loops, and with ``method: adaptive`` its ow
 
 ``load_batch(path, overrides_list)`` loads one patch file once per set of ``--set`` overrides.
 
-A patch with ``hold_on`` (a case may stop before the others) runs its cases one after the
-other through the single-case compiled path.
+A patch with ``hold_on`` or comparator relays (a case may stop or switch at its own instant),
+or run by the adaptive method, runs its cases one after the other through the single-case
+compiled path. Every run goes through the one driver (``engine/driver.py``).
 """
 from __future__ import annotations
 
@@ -24,9 +25,8 @@ from .. import defaults
 from ..errors import LoopError, PatchError, RunError
 from .codegen import CodeGen
 from .compiled import FastProgram, _floats, _interp, settings_fingerprint
-from .compiler import compile_patch, loop_error
-from .result import Result
-from .runner import Program, _Lamps
+from .compiler import compile_patch, loop_error, reset_error
+from .driver import Driver, integration_method
 
 _TOL = defaults.LOOP_TOL
 
@@ -45,88 +45,12 @@ def run_batch(patches, method=None, step=None):
 # =============================================================================================
 # helpers seen by the generated code (batch flavour)
 # =============================================================================================
-def _helpers(gen, N):
-    lo = np.array(gen.state_lo, dtype=float).reshape(-1, 1)
-    hi = np.array(gen.state_hi, dtype=float).reshape(-1, 1)
-    has_lim = bool(gen.slim)
-    limc = np.array([lim for _, lim in gen.lim], dtype=float).reshape(-1, 1)
-
+def _helpers(N):
+    """What the generated batch functions call: rows of N, and components without a template
+    called with the batch axis (or case by case where their settings differ)."""
     def rows(vals, n=None):
         out = np.empty((len(vals) if n is None else n, N))
         for i, v in enumerate(vals):
-            out[i] = v
-        return out
-
-    def _clamp(a):
-        if has_lim:
-            np.maximum(a, lo, out=a)
-            np.minimum(a, hi, out=a)
-
-    # every state limited, symmetrically: one reduction tells whether any sits at a limit
-    symmetric = has_lim and len(gen.slim) == gen.nstate and \
-        all(a == -b for _, a, b in gen.slim)
-    hmin = min(b for _, _, b in gen.slim) if has_lim else math.inf
-    tmp = np.empty((gen.nstate, N))
-
-    def at_limit(x):
-        if symmetric:
-            np.abs(x, out=tmp)
-            return tmp.max() >= hmin
-        return True
-
-    def _clampd(x, k):
-        if has_lim and at_limit(x):
-            up, down = x >= hi, x <= lo
-            if up.any() or down.any():
-                k[(up & (k > 0)) | (down & (k < 0))] = 0.0
-
-    def _spush(x, k, h, t, sf, so, mask=None):
-        """Lamp the integrators held at their swing while pushed on; clamp the derivative."""
-        if has_lim and at_limit(x):
-            up, down = x >= hi, x <= lo
-            if up.any() or down.any():
-                push = (up & (k > 0)) | (down & (k < 0))
-                if mask is not None:
-                    push &= mask
-                if push.any():
-                    np.copyto(sf, np.broadcast_to(t, sf.shape), where=push & np.isnan(sf))
-                    so += np.where(push, h, 0.0)
-                    if mask is None:
-                        k[push] = 0.0
-
-    def _lfirst(ab, fi, t):
-        new = (ab > limc) & np.isnan(fi)
-        np.copyto(fi, np.broadcast_to(t, fi.shape), where=new)
-
-    def _lstepb(a, b, ov, fi, t0, t1, mask):
-        """runner._Lamps.step, every limited output and case at once (mask: cases stepping)."""
-        h = t1 - t0
-        o0, o1 = b > limc, a > limc
-        if mask is not None:
-            o0 &= mask
-            o1 &= mask
-        with np.errstate(all="ignore"):
-            both = o0 & o1
-            if both.any():
-                ov += np.where(both, h, 0.0)
-            up = ~o0 & o1
-            if up.any():
-                frac = (limc - b) / np.maximum(a - b, 1e-300)
-                tc = t0 + np.clip(frac, 0.0, 1.0) * h
-                ov += np.where(up, t1 - tc, 0.0)
-                np.copyto(fi, np.broadcast_to(tc, fi.shape), where=up & (np.isnan(fi) | (fi > tc)))
-            down = o0 & ~o1
-            if down.any():
-                frac = (b - limc) / np.maximum(b - a, 1e-300)
-                ov += np.where(down, np.clip(frac, 0.0, 1.0) * h, 0.0)
-
-    def _differ(a, b):
-        return bool(np.any(a != b))
-
-    def _rec(t, vals):
-        out = np.empty((len(vals) + 1, N))
-        out[0] = t
-        for i, v in enumerate(vals, 1):
             out[i] = v
         return out
 
@@ -141,9 +65,7 @@ def _helpers(gen, N):
         return [np.broadcast_to(np.asarray(v, dtype=float), (N,)) for v in out]
 
     return {
-        "_clamp": _clamp, "_clampd": _clampd, "_spush": _spush, "_lfirst": _lfirst,
-        "_lstepb": _lstepb, "_differ": _differ, "_rec": _rec, "_rows": rows,
-        "_LIMMIN": float(limc.min()) if len(limc) else math.inf, "_LIMC": limc,
+        "_rows": rows,
         "_fbo": lambda c, t, u, x: call(c, "output", t, u, x),
         "_fbd": lambda c, t, u, x: call(c, "deriv", t, u, x),
         "_fbr": lambda c, t, u, x: call(c, "reset_state", t, u, x),
@@ -357,7 +279,7 @@ class BatchProgram:
                                  file=self.patches[k - 1].file)
         gen = gens[0]
         if key != self._key:
-            ns = _helpers(gen, N)
+            ns = _helpers(N)
             ns.update(gen.arrays)
             for name in gen.fallback:
                 comps = [g.fallback[name] for g in gens]
@@ -411,8 +333,7 @@ class BatchProgram:
             if done.all():
                 return out
             x = np.where(done, out, new)
-        raise RunError("RESET: the integrator initial conditions did not settle (an IC network"
-                       " depends on an integrator output in a loop)")
+        raise reset_error(self.program)
 
     def deriv(self, t, x):
         _, _, d = self.ns["evald"](t, x, self.P)
@@ -465,150 +386,41 @@ class BatchProgram:
                                        f"(batch case {c + 1})", component=b.name)
         raise RunError(f"signal became NaN or infinite at t={float(np.max(tt)):.6g} s")
 
+    # -- the backend protocol of the driver (engine/driver.py), with a batch axis -----------
+    def rates(self, t, x):
+        _, raw, d = self.ns["evald"](t, x, self.P)
+        n = self.nstate
+        return self._rows(raw), (self._rows(d) if n else np.zeros((0, self.N)))
+
+    def signals(self, t, x):
+        return self.evaluate(t, x)
+
+    auto_step = auto_steps
+    nan_error = _nan_error
+
+    def begin_cycle(self, cycle):
+        for p in self.patches:
+            for key, values in (p.run.repop_vary or {}).items():
+                cname, fld = key.split(".", 1)
+                p.components[cname].set_param(fld, values[cycle % len(values)])
+        self._build()
+        for lp in self.loops:
+            lp.clear()
+
     # -- a whole run ---------------------------------------------------------------------------
     def run(self, method=None, step=None):
-        if self.hold_on:  # cases may stop at different times: one after the other
+        """-> one Result per case. Fixed-step RK4 runs every case at once (each with its own
+        step); a patch with comparator relays (events fall at other instants in each case) or
+        the adaptive method runs its cases one after the other, each through the driver."""
+        method = integration_method(self.patches[0], method)
+        if self.hold_on or method != "rk4" or _has_relays(self.program):
             return [FastProgram(p).run(method=method, step=step) for p in self.patches]
-        patches = self.patches
-        run = patches[0].run
-        N = self.N
-        method = method or getattr(run, "method", None) or "rk4"
-        if method not in ("rk4", "adaptive"):
-            raise RunError(f"unknown integration method {method!r} (rk4 or adaptive)",
-                           file=patches[0].file, field="run.method")
         self._build()
-        h = np.full(N, float(step)) if step else self.auto_steps()
-        nl, ns_ = len(self.gen.lim), self.nstate
-        LS = [np.zeros((nl, N)), np.full((nl, N), np.nan), np.zeros((nl, N)), np.zeros((nl, N)),
-              np.full((ns_, N), np.nan), np.zeros((ns_, N))]
-        rec, cycles = [], []
-        cycles_n = int(getattr(run, "repop_cycles", 1) or 1)
-        t = 0.0
-        x = None
-        for cycle in range(cycles_n):
-            for p in patches:
-                for key, values in (p.run.repop_vary or {}).items():
-                    cname, fld = key.split(".", 1)
-                    p.components[cname].set_param(fld, values[cycle % len(values)])
-            if run.repop_vary:
-                self._build()
-            for lp in self.loops:
-                lp.clear()
-            x = self.reset(t, x if cycle else None)
-            n0 = len(rec)
-            s, raw = self.ns["evaluate"](t, x, self.P)
-            rec.append(self.ns["_rec"](t, s[1:]))
-            self._stage0(t, raw, LS)
-            for hold, dur in Program._mode_segments(run):
-                if dur <= 0:
-                    if hold:
-                        s, _ = self.ns["evaluate"](t, x, self.P)
-                        rec.append(self.ns["_rec"](t, s[1:]))
-                    continue
-                t, x = self._segment(t, x, dur, hold, LS, rec, method, h)
-            cycles += [cycle] * (len(rec) - n0)
-        return self._results(np.array(rec), LS, cycles, x)
+        return Driver(self).run(method, step)
 
-    def _stage0(self, t, raw, LS):
-        if not self.gen.lim:
-            return
-        PK, FI, OV, PV = LS[:4]
-        a = np.abs(self._rows(raw))
-        np.maximum(PK, a, out=PK)
-        self.ns["_lfirst"](a, FI, t)
-        np.copyto(PV, a)
 
-    def _results(self, arr, LS, cycles, x):
-        out = []
-        PK, FI, OV, PV, SF, SO = LS
-        sidx = [j for j, _, _ in self.gen.slim]
-        self.final_state = x
-        for c, (patch, prog) in enumerate(zip(self.patches, self.programs)):
-            tt = arr[:, 0, c].copy()
-            signals = {name: arr[:, i, c].copy() for i, name in enumerate(self.slot_names) if i}
-            lamps = _Lamps(prog)
-            lamps.peak[:] = PK[:, c]
-            lamps.first[:] = FI[:, c]
-            lamps.time_over[:] = OV[:, c]
-            lamps.s_first[:] = SF[sidx, c]
-            lamps.s_over[:] = SO[sidx, c]
-            beta = float(getattr(patch, "beta", 1.0) or 1.0)
-            result = Result(t=tt, t_problem=tt / beta, signals=signals,
-                            overloads=lamps.report(), peaks=lamps.peaks(self.slot_names),
-                            patch=patch, cycle=np.array(cycles), stopped_by=None,
-                            v_ref=self.v_ref)
-            result.printouts = Program._printouts(prog, result)
-            out.append(result)
-        return out
-
-    def _segment(self, t0, x, duration, hold, LS, rec, method, h):
-        run = self.patches[0].run
-        interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
-        n_rec = max(1, int(round(duration / interval)))
-        if method == "adaptive":  # t0 may differ between cases here
-            t0a = np.asarray(t0, dtype=float)
-            grid = [t0a + duration * k / n_rec for k in range(1, n_rec + 1)]
-            return self._adaptive(t0, x, hold, LS, rec, h, interval, grid)
-        t_end = t0 + duration
-        grid = (t0 + duration * np.arange(1, n_rec + 1) / n_rec).tolist()
-        m = np.maximum(1, np.ceil(interval / h - 1e-9)).astype(int)
-        M = int(m.max())
-        uniform = bool(np.all(m == M))
-        hsteps = []
-        for tg_prev, tg in zip([t0] + grid[:-1], grid):
-            hs = (tg - tg_prev) / m
-            if uniform:
-                hsteps.append([float(hs[0])] * M)
-            else:  # cases with fewer steps idle (h = 0) at the start of the interval
-                hsteps.append([np.where(k >= M - m, hs, 0.0) for k in range(M)])
-        code, t, xs = self.ns[f"seg_rk4_{int(hold)}"](t0, grid, hsteps, x, self.P, LS, rec)
-        if code == 1:
-            self._nan_error(t, xs)
-        return t_end, xs
-
-    def _adaptive(self, t, x, hold, LS, rec, h, interval, grid):
-        run = self.patches[0].run
-        ns, N = self.ns, self.N
-        rtol = float(getattr(run, "rtol", None) or defaults.ADAPTIVE_RTOL)
-        atol = float(getattr(run, "atol", None) or defaults.ADAPTIVE_ATOL)
-        dp = ns[f"dp_one_{int(hold)}"]
-        post = ns["post"]
-        SF, SO = LS[4], LS[5]
-        t = np.array(np.broadcast_to(np.asarray(t, dtype=float), (N,)))
-        hh = np.minimum(h, interval)
-        steps = np.zeros(N, dtype=np.int64)
-        for tg in grid:
-            while True:
-                active = t < tg - 1e-12 * np.maximum(1.0, np.abs(tg))
-                if not active.any():
-                    break
-                hs = np.where(active, np.minimum(hh, tg - t), 0.0)
-                xn, err, k1 = dp(t, hs, x, self.P, LS)
-                if self.nstate:
-                    scale = atol + rtol * np.maximum(np.abs(x), np.abs(xn))
-                    e = np.sqrt(np.mean((err / scale) ** 2, axis=0))
-                else:
-                    e = np.zeros(N)
-                steps += active
-                if np.any(steps > defaults.ADAPTIVE_MAX_STEPS):
-                    raise RunError("adaptive run took too many steps; try method: rk4")
-                acc = active & ((e <= 1.0) | (hs <= 1e-12))
-                if acc.any():
-                    ns["_spush"](x, k1.copy(), hs, t, SF, SO, mask=acc)
-                    t1 = np.where(acc, t + hs, t)
-                    xa = np.where(acc, xn, x)
-                    s = post(t, t1, xa, self.P, LS, acc)
-                    s = self._rows(s)
-                    ok = np.isfinite(xa).all(axis=0) & np.isfinite(s).all(axis=0)
-                    if not np.all(ok | ~acc):
-                        self._nan_error(t1, xa, acc & ~ok)
-                    t, x = t1, xa
-                fac = 0.9 * (1.0 / np.maximum(e, 1e-10)) ** 0.2
-                hh = np.where(active, np.minimum(interval, hs * np.minimum(5.0, np.maximum(
-                    0.2, fac))), hh)
-            s, _ = ns["evaluate"](t, x, self.P)
-            rec.append(ns["_rec"](t, s[1:]))
-        return t, x
+def _has_relays(program):
+    return any(getattr(b.comp, "relay_states", ()) for b in program.blocks)
 
 
 def _first_difference(g1, g2):

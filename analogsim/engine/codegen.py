@@ -4,14 +4,11 @@ The reference path (``runner.Program``) calls every component's ``output`` in th
 at every evaluation. Here the same order is written out once as Python source: each component
 contributes expressions for its outputs, state derivatives and RESET values through its
 ``emit``/``emit_deriv``/``emit_reset`` templates (see ``analogsim/component.py``), and this module
-pastes them, with limiting, overload-lamp bookkeeping, state clamping and the RK4 /
-Dormand-Prince stage arithmetic of ``runner.py``, into a few functions:
+pastes them, with limiting and the algebraic-loop solvers, into three evaluation functions
+(no run loop: steps, events, lamps and records are the driver's, ``engine/driver.py``):
 
 * ``evaluate(_t, X, P)`` -> (signals, raw limited outputs); ``evald`` adds the derivatives;
-  ``reset`` gives the RESET state;
-* ``seg_rk4_<hold>``: a whole fixed-step RK4 mode segment, record grid included;
-* ``rk4_one_<hold>``, ``dp_one_<hold>``, ``post``: one RK4 step, one Dormand-Prince step and
-  the step-point evaluation (lamps, NaN check) for the adaptive method and the HOLD watch.
+  ``reset`` gives the RESET state.
 
 The text is generated from component templates (data), compiled once with ``compile`` and run
 with ``exec`` in a private namespace: no user text is ever executed.
@@ -40,16 +37,6 @@ import numpy as np
 from ..errors import PatchError
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$|^-?[0-9.eE+-]+$")
-
-#: Dormand-Prince 5(4) tableau (the same numbers as runner.Program)
-DP_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
-DP_A = ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
-        (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
-        (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
-        (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84))
-DP_B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0)
-DP_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
-
 
 def lit(value):
     """A float as source text (inf and nan through namespace names)."""
@@ -270,11 +257,10 @@ def declares_affine(comp):
 class CodeGen:
     """Source of the array program of one compiled Program (one case), scalar or batch."""
 
-    def __init__(self, program, scalar=True, nbatch=1, watch_slot=None):
+    def __init__(self, program, scalar=True, nbatch=1):
         self.prog = program
         self.scalar = scalar
         self.N = nbatch
-        self.watch = watch_slot
         self.param_keys = []  # (component, key) of each p<i>
         self.param_values = []
         self.param_bounds = {}  # p<i> -> declared (lo, hi) of the setting
@@ -318,7 +304,7 @@ class CodeGen:
         arrays = tuple((k, tuple(np.asarray(v).tolist())) for k, v in sorted(self.arrays.items()))
         fb = tuple((k, type(c).__name__) for k, c in sorted(self.fallback.items()))
         text = (tuple(self.body), tuple(self.gdefs), tuple(self.dlines), tuple(self.dexpr),
-                tuple(self.rlines), tuple(self.rexpr), tuple(self.param_keys), self.watch)
+                tuple(self.rlines), tuple(self.rexpr), tuple(self.param_keys))
         return (text, arrays, fb)
 
     # -- layout --------------------------------------------------------------------------------
@@ -327,13 +313,13 @@ class CodeGen:
         self.nslot = prog.nslot
         self.nstate = prog.nstate
         self.bindex = {id(b): i for i, b in enumerate(prog.blocks)}
-        self.lim = []  # (slot, limit * OVERLOAD_FRACTION, clip limit) in _Lamps order
+        self.lim = []  # (slot, limit * OVERLOAD_FRACTION, clip limit) in lamp order (driver.Lamps)
         from .. import defaults
         for b in prog.blocks:
             for slot, lim in zip(b.out_slots, b.limits):
                 if np.isfinite(lim):
                     self.lim.append((int(slot), float(lim) * defaults.OVERLOAD_FRACTION))
-        self.slim = []  # (state index, lo, hi) in _Lamps state order
+        self.slim = []  # (state index, lo, hi) in lamp state order
         for b in prog.blocks:
             for j, (lo, hi) in enumerate(getattr(b.comp, "state_limits", ()) or ()):
                 self.slim.append((b.x0 + j, float(lo), float(hi)))
@@ -427,16 +413,11 @@ class CodeGen:
         for b in prog.blocks:
             self.out_exprs[id(b)] = self._emit(b, "o")
         body, gdefs = [], []
-        bodyc = []  # the same, for states known to lie within their limits (clamped)
         env = dict(self.param_bounds_all())
-        envc = dict(env)
-        for j in self.limited_state:
-            envc[f"x{j}"] = (self.state_lo[j], self.state_hi[j])
         for gi, g in enumerate(prog.groups):
             if not g.loop:
                 b = g.blocks[0]
                 body += self._block_lines(b, env)
-                bodyc += self._block_lines(b, envc)
                 continue
             # an algebraic loop. Its unknowns are the member outputs that members read (the
             # reference iterates on every member output; the others follow from these, so the
@@ -491,12 +472,9 @@ class CodeGen:
             else:
                 line = [line]
             body += line
-            bodyc += line
             for s_, lim in zip(slots, limits):
-                for e in (env, envc):
-                    e[f"s{s_}"] = (-lim, lim)
+                env[f"s{s_}"] = (-lim, lim)
         self.body = body
-        self.bodyc = bodyc
         self.gdefs = gdefs
         # derivatives and RESET values
         dlines, dexpr = [], ["0.0"] * self.nstate
@@ -506,7 +484,7 @@ class CodeGen:
             dlines += lines
             for j, e in enumerate(exprs):
                 dexpr[b.x0 + j] = e
-            if b.comp.mode_controlled:
+            if b.comp.mode_controlled or getattr(b.comp, "settles_in_reset", False):
                 lines, exprs = self._emit(b, "r")
                 rlines += lines
                 for j, e in enumerate(exprs):
@@ -714,390 +692,26 @@ class CodeGen:
             out.append(f"{target.format(j)} = {e}")
         return out
 
-    # -- scalar pieces -------------------------------------------------------------------------
-    def _s_lamps_load(self):
-        out = ["_PK, _FI, _OV, _PV, _SF, _SO = LS"]
-        n = len(self.lim)
-        if n:
-            for v, arr in (("pk", "_PK"), ("fi", "_FI"), ("ov", "_OV"), ("pv", "_PV")):
-                out.append("".join(f"{v}{k}, " for k in range(n)) + f"= {arr}")
-        m = len(self.slim)
-        if m:
-            for v, arr in (("sf", "_SF"), ("so", "_SO")):
-                out.append("".join(f"{v}{q}, " for q in range(m)) + f"= {arr}")
-        return out
-
-    def _s_lamps_store(self):
-        out = []
-        n = len(self.lim)
-        if n:
-            for v, arr in (("pk", "_PK"), ("fi", "_FI"), ("ov", "_OV"), ("pv", "_PV")):
-                out.append(f"{arr}[:] = " + self._tuple(f"{v}{k}" for k in range(n)))
-        m = len(self.slim)
-        if m:
-            for v, arr in (("sf", "_SF"), ("so", "_SO")):
-                out.append(f"{arr}[:] = " + self._tuple(f"{v}{q}" for q in range(m)))
-        return out
-
-    def _s_lamp_stage(self):
-        out = []
-        for k, (slot, lim) in enumerate(self.lim):
-            L = lit(lim)
-            r = f"r{slot}"
-            out += [f"if {r} > pk{k} or -{r} > pk{k}:",  # comparisons: cheaper than abs()
-                    f"    pk{k} = abs({r})",
-                    f"    if pk{k} > {L} and fi{k} != fi{k}:",
-                    f"        fi{k} = _t"]
-        return out
-
-    def _s_lamp_step(self, t0, t1):
-        out = []
-        for k, (slot, lim) in enumerate(self.lim):
-            L = lit(lim)
-            r, p = f"r{slot}", f"pv{k}"  # pv: the previous raw value, its sign kept
-            out += [f"if {r} > {L} or {r} < -{L} or {p} > {L} or {p} < -{L}:",
-                    f"    ov{k}, fi{k} = _lstep(abs({r}), abs({p}), {L}, {t0}, {t1}, ov{k}, "
-                    f"fi{k})",
-                    f"{p} = {r}"]
-        return out
-
-    def _s_clampx(self, j, expr, target):
-        if j in self.limited_state:
-            lo, hi = lit(self.state_lo[j]), lit(self.state_hi[j])
-            return [f"_v = {expr}",
-                    f"{target} = {hi} if _v > {hi} else ({lo} if _v < {lo} else _v)"]
-        return [f"{target} = {expr}"]
-
-    def _s_stage_derivs(self, stage, hold, push, save=False):
-        """k<stage>_<j> from the current evaluation, clamped; stage 1 also lamps the push;
-        ``save`` keeps the unclamped values in d<j>."""
-        out = self._derivs(hold, f"k{stage}_{{}}")
-        if save:
-            out += [f"d{j} = k{stage}_{j}" for j in range(self.nstate)]
-        slim_q = {j: q for q, (j, _, _) in enumerate(self.slim)}
-        for j in range(self.nstate):
-            if j not in self.limited_state or (hold and self.mode[j]):
-                continue
-            lo, hi = lit(self.state_lo[j]), lit(self.state_hi[j])
-            k = f"k{stage}_{j}"
-            out.append(f"if (x{j} >= {hi} and {k} > 0.0) or (x{j} <= {lo} and {k} < 0.0):")
-            if push:
-                q = slim_q[j]
-                out += [f"    if sf{q} != sf{q}:", f"        sf{q} = _t", f"    so{q} += hs"]
-            out.append(f"    {k} = 0.0")
-        return out
-
-    def _s_rk4_step(self, hold):
-        """One RK4 step from (t, b) with step hs (hh = hs/2, h6 = hs/6), signals valid at
-        (t, b) on entry; leaves the new state in n<j> and _t = t + hs."""
-        ns = self.nstate
-        out = []
-        out += self._s_lamp_stage()
-        out += self._s_stage_derivs(1, hold, True)
-        for stage, (tt, hname) in zip((2, 3, 4), (("t + hh", "hh"), (None, "hh"),
-                                                   ("t + hs", "hs"))):
-            if tt:
-                out.append(f"_t = {tt}")
-            for j in range(ns):
-                out += self._s_clampx(j, f"b{j} + {hname} * k{stage - 1}_{j}", f"x{j}")
-            out += self.bodyc
-            out += self._s_lamp_stage()
-            out += self._s_stage_derivs(stage, hold, False)
-        for j in range(ns):
-            out += self._s_clampx(j, f"b{j} + h6 * (k1_{j} + 2 * k2_{j} + 2 * k3_{j} + k4_{j})",
-                                  f"n{j}")
-        return out
-
-    def _s_functions(self):
-        ns = self.nstate
-        bx = self._tuple(f"b{j}" for j in range(ns))
-        xs = self._tuple(f"x{j}" for j in range(ns))
-        ind = lambda lines, n: ["    " * n + ln for ln in lines]  # noqa: E731
-        src = []
-        # evaluate / evald / reset
-        for name, extra in (("evaluate", None), ("evald", "d"), ("reset", "r")):
-            f = self._prologue(name, "_t, X, P")
-            if ns:
-                f.append(f"    {xs} = X")
-            f += ind(self.body, 1)
-            ret = f"{self._signals()}, {self._raws()}"
-            if extra == "d":
-                f += ind(self._derivs(False, "d{}"), 1)
-                ret += ", " + self._tuple(f"d{j}" for j in range(ns))
-            elif extra == "r":
-                f += ind(self.rlines, 1)
-                for j in range(ns):
-                    f.append(f"    n{j} = {self.rexpr[j]}")
-                ret += ", " + self._tuple(f"n{j}" for j in range(ns))
-            f.append(f"    return {ret}")
-            src += f
-        for hold in (0, 1):
-            # a whole RK4 segment on the record grid
-            f = self._prologue(f"seg_rk4_{hold}", "t, grid, m, X, P, LS, REC, wprev")
-            f += ind(self._s_lamps_load(), 1)
-            if ns:
-                f.append(f"    {bx} = X")
-            f.append("    _t = t")
-            f += [f"    x{j} = b{j}" for j in range(ns)]
-            f += ind(self.body, 1)
-            f += ["    tp = t", "    t1 = t", "    for tg in grid:",
-                  "        hs = (tg - tp) / m", "        hh = hs / 2", "        h6 = hs / 6",
-                  "        for _i in range(m):"]
-            f += ind(self._s_rk4_step(hold), 3)
-            f.append("            t1 = _t")
-            f += [f"            x{j} = n{j}" for j in range(ns)]
-            f += ind(self.bodyc, 3)
-            nb = [f"n{j}" for j in range(ns)]
-            chk = nb + [f"s{i}" for i in range(1, self.nslot)]
-            if chk:
-                f.append("            _c = " + " + ".join(chk))
-                f.append(f"            if _c - _c != 0.0 and not _finite({self._tuple(chk)}):")
-                f += ind(self._s_lamps_store(), 4)
-                f.append(f"                return 1, t1, {self._tuple(nb)}, wprev")
-            f += ind(self._s_lamp_step("t", "t1"), 3)
-            if self.watch is not None and not hold:
-                w = f"s{self.watch}"
-                f.append(f"            if {w} > 0 >= wprev:")
-                f += ind(self._s_lamps_store(), 4)
-                f.append(f"                return 2, t, {bx}, t1")
-                f.append(f"            wprev = {w}")
-            f.append("            t = t1")
-            f += [f"            b{j} = n{j}" for j in range(ns)]
-            f += ["        t = tg", "        if t != t1:", "            _t = t"]
-            f += [f"            x{j} = b{j}" for j in range(ns)]
-            f += ind(self.bodyc, 3)
-            f.append("        REC.append((t, " + "".join(f"s{i}, " for i in range(1, self.nslot))
-                     + "))")
-            f.append("        tp = tg")
-            f += ind(self._s_lamps_store(), 1)
-            f.append(f"    return 0, t, {bx}, wprev")
-            src += f
-            # one RK4 step (the HOLD watch bisects with it)
-            f = self._prologue(f"rk4_one_{hold}", "t, hs, X, P, LS")
-            f += ind(self._s_lamps_load(), 1)
-            if ns:
-                f.append(f"    {bx} = X")
-            f += ["    _t = t"] + [f"    x{j} = b{j}" for j in range(ns)]
-            f += ind(self.body, 1)
-            f += ["    hh = hs / 2", "    h6 = hs / 6"]
-            f += ind(self._s_rk4_step(hold), 1)
-            f += ind(self._s_lamps_store(), 1)
-            f.append(f"    return {self._tuple(f'n{j}' for j in range(ns))}")
-            src += f
-            # one Dormand-Prince step
-            f = self._prologue(f"dp_one_{hold}", "t, h, X, P, LS")
-            f += ind(self._s_lamps_load(), 1)
-            if ns:
-                f.append(f"    {bx} = X")
-            for i in range(7):
-                for j in range(ns):
-                    expr = f"b{j}" + "".join(f" + h * {lit(a)} * k{m}_{j}"
-                                             for m, a in enumerate(DP_A[i]) if a)
-                    f += ind(self._s_clampx(j, expr, f"x{j}"), 1)
-                f.append(f"    _t = t + {lit(DP_C[i])} * h")
-                f += ind(self.bodyc, 1)
-                f += ind(self._s_lamp_stage(), 1)
-                f += ind(self._s_stage_derivs(i, hold, False, save=(i == 0)), 1)
-            src += f
-            src += ind(self._dp_tail(), 0)
-        # the step-point evaluation after an accepted adaptive step
-        f = self._prologue("post", "t0, t1, X, P, LS")
-        f += ind(self._s_lamps_load(), 1)
-        if ns:
-            f.append(f"    {xs} = X")
-        f.append("    _t = t1")
-        f += ind(self.bodyc, 1)
-        f += ind(self._s_lamp_step("t0", "t1"), 1)
-        f += ind(self._s_lamps_store(), 1)
-        f.append(f"    return {self._signals()}")
-        src += f
-        return src
-
-    def _dp_tail(self):
-        ns = self.nstate
-        out = []
-        for j in range(ns):
-            s = " + ".join(f"{lit(bb)} * k{m}_{j}" for m, bb in enumerate(DP_B) if bb)
-            out += ["    " + ln for ln in self._s_clampx(j, f"b{j} + h * ({s})", f"n{j}")]
-            e = " + ".join(f"{lit(ee)} * k{m}_{j}" for m, ee in enumerate(DP_E) if ee)
-            out.append(f"    e{j} = h * ({e})")
-        out += ["    " + ln for ln in self._s_lamps_store()]
-        out.append("    return " + self._tuple(f"n{j}" for j in range(ns)) + ", " +
-                   self._tuple(f"e{j}" for j in range(ns)) + ", " +
-                   self._tuple(f"d{j}" for j in range(ns)))
-        return out
-
-    # -- batch pieces --------------------------------------------------------------------------
-    def _b_lamp_stage(self):
-        if not self.lim:
-            return []
-        out = [f"_RL[{k}] = r{slot}" for k, (slot, _) in enumerate(self.lim)]
-        out += ["_np.abs(_RL, out=_AB)", "_np.maximum(_PK, _AB, out=_PK)",
-                "if _AB.max() > _LIMMIN:", "    _lfirst(_AB, _FI, _t)"]
-        return out
-
-    def _b_lamp_step(self, t0, t1, mask="None"):
-        if not self.lim:
-            return []
-        out = [f"_RL[{k}] = r{slot}" for k, (slot, _) in enumerate(self.lim)]
-        out += ["_np.abs(_RL, out=_AB)", "_np.maximum(_AB, _PV, out=_RL)",
-                "if _RL.max() > _LIMMIN:",
-                f"    _lstepb(_AB, _PV, _OV, _FI, {t0}, {t1}, {mask})"]
-        out.append("_np.copyto(_PV, _AB)" if mask == "None" else
-                   f"_np.copyto(_PV, _AB, where={mask})")
-        return out
-
-    def _b_unpack(self, arr):
-        ns = self.nstate
-        if not ns:
-            return []
-        return ["".join(f"x{j}, " for j in range(ns)) + f"= {arr}"]
-
-    def _b_derivs(self, hold, K):
-        out = list(self.dlines) if not (hold and all(self.mode)) else []
-        for j in range(self.nstate):
-            e = "0.0" if (hold and self.mode[j]) else self.dexpr[j]
-            out.append(f"{K}[{j}] = {e}")
-        return out
-
-    def _b_lamps_load(self):
-        return ["_PK, _FI, _OV, _PV, _SF, _SO = LS",
-                f"_RL = _np.empty(({len(self.lim)}, _N))",
-                f"_AB = _np.empty(({len(self.lim)}, _N))"]
-
-    def _b_stage_peaks(self, k):
-        """Stage k of an RK4 step: peaks now; first times are settled at the step point."""
-        if not self.lim:
-            return []
-        out = [f"_RL[{i}] = r{slot}" for i, (slot, _) in enumerate(self.lim)]
-        out += [f"_np.abs(_RL, out=_AB{k})", f"_np.maximum(_PK, _AB{k}, out=_PK)"]
-        return out
-
-    def _b_step_firsts(self):
-        """At the step point: a lamp not yet lit whose peak passed its limit in this step gets
-        the time of the first stage that passed it (runner._Lamps.stage, in stage order)."""
-        if not self.lim:
-            return []
-        return ["if (_PK > _LIMX).any():",
-                "    _lfirst(_AB1, _FI, t)", "    _lfirst(_AB2, _FI, t + hh)",
-                "    _lfirst(_AB3, _FI, t + hh)", "    _lfirst(_AB4, _FI, t + hs)",
-                "    _LIMX = _np.where(_np.isnan(_FI), _LIMC, _INF)"]
-
-    def _b_rk4_step(self, hold, deferred=False):
-        ns = self.nstate
-        out = []
-        out += self._b_stage_peaks(1) if deferred else self._b_lamp_stage()
-        out += self._b_derivs(hold, "_K1")
-        if ns:
-            out.append("_spush(_B, _K1, hs, _t, _SF, _SO)")
-        for stage, (tt, hname) in zip((2, 3, 4), (("t + hh", "hh"), (None, "hh"),
-                                                   ("t + hs", "hs"))):
-            if tt:
-                out.append(f"_t = {tt}")
-            if ns:
-                out += [f"_np.multiply(_K{stage - 1}, {hname}, out=_XS)",
-                        "_np.add(_B, _XS, out=_XS)", "_clamp(_XS)"]
-                out += self._b_unpack("_XS")
-            out += self.bodyc
-            out += self._b_stage_peaks(stage) if deferred else self._b_lamp_stage()
-            out += self._b_derivs(hold, f"_K{stage}")
-            if ns:
-                out.append(f"_clampd(_XS, _K{stage})")
-        if ns:
-            out += ["_NB = _B + h6 * (_K1 + 2 * _K2 + 2 * _K3 + _K4)", "_clamp(_NB)"]
-        else:
-            out += ["_NB = _B"]
-        return out
-
-    def _b_functions(self):
-        ns = self.nstate
-        ind = lambda lines, n: ["    " * n + ln for ln in lines]  # noqa: E731
-        src = []
-        for name, extra in (("evaluate", None), ("evald", "d"), ("reset", "r")):
-            f = self._prologue(name, "_t, X, P")
-            f += ind(self._b_unpack("X"), 1)
-            f += ind(self.body, 1)
-            ret = f"{self._signals()}, {self._raws()}"
-            if extra == "d":
-                f += ind(self._derivs(False, "d{}"), 1)
-                ret += ", " + self._tuple(f"d{j}" for j in range(ns))
-            elif extra == "r":
-                f += ind(self.rlines, 1)
-                for j in range(ns):
-                    f.append(f"    n{j} = {self.rexpr[j]}")
-                ret += ", " + self._tuple(f"n{j}" for j in range(ns))
-            f.append(f"    return {ret}")
-            src += f
-        alloc = [f"_K{i} = _np.empty(({ns}, _N))" for i in range(1, 5)]
-        alloc.append(f"_XS = _np.empty(({ns}, _N))")
-        for hold in (0, 1):
-            f = self._prologue(f"seg_rk4_{hold}", "t, grid, hsteps, X, P, LS, REC")
-            f += ind(self._b_lamps_load() + alloc, 1)
-            if self.lim:
-                f += [f"    _AB{k} = _np.empty(({len(self.lim)}, _N))" for k in range(1, 5)]
-                f.append("    _LIMX = _np.where(_np.isnan(_FI), _LIMC, _INF)")
-            f += ["    _B = X", "    _t = t"]
-            f += ind(self._b_unpack("_B"), 1)
-            f += ind(self.body, 1)
-            f += ["    t1 = t", "    for _gi in range(len(grid)):", "        tg = grid[_gi]",
-                  "        for hs in hsteps[_gi]:", "            hh = hs / 2",
-                  "            h6 = hs / 6"]
-            f += ind(self._b_rk4_step(hold, deferred=True), 3)
-            f.append("            t1 = _t")
-            f += ind(self._b_unpack("_NB"), 3)
-            f += ind(self.bodyc, 3)
-            f += ind(self._b_step_firsts(), 3)
-            chk = [f"s{i}" for i in range(1, self.nslot)]
-            cond = "_np.isfinite(_NB).all()"
-            if chk:
-                f.append("            _c = " + " + ".join(chk))
-                cond = f"_np.isfinite(_c).all() and {cond}"
-            f.append(f"            if not ({cond}):")
-            f.append("                return 1, t1, _NB")
-            f += ind(self._b_lamp_step("t", "t1"), 3)
-            f += ["            t = t1", "            _B = _NB"]
-            f += ["        t = tg", "        if _differ(t1, tg):", "            _t = t"]
-            f += ind(self._b_unpack("_B"), 3)
-            f += ind(self.bodyc, 3)
-            f.append("        REC.append(_rec(t, " +
-                     self._tuple(f"s{i}" for i in range(1, self.nslot)) + "))")
-            f.append("    return 0, t, _B")
-            src += f
-            # one Dormand-Prince step, per-case h
-            f = self._prologue(f"dp_one_{hold}", "t, h, X, P, LS")
-            f += ind(self._b_lamps_load(), 1)
-            f.append("    _B = X")
-            for i in range(7):
-                f.append("    _XS = _B.copy()")
-                for m, a in enumerate(DP_A[i]):
-                    if a:
-                        f.append(f"    _np.add(_XS, h * {lit(a)} * _K{m}, out=_XS)")
-                f.append("    _clamp(_XS)")
-                f.append(f"    _t = t + {lit(DP_C[i])} * h")
-                f += ind(self._b_unpack("_XS"), 1)
-                f += ind(self.bodyc, 1)
-                f += ind(self._b_lamp_stage(), 1)
-                f.append(f"    _K{i} = _np.empty(({ns}, _N))")
-                f += ind(self._b_derivs(hold, f"_K{i}"), 1)
-                if i == 0:
-                    f.append("    _D0 = _K0.copy()")
-                if ns:
-                    f.append(f"    _clampd(_XS, _K{i})")
-            sb = " + ".join(f"{lit(bb)} * _K{m}" for m, bb in enumerate(DP_B) if bb)
-            se = " + ".join(f"{lit(ee)} * _K{m}" for m, ee in enumerate(DP_E) if ee)
-            f += [f"    _XN = _B + h * ({sb})", "    _clamp(_XN)", f"    _ER = h * ({se})",
-                  "    return _XN, _ER, _D0"]
-            src += f
-        f = self._prologue("post", "t0, t1, X, P, LS, mask")
-        f += ind(self._b_lamps_load(), 1)
-        f += ind(self._b_unpack("X"), 1)
-        f.append("    _t = t1")
-        f += ind(self.bodyc, 1)
-        f += ind(self._b_lamp_step("t0", "t1", "mask"), 1)
-        f.append(f"    return {self._signals()}")
-        src += f
-        return src
-
+    # -- the evaluation functions ----------------------------------------------------------
     def _functions(self):
-        lines = self._s_functions() if self.scalar else self._b_functions()
-        return "\n".join(lines) + "\n"
+        """``evaluate``, ``evald`` and ``reset`` (see the module notes); the scalar flavour
+        unpacks the state tuple, the batch flavour the rows of the (n, N) state array."""
+        ns = self.nstate
+        unpack = "".join(f"x{j}, " for j in range(ns)) + "= X"
+        src = []
+        for name, extra in (("evaluate", None), ("evald", "d"), ("reset", "r")):
+            f = self._prologue(name, "_t, X, P")
+            if ns:
+                f.append("    " + unpack)
+            f += ["    " + ln for ln in self.body]
+            ret = f"{self._signals()}, {self._raws()}"
+            if extra == "d":
+                f += ["    " + ln for ln in self._derivs(False, "d{}")]
+                ret += ", " + self._tuple(f"d{j}" for j in range(ns))
+            elif extra == "r":
+                f += ["    " + ln for ln in self.rlines]
+                f += [f"    n{j} = {self.rexpr[j]}" for j in range(ns)]
+                ret += ", " + self._tuple(f"n{j}" for j in range(ns))
+            f.append(f"    return {ret}")
+            src += f
+        return "\n".join(src) + "\n"

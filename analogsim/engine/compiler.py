@@ -15,7 +15,7 @@ import networkx as nx
 import numpy as np
 
 from .. import defaults
-from ..errors import LoopError, PatchError
+from ..errors import LoopError, PatchError, RunError
 
 
 @dataclass
@@ -177,3 +177,23 @@ def loop_error(group, t, residual):
     return LoopError(f"algebraic loop did not converge at t={t:.6g} s "
                      f"(residual {residual:.3g} V after {defaults.LOOP_MAX_ITER} iterations); "
                      f"members: {', '.join(group.names)}", component=group.names[0])
+
+
+def reset_error(program):
+    """RESET did not settle: name a comparator whose relay throw changes its own switching
+    function at once (a loop through the relay: it buzzes), else the IC networks."""
+    graph = program.graph.copy()
+    for b in program.blocks:
+        if getattr(b.comp, "relay_states", ()):
+            for w in program.patch.wires:
+                if w.dst == b.name and w.dst_port not in b.comp.feedthrough:
+                    graph.add_edge(w.src, w.dst)
+    for members in nx.strongly_connected_components(graph):
+        relays = [n for n in members if getattr(program.patch.components[n], "relay_states", ())]
+        if relays and len(members) > 1:
+            names = [n for n in program.patch.components if n in members]
+            return LoopError(f"RESET: the relay of {relays[0]} does not settle: its throw changes "
+                             f"its own switching function at once (an algebraic loop through "
+                             f"the relay); members: {', '.join(names)}", component=relays[0])
+    return RunError("RESET: the integrator initial conditions did not settle (an IC network"
+                    " depends on an integrator output in a loop)")

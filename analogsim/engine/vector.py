@@ -11,14 +11,14 @@ patch is one row of a matrix ``S`` applied to the vector
 
 The nonlinear components are evaluated in levels (a level reads only signals of earlier
 levels), each level by its components' own scalar templates on the values ``S[inputs] @ z``.
-Then the limited outputs are ``Lz @ z``, the rates ``Dz @ z``; RK4 runs on numpy vectors.
+Then the limited outputs are ``Lz @ z``, the rates ``Dz @ z``: ``rates`` gives the driver
+(``engine/driver.py``) what the scalar program's ``evald`` gives, in two matrix products.
 
-The matrices know nothing of limits, so this path runs only while nothing is near one: at
-every RK stage every amplifier lies within its reference (and lamp threshold) and every
-integrator strictly within its swing. At the first stage where that fails (or a value is not
-finite), the segment hands over, at the start of that record interval, to the scalar program
-(``FastProgram``), which limits, lamps, clamps and reports exactly as the reference does. Within
-limits the two paths agree to rounding (matrix products sum in another order).
+The matrices know nothing of limits, so an evaluation holds only while nothing is near one:
+every amplifier lies within its reference (and lamp threshold) and every integrator strictly
+within its swing. Where that fails (or a value is not finite) ``rates`` says so (None) and the
+scalar program (``FastProgram``) evaluates that stage, limiting exactly as the reference does.
+Within limits the two agree to rounding (matrix products sum in another order).
 
 ``VectorPath.build(fast)`` returns None (with ``why``) when a patch does not qualify: a
 stateful component whose rates are not affine (a realistic servo), or an algebraic loop with a
@@ -33,7 +33,6 @@ import numpy as np
 
 from .. import defaults
 from .codegen import declares_affine, lit
-from .compiled import _lstep
 
 _P = re.compile(r"\bp(\d+)\b")
 
@@ -284,6 +283,8 @@ class VectorPath:
         # a large patch couples each signal to few others: sparse products for large matrices
         # (scipy's product costs some microseconds more per call, so not for small ones)
         self.M, self.Srec = _sparse_if_large(self.M), _sparse_if_large(self.Srec)
+        self._z = np.zeros(self.nz)
+        self._z[0] = 1.0
         self.levels = [(fn, None if rows is None else _sparse_if_large(rows), sl)
                        for fn, rows, sl in self.levels]
         return self
@@ -317,119 +318,22 @@ class VectorPath:
             z[zi] = fn(t, (rows @ z).tolist() if rows is not None else (), P)
         return self.M @ z
 
-    def segment(self, t0, grid, m, x, P, LS, rec, hold):
-        """RK4 over the record grid (m steps per interval) while everything stays within its
-        limits. -> (t, x, k): the grid points done; k < len(grid) means: hand over at t."""
-        x = np.array(x, dtype=float)
-        z = np.zeros(self.nz)
-        z[0] = 1.0
-        scale = self.scale
-        PK = np.array(LS[0], dtype=float) / scale
-        thr, lo, hi, wx = self.thr, self.x_lo, self.x_hi, self.watch_x
-        nst = self.ns
-        mask = self.hold_mask if hold else None
-        ev = self._eval
-        nlk, nl_thr, nl_mask, thr_lamp = self.nlk, self.nl_thr, self.nl_mask, self.thr_lamp
-        lamps = len(nlk) > 0
-        FI = np.array(LS[1], dtype=float)[nlk]
-        OV = np.array(LS[2], dtype=float)[nlk]
-        PV = np.array(LS[3], dtype=float)[nlk]
-        last = [None]
-
-        def rates(tt, xx, peak=True):
-            """The rates at (tt, xx); lamps of the evaluation. A step point's peaks count
-            when the next step starts from it (as the scalar program's RK stage 1 lamps)."""
-            r = ev(tt, xx, z, P)
-            d = r[:nst] if mask is None else r[:nst] * mask
-            a = np.abs(r[nst:])  # in units of each output's threshold
-            if peak:
-                np.maximum(PK, a, out=PK)
-            last[0] = a
-            if a.max() <= 1.0:  # False for NaN too
-                return d, True
-            over = ~(a <= 1.0)
-            if (over & ~nl_mask).any() or np.isnan(a[nlk]).any():
-                return d, False  # a linear amplifier near its limit, or NaN: hand over
-            for i in np.flatnonzero(over[nlk]):
-                if FI[i] != FI[i]:
-                    FI[i] = tt
-            return d, True
-
-        def step_lamps(ta, tb):
-            """runner._Lamps.step for the limiting nonlinear outputs."""
-            an = last[0][nlk] * nl_thr  # volts
-            on = (an > nl_thr) | (PV > nl_thr)
-            if on.any():
-                for i in np.flatnonzero(on):
-                    OV[i], FI[i] = _lstep(float(an[i]), float(PV[i]), float(nl_thr[i]), ta, tb,
-                                          float(OV[i]), float(FI[i]))
-            PV[:] = an
-
-        if len(wx):
-            def inside(xx):
-                v = xx[wx]
-                return bool(((v > lo) & (v < hi)).all())
-        else:
-            def inside(xx):
-                return True
-
-        t = t0
-        k1, ok = rates(t, x, peak=False)
-        done = 0
-        if ok and inside(x):
-            tp = t0
-            for tg in grid:
-                hs = (tg - tp) / m
-                hh, h6 = hs / 2, hs / 6
-                xs, ts, good = x, t, True
-                saved = (PK.copy(), FI.copy(), OV.copy(), PV.copy())
-                for _ in range(m):
-                    np.maximum(PK, last[0], out=PK)
-                    x2 = x + hh * k1
-                    if not inside(x2):
-                        good = False
-                        break
-                    k2, ok = rates(t + hh, x2)
-                    x3 = x + hh * k2
-                    if not (ok and inside(x3)):
-                        good = False
-                        break
-                    k3, ok = rates(t + hh, x3)
-                    x4 = x + hs * k3
-                    if not (ok and inside(x4)):
-                        good = False
-                        break
-                    k4, ok = rates(t + hs, x4)
-                    if not ok:
-                        good = False
-                        break
-                    xn = x + h6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                    t1 = t + hs
-                    k1, ok = rates(t1, xn, peak=False)
-                    if lamps:
-                        step_lamps(t, t1)
-                    t, x = t1, xn
-                    if not (ok and inside(x)):
-                        good = False
-                        break
-                if not good:
-                    # the scalar program does this interval again, from its start
-                    # (beyond a limit the scalar program clips, so what was seen after it
-                    # here does not count, not even the peaks)
-                    x, t = xs, ts
-                    PK[:], FI[:], OV[:], PV[:] = saved
-                    break
-                t = tg
-                rec.append((t,) + tuple((self.Srec @ z).tolist()))
-                tp = tg
-                done += 1
-        # lamps: peaks seen, the NL lamps, the step-point |raw| the scalar program goes on from
-        if done < len(grid):
-            rates(t, x, peak=False)  # the point the scalar program starts from
-        LS[0][:] = np.maximum(PK * scale, np.asarray(LS[0], dtype=float)).tolist()
-        a = last[0]
-        if lamps:
-            for i, k in enumerate(nlk):
-                LS[1][k], LS[2][k] = float(FI[i]), float(OV[i])
-        LS[3][:] = (a * scale).tolist()
-        return t, x.tolist(), done
+    def rates(self, t, x, P):
+        """(raw limited outputs, rates) at (t, x) in matrix form, or None where the matrix
+        form does not hold: a linear amplifier beyond its threshold, an integrator at its
+        swing, a value not finite (the scalar program evaluates there)."""
+        z = self._z
+        r = self._eval(t, x, z, P)
+        a = r[self.ns:]
+        if len(a):
+            over = ~(np.abs(a) <= 1.0)
+            if over.any() and ((over & ~self.nl_mask).any() or not np.all(np.isfinite(a))):
+                return None
+        if len(self.watch_x):
+            v = x[self.watch_x]
+            if not ((v > self.x_lo) & (v < self.x_hi)).all():
+                return None
+        d = r[:self.ns]
+        if not np.all(np.isfinite(d)):
+            return None
+        return a * self.scale, d

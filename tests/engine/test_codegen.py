@@ -192,7 +192,8 @@ def test_generated_source_and_api():
     p = short(ROOT / "patches/examples/oscillator.yaml", 1.0)
     fp = analogsim.compile(p, fast=True)
     assert isinstance(fp, FastProgram)
-    assert "def seg_rk4_0" in fp.source
+    # the generated program evaluates only: the run loop is the driver's (engine/driver.py)
+    assert "def evald" in fp.source and "for " not in fp.source and "while " not in fp.source
     a = analogsim.run(short(ROOT / "patches/examples/oscillator.yaml", 1.0))
     b = analogsim.run(short(ROOT / "patches/examples/oscillator.yaml", 1.0), fast=False)
     assert_same(b, a)

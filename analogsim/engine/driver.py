@@ -1,0 +1,660 @@
+"""The one driver: RESET, OPERATE, HOLD, rep-op, steps, record grid, events, lamps, results.
+
+Every execution path of the engine (the reference ``runner.Program``, the generated scalar
+program ``compiled.FastProgram``, its matrix form ``vector.VectorPath`` and the batch program
+``batch.BatchProgram``) is a *backend*: it only evaluates the patched circuit at a given time
+and state. This module owns everything else, once:
+
+* the integration methods, as Butcher tableaux held as data (:data:`RK4`, :data:`DP54`);
+* step control: fixed steps (an integer number per record interval) or adaptive steps
+  (Dormand-Prince 5(4) error estimate) landing on the record grid;
+* events: each comparator's relay is a discrete state of the program (its state variable
+  holds +1 or -1 and has no derivative). After every accepted step the relays' switching
+  functions are checked; a sign change against the relay's position is located in time
+  (regula falsi with the Illinois modification, bracketed, to ``defaults.EVENT_TIME_TOL``)
+  by re-taking the step from its start to trial lengths, the state is advanced to the
+  instant and the relay thrown there; the step then restarts from the event. A rejected
+  adaptive trial step or a loop iterate never moves a relay, so a hysteresis made by positive
+  feedback is exact. A relay whose switching function is exactly zero keeps its position;
+  a relay thrown back within ``defaults.RELAY_CHATTER_TIME`` of its last throw is chattering
+  (a sliding mode: dry friction at rest, a comparator held on its switching point): it is held
+  in the sliding mode, its position the duty-cycle average that keeps the switching function
+  on zero (see :meth:`Driver._slide`), until that average leaves [-1, 1];
+* ``hold_on``: the comparator's relay thrown to +1 at a located event puts the machine in HOLD;
+* overload lamps (:class:`Lamps`, optionally with a trailing batch axis), records, results.
+
+Backend protocol (x: states, shape (n,) or (n, N) with a batch axis):
+
+``nstate``, ``program`` (the compiled ``Program``: blocks, slots, patch), ``v_ref``,
+``reset(t, x) -> x``, ``rates(t, x) -> (raw, dx)`` (the raw values of the limited outputs in
+lamp order and the unclamped state derivatives), ``signals(t, x) -> s`` (every slot, limited),
+``auto_step() -> h``, ``nan_error(t, x)`` (raises, naming the first component).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import defaults
+from ..errors import RunError
+from .result import Overload, Printout, Result
+
+
+# =============================================================================================
+# integration methods as data
+# =============================================================================================
+@dataclass(frozen=True)
+class Tableau:
+    """An explicit Runge-Kutta method: nodes c, coefficients a (lower triangle), weights b and,
+    for an embedded pair, the error weights e (b minus the lower order's weights)."""
+
+    name: str
+    c: tuple
+    a: tuple
+    b: tuple
+    e: tuple | None = None
+    order: int = 4
+
+
+RK4 = Tableau("rk4", (0.0, 0.5, 0.5, 1.0), ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
+              (1 / 6, 1 / 3, 1 / 3, 1 / 6))
+
+DP54 = Tableau(
+    "adaptive", (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0),
+    ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
+     (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+     (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+     (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)),
+    (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0),
+    (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40), order=5)
+
+METHODS = {"rk4": RK4, "adaptive": DP54}
+
+
+def integration_method(patch, method=None):
+    """The run's integration method: the caller's, else the patch's, else RK4 (checked)."""
+    method = method or getattr(patch.run, "method", None) or "rk4"
+    if method not in METHODS:
+        raise RunError(f"unknown integration method {method!r} (rk4 or adaptive)",
+                       file=patch.file, field="run.method")
+    return method
+
+
+def mode_segments(run):
+    """The run's OPERATE and HOLD segments, in order: (hold, machine seconds). IC/RESET are
+    the cycle start; an OPERATE without a time runs ``run.duration``, a HOLD without one is a
+    single record."""
+    out = []
+    for m in getattr(run, "modes", None) or ["IC", "OPERATE", "HOLD"]:
+        if isinstance(m, dict):
+            (mode, dur), = m.items()
+            mode, dur = str(mode).upper(), float(dur)
+        else:
+            mode, dur = str(m).upper(), None
+        if mode in ("IC", "RESET"):
+            continue
+        hold = mode == "HOLD"
+        if dur is None:
+            dur = float(run.duration) if not hold else 0.0
+        out.append((hold, dur))
+    return out
+
+
+def printouts(patch, result):
+    """The typewriter read-outs the patch asks for, from a finished Result."""
+    spec = (getattr(patch, "recorders", None) or {}).get("printout")
+    if not spec:
+        return []
+    refs = [result.ref(s) for s in spec.get("signals", [])]
+    out = []
+    for at in spec.get("at", ["end"]):
+        if at == "end":
+            tm = float(result.t[-1])
+            vals = [(r, float(result.signals[r][-1])) for r in refs]
+        else:
+            tm = float(at)
+            vals = [(r, float(np.interp(tm, result.t, result.signals[r]))) for r in refs]
+        out.append(Printout(tm, vals))
+    return out
+
+
+# =============================================================================================
+# overload lamps (one record; optional trailing batch axis)
+# =============================================================================================
+class Lamps:
+    """Overload lamps and the scaling indicator (peak |V|) of every limited signal.
+
+    ``stage`` sees every evaluation (each RK stage): peaks, and a lamp lit at t when a limit
+    is exceeded. ``step`` at step points: the time over the limit, the first crossing
+    interpolated within the step. ``state_push``: an integrator capacitor held at the
+    amplifier swing while its input pushes on. With ``N`` every array has a trailing axis of
+    N cases and times may be arrays of N."""
+
+    def __init__(self, program, N=None):
+        slots, limit, self.owner = [], [], []
+        for b in program.blocks:
+            for port, slot, lim in zip(b.comp.outputs, b.out_slots, b.limits):
+                if np.isfinite(lim):
+                    slots.append(slot)
+                    limit.append(lim * defaults.OVERLOAD_FRACTION)
+                    self.owner.append((b.name, port))
+        self.slots = np.array(slots, dtype=np.intp)
+        sidx, self.state_owner, slo, shi = [], [], [], []
+        for b in program.blocks:
+            outs = tuple(getattr(b.comp, "state_outputs", ()) or ())
+            for j, (lo, hi) in enumerate(getattr(b.comp, "state_limits", ()) or ()):
+                sidx.append(b.x0 + j)
+                self.state_owner.append((b.name, outs[j] if j < len(outs)
+                                         else b.comp.default_output))
+                slo.append(lo)
+                shi.append(hi)
+        self.state_idx = np.array(sidx, dtype=np.intp)
+        col = (lambda a: np.array(a, dtype=float)) if N is None else \
+            (lambda a: np.array(a, dtype=float).reshape(-1, 1))
+        self.limit, self.state_lo, self.state_hi = col(limit), col(slo), col(shi)
+        tail = () if N is None else (N,)
+        n, m = len(self.slots), len(self.state_idx)
+        self.peak = np.zeros((n,) + tail)
+        self.first = np.full((n,) + tail, np.nan)
+        self.time_over = np.zeros((n,) + tail)
+        self.s_first = np.full((m,) + tail, np.nan)
+        self.s_over = np.zeros((m,) + tail)
+        self.prev = None
+        self.N = N
+
+    def stage(self, t, raw):
+        if not len(self.slots):
+            return
+        a = np.abs(raw)
+        np.maximum(self.peak, a, out=self.peak)
+        over = a > self.limit
+        if over.any():
+            self.first = np.where(over & np.isnan(self.first), t, self.first)
+
+    def step(self, t0, t1, raw):
+        if not len(self.slots):
+            return
+        a = np.abs(raw)
+        b = self.prev
+        self.prev = a
+        if b is None:
+            return
+        over0, over1 = b > self.limit, a > self.limit
+        if not (over0.any() or over1.any()):
+            return
+        h = t1 - t0
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            up = ~over0 & over1
+            down = over0 & ~over1
+            fu = np.clip((self.limit - b) / np.maximum(a - b, 1e-300), 0.0, 1.0)
+            fd = np.clip((b - self.limit) / np.maximum(b - a, 1e-300), 0.0, 1.0)
+        tc = t0 + fu * h
+        self.time_over += np.where(over0 & over1, h, 0.0) + np.where(up, t1 - tc, 0.0) + \
+            np.where(down, fd * h, 0.0)
+        self.first = np.where(up & (np.isnan(self.first) | (self.first > tc)), tc, self.first)
+
+    def state_push(self, t, x, dx, h):
+        if not len(self.state_idx):
+            return
+        xi, di = x[self.state_idx], dx[self.state_idx]
+        pushing = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+        if pushing.any():
+            self.s_first = np.where(pushing & np.isnan(self.s_first), t, self.s_first)
+            self.s_over = self.s_over + np.where(pushing, h, 0.0)
+
+    def clamp_state(self, x):
+        if len(self.state_idx):
+            x[self.state_idx] = np.clip(x[self.state_idx], self.state_lo, self.state_hi)
+        return x
+
+    def clamp_deriv(self, x, dx):
+        idx = self.state_idx
+        if len(idx):
+            xi, di = x[idx], dx[idx]
+            stop = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+            if stop.any():
+                dx[idx] = np.where(stop, 0.0, di)
+        return dx
+
+    def report(self, c=None):
+        """The lit lamps (of batch case c), sorted by first time."""
+        pick = (lambda a: a) if c is None else (lambda a: a[:, c])
+        first, over, peak = pick(self.first), pick(self.time_over), pick(self.peak)
+        sf, so = pick(self.s_first), pick(self.s_over)
+        hi = self.state_hi.reshape(-1)
+        out = {}
+        for i, (name, port) in enumerate(self.owner):
+            if not np.isnan(first[i]):
+                out[(name, port)] = Overload(name, port, float(first[i]), float(over[i]),
+                                             float(peak[i]))
+        for i, (name, port) in enumerate(self.state_owner):
+            if not np.isnan(sf[i]):
+                prev = out.get((name, port))
+                f, o = float(sf[i]), float(so[i])
+                if prev is not None:
+                    f, o = min(f, prev.first_time), max(o, prev.time_over)
+                out[(name, port)] = Overload(name, port, f, o, float(hi[i]))
+        return sorted(out.values(), key=lambda o: (o.first_time, o.component))
+
+    def peaks(self, c=None):
+        peak = self.peak if c is None else self.peak[:, c]
+        return {f"{n}.{p}": float(v) for (n, p), v in zip(self.owner, peak)}
+
+
+# =============================================================================================
+# the driver
+# =============================================================================================
+class Driver:
+    """Runs a backend through the patch's run section; see the module notes."""
+
+    def __init__(self, backend):
+        self.be = backend
+        prog = backend.program
+        self.program = prog
+        self.patch = prog.patch
+        self.N = getattr(backend, "N", None)
+        self.mode_mask = np.zeros(prog.nstate, dtype=bool)
+        self.relays = []  # (block, global state indices of its relays)
+        for b in prog.blocks:
+            if b.nx and b.comp.mode_controlled:
+                self.mode_mask[b.xs] = True
+            rs = tuple(getattr(b.comp, "relay_states", ()) or ())
+            if rs:
+                self.relays.append((b, np.array([b.x0 + j for j in rs], dtype=np.intp)))
+        self.relay_idx = np.concatenate([r for _, r in self.relays]) if self.relays else \
+            np.zeros(0, dtype=np.intp)
+        hold_on = getattr(self.patch.run, "hold_on", None)
+        self.hold_relay = None
+        if hold_on:
+            for b, idx in self.relays:
+                if b.name == hold_on:
+                    self.hold_relay = int(idx[0])
+        self.hold_on = hold_on
+        if self.relays and self.N is not None:
+            raise RunError("a batch cannot locate comparator events case by case; run the "
+                           "cases one by one")
+
+    # -- evaluation ------------------------------------------------------------------------
+    def _f(self, t, x, hold, lamps, quiet=False):
+        """One stage: the clamped rates at (t, x); the lamps see the evaluation."""
+        raw, dx = self.be.rates(t, x)
+        if hold:
+            dx = np.where(self.mode_mask if self.N is None else self.mode_mask[:, None],
+                          0.0, dx)
+        if not quiet:
+            lamps.stage(t, raw)
+        return raw, dx
+
+    def _step(self, tab, t, x, h, hold, lamps, k0=None, quiet=False):
+        """One step of the tableau from (t, x) with step h -> (x_new, err or None, d0).
+        ``k0``: (raw, rates) at (t, x) when known (they are not evaluated again)."""
+        ks = []
+        d0 = None
+        for i, ci in enumerate(tab.c):
+            if i == 0:
+                xi = x
+                if k0 is None:
+                    _, d = self._f(t, x, hold, lamps, quiet)
+                else:
+                    raw0, d = k0
+                    if not quiet:
+                        lamps.stage(t, raw0)
+                d0 = d
+                if not quiet:
+                    lamps.state_push(t, x, d, h)
+            else:
+                xi = x.copy()
+                for a, k in zip(tab.a[i], ks):
+                    if a:
+                        xi += (h * a) * k
+                lamps.clamp_state(xi)
+                _, d = self._f(t + ci * h, xi, hold, lamps, quiet)
+            ks.append(lamps.clamp_deriv(xi, d.copy()))
+        xn = x.copy()
+        for bw, k in zip(tab.b, ks):
+            if bw:
+                xn += (h * bw) * k
+        lamps.clamp_state(xn)
+        err = None
+        if tab.e is not None:
+            err = sum((h * e) * k for e, k in zip(tab.e, ks) if e)
+        return xn, err, d0
+
+    # -- events ----------------------------------------------------------------------------
+    def _switching(self, t, x, s):
+        """Each relay's switching function at (t, x), given the signals s there."""
+        out = [np.atleast_1d(np.asarray(b.comp.switching(t, s[b.in_slots], x[b.xs]),
+                                        dtype=float)) for b, _ in self.relays]
+        return np.concatenate(out)
+
+    def _pending(self, t, x, s):
+        """Signed distance of each relay from switching: > 0 where its position disagrees
+        with its switching function (a throw is due), else <= 0; sliding relays never."""
+        g = self._switching(t, x, s)
+        q = x[self.relay_idx]
+        d = np.where(q > 0, -g, g)
+        d[self.sliding] = -1.0
+        return d
+
+    def _locate(self, tab, t0, x0, h, hold, lamps, k0, dend):
+        """The instant within (t0, t0 + h] where a relay's throw first falls due ->
+        (theta h, index of the relay). Regula falsi (Illinois) on the largest pending
+        distance, bracketed, to EVENT_TIME_TOL."""
+        def dist(th):
+            xs, _, _ = self._step(tab, t0, x0, th, hold, lamps, k0, quiet=True)
+            s = self.be.signals(t0 + th, xs)
+            return self._pending(t0 + th, xs, s)
+        lo, hi = 0.0, h
+        dlo = self._pending(t0, x0, self.be.signals(t0, x0))
+        dhi = dend
+        j = int(np.argmax(dhi))
+        flo, fhi = float(dlo[j]), float(dhi[j])
+        side = 0
+        tol = defaults.EVENT_TIME_TOL * max(1.0, abs(t0))
+        for _ in range(100):
+            if hi - lo <= tol:
+                break
+            if fhi > flo and flo <= 0.0:
+                mid = lo + (hi - lo) * (-flo) / (fhi - flo)
+                mid = min(max(mid, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
+            else:
+                mid = 0.5 * (lo + hi)
+            dm = dist(mid)
+            if dm.max() > 0.0:
+                hi, dhi = mid, dm
+                j = int(np.argmax(dm))
+                fhi = float(dm[j])
+                flo = float(dlo[j])
+                if side == 1:
+                    flo *= 0.5
+                side = 1
+            else:
+                lo, dlo = mid, dm
+                flo = float(dm[j])
+                if side == -1:
+                    fhi *= 0.5
+                side = -1
+        return hi, dhi
+
+    def _throw(self, t, x, s, due):
+        """Throw the relays whose throws are due at (t, x); note chattering ones."""
+        changed = False
+        for k in np.flatnonzero(due):
+            j = self.relay_idx[k]
+            if t - self.last_throw[k] < defaults.RELAY_CHATTER_TIME:
+                self.sliding[k] = True
+            x[j] = -1.0 if x[j] > 0 else 1.0
+            self.last_throw[k] = t
+            changed = True
+        if self.sliding.any():
+            self._slide(t, x)
+        return changed
+
+    def _slide(self, t, x):
+        """A chattering relay held in its sliding mode: its position q in [-1, 1] (the output
+        a + (b - a)(1 - q)/2, the duty-cycle average of a relay chattering fast) is set so that
+        its switching function g stays on zero: dg/dt + g / tau = 0, dg/dt taken along the
+        circuit's flow at q = +1 and q = -1 (g is affine in q when the circuit is). When the
+        average leaves [-1, 1] the relay leaves the sliding mode at that end."""
+        be = self.be
+        for k in np.flatnonzero(self.sliding):
+            j = self.relay_idx[k]
+            dt = defaults.RELAY_SLIDE_PROBE
+            gd = []
+            for q in (1.0, -1.0):
+                xq = x.copy()
+                xq[j] = q
+                _, d = be.rates(t, xq)
+                g0 = self._switching(t, xq, be.signals(t, xq))[k]
+                g1 = self._switching(t + dt, xq + dt * d, be.signals(t + dt, xq + dt * d))[k]
+                gd.append(((g1 - g0) / dt, g0))
+            (gp, g0p), (gm, g0m) = gd
+            g = 0.5 * (g0p + g0m)
+            target = -g / defaults.RELAY_SLIDE_TAU
+            if gp == gm:
+                q = 1.0 if g >= 0 else -1.0
+            else:
+                q = 1.0 - 2.0 * (target - gp) / (gm - gp)
+            if q >= 1.0 or q <= -1.0 or not math.isfinite(q):
+                self.sliding[k] = False
+                q = 1.0 if (q >= 1.0 or not math.isfinite(q)) else -1.0
+            x[j] = q
+
+    # -- one mode segment ------------------------------------------------------------------
+    def segment(self, t0, x, duration, hold, lamps, rec, method, h):
+        """Integrate one mode segment from t0 for ``duration`` and record on its grid.
+        -> (t, x, stopped): stopped when the hold_on relay put the machine in HOLD."""
+        run = self.patch.run
+        interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
+        n_rec = max(1, int(round(duration / interval)))
+        grid = t0 + duration * np.arange(1, n_rec + 1) / n_rec
+        tab = METHODS[method]
+        adaptive = tab.e is not None
+        if adaptive:
+            rtol = float(getattr(run, "rtol", None) or defaults.ADAPTIVE_RTOL)
+            atol = float(getattr(run, "atol", None) or defaults.ADAPTIVE_ATOL)
+            hh = min(h, interval)
+            steps = 0
+        t = t0
+        k0 = self._f(t, x, hold, lamps, quiet=True)
+        tp = t0
+        for tg in grid:
+            if adaptive:
+                m = None
+            else:
+                m = max(1, int(math.ceil(interval / h - 1e-9)))
+                hs = (tg - tp) / m
+            i = 0
+            while True:
+                if adaptive:
+                    if not t < tg - 1e-12 * max(1.0, abs(tg)):
+                        break
+                    hs = min(hh, tg - t)
+                    xn, err, d0 = self._step(tab, t, x, hs, hold, lamps, None)
+                    scale = atol + rtol * np.maximum(np.abs(x), np.abs(xn))
+                    e = float(np.sqrt(np.mean((err / scale) ** 2))) if len(x) else 0.0
+                    steps += 1
+                    if steps > defaults.ADAPTIVE_MAX_STEPS:
+                        raise RunError("adaptive run took too many steps; try method: rk4")
+                    fac = 0.9 * (1.0 / max(e, 1e-10)) ** 0.2
+                    hh = min(interval, hs * min(5.0, max(0.2, fac)))
+                    if not (e <= 1.0 or hs <= 1e-12):
+                        continue
+                    k0 = None
+                else:
+                    if i >= m:
+                        break
+                    xn, _, _ = self._step(tab, t, x, hs, hold, lamps, k0)
+                    hs_used = hs
+                if adaptive:
+                    hs_used = hs
+                t1 = t + hs_used
+                k1 = self._f(t1, xn, hold, lamps, quiet=True)
+                raw = k1[0]
+                if not (np.all(np.isfinite(xn)) and np.all(np.isfinite(raw))):
+                    self.be.nan_error(t1, xn)
+                if self.relays:
+                    s1 = self.be.signals(t1, xn)
+                    if not np.all(np.isfinite(s1)):
+                        self.be.nan_error(t1, xn)
+                    due = self._pending(t1, xn, s1)
+                    if due.max() > 0.0:
+                        th, due = self._locate(tab, t, x, hs_used, hold, lamps, k0, due)
+                        xe, _, _ = self._step(tab, t, x, th, hold, lamps, k0, quiet=True)
+                        te = t + th
+                        self._accept(t, te, xe, hold, lamps)
+                        stop = self.hold_relay is not None and not hold and \
+                            xe[self.hold_relay] < 0 and \
+                            due[list(self.relay_idx).index(self.hold_relay)] > 0
+                        self._throw(te, xe, self.be.signals(te, xe), due > 0)
+                        t, x = te, xe
+                        k0 = self._f(t, x, hold, lamps, quiet=True)
+                        if len(lamps.slots):
+                            lamps.prev = np.abs(k0[0])
+                        if stop:
+                            return t, x, True
+                        if not adaptive:  # the rest of the interval in whole steps
+                            m = i + 1 + max(1, int(math.ceil((tg - t) / h - 1e-9)))
+                            hs = (tg - t) / (m - i - 1)
+                        i += 1
+                        continue
+                    if self.sliding.any():
+                        self._slide(t1, xn)
+                        k1 = self._f(t1, xn, hold, lamps, quiet=True)
+                        raw = k1[0]
+                lamps.step(t, t1, raw)
+                t, x, k0 = t1, xn, k1
+                i += 1
+            t = tg
+            rec(t, x)
+            tp = tg
+        return t, x, False
+
+    def _accept(self, t0, t1, x1, hold, lamps):
+        raw, _ = self._f(t1, x1, hold, lamps, quiet=True)
+        if not np.all(np.isfinite(x1)):
+            self.be.nan_error(t1, x1)
+        lamps.step(t0, t1, raw)
+
+    # -- batch: fixed steps per case ---------------------------------------------------------
+    def batch_segment(self, t0, x, duration, hold, lamps, rec, h):
+        """RK4 over the record grid for N cases with their own steps h (N,): cases with fewer
+        steps per interval idle (h = 0) at the start of each interval."""
+        run = self.patch.run
+        interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
+        n_rec = max(1, int(round(duration / interval)))
+        grid = t0 + duration * np.arange(1, n_rec + 1) / n_rec
+        m = np.maximum(1, np.ceil(interval / h - 1e-9)).astype(int)
+        M = int(m.max())
+        uniform = bool(np.all(m == M))
+        t = t0
+        tp = t0
+        k0 = self._f(t, x, hold, lamps, quiet=True)
+        for tg in grid:
+            hs = (tg - tp) / m
+            for k in range(M):
+                hk = float(hs[0]) if uniform else np.where(k >= M - m, hs, 0.0)
+                xn, _, _ = self._step(RK4, t, x, hk, hold, lamps, k0)
+                t1 = t + hk
+                k1 = self._f(t1, xn, hold, lamps, quiet=True)
+                raw = k1[0]
+                if not (np.all(np.isfinite(xn)) and np.all(np.isfinite(raw))):
+                    self.be.nan_error(t1, xn)
+                lamps.step(t, t1, raw)
+                t, x, k0 = t1, xn, k1
+            t = tg
+            rec(t, x)
+            tp = tg
+        return t, x, False
+
+    # -- a whole run -------------------------------------------------------------------------
+    def run(self, method=None, step=None):
+        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result
+        (a list of Results with a batch axis)."""
+        patch = self.patch
+        run = patch.run
+        method = integration_method(patch, method)
+        if self.N is not None and method != "rk4":
+            raise RunError("a batch runs method rk4 only; run adaptive cases one by one")
+        h = (np.full(self.N, float(step)) if self.N is not None else float(step)) if step \
+            else self.be.auto_step()
+        lamps = self.new_lamps()
+        times, samples, cycles = [], [], []
+        stopped_by = None
+        cycles_n = int(getattr(run, "repop_cycles", 1) or 1)
+        t, x = 0.0, None
+        for cycle in range(cycles_n):
+            self.be.begin_cycle(cycle)
+            x = self.be.reset(t, x if cycle else None)
+            self._arm(x)
+
+            def rec(tt, xx, cycle=cycle):
+                times.append(tt)
+                samples.append(self.be.signals(tt, xx).copy())
+                cycles.append(cycle)
+
+            rec(t, x)
+            raw, _ = self._f(t, x, False, lamps, quiet=True)
+            lamps.stage(t, raw)
+            lamps.prev = None
+            lamps.step(t, t, raw)
+            stopped = False
+            for hold, dur in mode_segments(run):
+                if dur <= 0:
+                    if hold:
+                        rec(t, x)
+                    continue
+                if self.N is not None:
+                    t, x, stopped = self.batch_segment(t, x, dur, hold, lamps, rec, h)
+                else:
+                    t, x, stopped = self.segment(t, x, dur, hold, lamps, rec, method, h)
+                if stopped:
+                    stopped_by = self.hold_on
+                    rec(t, x)
+                    break
+        self.be.final_state = x
+        return self.results(times, samples, cycles, lamps, stopped_by)
+
+    def _arm(self, x):
+        n = len(self.relay_idx)
+        self.sliding = np.zeros(n, dtype=bool)
+        self.last_throw = np.full(n, -np.inf)
+
+    def new_lamps(self):
+        return Lamps(self.program, self.N)
+
+    def results(self, times, samples, cycles, lamps, stopped_by=None):
+        patch = self.patch
+        arr = np.array(samples)
+        tt = np.array(times, dtype=float)
+        names = self.program.slot_names
+        beta = float(getattr(patch, "beta", 1.0) or 1.0)
+        v_ref = self.be.v_ref
+        if self.N is None:
+            signals = {name: arr[:, i].copy() for i, name in enumerate(names) if i}
+            result = Result(t=tt, t_problem=tt / beta, signals=signals,
+                            overloads=lamps.report(), peaks=lamps.peaks(), patch=patch,
+                            cycle=np.array(cycles), stopped_by=stopped_by, v_ref=v_ref)
+            result.printouts = printouts(patch, result)
+            return result
+        out = []
+        for c, p in enumerate(self.be.patches):
+            signals = {name: arr[:, i, c].copy() for i, name in enumerate(names) if i}
+            r = Result(t=tt.copy(), t_problem=tt / float(getattr(p, "beta", 1.0) or 1.0),
+                       signals=signals, overloads=lamps.report(c), peaks=lamps.peaks(c),
+                       patch=p, cycle=np.array(cycles), stopped_by=None, v_ref=v_ref)
+            r.printouts = printouts(p, r)
+            out.append(r)
+        return out
+
+    # -- a run made period by period (the mooring commands) ----------------------------------
+    def start(self):
+        """RESET at t = 0 and its record: -> (x, lamps, rec) for :meth:`advance`. ``rec`` is a
+        list of rows (t, then every signal by slot: column i is slot i)."""
+        self.be.begin_cycle(0)
+        x = self.be.reset(0.0, None)
+        self._arm(x)
+        lamps = self.new_lamps()
+        rec = []
+        self._row(rec, 0.0, x)
+        raw, _ = self._f(0.0, x, False, lamps, quiet=True)
+        lamps.stage(0.0, raw)
+        lamps.step(0.0, 0.0, raw)
+        return x, lamps, rec
+
+    def _row(self, rec, t, x):
+        s = self.be.signals(t, x).copy()
+        s[0] = t
+        rec.append(s)
+
+    def advance(self, t, x, duration, lamps, rec, h):
+        """OPERATE from (t, x) for ``duration`` machine seconds, RK4 step h. -> (t, x)."""
+        t, x, _ = self.segment(t, x, duration, False, lamps,
+                               lambda tt, xx: self._row(rec, tt, xx), "rk4", h)
+        return t, x
+
+    def finish(self, lamps, rec):
+        arr = np.array(rec)
+        return self.results(arr[:, 0], arr, [0] * len(rec), lamps)
