@@ -413,11 +413,16 @@ class CodeGen:
         for b in prog.blocks:
             self.out_exprs[id(b)] = self._emit(b, "o")
         body, gdefs = [], []
+        bodyc = []  # the same, for states known to lie within their limits (a step's stages)
         env = dict(self.param_bounds_all())
+        envc = dict(env)
+        for j in self.limited_state:
+            envc[f"x{j}"] = (self.state_lo[j], self.state_hi[j])
         for gi, g in enumerate(prog.groups):
             if not g.loop:
                 b = g.blocks[0]
                 body += self._block_lines(b, env)
+                bodyc += self._block_lines(b, envc)
                 continue
             # an algebraic loop. Its unknowns are the member outputs that members read (the
             # reference iterates on every member output; the others follow from these, so the
@@ -472,9 +477,10 @@ class CodeGen:
             else:
                 line = [line]
             body += line
+            bodyc += line
             for s_, lim in zip(slots, limits):
-                env[f"s{s_}"] = (-lim, lim)
-        self.body = body
+                env[f"s{s_}"] = envc[f"s{s_}"] = (-lim, lim)
+        self.body, self.bodyc = body, bodyc
         self.gdefs = gdefs
         # derivatives and RESET values
         dlines, dexpr = [], ["0.0"] * self.nstate

@@ -23,8 +23,9 @@ from .. import defaults
 from ..errors import PatchError, RunError
 from .codegen import CodeGen
 from .compiler import compile_patch, loop_error, reset_error
-from .driver import Driver
+from .driver import METHODS, Driver, lamp_step
 from .runner import Program
+from .stepgen import kernel_source
 
 _TOL = defaults.LOOP_TOL
 
@@ -269,7 +270,8 @@ class _LazyNamespace(dict):
 
 
 def _namespace(gen, loops):
-    ns = {"_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan,
+    ns = {"abs": abs, "min": min, "max": max,  # builtins found at once (no __missing__)
+          "_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan, "_lstep": lamp_step,
           "_finite": _finite, "_interp": _interp, "_fbo": _fbo, "_fbd": _fbd, "_fbr": _fbr,
           "_factor": _factor, "_lsolve": _lsolve, "_lsq2": _lsq2,
           "_N": gen.N}
@@ -277,6 +279,40 @@ def _namespace(gen, loops):
     ns.update(gen.fallback)
     ns.update(loops)
     return ns
+
+
+class _Kernel:
+    """The driver's step and step-point functions for the generated scalar program (the
+    functions ``stepgen`` writes out): the same signatures as ``Driver._step``/``_post``."""
+
+    def __init__(self, fast, gen):
+        self.fast = fast
+        ns = fast.ns
+        self.steps = {(tab.name, h): ns[f"kstep_{tab.name}_{h}"]
+                      for tab in METHODS.values() for h in (0, 1)}
+        self.posts = {h: ns[f"kpost_{h}"] for h in (0, 1)}
+        self.fused = {(tab.name, h): ns[f"kfused_{tab.name}_{h}"]
+                      for tab in METHODS.values() if tab.e is None for h in (0, 1)}
+        n, m = len(gen.lim), len(gen.slim)
+        self.scratch = [[0.0] * n, [math.nan] * n, [0.0] * n, [0.0] * n, [math.nan] * m,
+                        [0.0] * m]
+
+    def bind(self, tab, hold):
+        """(step, post, fused) for one segment of method ``tab`` in mode ``hold``: the first two
+        with the signatures of ``Driver._step`` and ``Driver._post``; ``fused(L, t, h, x, k)``
+        -> (x_new, k_new, signals, finite), a fixed step and its step point (stepgen)."""
+        fn, pf = self.steps[tab.name, int(hold)], self.posts[int(hold)]
+        ff = self.fused.get((tab.name, int(hold)))
+        P, scratch = self.fast.P, self.scratch
+
+        def step(tab, t, x, h, hold, k0, L):
+            return fn(t, h, x, k0[1], k0[0], P, scratch if L is None else L)
+
+        def post(t0, t1, x, hold, L):
+            s, raw, d, ok = pf(t0, t1, x, P, scratch if L is None else L, L is not None)
+            return (raw, d), s, ok
+
+        return step, post, None if ff is None else functools.partial(ff, P)
 
 
 class FastProgram:
@@ -313,10 +349,12 @@ class FastProgram:
                      for gi, g, slots, limits, linear, nvar in gen.loops}
             for gi, n in gen.torn.items():
                 loops[f"_L{gi}"].zt = (0.0,) * n
-            ns = _LazyNamespace(_namespace(gen, loops), gen.source,
+            ns = _LazyNamespace(_namespace(gen, loops),
+                                gen.source + kernel_source(gen, METHODS.values()),
                                 f"<analogsim compiled {self.patch.file}>")
             self.ns, self.gen, self._key = ns, gen, key
             self.loops = list(loops.values())
+            self._kern = _Kernel(self, gen)
         self.P = list(gen.param_values)
 
     @property
@@ -371,7 +409,11 @@ class FastProgram:
         self._build()
         for lp in self.loops:
             lp.clear()
-        self._vec = self.vector() if not self._driver().relays else None
+        self._vec = self.vector()
+
+    def kernel(self):
+        """The generated scalar steps (stepgen), unless the matrix form evaluates."""
+        return self._kern if self._vec is None else None
 
     def _driver(self):
         if getattr(self, "_drv", None) is None:

@@ -123,6 +123,23 @@ def printouts(patch, result):
 # =============================================================================================
 # overload lamps (one record; optional trailing batch axis)
 # =============================================================================================
+def lamp_step(a, b, lim, t0, t1, over, first):
+    """One limited output's lamp over a step t0..t1 (|raw| b before, a after): the time over
+    the limit, the first crossing interpolated within the step. -> (over, first)."""
+    h = t1 - t0
+    o0, o1 = b > lim, a > lim
+    if o0 and o1:
+        over += h
+    elif o1:
+        tc = t0 + min(max((lim - b) / max(a - b, 1e-300), 0.0), 1.0) * h
+        over += t1 - tc
+        if first != first or first > tc:
+            first = tc
+    elif o0:
+        over += min(max((b - lim) / max(b - a, 1e-300), 0.0), 1.0) * h
+    return over, first
+
+
 class Lamps:
     """Overload lamps and the scaling indicator (peak |V|) of every limited signal.
 
@@ -181,19 +198,16 @@ class Lamps:
         self.prev = a
         if b is None:
             return
-        over0, over1 = b > self.limit, a > self.limit
-        if not (over0.any() or over1.any()):
+        near = (b > self.limit) | (a > self.limit)
+        if not near.any():
             return
-        h = t1 - t0
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            up = ~over0 & over1
-            down = over0 & ~over1
-            fu = np.clip((self.limit - b) / np.maximum(a - b, 1e-300), 0.0, 1.0)
-            fd = np.clip((b - self.limit) / np.maximum(b - a, 1e-300), 0.0, 1.0)
-        tc = t0 + fu * h
-        self.time_over += np.where(over0 & over1, h, 0.0) + np.where(up, t1 - tc, 0.0) + \
-            np.where(down, fd * h, 0.0)
-        self.first = np.where(up & (np.isnan(self.first) | (self.first > tc)), tc, self.first)
+        lim = np.broadcast_to(self.limit, a.shape)
+        t0s = np.broadcast_to(t0, a.shape)
+        t1s = np.broadcast_to(t1, a.shape)
+        for i in zip(*np.nonzero(near)):
+            self.time_over[i], self.first[i] = lamp_step(
+                float(a[i]), float(b[i]), float(lim[i]), float(t0s[i]), float(t1s[i]),
+                float(self.time_over[i]), float(self.first[i]))
 
     def state_push(self, t, x, dx, h):
         if not len(self.state_idx):
@@ -218,6 +232,23 @@ class Lamps:
                 dx[idx] = np.where(stop, 0.0, di)
         return dx
 
+    def arrays(self):
+        return [self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over]
+
+    def set_arrays(self, arrs):
+        (self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over) = arrs
+
+    def lists(self):
+        """The record as lists (the generated scalar step's form, stepgen)."""
+        prev = self.prev if self.prev is not None else np.zeros(len(self.slots))
+        return [a.tolist() for a in (self.peak, self.first, self.time_over, prev,
+                                     self.s_first, self.s_over)]
+
+    def absorb(self, L):
+        arrs = [np.array(v, dtype=float) for v in L]
+        arrs[3] = np.abs(arrs[3])  # the generated step keeps the previous raw's sign
+        self.set_arrays(arrs)
+
     def report(self, c=None):
         """The lit lamps (of batch case c), sorted by first time."""
         pick = (lambda a: a) if c is None else (lambda a: a[:, c])
@@ -241,6 +272,20 @@ class Lamps:
     def peaks(self, c=None):
         peak = self.peak if c is None else self.peak[:, c]
         return {f"{n}.{p}": float(v) for (n, p), v in zip(self.owner, peak)}
+
+
+def _snapshot(L):
+    if isinstance(L, Lamps):
+        return [a.copy() if a is not None else None for a in L.arrays()]
+    return [list(v) for v in L]
+
+
+def _restore(L, snap):
+    if isinstance(L, Lamps):
+        L.set_arrays(snap)
+    else:
+        for v, old in zip(L, snap):
+            v[:] = old
 
 
 # =============================================================================================
@@ -272,55 +317,68 @@ class Driver:
                 if b.name == hold_on:
                     self.hold_relay = int(idx[0])
         self.hold_on = hold_on
+        self.limits = Lamps(prog, self.N)  # the limits the steps clamp to
+        self.signals_free = bool(getattr(backend, "signals_free", False))
         if self.relays and self.N is not None:
             raise RunError("a batch cannot locate comparator events case by case; run the "
                            "cases one by one")
 
-    # -- evaluation ------------------------------------------------------------------------
-    def _f(self, t, x, hold, lamps, quiet=False):
-        """One stage: the clamped rates at (t, x); the lamps see the evaluation."""
+    # -- stepping (numpy; the generated scalar program writes the same step out: stepgen) --
+    def _f(self, t, x, hold, lamps=None):
+        """(raw limited outputs, rates) at (t, x), HOLD freezing the mode-controlled states;
+        the lamps see the evaluation when given."""
         raw, dx = self.be.rates(t, x)
         if hold:
             dx = np.where(self.mode_mask if self.N is None else self.mode_mask[:, None],
                           0.0, dx)
-        if not quiet:
+        if lamps is not None:
             lamps.stage(t, raw)
         return raw, dx
 
-    def _step(self, tab, t, x, h, hold, lamps, k0=None, quiet=False):
-        """One step of the tableau from (t, x) with step h -> (x_new, err or None, d0).
-        ``k0``: (raw, rates) at (t, x) when known (they are not evaluated again)."""
-        ks = []
-        d0 = None
-        for i, ci in enumerate(tab.c):
-            if i == 0:
-                xi = x
-                if k0 is None:
-                    _, d = self._f(t, x, hold, lamps, quiet)
-                else:
-                    raw0, d = k0
-                    if not quiet:
-                        lamps.stage(t, raw0)
-                d0 = d
-                if not quiet:
-                    lamps.state_push(t, x, d, h)
-            else:
-                xi = x.copy()
-                for a, k in zip(tab.a[i], ks):
-                    if a:
-                        xi += (h * a) * k
-                lamps.clamp_state(xi)
-                _, d = self._f(t + ci * h, xi, hold, lamps, quiet)
-            ks.append(lamps.clamp_deriv(xi, d.copy()))
+    def _step(self, tab, t, x, h, hold, k0, lamps):
+        """One step of the tableau from (t, x), step h, given k0 = (raw, rates) at (t, x).
+        -> (x_new, error estimate or None). ``lamps`` None: a trial (event location)."""
+        lim = self.limits
+        raw0, d0 = k0
+        if lamps is not None:
+            lamps.stage(t, raw0)
+            lamps.state_push(t, x, d0, h)
+        ks = [lim.clamp_deriv(x, d0.copy())]
+        for i in range(1, len(tab.c)):
+            xi = x.copy()
+            for a, k in zip(tab.a[i], ks):
+                if a:
+                    xi += (h * a) * k
+            lim.clamp_state(xi)
+            _, d = self._f(t + tab.c[i] * h, xi, hold, lamps)
+            ks.append(lim.clamp_deriv(xi, d.copy()))
         xn = x.copy()
         for bw, k in zip(tab.b, ks):
             if bw:
                 xn += (h * bw) * k
-        lamps.clamp_state(xn)
-        err = None
-        if tab.e is not None:
-            err = sum((h * e) * k for e, k in zip(tab.e, ks) if e)
-        return xn, err, d0
+        lim.clamp_state(xn)
+        err = None if tab.e is None else sum((h * e) * k for e, k in zip(tab.e, ks) if e)
+        return xn, err
+
+    def _post(self, t0, t1, x, hold, lamps):
+        """The step point t1: ((raw, rates) there, signals or None, all finite); the lamps'
+        step from t0 when lamps are given."""
+        k = self._f(t1, x, hold)
+        s = self.be.signals(t1, x) if self.signals_free else None
+        ok = bool(np.all(np.isfinite(x)) and np.all(np.isfinite(k[0])) and
+                  (s is None or np.all(np.isfinite(s))))
+        if lamps is not None:
+            lamps.step(t0, t1, k[0])
+        return k, s, ok
+
+    @staticmethod
+    def _error(x, xn, err, rtol, atol):
+        """The RMS of the error estimate in units of the tolerance."""
+        x, xn, err = np.asarray(x), np.asarray(xn), np.asarray(err)
+        if not len(x):
+            return 0.0
+        scale = atol + rtol * np.maximum(np.abs(x), np.abs(xn))
+        return float(np.sqrt(np.mean((err / scale) ** 2)))
 
     # -- events ----------------------------------------------------------------------------
     def _switching(self, t, x, s):
@@ -332,129 +390,151 @@ class Driver:
     def _pending(self, t, x, s):
         """Signed distance of each relay from switching: > 0 where its position disagrees
         with its switching function (a throw is due), else <= 0; sliding relays never."""
-        g = self._switching(t, x, s)
+        x = np.asarray(x, dtype=float)
+        g = self._switching(t, x, np.asarray(s, dtype=float))
         q = x[self.relay_idx]
         d = np.where(q > 0, -g, g)
         d[self.sliding] = -1.0
         return d
 
-    def _locate(self, tab, t0, x0, h, hold, lamps, k0, dend):
+    def _locate(self, tab, step, t0, x0, h, hold, k0, dend):
         """The instant within (t0, t0 + h] where a relay's throw first falls due ->
-        (theta h, index of the relay). Regula falsi (Illinois) on the largest pending
-        distance, bracketed, to EVENT_TIME_TOL."""
+        (theta h, pending distances there). Regula falsi (Illinois) on the largest pending
+        distance, bracketed, to EVENT_TIME_TOL; each trial re-takes the step from t0."""
         def dist(th):
-            xs, _, _ = self._step(tab, t0, x0, th, hold, lamps, k0, quiet=True)
-            s = self.be.signals(t0 + th, xs)
-            return self._pending(t0 + th, xs, s)
+            xs, _ = step(tab, t0, x0, th, hold, k0, None)
+            return self._pending(t0 + th, xs, self.be.signals(t0 + th, xs))
         lo, hi = 0.0, h
-        dlo = self._pending(t0, x0, self.be.signals(t0, x0))
-        dhi = dend
+        dlo, dhi = self._pending(t0, x0, self.be.signals(t0, x0)), dend
         j = int(np.argmax(dhi))
         flo, fhi = float(dlo[j]), float(dhi[j])
         side = 0
         tol = defaults.EVENT_TIME_TOL * max(1.0, abs(t0))
-        for _ in range(100):
-            if hi - lo <= tol:
-                break
+        while hi - lo > tol:
             if fhi > flo and flo <= 0.0:
                 mid = lo + (hi - lo) * (-flo) / (fhi - flo)
-                mid = min(max(mid, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
+                mid = min(max(mid, lo + 0.01 * (hi - lo)), hi - 0.01 * (hi - lo))
             else:
                 mid = 0.5 * (lo + hi)
             dm = dist(mid)
             if dm.max() > 0.0:
                 hi, dhi = mid, dm
                 j = int(np.argmax(dm))
-                fhi = float(dm[j])
-                flo = float(dlo[j])
-                if side == 1:
-                    flo *= 0.5
+                fhi, flo = float(dm[j]), float(dlo[j]) * (0.5 if side == 1 else 1.0)
                 side = 1
             else:
                 lo, dlo = mid, dm
                 flo = float(dm[j])
-                if side == -1:
-                    fhi *= 0.5
+                fhi *= 0.5 if side == -1 else 1.0
                 side = -1
         return hi, dhi
 
-    def _throw(self, t, x, s, due):
+    def _event(self, tab, step, post, L, t, x, h, hold, k0, due):
+        """A throw fell due within the step from t: step to its instant, throw the relays
+        due there. -> (t_event, x, (raw, rates) after the throw, stopped by hold_on)."""
+        th, due = self._locate(tab, step, t, x, h, hold, k0, due)
+        xe, _ = step(tab, t, x, th, hold, k0, L)
+        te = t + th
+        _, _, ok = post(t, te, xe, hold, L)
+        if not ok:
+            self.be.nan_error(te, xe)
+        xa = np.array(xe, dtype=float)
+        stop = False
+        if self.hold_relay is not None and not hold:
+            k = int(np.flatnonzero(self.relay_idx == self.hold_relay)[0])
+            stop = bool(due[k] > 0 and xa[self.hold_relay] < 0)
+        self._throw(te, xa, due > 0)
+        xe = self._conv(xa)
+        k0, _, _ = post(te, te, xe, hold, L)  # a lamp lit by the throw lights at te
+        return te, xe, k0, stop
+
+    def _throw(self, t, x, due):
         """Throw the relays whose throws are due at (t, x); note chattering ones."""
-        changed = False
         for k in np.flatnonzero(due):
             j = self.relay_idx[k]
             if t - self.last_throw[k] < defaults.RELAY_CHATTER_TIME:
                 self.sliding[k] = True
             x[j] = -1.0 if x[j] > 0 else 1.0
             self.last_throw[k] = t
-            changed = True
         if self.sliding.any():
             self._slide(t, x)
-        return changed
 
     def _slide(self, t, x):
         """A chattering relay held in its sliding mode: its position q in [-1, 1] (the output
-        a + (b - a)(1 - q)/2, the duty-cycle average of a relay chattering fast) is set so that
+        b + (a - b)(q + 1)/2, the duty-cycle average of a relay chattering fast) is set so that
         its switching function g stays on zero: dg/dt + g / tau = 0, dg/dt taken along the
         circuit's flow at q = +1 and q = -1 (g is affine in q when the circuit is). When the
         average leaves [-1, 1] the relay leaves the sliding mode at that end."""
         be = self.be
+        dt = defaults.RELAY_SLIDE_PROBE
         for k in np.flatnonzero(self.sliding):
             j = self.relay_idx[k]
-            dt = defaults.RELAY_SLIDE_PROBE
-            gd = []
+            rate, now = [], []
             for q in (1.0, -1.0):
                 xq = x.copy()
                 xq[j] = q
                 _, d = be.rates(t, xq)
+                x1 = xq + dt * d
                 g0 = self._switching(t, xq, be.signals(t, xq))[k]
-                g1 = self._switching(t + dt, xq + dt * d, be.signals(t + dt, xq + dt * d))[k]
-                gd.append(((g1 - g0) / dt, g0))
-            (gp, g0p), (gm, g0m) = gd
-            g = 0.5 * (g0p + g0m)
-            target = -g / defaults.RELAY_SLIDE_TAU
-            if gp == gm:
-                q = 1.0 if g >= 0 else -1.0
-            else:
-                q = 1.0 - 2.0 * (target - gp) / (gm - gp)
-            if q >= 1.0 or q <= -1.0 or not math.isfinite(q):
+                g1 = self._switching(t + dt, x1, be.signals(t + dt, x1))[k]
+                rate.append((g1 - g0) / dt)
+                now.append(g0)
+            gp, gm = rate
+            target = -0.5 * (now[0] + now[1]) / defaults.RELAY_SLIDE_TAU
+            q = 1.0 - 2.0 * (target - gp) / (gm - gp) if gm != gp else math.inf
+            if not -1.0 < q < 1.0:
                 self.sliding[k] = False
-                q = 1.0 if (q >= 1.0 or not math.isfinite(q)) else -1.0
+                q = 1.0 if not q <= -1.0 else -1.0
             x[j] = q
 
     # -- one mode segment ------------------------------------------------------------------
     def segment(self, t0, x, duration, hold, lamps, rec, method, h):
         """Integrate one mode segment from t0 for ``duration`` and record on its grid.
         -> (t, x, stopped): stopped when the hold_on relay put the machine in HOLD."""
+        kern = self.be.kernel() if hasattr(self.be, "kernel") else None
+        if kern is None:
+            return self._segment(self._step, self._post, lamps, t0, np.asarray(x, float),
+                                 duration, hold, rec, method, h)
+        L = lamps.lists()
+        step, post, fused = kern.bind(METHODS[method], hold)
+        try:
+            t, x, stopped = self._segment(step, post, L, t0,
+                                          tuple(float(v) for v in x), duration, hold, rec,
+                                          method, h, fused)
+        finally:
+            lamps.absorb(L)
+        return t, np.array(x, dtype=float), stopped
+
+    def _conv(self, xa):
+        return xa if self._as_array else tuple(xa.tolist())
+
+    def _segment(self, step, post, L, t0, x, duration, hold, rec, method, h, fused=None):
         run = self.patch.run
         interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
         n_rec = max(1, int(round(duration / interval)))
-        grid = t0 + duration * np.arange(1, n_rec + 1) / n_rec
+        t0 = float(t0)  # plain floats: numpy scalars cost in the generated step
+        grid = (t0 + duration * np.arange(1, n_rec + 1) / n_rec).tolist()
         tab = METHODS[method]
         adaptive = tab.e is not None
+        self._as_array = isinstance(x, np.ndarray)
         if adaptive:
             rtol = float(getattr(run, "rtol", None) or defaults.ADAPTIVE_RTOL)
             atol = float(getattr(run, "atol", None) or defaults.ADAPTIVE_ATOL)
             hh = min(h, interval)
             steps = 0
-        t = t0
-        k0 = self._f(t, x, hold, lamps, quiet=True)
-        tp = t0
+        t, tp = t0, t0
+        k0, s1, _ = post(t, t, x, hold, None)
         for tg in grid:
-            if adaptive:
-                m = None
-            else:
-                m = max(1, int(math.ceil(interval / h - 1e-9)))
-                hs = (tg - tp) / m
+            m = max(1, int(math.ceil(interval / h - 1e-9))) if not adaptive else 0
+            hs = (tg - tp) / m if not adaptive else 0.0
             i = 0
             while True:
                 if adaptive:
                     if not t < tg - 1e-12 * max(1.0, abs(tg)):
                         break
                     hs = min(hh, tg - t)
-                    xn, err, d0 = self._step(tab, t, x, hs, hold, lamps, None)
-                    scale = atol + rtol * np.maximum(np.abs(x), np.abs(xn))
-                    e = float(np.sqrt(np.mean((err / scale) ** 2))) if len(x) else 0.0
+                    xn, err = step(tab, t, x, hs, hold, k0, L)
+                    e = self._error(x, xn, err, rtol, atol)
                     steps += 1
                     if steps > defaults.ADAPTIVE_MAX_STEPS:
                         raise RunError("adaptive run took too many steps; try method: rk4")
@@ -462,61 +542,51 @@ class Driver:
                     hh = min(interval, hs * min(5.0, max(0.2, fac)))
                     if not (e <= 1.0 or hs <= 1e-12):
                         continue
-                    k0 = None
                 else:
                     if i >= m:
                         break
-                    xn, _, _ = self._step(tab, t, x, hs, hold, lamps, k0)
-                    hs_used = hs
-                if adaptive:
-                    hs_used = hs
-                t1 = t + hs_used
-                k1 = self._f(t1, xn, hold, lamps, quiet=True)
-                raw = k1[0]
-                if not (np.all(np.isfinite(xn)) and np.all(np.isfinite(raw))):
-                    self.be.nan_error(t1, xn)
+                    if fused is not None and not self.relays:  # the interval's steps
+                        for i in range(i, m):
+                            x, k0, s1, ok = fused(L, t, hs, x, k0)
+                            t += hs
+                            if not ok:
+                                self.be.nan_error(t, x)
+                        break
+                    if self.relays:
+                        snap = _snapshot(L)
+                    xn, _ = step(tab, t, x, hs, hold, k0, L)
+                t1 = t + hs
                 if self.relays:
-                    s1 = self.be.signals(t1, xn)
-                    if not np.all(np.isfinite(s1)):
+                    k1, s1, ok = post(t, t1, xn, hold, None)
+                    if not ok:
                         self.be.nan_error(t1, xn)
-                    due = self._pending(t1, xn, s1)
+                    due = self._pending(t1, xn, self.be.signals(t1, xn) if s1 is None else s1)
                     if due.max() > 0.0:
-                        th, due = self._locate(tab, t, x, hs_used, hold, lamps, k0, due)
-                        xe, _, _ = self._step(tab, t, x, th, hold, lamps, k0, quiet=True)
-                        te = t + th
-                        self._accept(t, te, xe, hold, lamps)
-                        stop = self.hold_relay is not None and not hold and \
-                            xe[self.hold_relay] < 0 and \
-                            due[list(self.relay_idx).index(self.hold_relay)] > 0
-                        self._throw(te, xe, self.be.signals(te, xe), due > 0)
-                        t, x = te, xe
-                        k0 = self._f(t, x, hold, lamps, quiet=True)
-                        if len(lamps.slots):
-                            lamps.prev = np.abs(k0[0])
+                        if not adaptive:
+                            _restore(L, snap)  # the lamps see the step only to the event
+                        t, x, k0, stop = self._event(tab, step, post, L, t, x, hs, hold, k0,
+                                                     due)
                         if stop:
                             return t, x, True
                         if not adaptive:  # the rest of the interval in whole steps
-                            m = i + 1 + max(1, int(math.ceil((tg - t) / h - 1e-9)))
-                            hs = (tg - t) / (m - i - 1)
+                            rest = max(1, int(math.ceil((tg - t) / h - 1e-9)))
+                            m, hs = i + 1 + rest, (tg - t) / rest
                         i += 1
                         continue
                     if self.sliding.any():
-                        self._slide(t1, xn)
-                        k1 = self._f(t1, xn, hold, lamps, quiet=True)
-                        raw = k1[0]
-                lamps.step(t, t1, raw)
+                        xa = np.array(xn, dtype=float)
+                        self._slide(t1, xa)
+                        xn = self._conv(xa)
+                    k1, s1, _ = post(t, t1, xn, hold, L)
+                else:
+                    k1, s1, ok = post(t, t1, xn, hold, L)
+                    if not ok:
+                        self.be.nan_error(t1, xn)
                 t, x, k0 = t1, xn, k1
                 i += 1
-            t = tg
-            rec(t, x)
-            tp = tg
+            rec(tg, x, s1 if t == tg and s1 is not None else None)
+            t = tp = tg
         return t, x, False
-
-    def _accept(self, t0, t1, x1, hold, lamps):
-        raw, _ = self._f(t1, x1, hold, lamps, quiet=True)
-        if not np.all(np.isfinite(x1)):
-            self.be.nan_error(t1, x1)
-        lamps.step(t0, t1, raw)
 
     # -- batch: fixed steps per case ---------------------------------------------------------
     def batch_segment(self, t0, x, duration, hold, lamps, rec, h):
@@ -529,21 +599,18 @@ class Driver:
         m = np.maximum(1, np.ceil(interval / h - 1e-9)).astype(int)
         M = int(m.max())
         uniform = bool(np.all(m == M))
-        t = t0
-        tp = t0
-        k0 = self._f(t, x, hold, lamps, quiet=True)
+        t, tp = t0, t0
+        k0 = self._post(t, t, x, hold, None)[0]
         for tg in grid:
             hs = (tg - tp) / m
             for k in range(M):
                 hk = float(hs[0]) if uniform else np.where(k >= M - m, hs, 0.0)
-                xn, _, _ = self._step(RK4, t, x, hk, hold, lamps, k0)
+                xn, _ = self._step(RK4, t, x, hk, hold, k0, lamps)
                 t1 = t + hk
-                k1 = self._f(t1, xn, hold, lamps, quiet=True)
-                raw = k1[0]
-                if not (np.all(np.isfinite(xn)) and np.all(np.isfinite(raw))):
+                k0, _, ok = self._post(t, t1, xn, hold, lamps)
+                if not ok:
                     self.be.nan_error(t1, xn)
-                lamps.step(t, t1, raw)
-                t, x, k0 = t1, xn, k1
+                t, x = t1, xn
             t = tg
             rec(t, x)
             tp = tg
@@ -570,13 +637,14 @@ class Driver:
             x = self.be.reset(t, x if cycle else None)
             self._arm(x)
 
-            def rec(tt, xx, cycle=cycle):
+            def rec(tt, xx, s=None, cycle=cycle):
                 times.append(tt)
-                samples.append(self.be.signals(tt, xx).copy())
+                samples.append(np.array(self.be.signals(tt, xx)) if s is None else
+                               (s if isinstance(s, tuple) else s.copy()))
                 cycles.append(cycle)
 
             rec(t, x)
-            raw, _ = self._f(t, x, False, lamps, quiet=True)
+            raw, _ = self._f(t, x, False)
             lamps.stage(t, raw)
             lamps.prev = None
             lamps.step(t, t, raw)
@@ -639,20 +707,20 @@ class Driver:
         lamps = self.new_lamps()
         rec = []
         self._row(rec, 0.0, x)
-        raw, _ = self._f(0.0, x, False, lamps, quiet=True)
+        raw, _ = self._f(0.0, x, False)
         lamps.stage(0.0, raw)
         lamps.step(0.0, 0.0, raw)
         return x, lamps, rec
 
-    def _row(self, rec, t, x):
-        s = self.be.signals(t, x).copy()
+    def _row(self, rec, t, x, s=None):
+        s = np.array(self.be.signals(t, x) if s is None else s, dtype=float)
         s[0] = t
         rec.append(s)
 
     def advance(self, t, x, duration, lamps, rec, h):
         """OPERATE from (t, x) for ``duration`` machine seconds, RK4 step h. -> (t, x)."""
         t, x, _ = self.segment(t, x, duration, False, lamps,
-                               lambda tt, xx: self._row(rec, tt, xx), "rk4", h)
+                               lambda tt, xx, s=None: self._row(rec, tt, xx, s), "rk4", h)
         return t, x
 
     def finish(self, lamps, rec):

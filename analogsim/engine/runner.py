@@ -244,6 +244,9 @@ class Program:
     def program(self):
         return self
 
+    #: the signals at a step point come with its evaluation (the driver checks them all)
+    signals_free = True
+
     def begin_cycle(self, cycle):
         """A rep-op cycle starts: its ``vary`` settings; loop Jacobians taken afresh."""
         for key, values in (getattr(self.patch.run, "repop_vary", None) or {}).items():

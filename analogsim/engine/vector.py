@@ -82,7 +82,8 @@ class VectorPath:
         blocks = prog.blocks
         aff = {id(b): declares_affine(b.comp) for b in blocks}
         for b in blocks:
-            if b.nx and not aff[id(b)]:
+            relay = set(getattr(b.comp, "relay_states", ()) or ()) == set(range(b.nx))
+            if b.nx and not aff[id(b)] and not relay:  # a relay's position has no rate
                 self.why = f"{b.name}: its rates are not affine"
                 return None
         for g in prog.groups:
@@ -240,7 +241,11 @@ class VectorPath:
                 outs += list(exprs)
             text = "\n".join(lines + outs)
             used = sorted({int(m) for m in _P.findall(text)})
-            f = [f"def _lv{k}(_t, _v, P):"]
+            f = [f"def _lv{k}(_t, _v, P, X):"]
+            xs = sorted({b.x0 + j for b in members for j in range(b.nx)})
+            if xs:  # a relay's position, read by its contact
+                f.append("    " + "".join(f"x{j}, " for j in xs) + "= " +
+                         "".join(f"X[{j}], " for j in xs))
             if used:
                 f.append("    " + "".join(f"p{i}, " for i in used) + "= " +
                          "".join(f"P[{i}], " for i in used))
@@ -315,7 +320,7 @@ class VectorPath:
         """Fill z at (t, x); -> M @ z: the rates, then the limited outputs."""
         z[1:1 + self.ns] = x
         for fn, rows, zi in self.levels:
-            z[zi] = fn(t, (rows @ z).tolist() if rows is not None else (), P)
+            z[zi] = fn(t, (rows @ z).tolist() if rows is not None else (), P, x)
         return self.M @ z
 
     def rates(self, t, x, P):

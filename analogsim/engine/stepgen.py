@@ -1,0 +1,157 @@
+"""One Runge-Kutta step written out from a tableau, for the generated scalar program.
+
+The driver (``engine/driver.py``) steps every backend through ``Driver._step``: numpy arrays,
+one tableau (data) for every method. Called per stage on a small patch, numpy's per-operation
+cost dominates, so for the generated scalar program the same step is also written out as
+straight-line source from the same tableau (with the evaluation for states within their
+limits, ``CodeGen.bodyc``: a step's states are clamped) (the stage states, the limited-state clamps, the
+stage lamps, the error estimate), with the component evaluation inline. The driver still owns
+the loop, the step control, the events and the records: these functions take one step and stop.
+The arithmetic is the driver's, in its order (``(h * a) * k`` summed stage by stage), so the two
+agree to the last bit on the same evaluation.
+
+* ``kstep_<method>_<hold>(t, h, X, K0, R0, P, L)`` -> (new state, error or None): one step from
+  (t, X) given the unclamped rates K0 and the raw limited outputs R0 there;
+* ``kpost_<hold>(t0, t1, X, P, L, lamp)`` -> (signals, raw, rates, finite): the evaluation at
+  the step point and, with ``lamp``, its overload-lamp step (``driver.lamp_step``);
+* ``kfused_<method>_<hold>(P, L, t, h, X, K)`` -> (new state, (raw, rates), signals, finite):
+  a fixed step and its step point in one call, K = (raw, rates) at (t, X) (the driver's
+  fixed-step path when no event can fall within the step).
+
+``L`` is the lamp record as lists: peak, first time, time over, previous |raw| of every limited
+output, first time and time over of every limited state (``driver.Lamps`` order).
+"""
+from __future__ import annotations
+
+from .codegen import lit
+
+
+def _clampx(gen, j, expr, target):
+    if j in gen.limited_state:
+        lo, hi = lit(gen.state_lo[j]), lit(gen.state_hi[j])
+        return [f"_v = {expr}", f"{target} = {hi} if _v > {hi} else ({lo} if _v < {lo} else _v)"]
+    return [f"{target} = {expr}"]
+
+
+def _load(names, arr):
+    return ["".join(f"{n}, " for n in names) + f"= {arr}"] if names else []
+
+
+def _store(names, arr):
+    return [f"{arr}[:] = (" + "".join(f"{n}, " for n in names) + ")"] if names else []
+
+
+def _stage_lamps(gen):
+    out = []
+    for k, (slot, lim) in enumerate(gen.lim):
+        L = lit(lim)
+        r = f"r{slot}"  # comparisons: cheaper than abs()
+        out += [f"if {r} > pk{k} or -{r} > pk{k}:", f"    pk{k} = abs({r})",
+                f"    if pk{k} > {L} and fi{k} != fi{k}:", f"        fi{k} = _t"]
+    return out
+
+
+def _clamp_derivs(gen, stage, hold, push):
+    out = []
+    slim_q = {j: q for q, (j, _, _) in enumerate(gen.slim)}
+    for j in sorted(gen.limited_state):
+        if hold and gen.mode[j]:
+            continue
+        lo, hi = lit(gen.state_lo[j]), lit(gen.state_hi[j])
+        k = f"k{stage}_{j}"
+        out.append(f"if (x{j} >= {hi} and {k} > 0.0) or (x{j} <= {lo} and {k} < 0.0):")
+        if push:
+            q = slim_q[j]
+            out += [f"    if sf{q} != sf{q}:", f"        sf{q} = _t", f"    so{q} += h"]
+        out.append(f"    {k} = 0.0")
+    return out
+
+
+def _weighted(j, weights, base):
+    terms = "".join(f" + (h * {lit(w)}) * k{m}_{j}" for m, w in enumerate(weights) if w)
+    return f"{base}{terms}"
+
+
+def step_source(gen, tab, hold, fused=False):
+    """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour); ``fused``:
+    ``kfused_<tab.name>_<hold>``, the step and then its step point (``kpost`` with the lamps)
+    in one function -> (new state, signals, raw, rates, finite)."""
+    ns = gen.nstate
+    nl, nq = len(gen.lim), len(gen.slim)
+    pk, fi = [f"pk{k}" for k in range(nl)], [f"fi{k}" for k in range(nl)]
+    sf, so = [f"sf{q}" for q in range(nq)], [f"so{q}" for q in range(nq)]
+    f = gen._prologue(f"{'kfused' if fused else 'kstep'}_{tab.name}_{hold}",
+                      "P, L, t, h, X, K" if fused else "t, h, X, K0, R0, P, L")
+    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"]
+    body += _load(pk, "_PK") + _load(fi, "_FI") + _load(sf, "_SF") + _load(so, "_SO")
+    body += _load([f"b{j}" for j in range(ns)], "X")
+    body += [f"x{j} = b{j}" for j in range(ns)]
+    if fused:
+        body.append("R0, K0 = K")
+    body += ["_t = t"] + _load([f"r{s}" for s, _ in gen.lim], "R0") + _stage_lamps(gen)
+    body += _load([f"k0_{j}" for j in range(ns)], "K0")
+    body += _clamp_derivs(gen, 0, hold, True)
+    for i in range(1, len(tab.c)):
+        for j in range(ns):
+            body += _clampx(gen, j, _weighted(j, tab.a[i], f"b{j}"), f"x{j}")
+        body.append(f"_t = t + {lit(tab.c[i])} * h")
+        body += gen.bodyc + _stage_lamps(gen)
+        body += gen._derivs(bool(hold), f"k{i}_{{}}")
+        body += _clamp_derivs(gen, i, hold, False)
+    for j in range(ns):
+        body += _clampx(gen, j, _weighted(j, tab.b, f"b{j}"), f"n{j}")
+    body += _store(pk, "_PK") + _store(fi, "_FI") + _store(sf, "_SF") + _store(so, "_SO")
+    new = "(" + "".join(f"n{j}, " for j in range(ns)) + ")"
+    if fused:
+        body += [f"x{j} = n{j}" for j in range(ns)]
+        return f + ["    " + ln for ln in body + _point(gen, hold, "t", "t + h", new, True)]
+    if tab.e is None:
+        body.append(f"return {new}, None")
+    else:
+        errs = [_weighted(j, tab.e, "0.0") for j in range(ns)]
+        body.append(f"return {new}, (" + "".join(f"{e}, " for e in errs) + ")")
+    return f + ["    " + ln for ln in body]
+
+
+def _point(gen, hold, t0, t1, new, lamp):
+    """The step-point evaluation at t1 (states x<j>), its finiteness, the lamp step from t0
+    (``lamp``: a name or True) and the return line."""
+    ns, nl = gen.nstate, len(gen.lim)
+    body = [f"_t = {t1}"] + gen.bodyc + gen._derivs(bool(hold), "d{}")
+    chk = [f"x{j}" for j in range(ns)] + [f"s{i}" for i in range(1, gen.nslot)]
+    body.append("_c = " + (" + ".join(chk) if chk else "0.0"))
+    if nl:  # the previous raw value kept with its sign (driver.Lamps keeps |raw|)
+        pv = [f"pv{k}" for k in range(nl)]
+        body += [f"if {lamp}:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
+        body += ["    " + ln for ln in _load(pv, "_PV")]
+        for k, (slot, lim) in enumerate(gen.lim):
+            L_, r, p = lit(lim), f"r{slot}", f"pv{k}"
+            body += [f"    if {r} > {L_} or {r} < -{L_} or {p} > {L_} or {p} < -{L_}:",
+                     f"        _OV[{k}], _FI[{k}] = _lstep(abs({r}), abs({p}), {L_}, {t0}, _t, "
+                     f"_OV[{k}], _FI[{k}])"]
+        body += ["    " + ln for ln in _store([f"r{s}" for s, _ in gen.lim], "_PV")]
+    d = "(" + "".join(f"d{j}, " for j in range(ns)) + ")"
+    if new:  # the fused step: (new state, (raw, rates), signals, finite)
+        body.append(f"return {new}, ({gen._raws()}, {d}), {gen._signals()}, _c - _c == 0.0")
+    else:
+        body.append(f"return {gen._signals()}, {gen._raws()}, {d}, _c - _c == 0.0")
+    return body
+
+
+def post_source(gen, hold):
+    """``kpost_<hold>``: the step-point evaluation, its finiteness and (``lamp``) lamp step."""
+    f = gen._prologue(f"kpost_{hold}", "t0, t1, X, P, L, lamp")
+    body = _load([f"x{j}" for j in range(gen.nstate)], "X")
+    return f + ["    " + ln for ln in body + _point(gen, hold, "t0", "t1", None, "lamp")]
+
+
+def kernel_source(gen, tableaux):
+    """Every step and post function of the scalar program, as one source text."""
+    lines = []
+    for hold in (0, 1):
+        for tab in tableaux:
+            lines += step_source(gen, tab, hold)
+            if tab.e is None:
+                lines += step_source(gen, tab, hold, fused=True)
+        lines += post_source(gen, hold)
+    return "\n".join(lines) + "\n"
