@@ -59,7 +59,8 @@ from .errors import PatchError
 class Param:
     """One settable parameter of a component, as it appears in a patch file."""
 
-    kind: str  # "float", "int", "str", "bool", "floats" (list of numbers), "gains" (port->gain)
+    kind: str  # "float", "int", "str", "bool", "floats" (list of numbers), "gains" (port->gain),
+    #            "modes" (logic level high/low -> one of ``choices``)
     default: Any = None
     required: bool = False
     lo: float | None = None
@@ -105,6 +106,17 @@ class Param:
         elif self.kind == "gains":
             if not isinstance(value, dict):
                 bad(f"expected a mapping of input port to gain, got {value!r}")
+        elif self.kind == "modes":  # logic level -> mode (electronic mode control)
+            if not isinstance(value, dict) or not value or \
+                    not set(value) <= {"high", "low"}:
+                bad(f"expected a mapping of high and/or low to a mode, got {value!r}")
+            out = {}
+            for level, mode in value.items():
+                mode = str(mode).upper()
+                if mode not in self.choices:
+                    bad(f"{level}: {value[level]!r} is not one of {', '.join(self.choices)}")
+                out[level] = mode
+            return out
         if self.choices is not None and value not in self.choices:
             bad(f"{value!r} is not one of {', '.join(map(str, self.choices))}")
         return value

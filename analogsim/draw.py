@@ -120,6 +120,8 @@ class NodeBox:
         """``(dx, dy)`` of an input port from the centre."""
         if port in self.bottom_ports:
             dx = -self.w / 2.0 + 0.18 if self.kind == "integrator" else 0.0
+            if port == "mc":  # the mode-control terminal: right of the IC's
+                dx = 0.1
             return dx, self.h / 2.0
         ports = self.in_ports or [port]
         k = ports.index(port) if port in ports else 0
@@ -263,6 +265,9 @@ def _below_text(kind, comp):
         mctx = getattr(comp, "machine", None)
         if k is not None and mctx is not None and abs(k - getattr(mctx, "time_scale", k)) > 1e-12:
             parts.append(f"k={k:g}")
+        mc = getattr(comp, "mc_modes", None)  # electronic mode control: high / low modes
+        if mc:
+            parts.append(f"MC {mc[0][0]}/{mc[1][0]}")
         return "  ".join(parts)
     if kind in ("squarer", "servo_multiplier"):
         return ""  # the symbol says it all
@@ -276,9 +281,9 @@ def _below_text(kind, comp):
 def _make_node(name, comp, in_ports, out_ports, layer):
     kind = getattr(comp, "type_name", "") or "block"
     bottom_ports = []
-    if kind == "integrator" and "ic" in in_ports:
-        in_ports = [p for p in in_ports if p != "ic"]
-        bottom_ports = ["ic"]
+    if kind == "integrator" and ("ic" in in_ports or "mc" in in_ports):
+        bottom_ports = [p for p in ("ic", "mc") if p in in_ports]
+        in_ports = [p for p in in_ports if p not in bottom_ports]
     nin, nout = len(in_ports), len(out_ports)
     if kind in AMPLIFIERS:
         w, h = 1.0, max(0.9, 0.3 * (nin + 1))

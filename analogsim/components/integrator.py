@@ -34,6 +34,17 @@ class Integrator(GainedInputs, Component):
 
     ``ic`` has no feedthrough: the ic input matters only in RESET, which the engine handles by
     calling ``reset_state`` until the IC networks settle.
+
+    Electronic mode control (``mode_control: {high: OPERATE, low: HOLD}``): the integrator's
+    own mode switches, driven by the logic level on its ``mc`` input, which must be wired from
+    a comparator's ``state`` (its relay). high (relay at a) and low (relay at b) each select
+    OPERATE (integrate), HOLD (frozen) or RESET: when the relay is thrown into that position
+    the capacitor is charged from the IC network at that instant (the IC network read just
+    before the throw: sample-and-hold, or the impulsive re-set of a velocity to -e v) and then
+    held while the relay stays there. A level not given is OPERATE. The machine's own RESET,
+    OPERATE and HOLD (``run.modes``) still act on the integrator as on every other::
+
+        dx/dt = -k * sum(g_i * in_i)   if the level on mc selects OPERATE, else 0
     """
 
     type_name = "integrator"
@@ -44,6 +55,9 @@ class Integrator(GainedInputs, Component):
                     doc="initial condition volts; the output resets to -ic (or wire .ic)"),
         "time_scale": Param("float", default=None,
                             doc="time-scale switch (rate multiplier), one of the machine's"),
+        "mode_control": Param("modes", default=None, choices=("OPERATE", "HOLD", "RESET"),
+                              doc="electronic mode control: {high: MODE, low: MODE} selected "
+                                  "by a comparator's state wired to .mc"),
     }
     resources = {"amplifier": 1, "integrator": 1}
     default_output = "out"
@@ -68,7 +82,15 @@ class Integrator(GainedInputs, Component):
             self.fail(f"time scale {scale:g} is not one the machine has ({allowed})",
                       field="time_scale")
         self.time_scale = float(scale)
-        self.inputs = ports + ("ic",)
+        mc = self.params["mode_control"]
+        self.mc_modes = None if mc is None else \
+            (mc.get("high", "OPERATE"), mc.get("low", "OPERATE"))
+        #: the logic levels (True: high) whose throw re-sets the state from the IC network
+        self.reset_levels = () if mc is None else \
+            tuple(lv for lv, m in zip((True, False), self.mc_modes) if m == "RESET")
+        #: mode control gates the (affine) rate: (port, factor when it reads > 0, else)
+        self.rate_gate = None if mc is None else ("mc",) + self._operating()
+        self.inputs = ports + ("ic",) + (("mc",) if mc is not None else ())
         self.outputs = ("out",)
         self.feedthrough = frozenset()
         self.limits = self.amplifier_limits("out")
@@ -82,6 +104,9 @@ class Integrator(GainedInputs, Component):
             self.fail("missing IC: give ic: volts or wire a pot to .ic", field="ic")
         if self.ic is not None and wired:
             self.fail("IC given twice: both ic: volts and a cord to .ic; keep one", field="ic")
+        if self.mc_modes is not None and "mc" not in self.connected:
+            self.fail("mode_control needs its logic level: wire a comparator's state to .mc",
+                      field="mode_control")
 
     def rate_hint(self):
         """k * (sum of the gains of the wired summing inputs), 1/machine-second."""
@@ -90,8 +115,16 @@ class Integrator(GainedInputs, Component):
     def output(self, t, u, x):
         return [x[0]]
 
+    def _operating(self):
+        """(high, low): 1.0 where the level selects OPERATE, else 0.0 (HOLD, RESET)."""
+        return tuple(1.0 if m == "OPERATE" else 0.0 for m in self.mc_modes)
+
     def deriv(self, t, u, x):
-        return per_state([-self.time_scale * self.weighted_sum(u)], x)
+        rate = -self.time_scale * self.weighted_sum(u)
+        if self.rate_gate is not None:
+            _, hi, lo = self.rate_gate
+            rate = rate * np.where(u[self.index["mc"]] > 0, hi, lo)
+        return per_state([rate], x)
 
     def reset_state(self, t, u, x):
         ic = self.ic if self.ic is not None else u[self.index["ic"]]
@@ -104,7 +137,12 @@ class Integrator(GainedInputs, Component):
         return [ctx.x(0)]
 
     def emit_deriv(self, ctx):
-        return [f"{ctx.const(-self.time_scale)} * {self.emit_sum(ctx)}"]
+        rate = f"{ctx.const(-self.time_scale)} * {self.emit_sum(ctx)}"
+        if self.rate_gate is not None:
+            _, hi, lo = self.rate_gate
+            level = ctx.where(f"{ctx.u('mc')} > 0.0", ctx.const(hi), ctx.const(lo))
+            rate = f"({rate}) * {level}"
+        return [rate]
 
     def emit_reset(self, ctx):
         ic = ctx.param("ic", self.ic) if self.ic is not None else ctx.u("ic")
@@ -119,4 +157,6 @@ class Integrator(GainedInputs, Component):
             parts.append(gains)
         if self.time_scale != self.machine.time_scale:
             parts.append(f"k={self.time_scale:g}")
+        if self.mc_modes is not None:
+            parts.append(f"mc: high {self.mc_modes[0]}, low {self.mc_modes[1]}")
         return " ".join(parts)

@@ -91,6 +91,17 @@ def compile_patch(patch):
         blocks[comp.name] = Block(comp, in_slots, out_slots, limits, nstate, comp.nstates)
         nstate += comp.nstates
 
+    # -- electronic mode control: a logic input read from a comparator's relay --------------
+    for comp in comps.values():
+        if getattr(comp, "mc_modes", None) is not None:
+            src = next((w for w in patch.wires if w.dst == comp.name and w.dst_port == "mc"))
+            relay = comps[src.src]
+            if not getattr(relay, "relay_states", ()) or src.src_port != "state":
+                raise PatchError(f"mode control .mc must be wired from a comparator's state "
+                                 f"(its relay), not from {src.src}.{src.src_port}",
+                                 file=patch.file, line=getattr(src, "line", None),
+                                 component=comp.name, field="mode_control")
+
     # -- loads: each output sees the input conductances of the ports it drives ---------------
     for comp in comps.values():
         comp.loads = {}  # compiled afresh: a patch checked, then run, is not loaded twice

@@ -317,6 +317,16 @@ class Driver:
                 if b.name == hold_on:
                     self.hold_relay = int(idx[0])
         self.hold_on = hold_on
+        # electronic mode control: integrators re-set from their IC network when the relay
+        # driving their mc input is thrown into a RESET level: (block, relay k, levels)
+        self.mode_resets = []
+        owner = {int(b.out_slots[list(b.comp.outputs).index("state")]): k
+                 for k, (b, _) in enumerate(self.relays) if "state" in b.comp.outputs}
+        for b in prog.blocks:
+            levels = getattr(b.comp, "reset_levels", ())
+            if levels:
+                k = owner[int(b.in_slots[b.comp.index["mc"]])]
+                self.mode_resets.append((b, k, levels))
         self.limits = Lamps(prog, self.N)  # the limits the steps clamp to
         self.signals_free = bool(getattr(backend, "signals_free", False))
         if self.relays and self.N is not None:
@@ -449,7 +459,15 @@ class Driver:
         return te, xe, k0, stop
 
     def _throw(self, t, x, due):
-        """Throw the relays whose throws are due at (t, x); note chattering ones."""
+        """Throw the relays whose throws are due at (t, x); note chattering ones. An
+        integrator under mode control whose relay is thrown into a RESET level is charged
+        from its IC network as it reads at t, before the throw."""
+        if self.mode_resets:
+            s = np.array(self.be.signals(t, x), dtype=float)
+            for b, k, levels in self.mode_resets:
+                if due[k] and (x[self.relay_idx[k]] < 0) in levels:  # thrown high / low
+                    x[b.xs] = np.asarray(b.comp.reset_state(t, s[b.in_slots], x[b.xs]),
+                                         dtype=float).reshape(-1)
         for k in np.flatnonzero(due):
             j = self.relay_idx[k]
             if t - self.last_throw[k] < defaults.RELAY_CHATTER_TIME:
@@ -481,7 +499,10 @@ class Driver:
                 now.append(g0)
             gp, gm = rate
             target = -0.5 * (now[0] + now[1]) / defaults.RELAY_SLIDE_TAU
-            q = 1.0 - 2.0 * (target - gp) / (gm - gp) if gm != gp else math.inf
+            if gm == gp:  # the relay does not steer its own switching function: no sliding
+                q = 1.0 if gp > 0 else (-1.0 if gp < 0 else x[j])
+            else:
+                q = 1.0 - 2.0 * (target - gp) / (gm - gp)
             if not -1.0 < q < 1.0:
                 self.sliding[k] = False
                 q = 1.0 if not q <= -1.0 else -1.0

@@ -130,6 +130,7 @@ class VectorPath:
                     else:
                         Zrows[r, zslot[q]] += U[o, i]
 
+        gates = []  # rates switched on and off by a logic level (electronic mode control)
         for b in blocks:
             if not aff[id(b)]:
                 continue
@@ -137,8 +138,19 @@ class VectorPath:
             rows_of(b, lambda u, x: comp.output(0.0, u, x), len(b.out_slots), B, A,
                     [ai[int(s)] for s in b.out_slots])
             if b.nx:
-                rows_of(b, lambda u, x: comp.deriv(0.0, u, x), b.nx, D, Dy,
-                        list(range(b.x0, b.x0 + b.nx)))
+                gate = getattr(comp, "rate_gate", None)
+                fn = (lambda u, x: comp.deriv(0.0, u, x))
+                if gate is not None:  # probed at an operating level, gated in ``rates``
+                    port, fh, fl = gate
+                    gi = comp.index[port]
+                    level = 1.0 if fh else -1.0
+
+                    def fn(u, x, comp=comp, gi=gi, level=level):
+                        u = np.array(u, dtype=float)
+                        u[gi] = level
+                        return comp.deriv(0.0, u, x)
+                    gates.append((slice(b.x0, b.x0 + b.nx), int(b.in_slots[gi]), fh, fl))
+                rows_of(b, fn, b.nx, D, Dy, list(range(b.x0, b.x0 + b.nx)))
         # y = A y + B z, eliminated in the compiled order: a plain block from the rows before
         # it, an algebraic loop by one small dense solve (a big LAPACK solve of I - A would
         # cost more than the whole patch, A being nearly triangular)
@@ -169,6 +181,7 @@ class VectorPath:
             S[s, k] = 1.0
         self.S = S
         self.Srec = np.ascontiguousarray(S[1:])
+        self._gate_slots = gates
         self.Dz = D + Dy @ Y
         # -- limited outputs and their thresholds (lamp threshold and clip limit) -------------
         lim_slots = [s for s, _ in gen.lim]
@@ -281,6 +294,8 @@ class VectorPath:
         self.thr_lamp[self.nlk] = self.nl_thr
         self.source = "\n".join(src)
         self._contiguous()
+        self._gates = [(sl, np.ascontiguousarray(self.S[q]), fh, fl)
+                       for sl, q, fh, fl in self._gate_slots]
         # limited outputs in units of their thresholds: one max() tells whether all are inside
         self.scale = np.where(self.thr_lamp > 0, self.thr_lamp, 1.0)
         ns_ = self.ns
@@ -339,6 +354,8 @@ class VectorPath:
             if not ((v > self.x_lo) & (v < self.x_hi)).all():
                 return None
         d = r[:self.ns]
+        for sl, row, fh, fl in self._gates:
+            d[sl] *= fh if row @ z > 0 else fl
         if not np.all(np.isfinite(d)):
             return None
         return a * self.scale, d

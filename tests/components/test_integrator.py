@@ -134,3 +134,29 @@ def test_set_param_reruns_setup_and_wiring_check():
     with pytest.raises(PatchError) as err:
         i.set_param("ic", 500.0)
     assert "field ic" in err.value.one_line()
+
+
+def test_mode_control_selects_operate_or_hold_by_the_logic_level():
+    from analogsim.component import MachineContext
+    from analogsim.components.integrator import Integrator
+    c = Integrator("I01", {"ic": 0.0, "mode_control": {"high": "operate", "low": "RESET"}},
+                   MachineContext())
+    assert c.inputs[-1] == "mc" and c.mc_modes == ("OPERATE", "RESET")
+    assert c.reset_levels == (False,) and c.rate_gate == ("mc", 1.0, 0.0)
+    u = [1.0] + [0.0] * 5 + [0.0]
+    assert c.deriv(0.0, u + [100.0], [0.0])[0] == -1.0   # high: integrates
+    assert c.deriv(0.0, u + [-100.0], [0.0])[0] == 0.0   # low: held (re-set at the throw)
+
+
+def test_mode_control_refuses_bad_modes_and_a_missing_cord():
+    import pytest
+    from analogsim.component import MachineContext
+    from analogsim.components.integrator import Integrator
+    from analogsim.errors import PatchError
+    with pytest.raises(PatchError, match="not one of"):
+        Integrator("I01", {"ic": 0.0, "mode_control": {"high": "RUN"}}, MachineContext())
+    with pytest.raises(PatchError, match="high and/or low"):
+        Integrator("I01", {"ic": 0.0, "mode_control": {"up": "HOLD"}}, MachineContext())
+    c = Integrator("I01", {"ic": 0.0, "mode_control": {"low": "HOLD"}}, MachineContext())
+    with pytest.raises(PatchError, match="wire a comparator's state to .mc"):
+        c.bind_wiring(set())

@@ -81,3 +81,60 @@ def test_bouncing_ball_same_on_every_path():
     got = analogsim.run(analogsim.load(EXAMPLES / "bouncing_ball.yaml"))
     for k in ref.signals:
         assert np.max(np.abs(ref.signals[k] - got.signals[k])) < 1e-9 * FULL_SCALE, k
+
+
+# -- the impulsive bouncing ball (electronic mode control) -------------------------------------
+E = 0.8
+
+
+def impulsive_reference(t):
+    """Analytic: parabolas between contacts; contact k at T_k, velocity re-set to -e v.
+    -> (height y, velocity v, the last apex height) at problem times t."""
+    v0 = np.sqrt(2 * G * Y0)
+    contacts = [np.sqrt(2 * Y0 / G)]
+    speeds = [v0]  # speed arriving at each contact
+    while contacts[-1] < t[-1]:
+        speeds.append(E * speeds[-1])
+        contacts.append(contacts[-1] + 2 * speeds[-1] / G)
+    y, v, apex = np.empty_like(t), np.empty_like(t), np.empty_like(t)
+    for i, tt in enumerate(t):
+        k = np.searchsorted(contacts, tt, side="right")  # contacts before tt
+        if k == 0:
+            y[i], v[i], apex[i] = Y0 - G * tt ** 2 / 2, -G * tt, Y0
+            continue
+        up = E * speeds[k - 1]
+        s = tt - contacts[k - 1]
+        y[i], v[i] = up * s - G * s ** 2 / 2, up - G * s
+        apex[i] = up ** 2 / (2 * G) if s >= up / G else (
+            Y0 if k == 1 else (E * speeds[k - 2]) ** 2 / (2 * G))
+    return y, v, apex, np.array(contacts)
+
+
+@pytest.mark.parametrize("interval", INTERVALS)
+def test_impulsive_ball_against_analytic_bounces(interval):
+    patch, r = run("impulsive_ball.yaml", interval)
+    op = np.flatnonzero(r.t <= patch.run.duration + 1e-9)[:-1]
+    y, v, apex, contacts = impulsive_reference(r.t_problem[op])
+    assert np.max(np.abs(r.signal("I02")[op] - 100 * y)) < 1e-3 * FULL_SCALE
+    assert np.max(np.abs(r.signal("I01")[op] - 20 * v)) < 1e-3 * FULL_SCALE
+    # the sample-and-hold reads the apex of every bounce: 100 e^(2k) V
+    assert np.max(np.abs(r.signal("I03")[op] - 100 * apex)) < 1e-3 * FULL_SCALE
+    held = set(np.round(r.signal("I03")[op], 3).tolist())
+    assert held == set(np.round(100 * apex, 3).tolist()) and len(held) >= 6
+    assert r.overloads == []
+
+
+def test_impulsive_ball_same_on_every_path():
+    ref = analogsim.run(analogsim.load(EXAMPLES / "impulsive_ball.yaml"), fast=False)
+    got = analogsim.run(analogsim.load(EXAMPLES / "impulsive_ball.yaml"))
+    for k in ref.signals:
+        assert np.max(np.abs(ref.signals[k] - got.signals[k])) < 1e-9 * FULL_SCALE, k
+
+
+def test_mode_control_cord_must_come_from_a_comparator_state(tmp_path):
+    from analogsim.cli import main
+    text = (EXAMPLES / "impulsive_ball.yaml").read_text().replace(
+        "C01.state -> I01.mc", "A02 -> I01.mc")
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    assert main(["check", str(path)]) == 2
