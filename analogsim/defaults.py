@@ -69,6 +69,7 @@ EVENT_TIME_TOL = 1.0e-10
 #: comparator held on its switching point): the driver holds it in its sliding mode.
 RELAY_CHATTER_TIME = 1.0e-6
 #: Sliding mode: the time step (machine seconds) of the finite difference that measures the
-#: switching function's rate, and the time constant pulling the switching function back to 0.
+#: switching function's rate, and the time constant pulling the switching function back to 0,
+#: in integration steps (2: stable and without overshoot for RK4 on a relay's own loop).
 RELAY_SLIDE_PROBE = 1.0e-6
-RELAY_SLIDE_TAU = 1.0e-3
+RELAY_SLIDE_STEPS = 2.0

@@ -480,7 +480,8 @@ class Driver:
     def _slide(self, t, x):
         """A chattering relay held in its sliding mode: its position q in [-1, 1] (the output
         b + (a - b)(q + 1)/2, the duty-cycle average of a relay chattering fast) is set so that
-        its switching function g stays on zero: dg/dt + g / tau = 0, dg/dt taken along the
+        its switching function g stays on zero: dg/dt + g / tau = 0 (tau = RELAY_SLIDE_STEPS
+        steps), dg/dt taken along the
         circuit's flow at q = +1 and q = -1 (g is affine in q when the circuit is). When the
         average leaves [-1, 1] the relay leaves the sliding mode at that end."""
         be = self.be
@@ -498,7 +499,7 @@ class Driver:
                 rate.append((g1 - g0) / dt)
                 now.append(g0)
             gp, gm = rate
-            target = -0.5 * (now[0] + now[1]) / defaults.RELAY_SLIDE_TAU
+            target = -0.5 * (now[0] + now[1]) / (defaults.RELAY_SLIDE_STEPS * self._h)
             if gm == gp:  # the relay does not steer its own switching function: no sliding
                 q = 1.0 if gp > 0 else (-1.0 if gp < 0 else x[j])
             else:
@@ -538,6 +539,7 @@ class Driver:
         tab = METHODS[method]
         adaptive = tab.e is not None
         self._as_array = isinstance(x, np.ndarray)
+        self._h = h
         if adaptive:
             rtol = float(getattr(run, "rtol", None) or defaults.ADAPTIVE_RTOL)
             atol = float(getattr(run, "atol", None) or defaults.ADAPTIVE_ATOL)

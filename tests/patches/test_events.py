@@ -138,3 +138,100 @@ def test_mode_control_cord_must_come_from_a_comparator_state(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
     assert main(["check", str(path)]) == 2
+
+
+# -- a relay thermostat whose hysteresis band is made by positive feedback ----------------------
+THERMOSTAT = """
+analogsim: 1
+title: relay thermostat, hysteresis 45..55 V by positive feedback
+machine: pace-231r
+components:
+  I01: {type: integrator, gains: {in1: 1, in2: 1, in3: 10}, ic: -20}  # out = T
+  A01: {type: summer}                                                 # out = 50 - T
+  C01: {type: comparator}
+  P01: {type: pot, setting: 0.2}     # T / tau
+  P02: {type: pot, setting: 0.04}    # -Tenv / tau on -REF
+  P03: {type: pot, setting: 0.03}    # heater: -3 V (x10) on -REF
+  P04: {type: pot, setting: 0.05}    # the band: +-5 V from the relay's state
+  P05: {type: pot, setting: 0.5}     # the set point: 50 V
+wires:
+  - I01 -> P01, A01.in1
+  - P01 -> I01.in1
+  - -REF -> P02, P03, P05
+  - P02 -> I01.in2
+  - P03 -> C01.a
+  - C01 -> I01.in3
+  - P05 -> A01.in2
+  - A01 -> C01.in1
+  - C01.state -> P04
+  - P04 -> C01.in2
+run: {duration: 20.0, record_interval: 0.05}
+"""
+
+
+def thermostat_reference(t):
+    """dT/dt = 4 - 0.2 T + 30 (heater on); on below 45 V, off above 55 V."""
+    def rhs(t, y, on):
+        return [4.0 - 0.2 * y[0] + (30.0 if on else 0.0)]
+
+    return piecewise(rhs, lambda t, y, on: (y[0] - 55.0, 1) if on else (y[0] - 45.0, -1),
+                     [20.0], float(t[-1]), lambda m, y: True if m is None else not m, t)
+
+
+@pytest.mark.parametrize("interval", INTERVALS)
+@pytest.mark.parametrize("method", [None, "adaptive"])
+def test_relay_hysteresis_is_exact_in_every_method(interval, method):
+    from analogsim.patch import load_patch_text
+    patch = load_patch_text(THERMOSTAT)
+    patch.run.record_interval = interval
+    r = analogsim.run(patch, method=method)
+    op = np.flatnonzero(r.t <= patch.run.duration + 1e-9)[:-1]
+    t_ref, y_ref = thermostat_reference(r.t[op])
+    assert np.max(np.abs(r.signal("I01")[op] - y_ref[:, 0])) < 1e-3 * FULL_SCALE
+    assert np.sum(np.diff(r.signal("C01.state")[op]) != 0) >= 8  # it cycles
+
+
+# -- a comparator resting on its switching point: dry friction ----------------------------------
+FRICTION = """
+analogsim: 1
+title: a mass on a dry-friction surface, released from rest
+machine: pace-231r
+components:
+  I01: {type: integrator, ic: 0}      # out = -V
+  I02: {type: integrator, ic: -10}    # out = X
+  A01: {type: inverter}               # out = V
+  C01: {type: comparator}             # friction opposes the velocity's sign
+  P01: {type: pot, setting: 0.1}      # friction: 10 V
+  P02: {type: pot, setting: 0.06}     # applied force: 6 V
+wires:
+  - I01 -> A01
+  - A01 -> C01.in1, I02.in1
+  - +REF -> P01, P02
+  - P01 -> C01.b
+  - P01 -> A02
+  - A02 -> C01.a
+  - P02 -> I01.in1
+  - C01 -> I01.in2
+run: {duration: 10.0, record_interval: 0.05}
+"""
+
+
+@pytest.mark.parametrize("force", [0.06, 0.15])
+def test_dry_friction_at_rest_neither_collapses_the_step_nor_creeps(force):
+    """V' = F - f sign(V) with F < f: the relay at the switching point chatters on a real
+    machine; held in its sliding mode the mass stays put. With F > f it slides away at
+    F - f."""
+    from analogsim.patch import load_patch_text
+    text = FRICTION.replace("setting: 0.06}", f"setting: {force}}}").replace(
+        "  C01: {type: comparator}", "  A02: {type: inverter}\n  C01: {type: comparator}")
+    patch = load_patch_text(text)
+    r = analogsim.run(patch)
+    v, x = r.signal("A01"), r.signal("I02")
+    f, F = 10.0, 100.0 * force
+    if F < f:
+        assert np.max(np.abs(v)) < 1e-6 * FULL_SCALE
+        assert np.max(np.abs(x - 10.0)) < 1e-6 * FULL_SCALE
+    else:  # sliding: V = (F - f) t, X = 10 - (F - f) t^2 / 2 (I02 inverts) until X limits
+        on = r.t < 6.0
+        assert np.max(np.abs(v[on] - (F - f) * r.t[on])) < 1e-3 * FULL_SCALE
+        assert np.max(np.abs(x[on] - (10.0 - (F - f) * r.t[on] ** 2 / 2))) < 1e-3 * FULL_SCALE
