@@ -42,6 +42,19 @@ Compiled path (``analogsim.engine.codegen``), optional: a component may also off
 
 Each returns ``None`` (the default) when the component has no template: the compiled path then
 calls ``output``/``deriv``/``reset_state`` with the batch axis instead.
+
+Events (``engine/driver.py``), optional:
+
+* ``relay_states`` and ``switching(t, u, x)``: states that are relay positions (+1/-1, no
+  rate) and one switching function per relay; the driver throws a relay at the located instant
+  its switching function changes sign against the relay's position (a comparator);
+* ``kinks(t, u, x)``: corner functions, zero where the output has a corner (a limiter's
+  limits, a function generator's breakpoints): the driver takes each step only up to the
+  instant one changes sign, so no step straddles a corner;
+* ``rate_gate``: (input port, factor high, factor low): the (affine) rates are multiplied by
+  the first factor when that input reads > 0, else by the second (electronic mode control);
+  ``reset_levels``: the levels (True high, False low) whose throw re-sets the state from
+  ``reset_state`` at the instant of the throw.
 """
 from __future__ import annotations
 

@@ -118,6 +118,10 @@ class FunctionGenerator(Component):
     def emit(self, ctx):
         return [ctx.interp(ctx.u("in"), ctx.array(self.xp), ctx.array(self.fp))]
 
+    def kinks(self, t, u, x):
+        """Corner functions: the input less each breakpoint (a corner where one is zero)."""
+        return u[0] - self.xp
+
     def static_values(self):
         return f"{len(self.xp)} pts"
 
@@ -161,6 +165,10 @@ class Limiter(Component):
 
     def emit(self, ctx):
         return [ctx.clip(ctx.u("in"), ctx.param("lo", self.lo), ctx.param("hi", self.hi))]
+
+    def kinks(self, t, u, x):
+        """Corner functions: the input less each limit (the limiter's corners)."""
+        return np.array([u[0] - self.lo, u[0] - self.hi])
 
     def static_values(self):
         return f"{self.lo:g}..{self.hi:g}"

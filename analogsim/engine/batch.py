@@ -26,7 +26,7 @@ from ..errors import LoopError, PatchError, RunError
 from .codegen import CodeGen
 from .compiled import FastProgram, _floats, _interp, settings_fingerprint
 from .compiler import compile_patch, loop_error, reset_error
-from .driver import Driver, integration_method
+from .driver import Driver, has_events, integration_method
 
 _TOL = defaults.LOOP_TOL
 
@@ -410,17 +410,13 @@ class BatchProgram:
     # -- a whole run ---------------------------------------------------------------------------
     def run(self, method=None, step=None):
         """-> one Result per case. Fixed-step RK4 runs every case at once (each with its own
-        step); a patch with comparator relays (events fall at other instants in each case) or
+        step); a patch with events (relays, corners: they fall at other instants in each case) or
         the adaptive method runs its cases one after the other, each through the driver."""
         method = integration_method(self.patches[0], method)
-        if self.hold_on or method != "rk4" or _has_relays(self.program):
+        if self.hold_on or method != "rk4" or has_events(self.program):
             return [FastProgram(p).run(method=method, step=step) for p in self.patches]
         self._build()
         return Driver(self).run(method, step)
-
-
-def _has_relays(program):
-    return any(getattr(b.comp, "relay_states", ()) for b in program.blocks)
 
 
 def _first_difference(g1, g2):

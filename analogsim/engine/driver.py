@@ -39,6 +39,7 @@ import numpy as np
 
 from .. import defaults
 from ..errors import RunError
+from .codegen import has_template
 from .result import Overload, Printout, Result
 
 
@@ -274,6 +275,16 @@ class Lamps:
         return {f"{n}.{p}": float(v) for (n, p), v in zip(self.owner, peak)}
 
 
+def has_kinks(comp):
+    """The component declares corners of its own output (``kinks``, component.py)."""
+    return getattr(comp, "kinks", None) is not None and has_template(comp, "kinks", "output")
+
+
+def has_events(program):
+    """Relays to throw or corners to locate: the run needs the driver's event path."""
+    return any(getattr(b.comp, "relay_states", ()) or has_kinks(b.comp) for b in program.blocks)
+
+
 def _snapshot(L):
     if isinstance(L, Lamps):
         return [a.copy() if a is not None else None for a in L.arrays()]
@@ -327,9 +338,12 @@ class Driver:
             if levels:
                 k = owner[int(b.in_slots[b.comp.index["mc"]])]
                 self.mode_resets.append((b, k, levels))
+        # corners located like throws (limiters, function generators), without a throw
+        self.kinked = [b for b in prog.blocks if has_kinks(b.comp)]
+        self.events = bool(self.relays or self.kinked)
         self.limits = Lamps(prog, self.N)  # the limits the steps clamp to
         self.signals_free = bool(getattr(backend, "signals_free", False))
-        if self.relays and self.N is not None:
+        if self.events and self.N is not None:
             raise RunError("a batch cannot locate comparator events case by case; run the "
                            "cases one by one")
 
@@ -397,15 +411,29 @@ class Driver:
                                         dtype=float)) for b, _ in self.relays]
         return np.concatenate(out)
 
+    def _kinks(self, t, x, s):
+        return np.concatenate([np.atleast_1d(np.asarray(
+            b.comp.kinks(t, s[b.in_slots], x[b.xs]), dtype=float)) for b in self.kinked])
+
     def _pending(self, t, x, s):
         """Signed distance of each relay from switching: > 0 where its position disagrees
-        with its switching function (a throw is due), else <= 0; sliding relays never."""
-        x = np.asarray(x, dtype=float)
-        g = self._switching(t, x, np.asarray(s, dtype=float))
-        q = x[self.relay_idx]
-        d = np.where(q > 0, -g, g)
-        d[self.sliding] = -1.0
+        with its switching function (a throw is due), else <= 0, sliding relays never; then
+        of each corner: > 0 where it has been crossed since the step's start."""
+        x, s = np.asarray(x, dtype=float), np.asarray(s, dtype=float)
+        d = np.zeros(0)
+        if self.relays:
+            g = self._switching(t, x, s)
+            d = np.where(x[self.relay_idx] > 0, -g, g)
+            d[self.sliding] = -1.0
+        if self.kinked:
+            d = np.concatenate([d, -self._kinks(t, x, s) * self.kink_sign])
         return d
+
+    def _corners(self, t, x, s):
+        """The side of every corner at a step point (0: on it), for the next step's check."""
+        if self.kinked:
+            self.kink_sign = np.sign(self._kinks(t, np.asarray(x, dtype=float),
+                                                 np.asarray(s, dtype=float)))
 
     def _locate(self, tab, step, t0, x0, h, hold, k0, dend):
         """The instant within (t0, t0 + h] where a relay's throw first falls due ->
@@ -453,9 +481,11 @@ class Driver:
         if self.hold_relay is not None and not hold:
             k = int(np.flatnonzero(self.relay_idx == self.hold_relay)[0])
             stop = bool(due[k] > 0 and xa[self.hold_relay] < 0)
-        self._throw(te, xa, due > 0)
+        if self.relays:
+            self._throw(te, xa, due[:len(self.relay_idx)] > 0)
         xe = self._conv(xa)
-        k0, _, _ = post(te, te, xe, hold, L)  # a lamp lit by the throw lights at te
+        k0, s, _ = post(te, te, xe, hold, L)  # a lamp lit by the throw lights at te
+        self._corners(te, xe, self.be.signals(te, xe) if s is None else s)
         return te, xe, k0, stop
 
     def _throw(self, t, x, due):
@@ -547,6 +577,7 @@ class Driver:
             steps = 0
         t, tp = t0, t0
         k0, s1, _ = post(t, t, x, hold, None)
+        self._corners(t, x, self.be.signals(t, x) if s1 is None else s1)
         for tg in grid:
             m = max(1, int(math.ceil(interval / h - 1e-9))) if not adaptive else 0
             hs = (tg - tp) / m if not adaptive else 0.0
@@ -568,22 +599,24 @@ class Driver:
                 else:
                     if i >= m:
                         break
-                    if fused is not None and not self.relays:  # the interval's steps
+                    if fused is not None and not self.events:  # the interval's steps
                         for i in range(i, m):
                             x, k0, s1, ok = fused(L, t, hs, x, k0)
                             t += hs
                             if not ok:
                                 self.be.nan_error(t, x)
                         break
-                    if self.relays:
+                    if self.events:
                         snap = _snapshot(L)
                     xn, _ = step(tab, t, x, hs, hold, k0, L)
                 t1 = t + hs
-                if self.relays:
+                if self.events:
                     k1, s1, ok = post(t, t1, xn, hold, None)
                     if not ok:
                         self.be.nan_error(t1, xn)
-                    due = self._pending(t1, xn, self.be.signals(t1, xn) if s1 is None else s1)
+                    if s1 is None:
+                        s1 = self.be.signals(t1, xn)
+                    due = self._pending(t1, xn, s1)
                     if due.max() > 0.0:
                         if not adaptive:
                             _restore(L, snap)  # the lamps see the step only to the event
@@ -601,6 +634,7 @@ class Driver:
                         self._slide(t1, xa)
                         xn = self._conv(xa)
                     k1, s1, _ = post(t, t1, xn, hold, L)
+                    self._corners(t1, xn, s1 if s1 is not None else self.be.signals(t1, xn))
                 else:
                     k1, s1, ok = post(t, t1, xn, hold, L)
                     if not ok:

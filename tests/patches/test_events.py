@@ -235,3 +235,107 @@ def test_dry_friction_at_rest_neither_collapses_the_step_nor_creeps(force):
         on = r.t < 6.0
         assert np.max(np.abs(v[on] - (F - f) * r.t[on])) < 1e-3 * FULL_SCALE
         assert np.max(np.abs(x[on] - (10.0 - (F - f) * r.t[on] ** 2 / 2))) < 1e-3 * FULL_SCALE
+
+
+# -- corners: a limiter's limits, a function generator's breakpoints ---------------------------
+CORNERS = """
+analogsim: 1
+title: an oscillator through a limiter and a function generator
+machine: pace-231r
+components:
+  I01: {type: integrator, ic: -80}
+  I02: {type: integrator, ic: 0}
+  A01: {type: inverter}
+  L01: {type: limiter, lo: -50, hi: 50}
+  F01: {type: function_generator, x: [-100, -20, 0, 30, 100], y: [-60, -10, 0, 20, 90]}
+wires:
+  - I01 -> L01
+  - L01 -> I02.in1
+  - I02 -> F01
+  - F01 -> A01
+  - A01 -> I01.in1
+run: {duration: 10.0, record_interval: 0.05}
+"""
+
+
+def corners_reference(t):
+    """x1' = f(x2), x2' = -clip(x1, -50, 50) (I01 out = x1 starts at 80), f piecewise linear;
+    solved piece by piece between the corners (events at every limit and breakpoint)."""
+    xp, fp = [-100, -20, 0, 30, 100], [-60, -10, 0, 20, 90]
+    corners = [("x1", -50.0), ("x1", 50.0)] + [("x2", float(b)) for b in xp[1:-1]]
+
+    def rhs(t, y, m):
+        return [np.interp(y[1], xp, fp), -np.clip(y[0], -50, 50)]
+
+    def switch(t, y, m):
+        return [(y[0] if v == "x1" else y[1]) - c for v, c in corners]
+
+    t_eval = np.unique(t)
+    y, t0, ts, ys = np.array([80.0, 0.0]), 0.0, [], []
+    evs = []
+    for k in range(len(corners)):
+        ev = (lambda k: lambda tt, yy, m: switch(tt, yy, m)[k])(k)
+        ev.terminal = True
+        evs.append(ev)
+    while t0 < t_eval[-1]:
+        sel = t_eval[t_eval >= t0]
+        sol = solve_ivp(rhs, (t0, t_eval[-1]), y, args=(0,), events=evs, t_eval=sel,
+                        rtol=1e-12, atol=1e-12, method="DOP853", first_step=1e-9)
+        ts.append(sol.t)
+        ys.append(np.asarray(sol.y, float).reshape(2, -1).T)
+        if sol.status != 1:
+            break
+        te = min(float(e[0]) for e in sol.t_events if len(e))
+        k = [i for i, e in enumerate(sol.t_events) if len(e) and float(e[0]) == te][0]
+        t0, y = te, sol.y_events[k][0]
+        # step just past the corner so that the same event does not stop the next piece
+        nxt = solve_ivp(rhs, (t0, t0 + 1e-9), y, args=(0,), rtol=1e-12, atol=1e-12,
+                        dense_output=True)
+        skipped = t_eval[(t_eval > t0) & (t_eval < t0 + 1e-9)]
+        if len(skipped):
+            ts.append(skipped)
+            ys.append(nxt.sol(skipped).T.reshape(-1, 2))
+        t0, y = t0 + 1e-9, nxt.y[:, -1]
+    tt, idx = np.unique(np.concatenate(ts), return_index=True)
+    return tt, np.concatenate(ys)[idx]
+
+
+@pytest.mark.parametrize("interval", INTERVALS)
+def test_limiter_corner_and_breakpoint_events(interval):
+    from analogsim.patch import load_patch_text
+    patch = load_patch_text(CORNERS)
+    patch.run.record_interval = interval
+    r = analogsim.run(patch)
+    op = np.flatnonzero(r.t <= patch.run.duration + 1e-9)[:-1]
+    t_ref, y_ref = corners_reference(r.t[op])
+    assert np.allclose(t_ref, r.t[op])
+    # located, RK4 is at 1e-8 V here; a step straddling the corners would be at 3e-4 V
+    assert np.max(np.abs(r.signal("I01")[op] - y_ref[:, 0])) < 1e-7 * FULL_SCALE
+    assert np.max(np.abs(r.signal("I02")[op] - y_ref[:, 1])) < 1e-7 * FULL_SCALE
+
+
+# -- property: the event machinery leaves patches without switching alone --------------------
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.yaml")), ids=lambda p: p.stem)
+def test_a_comparator_that_never_switches_changes_nothing(path):
+    """Over every example patch without switching elements: the same patch with a comparator
+    added whose switching function never changes sign (in1 on +REF) runs the driver's event
+    path (every step checked, the step point evaluated apart) and must give the same traces
+    as the plain fixed-step path, to rounding."""
+    from analogsim.component import MachineContext, component_class
+    from analogsim.engine.driver import has_events
+    from analogsim.engine import compile_patch
+    from analogsim.patch import Wire
+    plain = analogsim.load(path)
+    if has_events(compile_patch(plain)):
+        pytest.skip("a patch with switching elements of its own")
+    plain.run.duration = min(plain.run.duration, 5.0)
+    watched = analogsim.load(path)
+    watched.run.duration = plain.run.duration
+    watched.components["C99"] = component_class("comparator")(
+        "C99", {}, MachineContext(v_ref=FULL_SCALE))
+    watched.wires.append(Wire("REF", "pos", "C99", "in1"))
+    a, b = analogsim.run(plain), analogsim.run(watched)
+    assert np.array_equal(a.t, b.t)
+    for k in a.signals:
+        assert np.max(np.abs(a.signals[k] - b.signals[k])) <= 1e-12 * FULL_SCALE, k
+    assert b.signals["C99.state"].min() == FULL_SCALE  # it never switched
