@@ -468,10 +468,11 @@ class FastProgram:
         raise RunError(f"signal became NaN or infinite at t={t:.6g} s")
 
     # -- a whole run ---------------------------------------------------------------------------
-    def run(self, method=None, step=None):
-        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result."""
+    def run(self, method=None, step=None, budget=None):
+        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result.
+        ``budget``: see ``Driver.run``."""
         self._build()
-        return self._driver().run(method, step)
+        return self._driver().run(method, step, budget)
 
     # -- a run made period by period (the mooring commands) ---------------------------------
     def start(self):

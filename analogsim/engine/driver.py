@@ -674,9 +674,11 @@ class Driver:
         return t, x, False
 
     # -- a whole run -------------------------------------------------------------------------
-    def run(self, method=None, step=None):
+    def run(self, method=None, step=None, budget=None):
         """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result
-        (a list of Results with a batch axis)."""
+        (a list of Results with a batch axis). ``budget``: an object whose ``check(t)`` the
+        driver calls at every record (once per record interval; it may raise an
+        AnalogsimError to end the run, a wall-clock budget for instance)."""
         patch = self.patch
         run = patch.run
         method = integration_method(patch, method)
@@ -695,6 +697,8 @@ class Driver:
             self._arm(x)
 
             def rec(tt, xx, s=None, cycle=cycle):
+                if budget is not None:
+                    budget.check(tt)
                 times.append(tt)
                 samples.append(np.array(self.be.signals(tt, xx)) if s is None else
                                (s if isinstance(s, tuple) else s.copy()))

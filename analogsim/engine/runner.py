@@ -266,6 +266,7 @@ class Program:
                                    component=b.name)
         raise RunError(f"signal became NaN or infinite at t={t:.6g} s")
 
-    def run(self, method=None, step=None):
-        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result."""
-        return Driver(self).run(method, step)
+    def run(self, method=None, step=None, budget=None):
+        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result.
+        ``budget``: see ``Driver.run``."""
+        return Driver(self).run(method, step, budget)

@@ -131,3 +131,27 @@ def test_static_check_values():
     vals = compile_patch(p).static_check()
     assert vals["I1.out"] == pytest.approx(-25.0)
     assert vals["A1.out"] == pytest.approx(100.0)  # asked 250, limited
+
+
+def test_budget_is_checked_once_per_record_and_may_end_the_run():
+    from analogsim.engine import compile_fast
+    from analogsim.errors import RunError
+
+    class Budget:
+        def __init__(self, limit):
+            self.seen, self.limit = [], limit
+
+        def check(self, t):
+            self.seen.append(t)
+            if t > self.limit:
+                raise RunError(f"wall-clock budget spent at t={t:g} s")
+
+    for make in (compile_patch, compile_fast):
+        p = make_patch({"I1": ("integrator", {"ic": 0.0})}, ["REF.pos -> I1.in1"],
+                       duration=0.1, record_interval=0.01)
+        b = Budget(1.0)
+        r = make(p).run(budget=b)
+        assert np.allclose(b.seen, r.t)  # one check per record
+        with pytest.raises(RunError, match="budget"):
+            make(make_patch({"I1": ("integrator", {"ic": 0.0})}, ["REF.pos -> I1.in1"],
+                            duration=0.1, record_interval=0.01)).run(budget=Budget(0.05))
