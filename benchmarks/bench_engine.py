@@ -2,11 +2,19 @@
 
     python benchmarks/bench_engine.py                 # oscillator, Van der Pol, Lorenz
     python benchmarks/bench_engine.py --duration 20 --batch 64 --repeat 3 division
+    python benchmarks/bench_engine.py --base 6798744 --realism pace-231r  # against a commit
 
 Prints, per patch, wall seconds per machine second of each path and the ratios. Everything runs
 in one process, one after the other; the compile step (code generation + ``compile``) is timed
 apart from the run. The batch varies a setting of each patch across its cases (so the cases
 differ in pot settings, and in the automatic RK4 step where that follows).
+
+``--base REV``: the compiled single-case run of each patch is also timed on the engine of git
+revision REV (``git archive`` into a temporary directory, run there in a subprocess, CPU time,
+best of ``--repeat``) and the ratio this tree / REV printed: below 1 is faster than REV.
+``--realism PROFILE``: each patch also runs under that realism profile on the compiled path;
+the ratio realistic / ideal is printed with the steps each took (a realistic servo's dynamics
+sets its own RK4 step, ``realism.servo_step``).
 """
 from __future__ import annotations
 
@@ -64,6 +72,56 @@ def best(fn, repeat):
     return min(times)
 
 
+def cpu_best(name, duration, repeat):
+    """CPU seconds of the best of ``repeat`` compiled single-case runs (after a first run)."""
+    prog = compile_fast(load(name, duration))
+    prog.run()
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        prog.run()
+        times.append(time.process_time() - t0)
+    return min(times)
+
+
+def at_revision(rev, names, duration, repeat):
+    """``cpu_best`` of every patch on the engine of git revision ``rev`` -> {name: seconds}."""
+    import json
+    import subprocess
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev],
+                                 check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        code = ("import json, sys; sys.path.insert(0, sys.argv[1]); "
+                "import importlib.util as u; s = u.spec_from_file_location('b', sys.argv[1] + "
+                "'/benchmarks/bench_engine.py'); b = u.module_from_spec(s); "
+                "s.loader.exec_module(b); "
+                "print(json.dumps({n: b.cpu_best(n, float(sys.argv[2]), int(sys.argv[3])) "
+                "for n in sys.argv[4:]}))")
+        # the revision's own copy of this script may predate cpu_best: use this one's
+        subprocess.run(["cp", __file__, f"{tmp}/benchmarks/bench_engine.py"], check=True)
+        out = subprocess.run([sys.executable, "-c", code, tmp, str(duration), str(repeat),
+                              *names], check=True, capture_output=True, text=True,
+                             env={**__import__("os").environ, "PYTHONPATH": tmp}).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def realism_ratio(name, duration, profile, repeat):
+    """(ideal CPU s, realistic CPU s, ideal step, realistic step) on the compiled path."""
+    from analogsim import realism as rl
+    ideal = cpu_best(name, duration, repeat)
+    prog = rl.compile(load(name, duration), profile, seed=1)
+    h = rl.servo_step(prog.patch, prog.auto_step())
+    prog.run(step=h)
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        prog.run(step=h)
+        times.append(time.process_time() - t0)
+    return ideal, min(times), compile_fast(load(name, duration)).auto_step(), h
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("patches", nargs="*", default=["oscillator", "vanderpol", "lorenz"])
@@ -71,7 +129,11 @@ def main(argv=None):
     ap.add_argument("--batch", type=int, default=64, help="cases in the batch")
     ap.add_argument("--repeat", type=int, default=3, help="best of this many (compiled runs)")
     ap.add_argument("--reference-repeat", type=int, default=1)
+    ap.add_argument("--base", help="also time the compiled runs on this git revision")
+    ap.add_argument("--realism", help="also time each patch under this realism profile")
     args = ap.parse_args(argv)
+    if args.base or args.realism:
+        return compare(args)
     d, n = args.duration, args.batch
     print(f"{d:g} machine seconds per run, batch of {n}; wall seconds per machine second "
           f"(best of {args.repeat}; reference best of {args.reference_repeat})")
@@ -99,6 +161,24 @@ def main(argv=None):
               f"{t_singles / t_batch:14.1f}x")
     print("ref/comp: reference time / compiled single-case time (one case, default settings);"
           "\nn*single/batch: the n cases run one by one (compiled) / the same n cases as one batch")
+    return 0
+
+
+def compare(args):
+    d, names = args.duration, args.patches
+    print(f"{d:g} machine seconds per run, CPU seconds, best of {args.repeat}; "
+          f"load {' '.join(f'{v:.1f}' for v in __import__('os').getloadavg())}")
+    base = at_revision(args.base, names, d, args.repeat) if args.base else {}
+    for name in names:
+        now = cpu_best(name, d, args.repeat)
+        line = f"{name:<12s} compiled {now:8.4f} s"
+        if base:
+            line += f"   {args.base} {base[name]:8.4f} s   now/base {now / base[name]:5.2f}"
+        if args.realism:
+            ideal, real, h0, h1 = realism_ratio(name, d, args.realism, args.repeat)
+            line += (f"   {args.realism} {real:8.4f} s  real/ideal {real / ideal:6.1f}"
+                     f" (steps {h0:.2g} -> {h1:.2g} s)")
+        print(line, flush=True)
     return 0
 
 

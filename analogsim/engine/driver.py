@@ -578,8 +578,9 @@ class Driver:
         t, tp = t0, t0
         k0, s1, _ = post(t, t, x, hold, None)
         self._corners(t, x, self.be.signals(t, x) if s1 is None else s1)
+        steps_per = max(1, int(math.ceil(interval / h - 1e-9))) if not adaptive else 0
         for tg in grid:
-            m = max(1, int(math.ceil(interval / h - 1e-9))) if not adaptive else 0
+            m = steps_per
             hs = (tg - tp) / m if not adaptive else 0.0
             i = 0
             while True:
