@@ -458,14 +458,7 @@ class FastProgram:
     spectral_radius = Program.spectral_radius
 
     def nan_error(self, t, x):
-        x = np.array(x, dtype=float)
-        s = self.evaluate(t, x)
-        for g in self.groups:
-            for b in g.blocks:
-                if not (np.all(np.isfinite(s[b.out_slots])) and np.all(np.isfinite(x[b.xs]))):
-                    raise RunError(f"signal became NaN or infinite at t={t:.6g} s",
-                                   component=b.name)
-        raise RunError(f"signal became NaN or infinite at t={t:.6g} s")
+        Program.nan_error(self, t, np.array(x, dtype=float))
 
     # -- a whole run ---------------------------------------------------------------------------
     def run(self, method=None, step=None, budget=None):
