@@ -181,14 +181,26 @@ class Lamps:
         self.s_over = np.zeros((m,) + tail)
         self.prev = None
         self.N = N
+        self.lmin = float(np.min(self.limit)) if n else math.inf
+        # every state limited alike (+-h): one reduction tells whether all lie strictly inside
+        lo, hi = np.ravel(self.state_lo), np.ravel(self.state_hi)
+        self.box = float(hi[0]) if m and m == program.nstate and \
+            np.array_equal(self.state_idx, np.arange(m)) and np.all(hi == hi[0]) and \
+            np.all(lo == -hi[0]) else None
+
+    def inside(self, x):
+        """Every limited state strictly inside its limits (nothing to clamp, stop or lamp)."""
+        if not len(self.state_idx):
+            return True
+        return self.box is not None and bool(np.abs(x).max() < self.box)
 
     def stage(self, t, raw):
         if not len(self.slots):
             return
         a = np.abs(raw)
         np.maximum(self.peak, a, out=self.peak)
-        over = a > self.limit
-        if over.any():
+        if a.max() > self.lmin:
+            over = a > self.limit
             self.first = np.where(over & np.isnan(self.first), t, self.first)
 
     def step(self, t0, t1, raw):
@@ -211,7 +223,7 @@ class Lamps:
                 float(self.time_over[i]), float(self.first[i]))
 
     def state_push(self, t, x, dx, h):
-        if not len(self.state_idx):
+        if self.inside(x):
             return
         xi, di = x[self.state_idx], dx[self.state_idx]
         pushing = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
@@ -220,13 +232,13 @@ class Lamps:
             self.s_over = self.s_over + np.where(pushing, h, 0.0)
 
     def clamp_state(self, x):
-        if len(self.state_idx):
+        if not self.inside(x):
             x[self.state_idx] = np.clip(x[self.state_idx], self.state_lo, self.state_hi)
         return x
 
     def clamp_deriv(self, x, dx):
         idx = self.state_idx
-        if len(idx):
+        if not self.inside(x):
             xi, di = x[idx], dx[idx]
             stop = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
             if stop.any():
@@ -367,15 +379,20 @@ class Driver:
         if lamps is not None:
             lamps.stage(t, raw0)
             lamps.state_push(t, x, d0, h)
-        ks = [lim.clamp_deriv(x, d0.copy())]
+        ks = [d0 if lim.inside(x) else lim.clamp_deriv(x, d0.copy())]
         for i in range(1, len(tab.c)):
-            xi = x.copy()
+            xi = None
             for a, k in zip(tab.a[i], ks):
                 if a:
-                    xi += (h * a) * k
-            lim.clamp_state(xi)
+                    if xi is None:
+                        xi = x + (h * a) * k
+                    else:
+                        xi += (h * a) * k
+            inside = lim.inside(xi)
+            if not inside:
+                lim.clamp_state(xi)
             _, d = self._f(t + tab.c[i] * h, xi, hold, lamps)
-            ks.append(lim.clamp_deriv(xi, d.copy()))
+            ks.append(d if inside else lim.clamp_deriv(xi, d.copy()))
         xn = x.copy()
         for bw, k in zip(tab.b, ks):
             if bw:

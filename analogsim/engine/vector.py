@@ -303,6 +303,9 @@ class VectorPath:
         # a large patch couples each signal to few others: sparse products for large matrices
         # (scipy's product costs some microseconds more per call, so not for small ones)
         self.M, self.Srec = _sparse_if_large(self.M), _sparse_if_large(self.Srec)
+        lo, hi = np.asarray(self.x_lo, float), np.asarray(self.x_hi, float)
+        self._xbox = float(hi[0]) if len(hi) and np.all(hi == hi[0]) and np.all(lo == -hi[0]) \
+            else None
         self._z = np.zeros(self.nz)
         self._z[0] = 1.0
         self.levels = [(fn, None if rows is None else _sparse_if_large(rows), sl)
@@ -345,17 +348,18 @@ class VectorPath:
         z = self._z
         r = self._eval(t, x, z, P)
         a = r[self.ns:]
-        if len(a):
+        if len(a) and not np.abs(a).max() <= 1.0:  # the usual case in one reduction
             over = ~(np.abs(a) <= 1.0)
-            if over.any() and ((over & ~self.nl_mask).any() or not np.all(np.isfinite(a))):
+            if (over & ~self.nl_mask).any() or not np.all(np.isfinite(a)):
                 return None
         if len(self.watch_x):
             v = x[self.watch_x]
-            if not ((v > self.x_lo) & (v < self.x_hi)).all():
+            if self._xbox is not None:  # every watched state within +-h: one reduction
+                if not np.abs(v).max() < self._xbox:
+                    return None
+            elif not ((v > self.x_lo) & (v < self.x_hi)).all():
                 return None
-        d = r[:self.ns]
+        d = r[:self.ns]  # a NaN here shows in the step's new state (the driver names it)
         for sl, row, fh, fl in self._gates:
             d[sl] *= fh if row @ z > 0 else fl
-        if not np.all(np.isfinite(d)):
-            return None
         return a * self.scale, d
