@@ -1,8 +1,8 @@
-"""The engine: ``compile_patch`` (validate wiring, graph, loops, order, state) and
-``Program.run`` (integrate, record). It reads only the component contract.
-
-``compile_fast`` turns the same compiled Program into one generated array program
-(``FastProgram``, same ``run``); ``run_batch`` runs patches of one structure together."""
+"""The engine: ``compile_patch`` (validate wiring, graph, loops, order, state) gives the
+reference backend ``Program``; ``compile_fast`` the generated one (``FastProgram``, with the
+matrix form of ``vector.py``); ``run_batch`` runs patches of one structure together. Every
+backend only evaluates; ``driver.Driver`` runs them all (modes, steps, events, lamps, records).
+It reads only the component contract."""
 from .batch import BatchProgram, load_batch, run_batch
 from .compiled import FastProgram, compile_fast
 from .compiler import compile_patch, describe_loops
