@@ -413,8 +413,13 @@ class BatchProgram:
         step); a patch with events (relays, corners: they fall at other instants in each case) or
         the adaptive method runs its cases one after the other, each through the driver."""
         method = integration_method(self.patches[0], method)
-        if self.hold_on or method != "rk4" or has_events(self.program):
-            return [FastProgram(p).run(method=method, step=step) for p in self.patches]
+        why = ("hold_on" if self.hold_on else f"method {method}" if method != "rk4" else
+               "events (relays, corners)" if has_events(self.program) else None)
+        if why:
+            out = [FastProgram(p).run(method=method, step=step) for p in self.patches]
+            for r in out:
+                r.path += f"; the batch ran case by case ({why})"
+            return out
         self._build()
         return Driver(self).run(method, step)
 

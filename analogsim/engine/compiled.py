@@ -411,6 +411,19 @@ class FastProgram:
             lp.clear()
         self._vec = self.vector()
 
+    def describe(self):
+        """The path this program runs on, and why not a faster one."""
+        if self._vec is not None:
+            path = "compiled: matrix form (engine/vector.py)"
+        else:
+            why = getattr(self, "vector_why", "") or "switched off"
+            path = f"compiled: generated scalar code (matrix form not used: {why})"
+        slow = sorted(c.name for c in self.gen.fallback.values())
+        if slow:
+            path += (f"; called through their output() (no template, slower): "
+                     f"{', '.join(slow)}")
+        return path
+
     def kernel(self):
         """The generated scalar steps (stepgen), unless the matrix form evaluates."""
         return self._kern if self._vec is None else None

@@ -765,6 +765,7 @@ class Driver:
                             overloads=lamps.report(), peaks=lamps.peaks(), patch=patch,
                             cycle=np.array(cycles), stopped_by=stopped_by, v_ref=v_ref)
             result.printouts = printouts(patch, result)
+            result.path = self.be.describe() if hasattr(self.be, "describe") else ""
             return result
         out = []
         for c, p in enumerate(self.be.patches):
@@ -773,6 +774,7 @@ class Driver:
                        signals=signals, overloads=lamps.report(c), peaks=lamps.peaks(c),
                        patch=p, cycle=np.array(cycles), stopped_by=None, v_ref=v_ref)
             r.printouts = printouts(p, r)
+            r.path = f"batch of {self.N} cases, one array program"
             out.append(r)
         return out
 

@@ -247,6 +247,9 @@ class Program:
     #: the signals at a step point come with its evaluation (the driver checks them all)
     signals_free = True
 
+    def describe(self):
+        return "reference (component by component)"
+
     def begin_cycle(self, cycle):
         """A rep-op cycle starts: its ``vary`` settings; loop Jacobians taken afresh."""
         for key, values in (getattr(self.patch.run, "repop_vary", None) or {}).items():

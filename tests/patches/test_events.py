@@ -339,3 +339,13 @@ def test_a_comparator_that_never_switches_changes_nothing(path):
     for k in a.signals:
         assert np.max(np.abs(a.signals[k] - b.signals[k])) <= 1e-12 * FULL_SCALE, k
     assert b.signals["C99.state"].min() == FULL_SCALE  # it never switched
+
+
+def test_the_result_says_which_path_ran_and_why():
+    from analogsim.engine import run_batch
+    r = analogsim.run(analogsim.load(EXAMPLES / "bouncing_ball.yaml"))
+    assert r.path.startswith("compiled: generated scalar code (matrix form not used:")
+    assert analogsim.run(analogsim.load(EXAMPLES / "oscillator.yaml"), fast=False).path \
+        == "reference (component by component)"
+    rs = run_batch([analogsim.load(EXAMPLES / "bouncing_ball.yaml") for _ in range(2)])
+    assert all("case by case (events" in r.path for r in rs)
