@@ -42,6 +42,19 @@ Compiled path (``analogsim.engine.codegen``), optional: a component may also off
 
 Each returns ``None`` (the default) when the component has no template: the compiled path then
 calls ``output``/``deriv``/``reset_state`` with the batch axis instead.
+
+Events (``engine/driver.py``), optional:
+
+* ``relay_states`` and ``switching(t, u, x)``: states that are relay positions (+1/-1, no
+  rate) and one switching function per relay; the driver throws a relay at the located instant
+  its switching function changes sign against the relay's position (a comparator);
+* ``kinks(t, u, x)``: corner functions, zero where the output has a corner (a limiter's
+  limits, a function generator's breakpoints): the driver takes each step only up to the
+  instant one changes sign, so no step straddles a corner;
+* ``rate_gate``: (input port, factor high, factor low): the (affine) rates are multiplied by
+  the first factor when that input reads > 0, else by the second (electronic mode control);
+  ``reset_levels``: the levels (True high, False low) whose throw re-sets the state from
+  ``reset_state`` at the instant of the throw.
 """
 from __future__ import annotations
 
@@ -59,7 +72,8 @@ from .errors import PatchError
 class Param:
     """One settable parameter of a component, as it appears in a patch file."""
 
-    kind: str  # "float", "int", "str", "bool", "floats" (list of numbers), "gains" (port->gain)
+    kind: str  # "float", "int", "str", "bool", "floats" (list of numbers), "gains" (port->gain),
+    #            "modes" (logic level high/low -> one of ``choices``)
     default: Any = None
     required: bool = False
     lo: float | None = None
@@ -105,6 +119,17 @@ class Param:
         elif self.kind == "gains":
             if not isinstance(value, dict):
                 bad(f"expected a mapping of input port to gain, got {value!r}")
+        elif self.kind == "modes":  # logic level -> mode (electronic mode control)
+            if not isinstance(value, dict) or not value or \
+                    not set(value) <= {"high", "low"}:
+                bad(f"expected a mapping of high and/or low to a mode, got {value!r}")
+            out = {}
+            for level, mode in value.items():
+                mode = str(mode).upper()
+                if mode not in self.choices:
+                    bad(f"{level}: {value[level]!r} is not one of {', '.join(self.choices)}")
+                out[level] = mode
+            return out
         if self.choices is not None and value not in self.choices:
             bad(f"{value!r} is not one of {', '.join(map(str, self.choices))}")
         return value

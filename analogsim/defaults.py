@@ -124,3 +124,14 @@ MIN_ATOL = 1.0e-12
 BYTES_PER_RECORDED_VALUE = 48
 #: Parallel workers per core at most (``--jobs``).
 JOBS_PER_CORE = 4
+#: Events (comparator relays, engine/driver.py): a relay's throw is located in time within
+#: this many machine seconds (times max(1, |t|)), in every method.
+EVENT_TIME_TOL = 1.0e-10
+#: A relay thrown back within this time of its last throw is chattering (a sliding mode: a
+#: comparator held on its switching point): the driver holds it in its sliding mode.
+RELAY_CHATTER_TIME = 1.0e-6
+#: Sliding mode: the time step (machine seconds) of the finite difference that measures the
+#: switching function's rate, and the time constant pulling the switching function back to 0,
+#: in integration steps (2: stable and without overshoot for RK4 on a relay's own loop).
+RELAY_SLIDE_PROBE = 1.0e-6
+RELAY_SLIDE_STEPS = 2.0

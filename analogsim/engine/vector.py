@@ -11,14 +11,14 @@ patch is one row of a matrix ``S`` applied to the vector
 
 The nonlinear components are evaluated in levels (a level reads only signals of earlier
 levels), each level by its components' own scalar templates on the values ``S[inputs] @ z``.
-Then the limited outputs are ``Lz @ z``, the rates ``Dz @ z``; RK4 runs on numpy vectors.
+Then the limited outputs are ``Lz @ z``, the rates ``Dz @ z``: ``rates`` gives the driver
+(``engine/driver.py``) what the scalar program's ``evald`` gives, in two matrix products.
 
-The matrices know nothing of limits, so this path runs only while nothing is near one: at
-every RK stage every amplifier lies within its reference (and lamp threshold) and every
-integrator strictly within its swing. At the first stage where that fails (or a value is not
-finite), the segment hands over, at the start of that record interval, to the scalar program
-(``FastProgram``), which limits, lamps, clamps and reports exactly as the reference does. Within
-limits the two paths agree to rounding (matrix products sum in another order).
+The matrices know nothing of limits, so an evaluation holds only while nothing is near one:
+every amplifier lies within its reference (and lamp threshold) and every integrator strictly
+within its swing. Where that fails (or a value is not finite) ``rates`` says so (None) and the
+scalar program (``FastProgram``) evaluates that stage, limiting exactly as the reference does.
+Within limits the two agree to rounding (matrix products sum in another order).
 
 ``VectorPath.build(fast)`` returns None (with ``why``) when a patch does not qualify: a
 stateful component whose rates are not affine (a realistic servo), or an algebraic loop with a
@@ -33,7 +33,6 @@ import numpy as np
 
 from .. import defaults
 from .codegen import declares_affine, lit
-from .compiled import _lstep
 
 _P = re.compile(r"\bp(\d+)\b")
 
@@ -83,7 +82,8 @@ class VectorPath:
         blocks = prog.blocks
         aff = {id(b): declares_affine(b.comp) for b in blocks}
         for b in blocks:
-            if b.nx and not aff[id(b)]:
+            relay = set(getattr(b.comp, "relay_states", ()) or ()) == set(range(b.nx))
+            if b.nx and not aff[id(b)] and not relay:  # a relay's position has no rate
                 self.why = f"{b.name}: its rates are not affine"
                 return None
         for g in prog.groups:
@@ -130,6 +130,7 @@ class VectorPath:
                     else:
                         Zrows[r, zslot[q]] += U[o, i]
 
+        gates = []  # rates switched on and off by a logic level (electronic mode control)
         for b in blocks:
             if not aff[id(b)]:
                 continue
@@ -137,8 +138,19 @@ class VectorPath:
             rows_of(b, lambda u, x: comp.output(0.0, u, x), len(b.out_slots), B, A,
                     [ai[int(s)] for s in b.out_slots])
             if b.nx:
-                rows_of(b, lambda u, x: comp.deriv(0.0, u, x), b.nx, D, Dy,
-                        list(range(b.x0, b.x0 + b.nx)))
+                gate = getattr(comp, "rate_gate", None)
+                fn = (lambda u, x: comp.deriv(0.0, u, x))
+                if gate is not None:  # probed at an operating level, gated in ``rates``
+                    port, fh, fl = gate
+                    gi = comp.index[port]
+                    level = 1.0 if fh else -1.0
+
+                    def fn(u, x, comp=comp, gi=gi, level=level):
+                        u = np.array(u, dtype=float)
+                        u[gi] = level
+                        return comp.deriv(0.0, u, x)
+                    gates.append((slice(b.x0, b.x0 + b.nx), int(b.in_slots[gi]), fh, fl))
+                rows_of(b, fn, b.nx, D, Dy, list(range(b.x0, b.x0 + b.nx)))
         # y = A y + B z, eliminated in the compiled order: a plain block from the rows before
         # it, an algebraic loop by one small dense solve (a big LAPACK solve of I - A would
         # cost more than the whole patch, A being nearly triangular)
@@ -169,6 +181,7 @@ class VectorPath:
             S[s, k] = 1.0
         self.S = S
         self.Srec = np.ascontiguousarray(S[1:])
+        self._gate_slots = gates
         self.Dz = D + Dy @ Y
         # -- limited outputs and their thresholds (lamp threshold and clip limit) -------------
         lim_slots = [s for s, _ in gen.lim]
@@ -241,7 +254,11 @@ class VectorPath:
                 outs += list(exprs)
             text = "\n".join(lines + outs)
             used = sorted({int(m) for m in _P.findall(text)})
-            f = [f"def _lv{k}(_t, _v, P):"]
+            f = [f"def _lv{k}(_t, _v, P, X):"]
+            xs = sorted({b.x0 + j for b in members for j in range(b.nx)})
+            if xs:  # a relay's position, read by its contact
+                f.append("    " + "".join(f"x{j}, " for j in xs) + "= " +
+                         "".join(f"X[{j}], " for j in xs))
             if used:
                 f.append("    " + "".join(f"p{i}, " for i in used) + "= " +
                          "".join(f"P[{i}], " for i in used))
@@ -277,6 +294,8 @@ class VectorPath:
         self.thr_lamp[self.nlk] = self.nl_thr
         self.source = "\n".join(src)
         self._contiguous()
+        self._gates = [(sl, np.ascontiguousarray(self.S[q]), fh, fl)
+                       for sl, q, fh, fl in self._gate_slots]
         # limited outputs in units of their thresholds: one max() tells whether all are inside
         self.scale = np.where(self.thr_lamp > 0, self.thr_lamp, 1.0)
         ns_ = self.ns
@@ -284,6 +303,11 @@ class VectorPath:
         # a large patch couples each signal to few others: sparse products for large matrices
         # (scipy's product costs some microseconds more per call, so not for small ones)
         self.M, self.Srec = _sparse_if_large(self.M), _sparse_if_large(self.Srec)
+        lo, hi = np.asarray(self.x_lo, float), np.asarray(self.x_hi, float)
+        self._xbox = float(hi[0]) if len(hi) and np.all(hi == hi[0]) and np.all(lo == -hi[0]) \
+            else None
+        self._z = np.zeros(self.nz)
+        self._z[0] = 1.0
         self.levels = [(fn, None if rows is None else _sparse_if_large(rows), sl)
                        for fn, rows, sl in self.levels]
         return self
@@ -314,122 +338,28 @@ class VectorPath:
         """Fill z at (t, x); -> M @ z: the rates, then the limited outputs."""
         z[1:1 + self.ns] = x
         for fn, rows, zi in self.levels:
-            z[zi] = fn(t, (rows @ z).tolist() if rows is not None else (), P)
+            z[zi] = fn(t, (rows @ z).tolist() if rows is not None else (), P, x)
         return self.M @ z
 
-    def segment(self, t0, grid, m, x, P, LS, rec, hold):
-        """RK4 over the record grid (m steps per interval) while everything stays within its
-        limits. -> (t, x, k): the grid points done; k < len(grid) means: hand over at t."""
-        x = np.array(x, dtype=float)
-        z = np.zeros(self.nz)
-        z[0] = 1.0
-        scale = self.scale
-        PK = np.array(LS[0], dtype=float) / scale
-        thr, lo, hi, wx = self.thr, self.x_lo, self.x_hi, self.watch_x
-        nst = self.ns
-        mask = self.hold_mask if hold else None
-        ev = self._eval
-        nlk, nl_thr, nl_mask, thr_lamp = self.nlk, self.nl_thr, self.nl_mask, self.thr_lamp
-        lamps = len(nlk) > 0
-        FI = np.array(LS[1], dtype=float)[nlk]
-        OV = np.array(LS[2], dtype=float)[nlk]
-        PV = np.array(LS[3], dtype=float)[nlk]
-        last = [None]
-
-        def rates(tt, xx, peak=True):
-            """The rates at (tt, xx); lamps of the evaluation. A step point's peaks count
-            when the next step starts from it (as the scalar program's RK stage 1 lamps)."""
-            r = ev(tt, xx, z, P)
-            d = r[:nst] if mask is None else r[:nst] * mask
-            a = np.abs(r[nst:])  # in units of each output's threshold
-            if peak:
-                np.maximum(PK, a, out=PK)
-            last[0] = a
-            if a.max() <= 1.0:  # False for NaN too
-                return d, True
-            over = ~(a <= 1.0)
-            if (over & ~nl_mask).any() or np.isnan(a[nlk]).any():
-                return d, False  # a linear amplifier near its limit, or NaN: hand over
-            for i in np.flatnonzero(over[nlk]):
-                if FI[i] != FI[i]:
-                    FI[i] = tt
-            return d, True
-
-        def step_lamps(ta, tb):
-            """runner._Lamps.step for the limiting nonlinear outputs."""
-            an = last[0][nlk] * nl_thr  # volts
-            on = (an > nl_thr) | (PV > nl_thr)
-            if on.any():
-                for i in np.flatnonzero(on):
-                    OV[i], FI[i] = _lstep(float(an[i]), float(PV[i]), float(nl_thr[i]), ta, tb,
-                                          float(OV[i]), float(FI[i]))
-            PV[:] = an
-
-        if len(wx):
-            def inside(xx):
-                v = xx[wx]
-                return bool(((v > lo) & (v < hi)).all())
-        else:
-            def inside(xx):
-                return True
-
-        t = t0
-        k1, ok = rates(t, x, peak=False)
-        done = 0
-        if ok and inside(x):
-            tp = t0
-            for tg in grid:
-                hs = (tg - tp) / m
-                hh, h6 = hs / 2, hs / 6
-                xs, ts, good = x, t, True
-                saved = (PK.copy(), FI.copy(), OV.copy(), PV.copy())
-                for _ in range(m):
-                    np.maximum(PK, last[0], out=PK)
-                    x2 = x + hh * k1
-                    if not inside(x2):
-                        good = False
-                        break
-                    k2, ok = rates(t + hh, x2)
-                    x3 = x + hh * k2
-                    if not (ok and inside(x3)):
-                        good = False
-                        break
-                    k3, ok = rates(t + hh, x3)
-                    x4 = x + hs * k3
-                    if not (ok and inside(x4)):
-                        good = False
-                        break
-                    k4, ok = rates(t + hs, x4)
-                    if not ok:
-                        good = False
-                        break
-                    xn = x + h6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                    t1 = t + hs
-                    k1, ok = rates(t1, xn, peak=False)
-                    if lamps:
-                        step_lamps(t, t1)
-                    t, x = t1, xn
-                    if not (ok and inside(x)):
-                        good = False
-                        break
-                if not good:
-                    # the scalar program does this interval again, from its start
-                    # (beyond a limit the scalar program clips, so what was seen after it
-                    # here does not count, not even the peaks)
-                    x, t = xs, ts
-                    PK[:], FI[:], OV[:], PV[:] = saved
-                    break
-                t = tg
-                rec.append((t,) + tuple((self.Srec @ z).tolist()))
-                tp = tg
-                done += 1
-        # lamps: peaks seen, the NL lamps, the step-point |raw| the scalar program goes on from
-        if done < len(grid):
-            rates(t, x, peak=False)  # the point the scalar program starts from
-        LS[0][:] = np.maximum(PK * scale, np.asarray(LS[0], dtype=float)).tolist()
-        a = last[0]
-        if lamps:
-            for i, k in enumerate(nlk):
-                LS[1][k], LS[2][k] = float(FI[i]), float(OV[i])
-        LS[3][:] = (a * scale).tolist()
-        return t, x.tolist(), done
+    def rates(self, t, x, P):
+        """(raw limited outputs, rates) at (t, x) in matrix form, or None where the matrix
+        form does not hold: a linear amplifier beyond its threshold, an integrator at its
+        swing, a value not finite (the scalar program evaluates there)."""
+        z = self._z
+        r = self._eval(t, x, z, P)
+        a = r[self.ns:]
+        if len(a) and not np.abs(a).max() <= 1.0:  # the usual case in one reduction
+            over = ~(np.abs(a) <= 1.0)
+            if (over & ~self.nl_mask).any() or not np.all(np.isfinite(a)):
+                return None
+        if len(self.watch_x):
+            v = x[self.watch_x]
+            if self._xbox is not None:  # every watched state within +-h: one reduction
+                if not np.abs(v).max() < self._xbox:
+                    return None
+            elif not ((v > self.x_lo) & (v < self.x_hi)).all():
+                return None
+        d = r[:self.ns]  # a NaN here shows in the step's new state (the driver names it)
+        for sl, row, fh, fl in self._gates:
+            d[sl] *= fh if row @ z > 0 else fl
+        return a * self.scale, d
