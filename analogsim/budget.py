@@ -316,11 +316,8 @@ def check_bounds(patch, step=None):
 
 def _segments(run):
     """(hold, machine seconds) of the run's OPERATE and HOLD segments."""
-    try:
-        from .engine.runner import Program
-        return Program._mode_segments(run)
-    except (ImportError, AttributeError):  # the engine's own decoding, else the duration
-        return [(False, float(run.duration))]
+    from .engine.driver import mode_segments  # the engine's own decoding of the mode list
+    return mode_segments(run)
 
 
 def _auto_step(patch):

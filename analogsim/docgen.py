@@ -77,7 +77,8 @@ def variants(cls, ctx=None):
                 enumerate((n, p) for n, p in cls.PARAMS.items() if p.required)}
     out = [("", cls("X", dict(required), ctx))]
     for name, spec in cls.PARAMS.items():
-        if spec.choices and len(spec.choices) > 1:
+        if spec.choices and len(spec.choices) > 1 and spec.kind != "modes":
+            # a choice of variant (a resolver forward or inverse); not a mapping of modes
             out = []
             for choice in spec.choices:
                 out.append((f"{name}: {choice}", cls("X", {**required, name: choice}, ctx)))

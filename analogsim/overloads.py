@@ -21,11 +21,8 @@ import numpy as np
 def _operate_mask(patch, result):
     """True at the record points inside OPERATE (the HOLD points dropped)."""
     t = np.asarray(result.t, dtype=float)
-    try:
-        from .engine.runner import Program
-        segments = Program._mode_segments(patch.run)
-    except Exception:  # the engine's mode list changed: every point counts
-        return np.ones(len(t), dtype=bool)
+    from .engine.driver import mode_segments
+    segments = mode_segments(patch.run)
     cycles = np.asarray(result.cycle) if result.cycle is not None else np.zeros(len(t), int)
     mask = np.zeros(len(t), dtype=bool)
     for c in np.unique(cycles):
