@@ -1068,8 +1068,52 @@ def tension_table(run: PeriodicRun, b: int = 0, which=None) -> list[dict]:
         Tt = rs.T[n] + run.Tp[:, n - 1, b]
         rows.append({"position": name, "segment": n, "rest_lb": float(rs.T[n]), "mean_lb": float(Tt.mean()),
                      "min_lb": float(Tt.min()), "max_lb": float(Tt.max()),
-                     "amplitude_lb": float((Tt.max() - Tt.min()) / 2)})
+                     "amplitude_lb": float((Tt.max() - Tt.min()) / 2), "slack": bool(Tt.min() <= 0.0)})
     return rows
+
+
+# --------------------------------------------------------------------------------------------
+# Slack rope: the perturbation equations hold only while every segment stays in tension
+# --------------------------------------------------------------------------------------------
+def slack_segments(run: PeriodicRun, b: int = 0) -> list[dict]:
+    """Segments whose total tension ``T_n + T'_n`` goes through zero during the recorded period.
+
+    A rope cannot push: where the total tension would fall below zero the rope goes slack, and
+    the perturbation equations (a linear tension law about the rest state, docs/phase2-model.md)
+    no longer describe it; the motions computed there are not valid. Returns
+    ``[{"segment": n, "min_lb": least total tension, "nodes": (n - 1, n)}]``, top to bottom."""
+    rs = run.cm.rest
+    out = []
+    for n in range(1, rs.segments + 1):
+        tmin = float(rs.T[n] + np.min(run.Tp[:, n - 1, b]))
+        if tmin <= 0.0:
+            out.append({"segment": n, "min_lb": tmin, "nodes": (n - 1, n)})
+    return out
+
+
+def mark_slack(run: PeriodicRun, motions: list, tensions: list, b: int = 0) -> list[dict]:
+    """Set ``slack`` on the motion rows of the nodes at either end of a slack segment and on
+    the tension rows of a slack segment; return :func:`slack_segments`."""
+    slack = slack_segments(run, b)
+    nodes = {n for s in slack for n in s["nodes"]}
+    segs = {s["segment"] for s in slack}
+    for r in motions:
+        r["slack"] = r["node"] in nodes
+    for r in tensions:
+        r["slack"] = r["segment"] in segs
+    return slack
+
+
+def slack_text(slack: list[dict]) -> str:
+    """One sentence for a summary: which segments go slack and that the result is not valid."""
+    if not slack:
+        return ""
+    segs = ", ".join(str(s["segment"]) for s in slack)
+    nodes = sorted({n for s in slack for n in s["nodes"]})
+    low = min(slack, key=lambda s: s["min_lb"])
+    return (f"SLACK ROPE: the total tension goes through zero in segment(s) {segs} (least "
+            f"{low['min_lb']:.0f} lb, segment {low['segment']}); the perturbation result is not "
+            f"valid there (nodes {', '.join(str(n) for n in nodes)})")
 
 
 # --------------------------------------------------------------------------------------------

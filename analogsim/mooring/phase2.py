@@ -695,6 +695,7 @@ class MachineRun:
     change: float                   # largest period-to-period change / major axis
     seconds: float
     overloads: list
+    slack: list = field(default_factory=list)   # dynamics.slack_segments of the machine's run
 
 
 def load_design_patch(dsg, text=None, file="<phase2>"):
@@ -763,8 +764,9 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
     prun.change = np.array([change])
     motions = dyn.motions_table(prun)
     tensions = machine_tension_table(dsg, result, prun)
+    slack = dyn.mark_slack(prun, motions, tensions)
     return MachineRun(dsg, text, result, prun, motions, tensions, k, bool(conv), float(change),
-                      secs, _overloads(result))
+                      secs, _overloads(result), slack)
 
 
 def _loop_change(last, prev, N, tol=TOL):
@@ -829,6 +831,10 @@ def machine_tension_table(dsg: Design, result, prun) -> list[dict]:
     return rows
 
 
+def _slack_mark(r):
+    return "X" if r.get("slack") else ""
+
+
 def run_case(case, height, period, segments=10, *, periods=None, design_height=None,
              max_periods=MAX_PERIODS, fast=True, ic="prerun", realism=None,
              seed=None) -> MachineRun:
@@ -850,8 +856,9 @@ def direct_run(dsg: Design) -> dyn.PeriodicRun:
 # ----------------------------------------------------------------------------------------------
 # Tables, CSV, files
 # ----------------------------------------------------------------------------------------------
-MOTION_COLUMNS = ("node", "rope_angle_deg", "major_axis_angle_deg", "major_axis_ft", "minor_axis_ft", "cw")
-TENSION_COLUMNS = ("where", "mean_lb", "min_lb", "max_lb", "amplitude_lb")
+MOTION_COLUMNS = ("node", "rope_angle_deg", "major_axis_angle_deg", "major_axis_ft", "minor_axis_ft", "cw",
+                  "slack")
+TENSION_COLUMNS = ("where", "mean_lb", "min_lb", "max_lb", "amplitude_lb", "slack")
 
 
 def format_tables(mr: MachineRun) -> str:
@@ -860,15 +867,20 @@ def format_tables(mr: MachineRun) -> str:
     w = out.write
     w(f"MOTIONS OF NODES   case {d.case}, {d.N} segments, wave height {d.height:g} ft, "
       f"period {d.period:g} s\n")
-    w(f"{'NODE':>4} {'ROPE ANGLE':>11} {'MAJOR AXIS':>11} {'MAJOR AXIS':>11} {'MINOR AXIS':>11} {'CW':>3}\n")
+    w(f"{'NODE':>4} {'ROPE ANGLE':>11} {'MAJOR AXIS':>11} {'MAJOR AXIS':>11} {'MINOR AXIS':>11} {'CW':>3}"
+      f"{' SLACK' if mr.slack else ''}\n")
     w(f"{'':>4} {'DEG':>11} {'ANGLE DEG':>11} {'FT':>11} {'FT':>11}\n")
     for r in mr.motions:
         w(f"{r['node']:>4} {r['rope_angle_deg']:>11.1f} {r['major_axis_angle_deg']:>11.1f} "
-          f"{r['major_axis_ft']:>11.2f} {r['minor_axis_ft']:>11.2f} {'X' if r['cw'] else '':>3}\n")
+          f"{r['major_axis_ft']:>11.2f} {r['minor_axis_ft']:>11.2f} {'X' if r['cw'] else '':>3}"
+          f"{'  ' + _slack_mark(r) if mr.slack else ''}\n")
     w("\nTENSIONS (lb)\n")
     w(f"{'':>8} {'MEAN':>9} {'MIN':>9} {'MAX':>9} {'AMPLITUDE':>10}\n")
     for r in mr.tensions:
-        w(f"{r['where']:>8} {r['mean_lb']:>9.0f} {r['min_lb']:>9.0f} {r['max_lb']:>9.0f} {r['amplitude_lb']:>10.0f}\n")
+        w(f"{r['where']:>8} {r['mean_lb']:>9.0f} {r['min_lb']:>9.0f} {r['max_lb']:>9.0f} {r['amplitude_lb']:>10.0f}"
+          f"{'  SLACK' if r.get('slack') else ''}\n")
+    if mr.slack:
+        w("\n" + dyn.slack_text(mr.slack) + "\n")
     return out.getvalue()
 
 
@@ -879,7 +891,7 @@ def machine_summary(mr: MachineRun) -> str:
     return (f"machine: {mr.periods} wave periods of OPERATE ({st}: last two periods differ by "
             f"{100 * mr.change:.2f} % of a major axis), {mr.seconds:.1f} s; beta {sc.beta:g}, "
             f"s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2); "
-            f"overload lamps: {lamps}")
+            f"overload lamps: {lamps}" + (f"; {dyn.slack_text(mr.slack)}" if mr.slack else ""))
 
 
 def motions_csv(rows) -> str:
@@ -888,7 +900,8 @@ def motions_csv(rows) -> str:
     wr.writerow(MOTION_COLUMNS)
     for r in rows:
         wr.writerow([r["node"], f"{r['rope_angle_deg']:.2f}", f"{r['major_axis_angle_deg']:.2f}",
-                     f"{r['major_axis_ft']:.3f}", f"{r['minor_axis_ft']:.3f}", "X" if r["cw"] else ""])
+                     f"{r['major_axis_ft']:.3f}", f"{r['minor_axis_ft']:.3f}", "X" if r["cw"] else "",
+                     _slack_mark(r)])
     return buf.getvalue()
 
 
@@ -897,7 +910,7 @@ def tensions_csv(rows) -> str:
     wr = csv.writer(buf, lineterminator="\n")
     wr.writerow(TENSION_COLUMNS)
     for r in rows:
-        wr.writerow([r["where"]] + [f"{r[k]:.1f}" for k in TENSION_COLUMNS[1:]])
+        wr.writerow([r["where"]] + [f"{r[k]:.1f}" for k in TENSION_COLUMNS[1:-1]] + [_slack_mark(r)])
     return buf.getvalue()
 
 
@@ -919,7 +932,28 @@ def write_outputs(mr: MachineRun, folder, plots=True) -> list:
     if plots:
         written.append(write_xy(mr.result, folder / "xy.png"))
         written.append(write_stripchart(mr.result, folder / "stripchart.png"))
+        if mr.slack:
+            for png in written[-2:]:
+                stamp_slack(png, dyn.slack_text(mr.slack))
     return written
+
+
+def stamp_slack(path, text):
+    """Mark a written plot of a slack run: the sentence of ``dynamics.slack_text`` in red
+    across its top, the plot otherwise unchanged (rewritten whole)."""
+    import matplotlib.image as mpimg
+    from matplotlib.figure import Figure
+    from ..recorders import atomic_write
+    img = mpimg.imread(str(path))
+    h, w = img.shape[:2]
+    fig = Figure(figsize=(w / 100.0, h / 100.0), dpi=100)
+    ax = fig.add_axes([0, 0, 1, 1])
+    ax.imshow(img)
+    ax.set_axis_off()
+    fig.text(0.5, 0.995, text, color="red", fontsize=max(7, int(w / 230)), ha="center", va="top",
+             wrap=True, bbox=dict(facecolor="white", edgecolor="red"))
+    with atomic_write(path, binary=True) as fh:
+        fig.savefig(fh, format="png", dpi=100)
 
 
 #: the report's ten height/period combinations (ft, s)
@@ -933,7 +967,8 @@ class StudyCase:
     summary columns."""
 
     fieldnames = ("periods", "converged", "seconds", "overloads", "node1_major_ft",
-                  "top_amplitude_lb", "top_mean_lb", "middle_amplitude_lb", "bottom_amplitude_lb")
+                  "top_amplitude_lb", "top_mean_lb", "middle_amplitude_lb", "bottom_amplitude_lb",
+                  "slack", "min_tension_lb")
 
     def __init__(self, out_dir, ic="prerun", plots=True):
         self.out_dir = str(out_dir)
@@ -952,7 +987,10 @@ class StudyCase:
                 "top_amplitude_lb": round(t["top"]["amplitude_lb"], 1),
                 "top_mean_lb": round(t["top"]["mean_lb"], 1),
                 "middle_amplitude_lb": round(t["middle"]["amplitude_lb"], 1),
-                "bottom_amplitude_lb": round(t["bottom"]["amplitude_lb"], 1)}
+                "bottom_amplitude_lb": round(t["bottom"]["amplitude_lb"], 1),
+                # segments through zero tension ("" when none): the result is not valid there
+                "slack": " ".join(str(s["segment"]) for s in mr.slack),
+                "min_tension_lb": round(float(np.min(mr.run.cm.rest.T[1:] + mr.run.Tp[:, :, 0].min(0))), 1)}
 
 
 def study_cases(cases="ABCDEFGHIJKL", waves=STUDY_WAVES):

@@ -225,3 +225,29 @@ def test_agreement_with_report_node_motions(case):
           f"{len(mins)} minor axes, median |err| {np.median(np.abs(dmin)):.2f} ft "
           f"(bias {np.median(dmin):+.2f} ft)")
     assert med < MAJOR_LIMIT[case]
+
+
+def test_slack_rope_case_b_at_50ft():
+    """Case B (steel, 18,000 ft, 7,634 lb on the nearly slack profile-2 rope: about 1,000 lb
+    left at the anchor) at 50 ft / 16 s: the tension perturbation of the lower segments is
+    larger than their rest tension, so the total tension goes through zero there - a slack
+    rope, outside the perturbation equations. Case A (10,000 lb, profile 3) at the same wave
+    stays taut. The flags follow the segments: both end nodes of a slack segment, and the
+    bottom tension row."""
+    run = dyn.run_periodic(dyn.build_case_model("B", height=50.0, period=16.0))
+    slack = dyn.slack_segments(run)
+    segs = [s["segment"] for s in slack]
+    assert segs and segs == list(range(segs[0], 11)), segs      # the bottom of the rope
+    rs = run.cm.rest
+    for s in slack:
+        n = s["segment"]
+        assert s["min_lb"] < 0 < rs.T[n]
+        assert -np.min(run.Tp[:, n - 1, 0]) > rs.T[n]              # perturbation beats rest
+    motions, tensions = dyn.motions_table(run), dyn.tension_table(run)
+    dyn.mark_slack(run, motions, tensions)
+    flagged = {r["node"] for r in motions if r["slack"]}
+    assert flagged == {n for s in segs for n in (s - 1, s) if 1 <= n <= 9}
+    assert [r["slack"] for r in tensions] == [False, 5 in segs, True]
+    assert "not valid" in dyn.slack_text(slack)
+    taut = dyn.run_periodic(dyn.build_case_model("A", height=50.0, period=16.0))
+    assert dyn.slack_segments(taut) == [] and dyn.slack_text([]) == ""

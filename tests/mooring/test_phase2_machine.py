@@ -156,3 +156,22 @@ def test_study_smoke(tmp_path):
     folder = tmp_path / "C_4seg_H15_T8"
     for name in ("motions.csv", "tensions.csv", "xy.png", "stripchart.png", "dynamic_C_4seg.yaml"):
         assert (folder / name).is_file(), name
+
+
+def test_slack_rope_case_b_at_50ft(tmp_path):
+    """Case B at 50 ft / 16 s on the machine: the tension summers of the lower segments go
+    through zero as in the direct model (the same segments); the run, the nodes and the
+    bottom tension are marked in the tables, the CSV files and the summary."""
+    mr = p2.run_case("B", 50, 16, 10, periods=3)
+    direct = dyn.slack_segments(p2.direct_run(mr.design))
+    segs = [s["segment"] for s in mr.slack]
+    assert segs and segs == [s["segment"] for s in direct]
+    for a, b in zip(mr.slack, direct):     # the least tension, within 5 % of the rest tension
+        assert abs(a["min_lb"] - b["min_lb"]) < 0.05 * mr.design.cm.rest.T[a["segment"]]
+    assert "not valid" in p2.machine_summary(mr) and "SLACK" in p2.format_tables(mr)
+    p2.write_outputs(mr, tmp_path, plots=False)
+    rows = list(csv.DictReader(open(tmp_path / "motions.csv")))
+    assert {int(r["node"]) for r in rows if r["slack"] == "X"} == \
+        {n for s in segs for n in (s - 1, s) if 1 <= n <= 9}
+    t = {r["where"]: r["slack"] for r in csv.DictReader(open(tmp_path / "tensions.csv"))}
+    assert t["bottom"] == "X" and t["top"] == ""
