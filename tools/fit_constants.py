@@ -36,9 +36,17 @@ than that by any constant. The fitted constants are
 written to ``analogsim/mooring/data/constants.yaml`` with provenance comments, and a per-page residual table is printed (computed with the direct solver
 ``statics.solve`` on each page, not with the fitting shortcut).
 
+The fit is regularised towards physical values (:data:`PRIORS`: the weights in water of the
+era's wire and fibre ropes, the 2-in nylon's strength; ``--prior-weight``); the glass rope's
+buoy drag follows the steel's (``--glass-buoy steel``: one law, no free constant); profile B has
+three free knots (``KNOTS_B``, ``--b-top 0``). ``--cv`` adds leave-one-page-out
+cross-validation: every page predicted by the whole fit on the other pages
+(:func:`cross_validate`), beside its fitted error.
+
 Usage::
 
     python tools/fit_constants.py                      # fit, print the table, write the yaml
+    python tools/fit_constants.py --no-write --cv --jobs 2   # and the cross-validated errors
     python tools/fit_constants.py --no-write --buoy-drag group --t1 header
     python tools/fit_constants.py --no-write --carry "weight@depth_ft=1800,material=STEEL:3*"
     python tools/fit_constants.py --report-only        # evaluate the current constants.yaml
@@ -61,7 +69,11 @@ ROPES = ("STEEL_0.5", "NYLON_0.5", "GLASS_0.5", "NYLON_2")
 STATED_STRENGTH = {"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0, "GLASS_0.5": 32300.0,
                    "NYLON_2": 7200.0 * 16.0}
 KNOTS_A = (0, 50, 150, 300, 600, 900, 1500, 2250, 3000, 4500, 6000, 9000, 18000)
-KNOTS_B = (0, 250, 500, 500, 1500, 6000, 18000)   # a repeated knot allows a step
+#: profile B: nothing above 500 ft (the report's "weak current of 0.5 knot lumped, for
+#: convenience, in the upper 500 feet" is indistinguishable from buoy drag on every grid:
+#: ``--b-top 0`` holds it at 0 and the profile-2 buoy-drag ratio carries it), a weak flow below
+#: it (three constants: 500, 6,000 and 18,000 ft); a repeated knot allows a step
+KNOTS_B = (0, 500, 500, 6000, 18000)
 #: Pot settings carried over from another depth's set-up (docs/phase1-constants.md): the
 #: rope-weight pot of the 1,800-ft steel runs was left at the 6,000-ft steel set-up (lengths
 #: scaled by depth: factor 6000/1800), that of the 6,000-ft profile-2 nylon runs at the
@@ -73,6 +85,36 @@ PROFILES = {2: dict(basic="B", skin_kn=0.5, wind_kn=20),
             3: dict(basic="A", skin_kn=3.0, wind_kn=20),
             4: dict(basic="A", skin_kn=6.0, wind_kn=50),
             5: dict(basic="A", skin_kn=10.0, wind_kn=100)}
+
+#: Effective strength of the glass rope's buoy-drag pot (``--glass-buoy``): ``steel`` the
+#: steel rope's 20,000 lb (the glass runs followed the steel runs with the buoy-drag pot
+#: unchanged: one glass drag law for every depth and profile), ``stated`` its own 32,300 lb.
+FIXED_S = {"steel": 20000.0, "stated": 32300.0}
+
+#: Physical values the fit is regularised towards (``--prior-weight``): parameter name ->
+#: (value, relative standard deviation, source). A prior adds the residual
+#: ``log(p / value) / log(1 + sigma)`` times the prior weight: one standard deviation costs as
+#: much as a 1 %-of-offset miss of one node. Weights in water are weight in air times
+#: ``1 - rho_sea / rho_material`` (sea water 64 lb/ft^3).
+PRIORS = {
+    # 6x19 IWRC (steel core, as the report says), 1/2 in: 0.46 lb/ft in air (US Steel Wire Rope
+    # Handbook / Roebling tables of the era); steel 490 lb/ft^3: x 0.869 -> 0.40 lb/ft
+    "w:STEEL_0.5": (0.400, 0.03, "6x19 IWRC 1/2 in, 0.46 lb/ft in air (wire rope handbooks) "
+                                 "x (1 - 64/490)"),
+    # 3-strand nylon 1/2 in: 6.6 lb/100 ft (Plymouth / Cordage Institute tables), specific
+    # gravity 1.14: x (1 - 1.025/1.14) = 0.10 -> 0.0067 lb/ft; water uptake and finish: wide
+    "w:NYLON_0.5": (0.0067, 0.30, "3-strand nylon 1/2 in, 6.6 lb/100 ft in air (cordage "
+                                  "tables), SG 1.14"),
+    # 2-in (6-1/4 in circumference) 3-strand nylon: about 1.04 lb/ft in air (cordage tables)
+    "w:NYLON_2": (0.105, 0.25, "3-strand nylon 2 in, about 1.04 lb/ft in air (cordage tables), "
+                               "SG 1.14"),
+    # laid glass-reinforced plastic rope: strands of SG about 2.0 (E-glass 2.54 in resin),
+    # about 80 % of the circle filled: 0.136 lb/ft in air, x (1 - 1.025/2.0) -> 0.066 lb/ft.
+    # An estimate: the report's Table 5 is illegible and the GM DRL rope was measured only.
+    "w:GLASS_0.5": (0.066, 0.30, "estimate: laid GRP rope, SG 2.0, 80 % fill"),
+    # buoy drag of the 2-in nylon: "proportional to rope strength", strength scaled as d^2
+    "S:NYLON_2": (115200.0, 0.15, "report: strength ~ d^2 (7,200 lb x 16)"),
+}
 
 
 def flag_weight(page, row, fld):
@@ -100,20 +142,38 @@ class Model:
             self.knots_b = np.array([0.0, args.b_step, args.b_step, 18000.0])
             names += ["Btop:0", "Bdeep:18000"]
         elif not args.fix_b:
-            names += [f"B{i}:{k:g}" for i, k in enumerate(self.knots_b)]
+            names += [f"B{i}:{k:g}" for i, k in enumerate(self.knots_b) if not self.b_fixed(i)]
         if args.buoy_drag == "group":
             names += ["DB:%d/%s/%d" % g for g in self.groups]
         elif args.buoy_drag == "rope":
             names += ["DB:%d/%s" % g for g in self.prof_ropes]
         else:
             names += [f"r:{p}" for p in sorted({p.profile for p in pages})]
-            names += ["S:GLASS_0.5", "S:NYLON_2"]
+            names += ["S:NYLON_2"] + (["S:GLASS_0.5"] if args.glass_buoy == "fit" else [])
         for i, c in enumerate(self.carry):
             if c.get("fit"):
                 names.append(f"carry:{i}")
         if args.fit_meter_weight:
             names.append("mw:meter")
         self.names = names
+
+    def b_fixed(self, i):
+        """Is knot ``i`` of profile B held by ``--b-top`` (above the first repeated knot)?"""
+        if self.args.b_top is None or self.args.b_step is not None:
+            return False
+        kb = self.knots_b
+        step = [j for j in range(1, len(kb)) if kb[j] == kb[j - 1]]
+        return i < (step[0] if step else 0)
+
+    def b_top(self, vB):
+        """Profile B's knots above its step held at ``--b-top`` knots (the report's "weak
+        current of 0.5 knot lumped, for convenience, in the upper 500 feet"): (M, K)."""
+        if self.args.b_top is None or self.args.fix_b or self.args.b_step is not None:
+            return vB
+        kb = self.knots_b
+        step = [i for i in range(1, len(kb)) if kb[i] == kb[i - 1]]
+        top = np.arange(len(kb)) < (step[0] if step else 0)
+        return np.where(top[None, :], self.args.b_top, vB)
 
     def gkey(self, p):
         return (p.profile, p.rope, int(round(p.depth_ft)))
@@ -159,8 +219,9 @@ class Model:
         elif self.args.fix_b:
             kb, vb = fixed_b(self.args.fix_b)
         else:
-            kb, vb = self.knots_b, np.array([d[f"B{i}:{k:g}"] ** 2
+            kb, vb = self.knots_b, np.array([d.get(f"B{i}:{k:g}", 0.0) ** 2
                                              for i, k in enumerate(self.knots_b)])
+        vb = self.b_top(np.asarray(vb, float)[None, :])[0]
         carry = [dict(c) for c in self.carry]
         for i, c in enumerate(carry):
             if c.get("fit"):
@@ -175,7 +236,8 @@ class Model:
             out["ratio"] = {int(n[2:]): float(np.exp(v)) for n, v in d.items()
                             if n.startswith("r:")}
             out["s_eff"] = {"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0,
-                            "GLASS_0.5": float(np.exp(d["S:GLASS_0.5"])),
+                            "GLASS_0.5": (float(np.exp(d["S:GLASS_0.5"])) if "S:GLASS_0.5" in d
+                                          else FIXED_S[self.args.glass_buoy]),
                             "NYLON_2": float(np.exp(d["S:NYLON_2"]))}
         return out
 
@@ -267,14 +329,15 @@ class Model:
         else:
             db_idx = np.array([idx[f"r:{pg.profile}"] for pg in self.pages])
             db_s = np.array([idx.get(f"S:{pg.rope}", -1) for pg in self.pages])
-            db_sfix = np.array([{"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0}.get(pg.rope, 1.0)
-                                for pg in self.pages])
+            fixed = {"STEEL_0.5": 20000.0, "NYLON_0.5": 7200.0,
+                     "GLASS_0.5": FIXED_S.get(a.glass_buoy, 1.0)}
+            db_sfix = np.array([fixed.get(pg.rope, 1.0) for pg in self.pages])
         a_idx = np.array([idx[f"A{i}:{k:g}"] for i, k in enumerate(self.knots_a)])
         if a.b_step is not None:
             b_idx = np.array([idx["Btop:0"], idx["Btop:0"], idx["Bdeep:18000"],
                               idx["Bdeep:18000"]])
         else:
-            b_idx = None if a.fix_b else np.array([idx[f"B{i}:{k:g}"]
+            b_idx = None if a.fix_b else np.array([idx.get(f"B{i}:{k:g}", 0)
                                                    for i, k in enumerate(self.knots_b)])
         b_fix = None if not a.fix_b else np.asarray(fixed_b(a.fix_b)[1], float)
         # observations, scales and weights, (pages, 11) arrays
@@ -317,6 +380,7 @@ class Model:
         vA = p[:, q["a_idx"]] ** 2
         vB = (p[:, q["b_idx"]] ** 2 if q["b_idx"] is not None
               else np.broadcast_to(q["b_fix"], (M, len(q["b_fix"]))))
+        vB = self.b_top(vB)
         v = np.concatenate([vA, vB], 1)                                   # (M, K)
         U = q["rk"][None, :, None] * np.einsum("psij,mi,mj->mps", q["MU"], v, v)
         L = q["rk"][None, :, None] * np.einsum("psij,mi,mj->mps", q["ML"], v, v)
@@ -408,7 +472,16 @@ class Model:
             for lo, hi in zip(cuts[:-1], cuts[1:]):
                 if hi - lo >= 3:
                     parts.append(np.diff(p[:, idx[lo:hi]] ** 2, 2, axis=1))
-        return self.args.smooth * np.concatenate(parts, 1)
+        out = [self.args.smooth * np.concatenate(parts, 1)]
+        if self.args.prior_weight > 0:
+            pri = [(self.names.index(n), v, sg) for n, (v, sg, _) in PRIORS.items()
+                   if n in self.names]
+            if pri:
+                j = np.array([i for i, _, _ in pri])
+                v = np.log([v for _, v, _ in pri])
+                sg = np.log1p([sg for _, _, sg in pri])
+                out.append(self.args.prior_weight * (p[:, j] - v) / sg)
+        return np.concatenate(out, 1)
 
     def jacobian(self, p):
         """Forward-difference Jacobian, all perturbations in one batched evaluation."""
@@ -417,6 +490,92 @@ class Model:
         Pm = np.vstack([p, p + np.diag(h)])
         R = self.residuals_batch(Pm)
         return ((R[1:] - R[0]) / h[:, None]).T
+
+
+def fit(pages, args, x0=None, quiet=False):
+    """The two-stage fit: (model, parameters, weighted cost); sets ``args.page_weight``.
+
+    Stage 1 leaves out the slack pages (hypersensitive to T1 and w), stage 2 takes all pages,
+    each weighted by how well its offsets are determined at all (the T1 sensitivity).
+    """
+    slack = [pg.page for pg in pages
+             if np.nanmax([pg.theta_anchor_deg, pg.theta_deg[10], 0.0]) >= args.slack_deg
+             and pg.page not in args.page_weight]
+    pw = dict(args.page_weight)
+    args.page_weight = {**pw, **{k: 0.0 for k in slack}}
+    model = Model(pages, args)
+    x, cost = least_squares(model.residuals, model.initial() if x0 is None else x0,
+                            args.max_nfev, model.jacobian)
+    if not quiet:
+        print(f"stage 1 (without slack pages {slack}): weighted cost {cost:.4g}")
+    args.page_weight = pw
+    if args.t1_sigma > 0:
+        # weight each page by how well its offsets are determined at all: near tangency a
+        # 0.3 % change of T1 moves the offsets by many percent, which no constant can fix
+        sens = t1_sensitivity(Model(pages, args), x, args.t1_sigma)
+        for pg, sv in zip(pages, sens):
+            if pg.page not in pw:
+                args.page_weight[pg.page] = float(1.0 / np.sqrt(1.0 + (sv / args.y_sigma) ** 2))
+        if not quiet:
+            print("page weights from the T1 sensitivity:",
+                  {k: round(v, 2) for k, v in args.page_weight.items() if v < 0.95})
+    model = Model(pages, args)
+    x, cost = least_squares(model.residuals, x, args.stage2_nfev, model.jacobian)
+    return model, x, cost
+
+
+def cross_validate(pages, args, user_weights, jobs=1):
+    """Leave-one-page-out: the whole two-stage fit (:func:`fit`, from the initial values) on
+    the other pages, then the held-out page predicted with the direct solver.
+
+    Returns ``{page: row}`` as :func:`page_report` gives them. A refit started from the fit on
+    all pages is no shortcut: the weighted cost has kinks there (the slack pages' shortfall
+    penalty moves with the steel weight), the difference Jacobian is not reliable, and the
+    trust-region steps stop where they start. ``jobs`` folds run in parallel processes."""
+    folds = [(pg.page, pages, args, user_weights) for pg in pages]
+    out = {}
+    if jobs > 1:
+        from concurrent.futures import ProcessPoolExecutor
+        with ProcessPoolExecutor(jobs) as ex:
+            for page, row in ex.map(_fold, folds):
+                out[page] = row
+                print(f"  cv page {page:3d}: y max {row['y_max_pct']:.2f} %", flush=True)
+    else:
+        for f in folds:
+            page, row = _fold(f)
+            out[page] = row
+            print(f"  cv page {page:3d}: y max {row['y_max_pct']:.2f} %", flush=True)
+    return out
+
+
+def _fold(spec):
+    page, pages, args, user_weights = spec
+    args.page_weight = dict(user_weights)
+    m, xi, _ = fit([p for p in pages if p.page != page], args, quiet=True)
+    held = [p for p in pages if p.page == page]
+    return page, page_report(held, m.constants(xi), args, out=_Null())[0]
+
+
+class _Null:
+    def write(self, *_):
+        pass
+
+
+def cv_report(rows, cv, out=sys.stdout):
+    """Fitted beside cross-validated error per page, and the goals of the Phase I refit."""
+    print("page prof | fitted y max% | cross-validated y max%", file=out)
+    for r in rows:
+        if r["page"] in cv:
+            print(f"{r['page']:4d} {r['profile']:4d} | {r['y_max_pct']:8.2f} | "
+                  f"{cv[r['page']]['y_max_pct']:8.2f}", file=out)
+    rows = [r for r in rows if r["page"] in cv]
+    for label, sel in (("profile 2", lambda p: p == 2), ("profiles 3-5", lambda p: p != 2)):
+        f = np.array([r["y_max_pct"] for r in rows if sel(r["profile"])])
+        c = np.array([cv[r["page"]]["y_max_pct"] for r in rows if sel(r["profile"])])
+        print(f"{label}: fitted median {np.median(f):.2f} %, within 2 % {np.mean(f <= 2):.0%}, "
+              f"within 10 % {np.mean(f <= 10):.0%}; cross-validated median {np.median(c):.2f} %,"
+              f" within 2 % {np.mean(c <= 2):.0%}, within 10 % {np.mean(c <= 10):.0%}",
+              file=out)
 
 
 def t1_sensitivity(model, p, rel):
@@ -548,7 +707,7 @@ def page_report(pages, consts, args, out=sys.stdout):
 
 # ---- yaml -----------------------------------------------------------------------------------
 
-def write_yaml(path, model, p, rows, cost, args):
+def write_yaml(path, model, p, rows, cost, args, cv=None):
     u = model.unpack(p)
     c = model.constants(p)
     now = datetime.date.today().isoformat()
@@ -558,13 +717,16 @@ def write_yaml(path, model, p, rows, cost, args):
     a(f"# Fitted {now} on {len(model.pages)} printed pages of static_pages.csv: "
       + ", ".join(str(pg.page) for pg in model.pages))
     a(f"# Options: buoy_drag={args.buoy_drag} t1={args.t1} buoy_row={args.buoy_row} "
-      f"carry={args.carry} fix_b={args.fix_b}; weighted cost {cost:.4g}")
+      f"carry={args.carry} fix_b={args.fix_b} knots_b={list(model.knots_b)} b_top={args.b_top} "
+      f"glass_buoy={args.glass_buoy} prior_weight={args.prior_weight}; weighted cost {cost:.4g}")
     a("# Per-page residuals (direct solver; y as % of the page's max offset):")
     for r in rows:
         if "y_max_pct" in r and np.isfinite(r.get("y_max_pct", np.nan)):
             a(f"#   page {r['page']:3d} (profile {r['profile']}): y max {r['y_max_pct']:.2f} %,"
               f" rms {r['y_rms_pct']:.2f} %; tension max {r['tension_max_pct']:.2f} % of T1;"
-              f" anchor angle {r['theta_anchor_err_deg']:+.2f} deg")
+              f" anchor angle {r['theta_anchor_err_deg']:+.2f} deg"
+              + (f"; cross-validated y max {cv[r['page']]['y_max_pct']:.2f} %"
+                 if cv and r["page"] in cv else ""))
         else:
             a(f"#   page {r['page']:3d}: no solution")
     a("# Equations and findings: docs/phase1-constants.md")
@@ -670,6 +832,19 @@ def main(argv=None):
     ap.add_argument("--stage2-nfev", type=int, default=60)
     ap.add_argument("--smooth", type=float, default=2.0,
                     help="weight of the current profiles' second-difference penalty")
+    ap.add_argument("--prior-weight", type=float, default=1.0,
+                    help="weight of the physical priors (PRIORS) on rope weights and the 2-in "
+                         "nylon's strength (0: off)")
+    ap.add_argument("--glass-buoy", choices=("steel", "stated", "fit"), default="steel",
+                    help="buoy-drag strength of the glass rope: the steel's 20,000 lb "
+                         "(default), the stated 32,300 lb, or fitted")
+    ap.add_argument("--b-top", type=lambda v: None if v.lower() == "none" else float(v),
+                    default=0.0,
+                    help="hold profile B's knots above its step at this speed (kn; default 0, "
+                         "'none': free; 0.5 is the report's text)")
+    ap.add_argument("--cv", action="store_true",
+                    help="leave-one-page-out cross-validation after the fit")
+    ap.add_argument("--jobs", type=int, default=1, help="parallel processes for --cv")
     ap.add_argument("--slack-deg", type=float, default=60.0,
                     help="stage 1 leaves out pages whose printed anchor angle exceeds this")
     args = ap.parse_args([a for a in (argv if argv is not None else sys.argv[1:])])
@@ -684,27 +859,8 @@ def main(argv=None):
     if args.report_only:
         page_report(pages, st.load_constants(args.out), args)
         return 0
-    # stage 1 without the slack pages (hypersensitive to T1 and w), stage 2 with all
-    slack = [pg.page for pg in pages
-             if np.nanmax([pg.theta_anchor_deg, pg.theta_deg[10], 0.0]) >= args.slack_deg
-             and pg.page not in args.page_weight]
-    pw = dict(args.page_weight)
-    args.page_weight = {**pw, **{k: 0.0 for k in slack}}
-    model = Model(pages, args)
-    x, cost = least_squares(model.residuals, model.initial(), args.max_nfev, model.jacobian)
-    print(f"stage 1 (without slack pages {slack}): weighted cost {cost:.4g}")
-    args.page_weight = pw
-    if args.t1_sigma > 0:
-        # weight each page by how well its offsets are determined at all: near tangency a
-        # 0.3 % change of T1 moves the offsets by many percent, which no constant can fix
-        sens = t1_sensitivity(Model(pages, args), x, args.t1_sigma)
-        for pg, sv in zip(pages, sens):
-            if pg.page not in pw:
-                args.page_weight[pg.page] = float(1.0 / np.sqrt(1.0 + (sv / args.y_sigma) ** 2))
-        print("page weights from the T1 sensitivity:",
-              {k: round(v, 2) for k, v in args.page_weight.items() if v < 0.95})
-    model = Model(pages, args)
-    x, cost = least_squares(model.residuals, x, args.stage2_nfev, model.jacobian)
+    user_weights = dict(args.page_weight)
+    model, x, cost = fit(pages, args)
     consts = model.constants(x)
     u = model.unpack(x)
     print("rope weight in water (lb/ft):", {k: round(v, 5) for k, v in u["w"].items()})
@@ -721,8 +877,14 @@ def main(argv=None):
     print(f"current-meter wet weight: {u['meter_lb']:.2f} lb")
     print(f"weighted cost {cost:.4g}")
     rows = page_report([pg for k, pg in sorted(allpages.items())], consts, args)
+    cv = None
+    if args.cv:
+        fitted_weights = dict(args.page_weight)
+        cv = cross_validate(pages, args, user_weights, jobs=args.jobs)
+        args.page_weight = fitted_weights
+        cv_report(rows, cv)
     if not args.no_write:
-        write_yaml(args.out, model, x, rows, cost, args)
+        write_yaml(args.out, model, x, rows, cost, args, cv)
         print("wrote", args.out)
     return 0
 
