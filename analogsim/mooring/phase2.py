@@ -137,6 +137,8 @@ class Scales:
     s_T: dict             # V/lb of the tension outputs, segment -> scale
     design_height: float
     estimates: dict = field(default_factory=dict)
+    g_wN: np.ndarray = None  # gain of the V_N summer's inputs per node (1, or 10: drag_gains)
+    g_wT: np.ndarray = None  # gain of the V_T summer's inputs per node
 
     @property
     def s_ddy(self):
@@ -243,14 +245,16 @@ def prerun_peaks(cm: dyn.CaseModel, run: dyn.PeriodicRun | None = None, b: int =
 
 
 def design(case, height, period, segments=10, *, design_height=None, cm=None, peaks=None,
-           ic="rest"):
+           ic="rest", drag_boost=False):
     """Scale the circuit of one case for waves of ``design_height`` (default ``height``) and
     set the buoy for ``height``.
 
     Displacements: the quick estimate H/2 (the buoy's vertical half-axis), raised to the
     pre-run's largest node excursion; velocities: H pi / period + the largest current, raised
     to the pre-run's relative velocities; accelerations, drag forces, differences, tensions:
-    the digital pre-run (the direct model's harmonic-balance solution at ``design_height``)."""
+    the digital pre-run (the direct model's harmonic-balance solution at ``design_height``).
+    ``drag_boost``: the slow nodes' drag velocities at gain 10 (:func:`drag_gains`; off by
+    default: the circuit as first patched; Case A under pace-231r needs it, docs/realism.md)."""
     Hd = float(design_height if design_height is not None else height)
     cm_run = cm if cm is not None else case_model(case, segments, height, period)
     cm_d = cm_run.with_excitation(height=Hd, period=period)
@@ -302,9 +306,10 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
     _, beta, gp, gv, s_v, s_a = best
     s_v, s_a = _clean(s_v), _clean(s_a)
     s_w = s_v / cphi
+    g_wN, g_wT = drag_gains(cm_run, pk, s_w, lim) if drag_boost else (np.ones(M, int),) * 2
     # drag summers: the Qy/Qx -> Ay/Ax cords are plain gains (1 or 10), no pot
     sphi = np.sin(cm_run.phi)
-    dq = V_REF * np.maximum(cm_run.kN, cm_run.kT) / s_w ** 2       # drag pots x s_Q
+    dq = V_REF * np.maximum(cm_run.kN / g_wN ** 2, cm_run.kT / g_wT ** 2) / s_w ** 2   # drag pots x s_Q
     f0 = cm_run.fast()
     qy0, qx0 = np.abs(f0["qy0"][:, 0]), np.abs(f0["qx0"][:, 0])     # the rest drag constants
     g_Qy = np.where((s_a / cm_run.J * np.maximum(pk["Qy"], qy0) <= lim) & (s_a / cm_run.J * dq <= 10), 1, 10)
@@ -324,7 +329,7 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
            "tension_lb": {n: float(pk["Tp"][n - 1]) for n in sorted(which)}}
     sc = Scales(s_d=s_d, ry=ry, rx=rx, s_v=s_v, s_a=s_a, beta=beta, g_pos=gp, g_vel=gv, s_w=s_w,
                 s_Qy=s_Qy, s_Qx=s_Qx, g_Qy=g_Qy.astype(int), g_Qx=g_Qx.astype(int), s_T=s_T,
-                design_height=Hd, estimates=est)
+                design_height=Hd, estimates=est, g_wN=g_wN, g_wT=g_wT)
     P, n = dyn._period_steps(cm_run.with_excitation(height=max(float(height), Hd)))
     n = int(math.ceil(n / NREC) * NREC)
     if ic not in ("rest", "prerun"):
@@ -333,6 +338,22 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
         raise Phase2Error("--ic prerun needs the pre-run at the run's own wave height")
     return Design(str(case).upper(), N, float(height), float(period), cm_run, sc, n, ic=ic,
                   prerun=pk.get("run"))
+
+
+def drag_gains(cm, pk, s_w, lim):
+    """Per node, the gains (1 or 10) of the V_N and of the V_T summer's inputs.
+
+    One velocity scale serves the whole rope, so at the slow lower nodes of a deep mooring the
+    drag velocities use a few volts of the squarers' range, where a diode squarer's first
+    segment is a straight line (slope h / v_ref: 1 V in, 0.1 V out instead of 0.01 V) and
+    overstates the drag many times (docs/realism.md, Case A). The operators' remedy: a node
+    whose drag velocities stay below a tenth of the range (the pre-run's peaks) takes them at
+    gain 10 on every input of the two summers (the velocity cords, the servo-set tan phi cup,
+    the current pot), and its drag pots come down by 100. Not where the tan phi cup already
+    needs gain 10. Returns ``(g_N, g_T)``."""
+    tan_ok = np.abs(np.tan(cm.phi)) <= 1.0
+    return tuple(np.where((10.0 * pk[k] * s_w <= lim) & tan_ok, 10, 1).astype(int)
+                 for k in ("VN", "VT"))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -381,7 +402,7 @@ NODE_TEMPLATE = """\
                  by1: null, by2: null, bx1: null, bx2: null, cx1: null, cx2: null, tn: null,
                  vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null, qxt: null,
                  qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null,
-                 gt: null}
+                 gt: null, gwn: 1, gwt: 1}
     components:
       "A{10*n:03d}": {type: summer, gains: {in1: "=gy", in2: "=gy", in3: "=gy", in4: "=gy", in5: "=gqn"}, note: "+a y''_{n} (Ay)"}
       "A{10*n+1:03d}": {type: summer, gains: {in1: "=gx", in2: "=gx", in3: "=gx", in4: "=gx", in5: "=gqt"}, note: "-a x''_{n} (Ax)"}
@@ -392,8 +413,8 @@ NODE_TEMPLATE = """\
       "I{4*n-1:02d}": {type: integrator, ic: "=icvx", gains: {in1: "=gv"}, note: "-a x._{n}"}
       "I{4*n:02d}": {type: integrator, ic: "=icx", gains: {in1: "=gp"}, note: "+a x'_{n}"}
       "A{10*n+6:03d}": {type: inverter, note: "+a x._{n}"}
-      "A{10*n+4:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_N{n}"}
-      "A{10*n+5:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_T{n}"}
+      "A{10*n+4:03d}": {type: summer, gains: {in1: "=gwn", in2: "=gt*gwn", in3: "=gwn"}, note: "-a V_N{n}"}
+      "A{10*n+5:03d}": {type: summer, gains: {in1: "=gwt", in2: "=gt*gwt", in3: "=gwt"}, note: "-a V_T{n}"}
       "SQ{2*n-1:02d}": {type: squarer, function: abs_square, note: "-a D_N{n}"}
       "SQ{2*n:02d}": {type: squarer, function: abs_square, note: "-a D_T{n}"}
       "A{10*n+9:03d}": {type: inverter, note: "+a D_N{n}"}
@@ -500,7 +521,8 @@ def node_settings(dsg: Design) -> dict:
     al = dsg.alpha
     cols = {k: [] for k in ("n", "icvy", "icy", "icvx", "icx", "gp", "gv", "gy", "gx", "kj", "ki", "ay1", "ay2", "by1", "by2",
                             "bx1", "bx2", "cx1", "cx2", "tn", "vcn", "vct", "qyn", "qyt", "qy0",
-                            "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt")}
+                            "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt",
+                            "gwn", "gwt")}
     a, b, c = cm.a, cm.b, cm.c
     sdy, sdx = sc.s_ddy, sc.s_ddx
     for i in range(M):
@@ -528,12 +550,16 @@ def node_settings(dsg: Design) -> dict:
         gt, tn = gain_and_setting(sp / cp, f"node {n} tan phi")
         cols["tn"].append(tn)
         cols["gt"].append(gt)
-        sw = sc.s_w[i]
-        # V_N summer: out = -(alpha s_v y. + tan phi alpha s_v x. + c) = -alpha s_w V_N
-        #   -> c = -alpha s_w V_c cos phi;   V_T: c = -alpha s_w V_c sin phi
-        cols["vcn"].append(const_setting(-alpha * sw * Vc * cp))
-        cols["vct"].append(const_setting(-alpha * sw * Vc * sp))
-        sDN, sDT = sw * sw / (V_REF * kN), sw * sw / (V_REF * kT)
+        gwn = 1 if sc.g_wN is None else int(sc.g_wN[i])
+        gwt = 1 if sc.g_wT is None else int(sc.g_wT[i])
+        swn, swt = sc.s_w[i] * gwn, sc.s_w[i] * gwt
+        # V_N summer: out = -gwn (alpha s_v y. + tan phi alpha s_v x. + c) = -alpha swn V_N
+        #   -> c = -alpha swn V_c cos phi;   V_T: c = -alpha swt V_c sin phi
+        cols["vcn"].append(const_setting(-alpha * swn * Vc * cp, gwn))
+        cols["vct"].append(const_setting(-alpha * swt * Vc * sp, gwt))
+        cols["gwn"].append(gwn)
+        cols["gwt"].append(gwt)
+        sDN, sDT = swn * swn / (V_REF * kN), swt * swt / (V_REF * kT)
         # Qy summer: out = -(p DNv + q DTv + c) = -alpha s_Qy Qy',  DNv = -alpha s_DN D_N
         sQy, sQx = sc.s_Qy[i], sc.s_Qx[i]
         for gname, pname, k in (("gyn", "qyn", sQy * cp / sDN), ("gyt", "qyt", sQy * sp / sDT),
@@ -704,14 +730,17 @@ def load_design_patch(dsg, text=None, file="<phase2>"):
 
 
 def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, fast=True,
-               text=None, realism=None, seed=None) -> MachineRun:
+               text=None, realism=None, seed=None, trim=False) -> MachineRun:
     """RESET, then OPERATE whole wave periods: until the last two periods' node loops agree
     within ``tol`` of each node's major axis (after at least MIN_PERIODS), or exactly
     ``periods`` periods; then reduce the last period.
 
     ``realism`` (a profile name, path or Profile; None or "ideal": the ideal machine) runs the
     circuit on the machine as it really was (``analogsim.realism``, seeded by ``seed``), with
-    the step cut so that RK4 follows the servos (``realism.servo_step``)."""
+    the step cut so that RK4 follows the servos (``realism.servo_step``); ``trim``: the
+    constant pots trimmed under load and the rest-drag pots nulled in RESET first
+    (:func:`trim_constant_pots`, :func:`null_rest_drag`; ``trim="load"``: the first only;
+    default off: the dials as the set-up sheet gives them)."""
     text = text or patch_text(dsg, periods=periods)
     patch = load_design_patch(dsg, text)
     t0 = time.perf_counter()
@@ -723,6 +752,10 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
     if real:
         from .. import realism as rl
         patch = rl.apply(patch, realism, seed=seed)
+        if trim:
+            trim_constant_pots(patch, dsg.N)
+        if trim is True:
+            null_rest_drag(dsg, patch, realism, seed)
         h = rl.servo_step(patch, dsg.step)
     if fast:
         from ..engine import compile_fast
@@ -767,6 +800,76 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
     slack = dyn.mark_slack(prun, motions, tensions)
     return MachineRun(dsg, text, result, prun, motions, tensions, k, bool(conv), float(change),
                       secs, _overloads(result), slack)
+
+
+#: the ungrounded pots of the node template between +REF and -REF: V_c cos phi, V_c sin phi,
+#: the rest drag Qy and Qx (pot numbers 100 n + k)
+CONSTANT_POTS = (13, 14, 17, 20)
+
+
+def trim_constant_pots(patch, N):
+    """The operators' trim of the ungrounded constant pots, with their loads connected.
+
+    An ungrounded pot across +REF and -REF gives ``-100 + 200 a`` unloaded; its load divides
+    the whole output, and pot-set (which reads the ratio with the bottom grounded) corrects
+    only the ``a`` term, so a small constant (a rest drag of a few volts) is off by about
+    ``25 R/R_L`` volts - a mean force at every node (docs/realism.md, Case A). The operators
+    set these dials in RESET, with the load connected, until the output (the node's
+    acceleration) read right. Here each such pot of a realistic patch is given the setting
+    whose pot-set dial ``a`` makes the loaded output ``(-100 + 200 a) / (1 + a (1 - a) r)``
+    equal the wanted ``-100 + 200 c`` (r = R/R_L of its wiring). Pots without loading or
+    pot-set are left alone. Returns the number of pots trimmed."""
+    from scipy.optimize import brentq
+    from ..engine import compile_patch
+    compile_patch(patch)                  # the compile step counts every pot's load
+    count = 0
+    for n in range(1, N):
+        for k in CONSTANT_POTS:
+            pot = patch.components.get(f"P{100 * n + k:04d}")
+            if pot is None or getattr(pot, "grounded", True) or not getattr(pot, "fx_pot_set", False):
+                continue
+            r = pot.load_r()
+            if r <= 0.0:
+                continue
+            v = 2.0 * float(pot.setting) - 1.0
+            a = brentq(lambda a: (2.0 * a - 1.0) / (1.0 + a * (1.0 - a) * r) - v, 0.0, 1.0,
+                       xtol=1e-12)
+            pot.setting = a / (1.0 + a * (1.0 - a) * r)     # pot-set's target; its dial is a
+            count += 1
+    return count
+
+
+def null_rest_drag(dsg: Design, patch, realism, seed=None, passes=3):
+    """The operators' null of the node accelerations in RESET: the rest-drag pots trimmed.
+
+    With the rope at its rest state (every perturbation integrator at zero, the buoy still)
+    the node accelerations ``A(10n)``, ``A(10n+1)`` must read zero; on the machine as it was
+    they do not (the squarers' chord error at the rest velocity, the amplifier offsets, the
+    loaded pots), and the mean force drives the nodes off their rest positions. The operators
+    turned the rest-drag dials (``P(100n+17)`` into Qy, ``P(100n+20)`` into Qx) in RESET until
+    the accelerations nulled. Here the same circuit with zero ICs and the start-up ramp at 0
+    (the ``ic="rest"`` patch: same pots, same seeded machine) is read in RESET, each rest-drag
+    setting moved by the reading over its path gain (``A(10n)`` takes ``P(100n+17)`` through the
+    Qy summer and a gain-``g_Qy`` cord: +g_Qy x its output, 200 V per unit of setting), three
+    passes for the mass-matrix coupling; the settings found go onto ``patch``'s pots."""
+    from .. import realism as rl
+    from dataclasses import replace as dc_replace
+    rest = rl.apply(load_design_patch(dc_replace(dsg, ic="rest")), realism, seed=seed)
+    trim_constant_pots(rest, dsg.N)
+    sc = dsg.scales
+    for _ in range(passes):
+        prog = rl.compile(rest)
+        _, _, rec = prog.start()
+        idx = {name: i for i, name in enumerate(prog.slot_names)}
+        for n in range(1, dsg.N):
+            for acc, k, g in ((10 * n, 17, sc.g_Qy[n - 1]), (10 * n + 1, 20, sc.g_Qx[n - 1])):
+                e = float(rec[0][idx[f"A{acc:03d}.out"]])
+                pot = rest.components[f"P{100 * n + k:04d}"]
+                pot.setting = min(max(float(pot.setting) - e / (float(g) * 2.0 * V_REF), 0.0), 1.0)
+    for n in range(1, dsg.N):
+        for k in (17, 20):
+            name = f"P{100 * n + k:04d}"
+            patch.components[name].setting = rest.components[name].setting
 
 
 def _loop_change(last, prev, N, tol=TOL):
@@ -837,13 +940,14 @@ def _slack_mark(r):
 
 def run_case(case, height, period, segments=10, *, periods=None, design_height=None,
              max_periods=MAX_PERIODS, fast=True, ic="prerun", realism=None,
-             seed=None) -> MachineRun:
+             seed=None, drag_boost=False, trim=False) -> MachineRun:
     """Design, generate, run and reduce one case; ``ic='prerun'`` (default) starts the
     integrators on the pre-run's orbit, ``ic='rest'`` at rest with the start-up ramp.
     ``realism``/``seed``: the machine as it really was (see :func:`run_design`)."""
-    dsg = design(case, height, period, segments, design_height=design_height, ic=ic)
+    dsg = design(case, height, period, segments, design_height=design_height, ic=ic,
+                 drag_boost=drag_boost)
     return run_design(dsg, periods=periods, max_periods=max_periods, fast=fast,
-                      realism=realism, seed=seed)
+                      realism=realism, seed=seed, trim=trim)
 
 
 def direct_run(dsg: Design) -> dyn.PeriodicRun:

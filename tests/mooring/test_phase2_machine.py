@@ -175,3 +175,45 @@ def test_slack_rope_case_b_at_50ft(tmp_path):
         {n for s in segs for n in (s - 1, s) if 1 <= n <= 9}
     t = {r["where"]: r["slack"] for r in csv.DictReader(open(tmp_path / "tensions.csv"))}
     assert t["bottom"] == "X" and t["top"] == ""
+
+
+def test_case_a_operators_changes_for_the_machine_as_it_was():
+    """The circuit changes Case A needs under pace-231r (docs/realism.md), checked in RESET
+    without a run: the slow lower nodes take their normal drag velocity at gain 10 (their
+    squarer input then above a tenth of the range, the rest as before); the ungrounded constant
+    pots trimmed under load give the unloaded output to the dial's resolution (0.02 V on the
+    200-V span); the nulled rest-drag pots bring every node acceleration in RESET from volts to
+    the dial's resolution times the path gain (< 0.05 V)."""
+    from dataclasses import replace
+    from analogsim import realism as rl
+    plain = p2.design("A", 15, 16, 10, ic="prerun")
+    dsg = p2.design("A", 15, 16, 10, ic="prerun", drag_boost=True)
+    pk = p2.prerun_peaks(dsg.cm, dsg.prerun)
+    sw = dsg.scales.s_w
+    boosted = dsg.scales.g_wN == 10
+    assert boosted.any() and not np.any(plain.scales.g_wN == 10)
+    assert np.all(10 * pk["VN"][boosted] * sw[boosted] <= p2.V_REF / p2.MARGIN)
+    assert np.all(10 * pk["VN"][~boosted] * sw[~boosted] > p2.V_REF / p2.MARGIN)
+    patch = rl.apply(p2.load_design_patch(dsg), "pace-231r", seed=1)
+    wanted = {n: 2 * float(c.setting) - 1 for n, c in patch.components.items()
+              if n.startswith("P") and not getattr(c, "grounded", True)}
+    assert p2.trim_constant_pots(patch, dsg.N) == len(wanted) == 4 * 9
+
+    def loaded(c):
+        a, k = c._state()
+        return k * (2 * a - 1)
+    from analogsim.engine import compile_patch
+    compile_patch(patch)
+    assert max(abs(loaded(patch.components[n]) - v) for n, v in wanted.items()) < 2e-4
+
+    def reset_accelerations(pt):
+        prog = rl.compile(pt)
+        _, _, rec = prog.start()
+        idx = {name: i for i, name in enumerate(prog.slot_names)}
+        return np.array([rec[0][idx[f"A{10 * n + k:03d}.out"]] for n in range(1, 10) for k in (0, 1)])
+    rest = rl.apply(p2.load_design_patch(replace(dsg, ic="rest")), "pace-231r", seed=1)
+    before = np.abs(reset_accelerations(rest)).max()
+    p2.trim_constant_pots(rest, dsg.N)
+    p2.null_rest_drag(dsg, rest, "pace-231r", seed=1)
+    after = np.abs(reset_accelerations(rest)).max()
+    assert before > 1.0 and after < 0.05, (before, after)
