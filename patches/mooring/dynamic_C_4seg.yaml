@@ -21,7 +21,7 @@ templates:
                  by1: null, by2: null, bx1: null, bx2: null, cx1: null, cx2: null, tn: null,
                  vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null, qxt: null,
                  qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null,
-                 gt: null}
+                 gt: null, gwn: 1, gwt: 1}
     components:
       "A{10*n:03d}": {type: summer, gains: {in1: "=gy", in2: "=gy", in3: "=gy", in4: "=gy", in5: "=gqn"}, note: "+a y''_{n} (Ay)"}
       "A{10*n+1:03d}": {type: summer, gains: {in1: "=gx", in2: "=gx", in3: "=gx", in4: "=gx", in5: "=gqt"}, note: "-a x''_{n} (Ax)"}
@@ -32,8 +32,8 @@ templates:
       "I{4*n-1:02d}": {type: integrator, ic: "=icvx", gains: {in1: "=gv"}, note: "-a x._{n}"}
       "I{4*n:02d}": {type: integrator, ic: "=icx", gains: {in1: "=gp"}, note: "+a x'_{n}"}
       "A{10*n+6:03d}": {type: inverter, note: "+a x._{n}"}
-      "A{10*n+4:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_N{n}"}
-      "A{10*n+5:03d}": {type: summer, gains: {in2: "=gt"}, note: "-a V_T{n}"}
+      "A{10*n+4:03d}": {type: summer, gains: {in1: "=gwn", in2: "=gt*gwn", in3: "=gwn"}, note: "-a V_N{n}"}
+      "A{10*n+5:03d}": {type: summer, gains: {in1: "=gwt", in2: "=gt*gwt", in3: "=gwt"}, note: "-a V_T{n}"}
       "SQ{2*n-1:02d}": {type: squarer, function: abs_square, note: "-a D_N{n}"}
       "SQ{2*n:02d}": {type: squarer, function: abs_square, note: "-a D_T{n}"}
       "A{10*n+9:03d}": {type: inverter, note: "+a D_N{n}"}
@@ -178,6 +178,8 @@ instances:
     gxn: [1, 10, 10]
     gxt: [1, 1, 1]
     gt: [1, 1, 1]
+    gwn: [1, 1, 1]
+    gwt: [1, 1, 1]
   - {template: segment, n: [2, 3], ry: [1, 1], rx: [1, 1]}
 wires:
   - R1 -> SC1.r

@@ -17,14 +17,14 @@ title: "TR65-79 Phase I static mooring circuit (Figure 24), 10-segment: STEEL 0.
 #   buoy T0 sin 0.0833333 V/lb; anchor T_A sin 0.00833333 V/lb (A108 = -T_A sin)
 # Time scale: node masses m_n (lb s^2/ft) = 8, 10, 4, 2, 1.2, 1, 0.75, 0.8, 0.75, 0.75
 # Relaxation: node (docs/phase1.md); masses from the equilibrium stiffness; damping ratio 2 on the slowest mode
-#   rate damping K_R,n = 0.1407 m_n /s; omega0 2 rad/s; slowest/fastest node mode 0.03517/2.869 rad/s
-#   digital estimate: settled (|dD|, |v| < 0.002 V) after 1015 machine s
+#   rate damping K_R,n = 0.1467 m_n /s; omega0 2 rad/s; slowest/fastest node mode 0.03667/2.869 rad/s
+#   digital estimate: settled (|dD|, |v| < 0.002 V) after 987 machine s
 machine: pace-231r
 time_scale: 1
 problem_time: {beta: 1.0, unit: s}
 parameters:
   T1: 10129      # lb, tension at the midpoint of segment 1
-  DB: 442.8      # lb, buoy drag
+  DB: 434.8      # lb, buoy drag
   FS_T: 12000      # lb per reference (tension scale)
   B0: 0.0125      # V/s per lb into the node-0 velocity integrator
 templates:
@@ -161,16 +161,16 @@ instances:
     n: [1, 2, 3, 4, 5, 6, 7, 8, 9]
     s1: [0.12, 0.3, 0.6, 0.5, 0.3, 0.4, 0.3, 0.32, 0.2]
     s2: [0.12, 0.3, 0.6, 0.25, 0.6, 0.4, 0.6, 0.4, 0.8]
-    s3: [0.0283, 0.1306, 0.0425, 0, 0.0002, 0.0009, 0.0018, 0.0007, 0.0004]
-    s4: [0.0937, 0.0735, 0.0072, 0, 0.0006, 0.0015, 0.0012, 0.0007, 0.0001]
-    s5: [0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407, 0.1407]
+    s3: [0.0285, 0.1307, 0.0417, 0, 0.0002, 0.0011, 0.0025, 0.0011, 0.0006]
+    s4: [0.0939, 0.0739, 0.0064, 0, 0.0007, 0.0021, 0.0017, 0.001, 0.0002]
+    s5: [0.1467, 0.1467, 0.1467, 0.1467, 0.1467, 0.1467, 0.1467, 0.1467, 0.1467]
     s6: [0.2667, 0.6667, 0.5333, 0.2667, 0.1333, 0.6667, 0.1333, 0.1667, 0.3333]
     s7: [0.2667, 0.6667, 0.5333, 0.5333, 0.1333, 0.1333, 0.1667, 0.3333, 0.6667]
     s8: [0.0621, 0.2485, 0.3107, 0.3107, 0.4142, 0.4142, 0.4142, 0.8284, 0.8284]
     s9: [0.2485, 0.3107, 0.6213, 0.4142, 0.4142, 0.4142, 0.4142, 0.8284, 0.3314]
     s10: [0.025, 0.025, 0.025, 0.0125, 0.0125, 0.0125, 0.0125, 0.025, 0.025]
-    s11: [0.2356, 0.4355, 0.0709, 0, 0.0001, 0.0011, 0.003, 0.0094, 0.0121]
-    s12: [0.7812, 0.2451, 0.0119, 0, 0.0005, 0.0019, 0.004, 0.0108, 0.0137]
+    s11: [0.2374, 0.4356, 0.0695, 0, 0.0001, 0.0014, 0.0042, 0.0133, 0.0174]
+    s12: [0.7826, 0.2465, 0.0107, 0, 0.0006, 0.0026, 0.0056, 0.0154, 0.0197]
     s13: [0.1, 0.1, 0.1, 0.2, 0.2, 0.2, 0.2, 0.1, 0.1]
     g1: [10, 10, 10, 10, 10, 10, 10, 10, 10]
     g2: [10, 10, 10, 10, 10, 10, 10, 10, 10]
@@ -206,8 +206,8 @@ components:
   # top: node 0 (the buoy end) and segment 1 on servo resolver SR1 with the chosen T1
   I01: {type: integrator, ic: 0, gains: {in1: 10, in2: 1, in3: 1, in4: 1}, note: "-v_0"}
   P0002: {type: pot, setting: 0.15, note: "-H_1 into node 0"}
-  P0004: {type: pot, setting: 0.0378, note: "U_1 cos^2 th_1 into node 0"}
-  P0005: {type: pot, setting: 0.1407, note: "rate damping"}
+  P0004: {type: pot, setting: 0.0379, note: "U_1 cos^2 th_1 into node 0"}
+  P0005: {type: pot, setting: 0.1467, note: "rate damping"}
   P0015: {type: pot, setting: "=round(DB * B0 / 100, 4)", note: "buoy drag D_B into node 0"}
   SR1: {type: resolver, mode: inverse, note: "theta_1, s_1; cup1 T_1; cup2 REF"}
   P0120: {type: pot, setting: 0.8, note: "dh_1 on x"}
@@ -219,23 +219,23 @@ components:
   A006: {type: inverter, note: "-V_1 into the first stage"}
   A009: {type: summer, gains: {in1: 1, in2: 10}, note: "+G_0 = w s_1/2 + U_1 sin cos th_1"}
   P0009: {type: pot, setting: 0.6213, note: "w s_1 / 2"}
-  P0012: {type: pot, setting: 0.252, note: "U_1 sin cos th_1"}
+  P0012: {type: pot, setting: 0.2526, note: "U_1 sin cos th_1"}
   A007: {type: summer, gains: {in2: 1}, note: "-T0 cos th_0 = -(T1 cos th_1 + Q_x0 + W_0), eq 18"}
   P0013: {type: pot, setting: 0.01, note: "G_0 into T0 cos"}
   A008: {type: summer, gains: {in1: 10, in2: 1}, note: "T0 sin th_0 = T1 sin th_1 - Q_y0 (= D_B), eq 18"}
   P0016: {type: pot, setting: 1, note: "-H_1 into T0 sin"}
-  P0017: {type: pot, setting: 0.252, note: "U_1 cos^2 th_1 into T0 sin"}
+  P0017: {type: pot, setting: 0.2526, note: "U_1 cos^2 th_1 into T0 sin"}
   # bottom: node 10 at the anchor depth (y_10 = 0): D_10 and the anchor components, eqs 19-20
   I20: {type: integrator, ic: 0, gains: {in1: 10}, note: "D_10 (dy_10)"}
   P1006: {type: pot, setting: 0.6667, note: "-v_9 into D_10"}
   A109: {type: summer, gains: {in1: 1, in2: 1}, note: "+G_10 = w s_10/2 + L_10 sin cos th_10"}
   P1008: {type: pot, setting: 0.6627, note: "w s_10 / 2"}
-  P1011: {type: pot, setting: 0.0261, note: "L_10 sin cos th_10"}
+  P1011: {type: pot, setting: 0.0378, note: "L_10 sin cos th_10"}
   A101: {type: summer, gains: {in1: 1, in2: 1}, note: "T_A cos th_A = V_10 - G_10 (U), eq 20"}
   P1013: {type: pot, setting: 0.05, note: "G_10 into T_A cos"}
   A108: {type: summer, gains: {in1: 10, in2: 1}, note: "-T_A sin th_A = -(H_10 + Q_y10) (H), eq 19"}
   P1001: {type: pot, setting: 1, note: "+H_10 into T_A sin"}
-  P1003: {type: pot, setting: 0.0001, note: "L_10 cos^2 th_10 into T_A sin"}
+  P1003: {type: pot, setting: 0.0002, note: "L_10 cos^2 th_10 into T_A sin"}
 wires:
   - "P0002 -> I01.in1"
   - "P0004 -> I01.in2"
@@ -298,7 +298,7 @@ recorders:
     at: [end]
     label: typewriter read-out at HOLD
 run:
-  duration: 1274.4
+  duration: 1239.6
   step: 0.6
   record_interval: 1.2
   method: rk4

@@ -4,21 +4,21 @@ title: "TR65-79 Phase I static mooring circuit (Figure 24), 4-segment: STEEL 0.5
 # Units: pounds, feet, machine seconds. Scales (volts per unit; negative = the amplifier
 # carries the negative of the quantity):
 #   tension T, V (and H on resolver segments): 0.00833333 V/lb (100 V = 12000 lb)
-#   segment  1 (resolver) dh 1546.11 ft: D = 80 V per unit tan (dy 0.0517428 V/ft), s 0.0517428 V/ft
-#   segment  2 (resolver) dh 1504.23 ft: D = 80 V per unit tan (dy 0.0531832 V/ft), s 0.0531832 V/ft
-#   segment  3 (resolver) dh 1482.57 ft: D = 80 V per unit tan (dy 0.0539603 V/ft), s 0.0539603 V/ft
-#   segment  4 (resolver) dh 1467.09 ft: D = 80 V per unit tan (dy 0.0545299 V/ft), s 0.0545299 V/ft
+#   segment  1 (resolver) dh 1545.98 ft: D = 80 V per unit tan (dy 0.051747 V/ft), s 0.051747 V/ft
+#   segment  2 (resolver) dh 1504.14 ft: D = 80 V per unit tan (dy 0.0531864 V/ft), s 0.0531864 V/ft
+#   segment  3 (resolver) dh 1482.64 ft: D = 80 V per unit tan (dy 0.0539578 V/ft), s 0.0539578 V/ft
+#   segment  4 (resolver) dh 1467.23 ft: D = 80 V per unit tan (dy 0.0545245 V/ft), s 0.0545245 V/ft
 #   buoy T0 sin 0.05 V/lb; anchor T_A sin 0.025 V/lb (A048 = -T_A sin)
 # Time scale: node masses m_n (lb s^2/ft) = 0.15, 0.3, 0.3, 0.3
 # Relaxation: node (docs/phase1.md); masses from the equilibrium stiffness; damping ratio 1 on the slowest mode
-#   rate damping K_R,n = 3.218 m_n /s; omega0 6 rad/s; slowest/fastest node mode 1.609/8.73 rad/s
+#   rate damping K_R,n = 3.219 m_n /s; omega0 6 rad/s; slowest/fastest node mode 1.609/8.731 rad/s
 #   digital estimate: settled (|dD|, |v| < 0.002 V) after 7.8 machine s
 machine: pace-231r
 time_scale: 1
 problem_time: {beta: 1.0, unit: s}
 parameters:
-  T1: 9645.21764      # lb, tension at the midpoint of segment 1
-  DB: 442.8      # lb, buoy drag
+  T1: 9645.186245      # lb, tension at the midpoint of segment 1
+  DB: 434.8      # lb, buoy drag
   FS_T: 12000      # lb per reference (tension scale)
   B0: 0.06666666667      # V/s per lb into the node-0 velocity integrator
 templates:
@@ -112,16 +112,16 @@ instances:
     n: [1, 2, 3]
     s1: [0.8, 0.8, 0.4]
     s2: [0.8, 0.8, 0.4]
-    s3: [0.4806, 0.0507, 0.0005]
-    s4: [0.1922, 0.0079, 0]
-    s5: [0.3218, 0.3218, 0.3218]
-    s6: [0.5174, 0.2659, 0.2698]
+    s3: [0.4806, 0.0495, 0.0004]
+    s4: [0.1932, 0.0071, 0]
+    s5: [0.3219, 0.3219, 0.3219]
+    s6: [0.5175, 0.2659, 0.2698]
     s7: [0.2587, 0.2659, 0.5396]
     s8: [0.3202, 0.3115, 0.3071]
-    s9: [0.3115, 0.3071, 0.3038]
+    s9: [0.3115, 0.3071, 0.3039]
     s10: [0.0625, 0.0625, 0.0625]
-    s11: [0.6008, 0.0634, 0.0013]
-    s12: [0.2403, 0.0098, 0]
+    s11: [0.6007, 0.0619, 0.0011]
+    s12: [0.2415, 0.0089, 0]
     s13: [0.1, 0.1, 0.1]
     g1: [10, 10, 10]
     g2: [10, 10, 10]
@@ -143,8 +143,8 @@ components:
   # top: node 0 (the buoy end) and segment 1 on servo resolver SR1 with the chosen T1
   I01: {type: integrator, ic: 0, gains: {in1: 10, in2: 1, in3: 1, in4: 10}, note: "-v_0"}
   P0002: {type: pot, setting: 0.8, note: "-H_1 into node 0"}
-  P0004: {type: pot, setting: 0.8814, note: "U_1 cos^2 th_1 into node 0"}
-  P0005: {type: pot, setting: 0.3218, note: "rate damping"}
+  P0004: {type: pot, setting: 0.8846, note: "U_1 cos^2 th_1 into node 0"}
+  P0005: {type: pot, setting: 0.3219, note: "rate damping"}
   P0015: {type: pot, setting: "=round(DB * B0 / 100, 4)", note: "buoy drag D_B into node 0"}
   SR1: {type: resolver, mode: inverse, note: "theta_1, s_1; cup1 T_1; cup2 REF"}
   P0120: {type: pot, setting: 0.8, note: "dh_1 on x"}
@@ -156,17 +156,17 @@ components:
   A006: {type: inverter, note: "-V_1 into the first stage"}
   A009: {type: summer, gains: {in1: 1, in2: 10}, note: "+G_0 = w s_1/2 + U_1 sin cos th_1"}
   P0009: {type: pot, setting: 0.3202, note: "w s_1 / 2"}
-  P0012: {type: pot, setting: 0.1102, note: "U_1 sin cos th_1"}
+  P0012: {type: pot, setting: 0.1106, note: "U_1 sin cos th_1"}
   A007: {type: summer, gains: {in2: 1}, note: "-T0 cos th_0 = -(T1 cos th_1 + Q_x0 + W_0), eq 18"}
   P0013: {type: pot, setting: 0.1, note: "G_0 into T0 cos"}
   A008: {type: summer, gains: {in1: 10, in2: 1}, note: "T0 sin th_0 = T1 sin th_1 - Q_y0 (= D_B), eq 18"}
   P0016: {type: pot, setting: 0.6, note: "-H_1 into T0 sin"}
-  P0017: {type: pot, setting: 0.661, note: "U_1 cos^2 th_1 into T0 sin"}
+  P0017: {type: pot, setting: 0.6634, note: "U_1 cos^2 th_1 into T0 sin"}
   # bottom: node 4 at the anchor depth (y_4 = 0): D_4 and the anchor components, eqs 19-20
   I14: {type: integrator, ic: 0, gains: {in1: 10}, note: "D_4 (dy_4)"}
-  P0406: {type: pot, setting: 0.5453, note: "-v_3 into D_4"}
+  P0406: {type: pot, setting: 0.5452, note: "-v_3 into D_4"}
   A049: {type: summer, gains: {in1: 1, in2: 1}, note: "+G_4 = w s_4/2 + L_4 sin cos th_4"}
-  P0408: {type: pot, setting: 0.6077, note: "w s_4 / 2"}
+  P0408: {type: pot, setting: 0.6078, note: "w s_4 / 2"}
   P0411: {type: pot, setting: 0, note: "L_4 sin cos th_4"}
   A041: {type: summer, gains: {in1: 1, in2: 1}, note: "T_A cos th_A = V_4 - G_4 (U), eq 20"}
   P0413: {type: pot, setting: 0.05, note: "G_4 into T_A cos"}
@@ -213,10 +213,10 @@ recorders:
   stripchart:
     - title: "dy_n (segment projections)"
       channels:
-        - {signal: I11, label: dy1, scale: 19.326366, unit: ft}
-        - {signal: I12, label: dy2, scale: 18.802923, unit: ft}
-        - {signal: I13, label: dy3, scale: 18.532138, unit: ft}
-        - {signal: I14, label: dy4, scale: 18.338573, unit: ft}
+        - {signal: I11, label: dy1, scale: 19.324803, unit: ft}
+        - {signal: I12, label: dy2, scale: 18.80181, unit: ft}
+        - {signal: I13, label: dy3, scale: 18.532992, unit: ft}
+        - {signal: I14, label: dy4, scale: 18.340395, unit: ft}
     - title: "dy_n, node velocities"
       channels:
         - {signal: I01, label: v0, scale: -100, unit: ft/s}
