@@ -1220,7 +1220,9 @@ def cmd_study(args):
     rep = run_study(args.out, jobs=jobs, cases=cases, ic=args.ic)
     lamps = [r for r in rep.rows if (r.get("overloads") or 0) > 0]
     unsteady = [r for r in rep.rows if r.get("converged") is False]
+    slack = [r for r in rep.rows if r.get("slack")]
     print(f"{rep.cases} runs ({rep.ran} run now, {rep.resumed} resumed, {rep.failed} failed) in "
-          f"{rep.elapsed:.0f} s: {len(lamps)} with overload lamps, {len(unsteady)} not steady; "
-          f"results in {Path(args.out) / 'results.csv'}")
+          f"{rep.elapsed:.0f} s: {len(lamps)} with overload lamps, {len(unsteady)} not steady, "
+          f"{len(slack)} with a slack rope (the perturbation result not valid there: column "
+          f"slack); results in {Path(args.out) / 'results.csv'}")
     return 1 if rep.failed else 0
