@@ -217,3 +217,21 @@ def test_case_a_operators_changes_for_the_machine_as_it_was():
     p2.null_rest_drag(dsg, rest, "pace-231r", seed=1)
     after = np.abs(reset_accelerations(rest)).max()
     assert before > 1.0 and after < 0.05, (before, after)
+
+
+def test_slack_stamp_on_a_plot(tmp_path):
+    """A slack run's plots carry the slack sentence in red across the top, the rest unchanged."""
+    import matplotlib.image as mpimg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(8, 5), facecolor="white")
+    fig.add_subplot().plot([0, 1], [0, 1])
+    png = tmp_path / "xy.png"
+    fig.savefig(png, dpi=100)
+    before = mpimg.imread(png)
+    p2.stamp_slack(png, "SLACK ROPE: segment 10; the perturbation result is not valid there")
+    after = mpimg.imread(png)
+    assert after.shape == before.shape
+    top, rest = slice(0, 30), slice(60, None)
+    red = (after[top, :, 0] > 0.8) & (after[top, :, 1] < 0.3) & (after[top, :, 2] < 0.3)
+    assert red.sum() > 50
+    assert np.abs(after[rest, :, :3] - before[rest, :, :3]).mean() < 0.01
