@@ -134,6 +134,8 @@ class Scales:
     s_T: dict             # V/lb of the tension outputs, segment -> scale
     design_height: float
     estimates: dict = field(default_factory=dict)
+    g_wN: np.ndarray = None  # gain of the V_N summer's inputs per node (1, or 10: drag_gains)
+    g_wT: np.ndarray = None  # gain of the V_T summer's inputs per node
 
     @property
     def s_ddy(self):
@@ -240,14 +242,16 @@ def prerun_peaks(cm: dyn.CaseModel, run: dyn.PeriodicRun | None = None, b: int =
 
 
 def design(case, height, period, segments=10, *, design_height=None, cm=None, peaks=None,
-           ic="rest"):
+           ic="rest", drag_boost=False):
     """Scale the circuit of one case for waves of ``design_height`` (default ``height``) and
     set the buoy for ``height``.
 
     Displacements: the quick estimate H/2 (the buoy's vertical half-axis), raised to the
     pre-run's largest node excursion; velocities: H pi / period + the largest current, raised
     to the pre-run's relative velocities; accelerations, drag forces, differences, tensions:
-    the digital pre-run (the direct model's harmonic-balance solution at ``design_height``)."""
+    the digital pre-run (the direct model's harmonic-balance solution at ``design_height``).
+    ``drag_boost``: the slow nodes' drag velocities at gain 10 (:func:`drag_gains`; off by
+    default: the circuit as first patched; Case A under pace-231r needs it, docs/realism.md)."""
     Hd = float(design_height if design_height is not None else height)
     cm_run = cm if cm is not None else case_model(case, segments, height, period)
     cm_d = cm_run.with_excitation(height=Hd, period=period)
@@ -299,9 +303,10 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
     _, beta, gp, gv, s_v, s_a = best
     s_v, s_a = _clean(s_v), _clean(s_a)
     s_w = s_v / cphi
+    g_wN, g_wT = drag_gains(cm_run, pk, s_w, lim) if drag_boost else (np.ones(M, int),) * 2
     # drag summers: the Qy/Qx -> Ay/Ax cords are plain gains (1 or 10), no pot
     sphi = np.sin(cm_run.phi)
-    dq = V_REF * np.maximum(cm_run.kN, cm_run.kT) / s_w ** 2       # drag pots x s_Q
+    dq = V_REF * np.maximum(cm_run.kN / g_wN ** 2, cm_run.kT / g_wT ** 2) / s_w ** 2   # drag pots x s_Q
     f0 = cm_run.fast()
     qy0, qx0 = np.abs(f0["qy0"][:, 0]), np.abs(f0["qx0"][:, 0])     # the rest drag constants
     g_Qy = np.where((s_a / cm_run.J * np.maximum(pk["Qy"], qy0) <= lim) & (s_a / cm_run.J * dq <= 10), 1, 10)
@@ -321,7 +326,7 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
            "tension_lb": {n: float(pk["Tp"][n - 1]) for n in sorted(which)}}
     sc = Scales(s_d=s_d, ry=ry, rx=rx, s_v=s_v, s_a=s_a, beta=beta, g_pos=gp, g_vel=gv, s_w=s_w,
                 s_Qy=s_Qy, s_Qx=s_Qx, g_Qy=g_Qy.astype(int), g_Qx=g_Qx.astype(int), s_T=s_T,
-                design_height=Hd, estimates=est)
+                design_height=Hd, estimates=est, g_wN=g_wN, g_wT=g_wT)
     P, n = dyn._period_steps(cm_run.with_excitation(height=max(float(height), Hd)))
     n = int(math.ceil(n / NREC) * NREC)
     if ic not in ("rest", "prerun"):
@@ -330,6 +335,22 @@ def design(case, height, period, segments=10, *, design_height=None, cm=None, pe
         raise Phase2Error("--ic prerun needs the pre-run at the run's own wave height")
     return Design(str(case).upper(), N, float(height), float(period), cm_run, sc, n, ic=ic,
                   prerun=pk.get("run"))
+
+
+def drag_gains(cm, pk, s_w, lim):
+    """Per node, the gains (1 or 10) of the V_N and of the V_T summer's inputs.
+
+    One velocity scale serves the whole rope, so at the slow lower nodes of a deep mooring the
+    drag velocities use a few volts of the squarers' range, where a diode squarer's first
+    segment is a straight line (slope h / v_ref: 1 V in, 0.1 V out instead of 0.01 V) and
+    overstates the drag many times (docs/realism.md, Case A). The operators' remedy: a node
+    whose drag velocities stay below a tenth of the range (the pre-run's peaks) takes them at
+    gain 10 on every input of the two summers (the velocity cords, the servo-set tan phi cup,
+    the current pot), and its drag pots come down by 100. Not where the tan phi cup already
+    needs gain 10. Returns ``(g_N, g_T)``."""
+    tan_ok = np.abs(np.tan(cm.phi)) <= 1.0
+    return tuple(np.where((10.0 * pk[k] * s_w <= lim) & tan_ok, 10, 1).astype(int)
+                 for k in ("VN", "VT"))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -367,7 +388,8 @@ def machine_for(N):
 #: The per-node template parameters (the node circuit's settings, one list over n = 1..N-1).
 NODE_COLUMNS = ("n", "icvy", "icy", "icvx", "icx", "gp", "gv", "gy", "gx", "kj", "ki", "ay1",
                 "ay2", "by1", "by2", "bx1", "bx2", "cx1", "cx2", "tn", "vcn", "vct", "qyn",
-                "qyt", "qy0", "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt")
+                "qyt", "qy0", "qxn", "qxt", "qx0", "gqn", "gqt", "gyn", "gyt", "gxn", "gxt", "gt",
+                "gwn", "gwt")
 
 #: Figure 29's node circuit and the segment differences, as patch-template data.
 NODE_TEMPLATE = {
@@ -390,8 +412,8 @@ NODE_TEMPLATE = {
         'I{4*n-1:02d}': {'type': 'integrator', 'ic': '=icvx', 'gains': {'in1': '=gv'}, 'note': '-a x._{n}'},
         'I{4*n:02d}': {'type': 'integrator', 'ic': '=icx', 'gains': {'in1': '=gp'}, 'note': "+a x'_{n}"},
         'A{10*n+6:03d}': {'type': 'inverter', 'note': '+a x._{n}'},
-        'A{10*n+4:03d}': {'type': 'summer', 'gains': {'in2': '=gt'}, 'note': '-a V_N{n}'},
-        'A{10*n+5:03d}': {'type': 'summer', 'gains': {'in2': '=gt'}, 'note': '-a V_T{n}'},
+        'A{10*n+4:03d}': {'type': 'summer', 'gains': {'in1': '=gwn', 'in2': '=gt*gwn', 'in3': '=gwn'}, 'note': '-a V_N{n}'},
+        'A{10*n+5:03d}': {'type': 'summer', 'gains': {'in1': '=gwt', 'in2': '=gt*gwt', 'in3': '=gwt'}, 'note': '-a V_T{n}'},
         'SQ{2*n-1:02d}': {'type': 'squarer', 'function': 'abs_square', 'note': '-a D_N{n}'},
         'SQ{2*n:02d}': {'type': 'squarer', 'function': 'abs_square', 'note': '-a D_T{n}'},
         'A{10*n+9:03d}': {'type': 'inverter', 'note': '+a D_N{n}'},
@@ -524,12 +546,16 @@ def node_settings(dsg: Design) -> dict:
         gt, tn = gain_and_setting(sp / cp, f"node {n} tan phi")
         cols["tn"].append(tn)
         cols["gt"].append(gt)
-        sw = sc.s_w[i]
-        # V_N summer: out = -(alpha s_v y. + tan phi alpha s_v x. + c) = -alpha s_w V_N
-        #   -> c = -alpha s_w V_c cos phi;   V_T: c = -alpha s_w V_c sin phi
-        cols["vcn"].append(const_setting(-alpha * sw * Vc * cp))
-        cols["vct"].append(const_setting(-alpha * sw * Vc * sp))
-        sDN, sDT = sw * sw / (V_REF * kN), sw * sw / (V_REF * kT)
+        gwn = 1 if sc.g_wN is None else int(sc.g_wN[i])
+        gwt = 1 if sc.g_wT is None else int(sc.g_wT[i])
+        swn, swt = sc.s_w[i] * gwn, sc.s_w[i] * gwt
+        # V_N summer: out = -gwn (alpha s_v y. + tan phi alpha s_v x. + c) = -alpha swn V_N
+        #   -> c = -alpha swn V_c cos phi;   V_T: c = -alpha swt V_c sin phi
+        cols["vcn"].append(const_setting(-alpha * swn * Vc * cp, gwn))
+        cols["vct"].append(const_setting(-alpha * swt * Vc * sp, gwt))
+        cols["gwn"].append(gwn)
+        cols["gwt"].append(gwt)
+        sDN, sDT = swn * swn / (V_REF * kN), swt * swt / (V_REF * kT)
         # Qy summer: out = -(p DNv + q DTv + c) = -alpha s_Qy Qy',  DNv = -alpha s_DN D_N
         sQy, sQx = sc.s_Qy[i], sc.s_Qx[i]
         for gname, pname, k in (("gyn", "qyn", sQy * cp / sDN), ("gyt", "qyt", sQy * sp / sDT),
@@ -720,6 +746,7 @@ class MachineRun:
     change: float                   # largest period-to-period change / major axis
     seconds: float
     overloads: list
+    slack: list = field(default_factory=list)   # dynamics.slack_segments of the machine's run
 
 
 def load_design_patch(dsg, text=None, file="<phase2>"):
@@ -728,14 +755,17 @@ def load_design_patch(dsg, text=None, file="<phase2>"):
 
 
 def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, fast=True,
-               text=None, realism=None, seed=None) -> MachineRun:
+               text=None, realism=None, seed=None, trim=False) -> MachineRun:
     """RESET, then OPERATE whole wave periods: until the last two periods' node loops agree
     within ``tol`` of each node's major axis (after at least MIN_PERIODS), or exactly
     ``periods`` periods; then reduce the last period.
 
     ``realism`` (a profile name, path or Profile; None or "ideal": the ideal machine) runs the
     circuit on the machine as it really was (``analogsim.realism``, seeded by ``seed``), with
-    the step cut so that RK4 follows the servos (``realism.servo_step``)."""
+    the step cut so that RK4 follows the servos (``realism.servo_step``); ``trim``: the
+    constant pots trimmed under load and the rest-drag pots nulled in RESET first
+    (:func:`trim_constant_pots`, :func:`null_rest_drag`; ``trim="load"``: the first only;
+    default off: the dials as the set-up sheet gives them)."""
     text = text or patch_text(dsg, periods=periods)
     patch = load_design_patch(dsg, text)
     t0 = time.perf_counter()
@@ -747,6 +777,10 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
     if real:
         from .. import realism as rl
         patch = rl.apply(patch, realism, seed=seed)
+        if trim:
+            trim_constant_pots(patch, dsg.N)
+        if trim is True:
+            null_rest_drag(dsg, patch, realism, seed)
         h = rl.servo_step(patch, dsg.step)
     if fast:
         from ..engine import compile_fast
@@ -788,8 +822,79 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
     prun.change = np.array([change])
     motions = dyn.motions_table(prun)
     tensions = machine_tension_table(dsg, result, prun)
+    slack = dyn.mark_slack(prun, motions, tensions)
     return MachineRun(dsg, text, result, prun, motions, tensions, k, bool(conv), float(change),
-                      secs, _overloads(result))
+                      secs, _overloads(result), slack)
+
+
+#: the ungrounded pots of the node template between +REF and -REF: V_c cos phi, V_c sin phi,
+#: the rest drag Qy and Qx (pot numbers 100 n + k)
+CONSTANT_POTS = (13, 14, 17, 20)
+
+
+def trim_constant_pots(patch, N):
+    """The operators' trim of the ungrounded constant pots, with their loads connected.
+
+    An ungrounded pot across +REF and -REF gives ``-100 + 200 a`` unloaded; its load divides
+    the whole output, and pot-set (which reads the ratio with the bottom grounded) corrects
+    only the ``a`` term, so a small constant (a rest drag of a few volts) is off by about
+    ``25 R/R_L`` volts - a mean force at every node (docs/realism.md, Case A). The operators
+    set these dials in RESET, with the load connected, until the output (the node's
+    acceleration) read right. Here each such pot of a realistic patch is given the setting
+    whose pot-set dial ``a`` makes the loaded output ``(-100 + 200 a) / (1 + a (1 - a) r)``
+    equal the wanted ``-100 + 200 c`` (r = R/R_L of its wiring). Pots without loading or
+    pot-set are left alone. Returns the number of pots trimmed."""
+    from scipy.optimize import brentq
+    from ..engine import compile_patch
+    compile_patch(patch)                  # the compile step counts every pot's load
+    count = 0
+    for n in range(1, N):
+        for k in CONSTANT_POTS:
+            pot = patch.components.get(f"P{100 * n + k:04d}")
+            if pot is None or getattr(pot, "grounded", True) or not getattr(pot, "fx_pot_set", False):
+                continue
+            r = pot.load_r()
+            if r <= 0.0:
+                continue
+            v = 2.0 * float(pot.setting) - 1.0
+            a = brentq(lambda a: (2.0 * a - 1.0) / (1.0 + a * (1.0 - a) * r) - v, 0.0, 1.0,
+                       xtol=1e-12)
+            pot.setting = a / (1.0 + a * (1.0 - a) * r)     # pot-set's target; its dial is a
+            count += 1
+    return count
+
+
+def null_rest_drag(dsg: Design, patch, realism, seed=None, passes=3):
+    """The operators' null of the node accelerations in RESET: the rest-drag pots trimmed.
+
+    With the rope at its rest state (every perturbation integrator at zero, the buoy still)
+    the node accelerations ``A(10n)``, ``A(10n+1)`` must read zero; on the machine as it was
+    they do not (the squarers' chord error at the rest velocity, the amplifier offsets, the
+    loaded pots), and the mean force drives the nodes off their rest positions. The operators
+    turned the rest-drag dials (``P(100n+17)`` into Qy, ``P(100n+20)`` into Qx) in RESET until
+    the accelerations nulled. Here the same circuit with zero ICs and the start-up ramp at 0
+    (the ``ic="rest"`` patch: same pots, same seeded machine) is read in RESET, each rest-drag
+    setting moved by the reading over its path gain (``A(10n)`` takes ``P(100n+17)`` through the
+    Qy summer and a gain-``g_Qy`` cord: +g_Qy x its output, 200 V per unit of setting), three
+    passes for the mass-matrix coupling; the settings found go onto ``patch``'s pots."""
+    from .. import realism as rl
+    from dataclasses import replace as dc_replace
+    rest = rl.apply(load_design_patch(dc_replace(dsg, ic="rest")), realism, seed=seed)
+    trim_constant_pots(rest, dsg.N)
+    sc = dsg.scales
+    for _ in range(passes):
+        prog = rl.compile(rest)
+        _, _, rec = prog.start()
+        idx = {name: i for i, name in enumerate(prog.slot_names)}
+        for n in range(1, dsg.N):
+            for acc, k, g in ((10 * n, 17, sc.g_Qy[n - 1]), (10 * n + 1, 20, sc.g_Qx[n - 1])):
+                e = float(rec[0][idx[f"A{acc:03d}.out"]])
+                pot = rest.components[f"P{100 * n + k:04d}"]
+                pot.setting = min(max(float(pot.setting) - e / (float(g) * 2.0 * V_REF), 0.0), 1.0)
+    for n in range(1, dsg.N):
+        for k in (17, 20):
+            name = f"P{100 * n + k:04d}"
+            patch.components[name].setting = rest.components[name].setting
 
 
 def _loop_change(last, prev, N, tol=TOL):
@@ -854,15 +959,20 @@ def machine_tension_table(dsg: Design, result, prun) -> list[dict]:
     return rows
 
 
+def _slack_mark(r):
+    return "X" if r.get("slack") else ""
+
+
 def run_case(case, height, period, segments=10, *, periods=None, design_height=None,
              max_periods=MAX_PERIODS, fast=True, ic="prerun", realism=None,
-             seed=None) -> MachineRun:
+             seed=None, drag_boost=False, trim=False) -> MachineRun:
     """Design, generate, run and reduce one case; ``ic='prerun'`` (default) starts the
     integrators on the pre-run's orbit, ``ic='rest'`` at rest with the start-up ramp.
     ``realism``/``seed``: the machine as it really was (see :func:`run_design`)."""
-    dsg = design(case, height, period, segments, design_height=design_height, ic=ic)
+    dsg = design(case, height, period, segments, design_height=design_height, ic=ic,
+                 drag_boost=drag_boost)
     return run_design(dsg, periods=periods, max_periods=max_periods, fast=fast,
-                      realism=realism, seed=seed)
+                      realism=realism, seed=seed, trim=trim)
 
 
 def direct_run(dsg: Design) -> dyn.PeriodicRun:
@@ -876,8 +986,8 @@ def direct_run(dsg: Design) -> dyn.PeriodicRun:
 # Tables, CSV, files
 # ----------------------------------------------------------------------------------------------
 MOTION_COLUMNS = ("node", "rope_angle_deg", "major_axis_angle_deg", "major_axis_ft", "minor_axis_ft",
-                  "sense")
-TENSION_COLUMNS = ("where", "mean_lb", "min_lb", "max_lb", "amplitude_lb")
+                  "sense", "slack")
+TENSION_COLUMNS = ("where", "mean_lb", "min_lb", "max_lb", "amplitude_lb", "slack")
 #: The motion columns compared with the report's printed "Motions of nodes" (key, heading,
 #: format, difference as a percentage of the printed value).
 REPORT_COLUMNS = (("rope_angle_deg", "ROPE ANGLE", ".1f", False),
@@ -943,16 +1053,20 @@ def format_tables(mr: MachineRun) -> str:
     w(f"MOTIONS OF NODES   case {d.case}, {d.N} segments, wave height {d.height:g} ft, "
       f"period {d.period:g} s\n")
     w(f"{'NODE':>4} {'ROPE ANGLE':>11} {'MAJOR AXIS':>11} {'MAJOR AXIS':>11} {'MINOR AXIS':>11} "
-      f"{'SENSE':>6}\n")
+      f"{'SENSE':>6}{' SLACK' if mr.slack else ''}\n")
     w(f"{'':>4} {'DEG':>11} {'ANGLE DEG':>11} {'FT':>11} {'FT':>11}\n")
     for r in mr.motions:
         w(f"{r['node']:>4} {r['rope_angle_deg']:>11.1f} {r['major_axis_angle_deg']:>11.1f} "
-          f"{r['major_axis_ft']:>11.2f} {r['minor_axis_ft']:>11.2f} {_sense(r['cw']):>6}\n")
+          f"{r['major_axis_ft']:>11.2f} {r['minor_axis_ft']:>11.2f} {_sense(r['cw']):>6}"
+          f"{'  ' + _slack_mark(r) if mr.slack else ''}\n")
     w(f"({SENSE_NOTE})\n")
     w("\nTENSIONS (lb)\n")
     w(f"{'':>8} {'MEAN':>9} {'MIN':>9} {'MAX':>9} {'AMPLITUDE':>10}\n")
     for r in mr.tensions:
-        w(f"{r['where']:>8} {r['mean_lb']:>9.0f} {r['min_lb']:>9.0f} {r['max_lb']:>9.0f} {r['amplitude_lb']:>10.0f}\n")
+        w(f"{r['where']:>8} {r['mean_lb']:>9.0f} {r['min_lb']:>9.0f} {r['max_lb']:>9.0f} {r['amplitude_lb']:>10.0f}"
+          f"{'  SLACK' if r.get('slack') else ''}\n")
+    if mr.slack:
+        w("\n" + dyn.slack_text(mr.slack) + "\n")
     comparison = format_report_comparison(mr)
     if comparison:
         w("\n" + comparison)
@@ -966,7 +1080,7 @@ def machine_summary(mr: MachineRun) -> str:
     return (f"machine: {mr.periods} wave periods of OPERATE ({st}: last two periods differ by "
             f"{100 * mr.change:.2f} % of a major axis), {mr.seconds:.1f} s; beta {sc.beta:g}, "
             f"s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2); "
-            f"overload lamps: {lamps}")
+            f"overload lamps: {lamps}" + (f"; {dyn.slack_text(mr.slack)}" if mr.slack else ""))
 
 
 def motions_csv(rows) -> str:
@@ -975,7 +1089,8 @@ def motions_csv(rows) -> str:
     wr.writerow(MOTION_COLUMNS)
     for r in rows:
         wr.writerow([r["node"], f"{r['rope_angle_deg']:.2f}", f"{r['major_axis_angle_deg']:.2f}",
-                     f"{r['major_axis_ft']:.3f}", f"{r['minor_axis_ft']:.3f}", _sense(r["cw"])])
+                     f"{r['major_axis_ft']:.3f}", f"{r['minor_axis_ft']:.3f}", _sense(r["cw"]),
+                     _slack_mark(r)])
     return buf.getvalue()
 
 
@@ -984,7 +1099,7 @@ def tensions_csv(rows) -> str:
     wr = csv.writer(buf, lineterminator="\n")
     wr.writerow(TENSION_COLUMNS)
     for r in rows:
-        wr.writerow([r["where"]] + [f"{r[k]:.1f}" for k in TENSION_COLUMNS[1:]])
+        wr.writerow([r["where"]] + [f"{r[k]:.1f}" for k in TENSION_COLUMNS[1:-1]] + [_slack_mark(r)])
     return buf.getvalue()
 
 
@@ -1106,7 +1221,28 @@ def write_outputs(mr: MachineRun, folder, plots=True) -> list:
     if plots:
         written.append(write_xy_loops(mr, folder / "xy.png"))
         written.append(write_tension_chart(mr, folder / "stripchart.png"))
+        if mr.slack:
+            for png in written[-2:]:
+                stamp_slack(png, dyn.slack_text(mr.slack))
     return written
+
+
+def stamp_slack(path, text):
+    """Mark a written plot of a slack run: the sentence of ``dynamics.slack_text`` in red
+    across its top, the plot otherwise unchanged (rewritten whole)."""
+    import matplotlib.image as mpimg
+    from matplotlib.figure import Figure
+    from ..recorders import atomic_write
+    img = mpimg.imread(str(path))
+    h, w = img.shape[:2]
+    fig = Figure(figsize=(w / 100.0, h / 100.0), dpi=100)
+    ax = fig.add_axes([0, 0, 1, 1])
+    ax.imshow(img)
+    ax.set_axis_off()
+    fig.text(0.5, 0.995, text, color="red", fontsize=max(7, int(w / 230)), ha="center", va="top",
+             wrap=True, bbox=dict(facecolor="white", edgecolor="red"))
+    with atomic_write(path, binary=True) as fh:
+        fig.savefig(fh, format="png", dpi=100)
 
 
 #: the report's ten height/period combinations (ft, s)
@@ -1120,7 +1256,8 @@ class StudyCase:
     summary columns."""
 
     fieldnames = ("periods", "converged", "seconds", "overloads", "node1_major_ft",
-                  "top_amplitude_lb", "top_mean_lb", "middle_amplitude_lb", "bottom_amplitude_lb")
+                  "top_amplitude_lb", "top_mean_lb", "middle_amplitude_lb", "bottom_amplitude_lb",
+                  "slack", "min_tension_lb")
 
     def __init__(self, out_dir, ic="prerun", plots=True):
         self.out_dir = str(out_dir)
@@ -1139,7 +1276,10 @@ class StudyCase:
                 "top_amplitude_lb": round(t["top"]["amplitude_lb"], 1),
                 "top_mean_lb": round(t["top"]["mean_lb"], 1),
                 "middle_amplitude_lb": round(t["middle"]["amplitude_lb"], 1),
-                "bottom_amplitude_lb": round(t["bottom"]["amplitude_lb"], 1)}
+                "bottom_amplitude_lb": round(t["bottom"]["amplitude_lb"], 1),
+                # segments through zero tension ("" when none): the result is not valid there
+                "slack": " ".join(str(s["segment"]) for s in mr.slack),
+                "min_tension_lb": round(float(np.min(mr.run.cm.rest.T[1:] + mr.run.Tp[:, :, 0].min(0))), 1)}
 
 
 def study_cases(cases="ABCDEFGHIJKL", waves=STUDY_WAVES):
@@ -1267,7 +1407,9 @@ def cmd_study(args):
     rep = run_study(args.out, jobs=jobs, cases=cases, ic=args.ic)
     lamps = [r for r in rep.rows if (r.get("overloads") or 0) > 0]
     unsteady = [r for r in rep.rows if r.get("converged") is False]
+    slack = [r for r in rep.rows if r.get("slack")]
     print(f"{rep.cases} runs ({rep.ran} run now, {rep.resumed} resumed, {rep.failed} failed) in "
-          f"{rep.elapsed:.0f} s: {len(lamps)} with overload lamps, {len(unsteady)} not steady; "
-          f"results in {Path(args.out) / 'results.csv'}")
+          f"{rep.elapsed:.0f} s: {len(lamps)} with overload lamps, {len(unsteady)} not steady, "
+          f"{len(slack)} with a slack rope (the perturbation result not valid there: column "
+          f"slack); results in {Path(args.out) / 'results.csv'}")
     return 1 if rep.failed else 0

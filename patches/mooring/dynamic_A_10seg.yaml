@@ -46,11 +46,13 @@ parameters: {period_machine: 32, beta: 1, ramp_slope: 1.5625, frequency: 0.03125
   gyt_1: 1, gyt_2: 1, gyt_3: 1, gyt_4: 1, gyt_5: 1, gyt_6: 1, gyt_7: 1, gyt_8: 1, gyt_9: 1, gxn_1: 1,
   gxn_2: 1, gxn_3: 1, gxn_4: 1, gxn_5: 1, gxn_6: 1, gxn_7: 1, gxn_8: 10, gxn_9: 10, gxt_1: 1, gxt_2: 1,
   gxt_3: 1, gxt_4: 1, gxt_5: 1, gxt_6: 1, gxt_7: 1, gxt_8: 1, gxt_9: 1, gt_1: 1, gt_2: 1, gt_3: 1, gt_4: 1,
-  gt_5: 1, gt_6: 1, gt_7: 1, gt_8: 10, gt_9: 10, ry_2: 1, ry_3: 1, ry_4: 1, ry_5: 1, ry_6: 10, ry_7: 1,
-  ry_8: 1, ry_9: 1, rx_2: 10, rx_3: 1, rx_4: 1, rx_5: 1, rx_6: 1, rx_7: 1, rx_8: 1, rx_9: 1, xscale_1: -0.5,
-  yscale_1: 0.5, xscale_2: 0.5, yscale_2: -0.5, xscale_3: -0.5, yscale_3: 0.5, xscale_4: 0.5, yscale_4: -0.5,
-  xscale_5: -0.5, yscale_5: 0.5, xscale_6: 0.5, yscale_6: -0.5, xscale_7: -0.5, yscale_7: 0.5, xscale_8: 0.5,
-  yscale_8: -0.5, xscale_9: -0.5, yscale_9: 0.5, duration: 1280, step: 0.02272727273, record_interval: 0.25}
+  gt_5: 1, gt_6: 1, gt_7: 1, gt_8: 10, gt_9: 10, gwn_1: 1, gwn_2: 1, gwn_3: 1, gwn_4: 1, gwn_5: 1, gwn_6: 1,
+  gwn_7: 1, gwn_8: 1, gwn_9: 1, gwt_1: 1, gwt_2: 1, gwt_3: 1, gwt_4: 1, gwt_5: 1, gwt_6: 1, gwt_7: 1,
+  gwt_8: 1, gwt_9: 1, ry_2: 1, ry_3: 1, ry_4: 1, ry_5: 1, ry_6: 10, ry_7: 1, ry_8: 1, ry_9: 1, rx_2: 10,
+  rx_3: 1, rx_4: 1, rx_5: 1, rx_6: 1, rx_7: 1, rx_8: 1, rx_9: 1, xscale_1: -0.5, yscale_1: 0.5, xscale_2: 0.5,
+  yscale_2: -0.5, xscale_3: -0.5, yscale_3: 0.5, xscale_4: 0.5, yscale_4: -0.5, xscale_5: -0.5, yscale_5: 0.5,
+  xscale_6: 0.5, yscale_6: -0.5, xscale_7: -0.5, yscale_7: 0.5, xscale_8: 0.5, yscale_8: -0.5, xscale_9: -0.5,
+  yscale_9: 0.5, duration: 1280, step: 0.02272727273, record_interval: 0.25}
 templates:
   node:
     note: 'Figure 29, the n-th node circuit (n = 1..N-1). Mass matrix eq 40 as an algebraic loop: A(10n)
@@ -61,7 +63,8 @@ templates:
     parameters: {sa: 100, n: null, icvy: null, icy: null, icvx: null, icx: null, gp: null, gv: null, gy: null,
       gx: null, kj: null, ki: null, ay1: null, ay2: null, by1: null, by2: null, bx1: null, bx2: null,
       cx1: null, cx2: null, tn: null, vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null,
-      qxt: null, qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null, gt: null}
+      qxt: null, qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null, gt: null,
+      gwn: null, gwt: null}
     components:
       A{10*n:03d}:
         type: summer
@@ -96,11 +99,11 @@ templates:
       A{10*n+6:03d}: {type: inverter, note: '+a x._{n}'}
       A{10*n+4:03d}:
         type: summer
-        gains: {in2: =gt}
+        gains: {in1: =gwn, in2: =gt*gwn, in3: =gwn}
         note: -a V_N{n}
       A{10*n+5:03d}:
         type: summer
-        gains: {in2: =gt}
+        gains: {in1: =gwt, in2: =gt*gwt, in3: =gwt}
         note: -a V_T{n}
       SQ{2*n-1:02d}: {type: squarer, function: abs_square, note: '-a D_N{n}'}
       SQ{2*n:02d}: {type: squarer, function: abs_square, note: '-a D_T{n}'}
@@ -248,6 +251,8 @@ instances:
   gxn: [=gxn_1, =gxn_2, =gxn_3, =gxn_4, =gxn_5, =gxn_6, =gxn_7, =gxn_8, =gxn_9]
   gxt: [=gxt_1, =gxt_2, =gxt_3, =gxt_4, =gxt_5, =gxt_6, =gxt_7, =gxt_8, =gxt_9]
   gt: [=gt_1, =gt_2, =gt_3, =gt_4, =gt_5, =gt_6, =gt_7, =gt_8, =gt_9]
+  gwn: [=gwn_1, =gwn_2, =gwn_3, =gwn_4, =gwn_5, =gwn_6, =gwn_7, =gwn_8, =gwn_9]
+  gwt: [=gwt_1, =gwt_2, =gwt_3, =gwt_4, =gwt_5, =gwt_6, =gwt_7, =gwt_8, =gwt_9]
 - template: segment
   n: [2, 3, 4, 5, 6, 7, 8, 9]
   ry: [=ry_2, =ry_3, =ry_4, =ry_5, =ry_6, =ry_7, =ry_8, =ry_9]

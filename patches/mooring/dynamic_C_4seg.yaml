@@ -21,9 +21,10 @@ parameters: {period_machine: 1.6, beta: 0.2, ramp_slope: 31.25, frequency: 0.625
   qyt_3: 0.0235, qy0_1: 0.47275, qy0_2: 0.50073, qy0_3: 0.49929, qxn_1: 0.892, qxn_2: 0.1104, qxn_3: 0.1169,
   qxt_1: 0.0864, qxt_2: 0.0794, qxt_3: 0.0763, qx0_1: 0.5087, qx0_2: 0.49969, qx0_3: 0.50033, gqn_1: 10,
   gqn_2: 10, gqn_3: 10, gqt_1: 10, gqt_2: 10, gqt_3: 10, gyn_1: 10, gyn_2: 10, gyn_3: 10, gyt_1: 1, gyt_2: 1,
-  gyt_3: 1, gxn_1: 1, gxn_2: 10, gxn_3: 10, gxt_1: 1, gxt_2: 1, gxt_3: 1, gt_1: 1, gt_2: 1, gt_3: 1, ry_2: 1,
-  ry_3: 1, rx_2: 1, rx_3: 1, xscale_1: -0.1, yscale_1: 0.1, xscale_2: 0.1, yscale_2: -0.1, xscale_3: -0.1,
-  yscale_3: 0.1, duration: 48, step: 0.004166666667, record_interval: 0.0125}
+  gyt_3: 1, gxn_1: 1, gxn_2: 10, gxn_3: 10, gxt_1: 1, gxt_2: 1, gxt_3: 1, gt_1: 1, gt_2: 1, gt_3: 1, gwn_1: 1,
+  gwn_2: 1, gwn_3: 1, gwt_1: 1, gwt_2: 1, gwt_3: 1, ry_2: 1, ry_3: 1, rx_2: 1, rx_3: 1, xscale_1: -0.1,
+  yscale_1: 0.1, xscale_2: 0.1, yscale_2: -0.1, xscale_3: -0.1, yscale_3: 0.1, duration: 48, step: 0.004166666667,
+  record_interval: 0.0125}
 templates:
   node:
     note: 'Figure 29, the n-th node circuit (n = 1..N-1). Mass matrix eq 40 as an algebraic loop: A(10n)
@@ -34,7 +35,8 @@ templates:
     parameters: {sa: 100, n: null, icvy: null, icy: null, icvx: null, icx: null, gp: null, gv: null, gy: null,
       gx: null, kj: null, ki: null, ay1: null, ay2: null, by1: null, by2: null, bx1: null, bx2: null,
       cx1: null, cx2: null, tn: null, vcn: null, vct: null, qyn: null, qyt: null, qy0: null, qxn: null,
-      qxt: null, qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null, gt: null}
+      qxt: null, qx0: null, gqn: null, gqt: null, gyn: null, gyt: null, gxn: null, gxt: null, gt: null,
+      gwn: null, gwt: null}
     components:
       A{10*n:03d}:
         type: summer
@@ -69,11 +71,11 @@ templates:
       A{10*n+6:03d}: {type: inverter, note: '+a x._{n}'}
       A{10*n+4:03d}:
         type: summer
-        gains: {in2: =gt}
+        gains: {in1: =gwn, in2: =gt*gwn, in3: =gwn}
         note: -a V_N{n}
       A{10*n+5:03d}:
         type: summer
-        gains: {in2: =gt}
+        gains: {in1: =gwt, in2: =gt*gwt, in3: =gwt}
         note: -a V_T{n}
       SQ{2*n-1:02d}: {type: squarer, function: abs_square, note: '-a D_N{n}'}
       SQ{2*n:02d}: {type: squarer, function: abs_square, note: '-a D_T{n}'}
@@ -221,6 +223,8 @@ instances:
   gxn: [=gxn_1, =gxn_2, =gxn_3]
   gxt: [=gxt_1, =gxt_2, =gxt_3]
   gt: [=gt_1, =gt_2, =gt_3]
+  gwn: [=gwn_1, =gwn_2, =gwn_3]
+  gwt: [=gwt_1, =gwt_2, =gwt_3]
 - template: segment
   n: [2, 3]
   ry: [=ry_2, =ry_3]

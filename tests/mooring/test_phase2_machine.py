@@ -163,3 +163,82 @@ def test_study_smoke(tmp_path):
     folder = tmp_path / "C_4seg_H15_T8"
     for name in ("motions.csv", "tensions.csv", "xy.png", "stripchart.png", "dynamic_C_4seg.yaml"):
         assert (folder / name).is_file(), name
+
+
+def test_slack_rope_case_b_at_50ft(tmp_path):
+    """Case B at 50 ft / 16 s on the machine: the tension summers of the lower segments go
+    through zero as in the direct model (the same segments); the run, the nodes and the
+    bottom tension are marked in the tables, the CSV files and the summary."""
+    mr = p2.run_case("B", 50, 16, 10, periods=3)
+    direct = dyn.slack_segments(p2.direct_run(mr.design))
+    segs = [s["segment"] for s in mr.slack]
+    assert segs and segs == [s["segment"] for s in direct]
+    for a, b in zip(mr.slack, direct):     # the least tension, within 5 % of the rest tension
+        assert abs(a["min_lb"] - b["min_lb"]) < 0.05 * mr.design.cm.rest.T[a["segment"]]
+    assert "not valid" in p2.machine_summary(mr) and "SLACK" in p2.format_tables(mr)
+    p2.write_outputs(mr, tmp_path, plots=False)
+    rows = list(csv.DictReader(open(tmp_path / "motions.csv")))
+    assert {int(r["node"]) for r in rows if r["slack"] == "X"} == \
+        {n for s in segs for n in (s - 1, s) if 1 <= n <= 9}
+    t = {r["where"]: r["slack"] for r in csv.DictReader(open(tmp_path / "tensions.csv"))}
+    assert t["bottom"] == "X" and t["top"] == ""
+
+
+def test_case_a_operators_changes_for_the_machine_as_it_was():
+    """The circuit changes Case A needs under pace-231r (docs/realism.md), checked in RESET
+    without a run: the slow lower nodes take their normal drag velocity at gain 10 (their
+    squarer input then above a tenth of the range, the rest as before); the ungrounded constant
+    pots trimmed under load give the unloaded output to the dial's resolution (0.02 V on the
+    200-V span); the nulled rest-drag pots bring every node acceleration in RESET from volts to
+    the dial's resolution times the path gain (< 0.05 V)."""
+    from dataclasses import replace
+    from analogsim import realism as rl
+    plain = p2.design("A", 15, 16, 10, ic="prerun")
+    dsg = p2.design("A", 15, 16, 10, ic="prerun", drag_boost=True)
+    pk = p2.prerun_peaks(dsg.cm, dsg.prerun)
+    sw = dsg.scales.s_w
+    boosted = dsg.scales.g_wN == 10
+    assert boosted.any() and not np.any(plain.scales.g_wN == 10)
+    assert np.all(10 * pk["VN"][boosted] * sw[boosted] <= p2.V_REF / p2.MARGIN)
+    assert np.all(10 * pk["VN"][~boosted] * sw[~boosted] > p2.V_REF / p2.MARGIN)
+    patch = rl.apply(p2.load_design_patch(dsg), "pace-231r", seed=1)
+    wanted = {n: 2 * float(c.setting) - 1 for n, c in patch.components.items()
+              if n.startswith("P") and not getattr(c, "grounded", True)}
+    assert p2.trim_constant_pots(patch, dsg.N) == len(wanted) == 4 * 9
+
+    def loaded(c):
+        a, k = c._state()
+        return k * (2 * a - 1)
+    from analogsim.engine import compile_patch
+    compile_patch(patch)
+    assert max(abs(loaded(patch.components[n]) - v) for n, v in wanted.items()) < 2e-4
+
+    def reset_accelerations(pt):
+        prog = rl.compile(pt)
+        _, _, rec = prog.start()
+        idx = {name: i for i, name in enumerate(prog.slot_names)}
+        return np.array([rec[0][idx[f"A{10 * n + k:03d}.out"]] for n in range(1, 10) for k in (0, 1)])
+    rest = rl.apply(p2.load_design_patch(replace(dsg, ic="rest")), "pace-231r", seed=1)
+    before = np.abs(reset_accelerations(rest)).max()
+    p2.trim_constant_pots(rest, dsg.N)
+    p2.null_rest_drag(dsg, rest, "pace-231r", seed=1)
+    after = np.abs(reset_accelerations(rest)).max()
+    assert before > 1.0 and after < 0.05, (before, after)
+
+
+def test_slack_stamp_on_a_plot(tmp_path):
+    """A slack run's plots carry the slack sentence in red across the top, the rest unchanged."""
+    import matplotlib.image as mpimg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(8, 5), facecolor="white")
+    fig.add_subplot().plot([0, 1], [0, 1])
+    png = tmp_path / "xy.png"
+    fig.savefig(png, dpi=100)
+    before = mpimg.imread(png)
+    p2.stamp_slack(png, "SLACK ROPE: segment 10; the perturbation result is not valid there")
+    after = mpimg.imread(png)
+    assert after.shape == before.shape
+    top, rest = slice(0, 30), slice(60, None)
+    red = (after[top, :, 0] > 0.8) & (after[top, :, 1] < 0.3) & (after[top, :, 2] < 0.3)
+    assert red.sum() > 50
+    assert np.abs(after[rest, :, :3] - before[rest, :, :3]).mean() < 0.01
