@@ -1,6 +1,9 @@
 """Phase II output: the machine's motions beside the report's printed values with the
 differences, the loop sense filled (cw / ccw), the X-Y loops in feet with downstream to the
 right, the tension strip chart in lb with its mean, and --realism/--seed on the command line."""
+import csv
+import io
+
 import numpy as np
 import pytest
 
@@ -45,9 +48,8 @@ def test_no_comparison_where_the_project_holds_no_printed_values(run_c):
 
 
 def test_sense_column_is_filled(run_c):
-    csv_text = p2.motions_csv(run_c.motions).splitlines()
-    assert csv_text[0].endswith(",sense")
-    assert all(line.rsplit(",", 1)[1] in ("cw", "ccw") for line in csv_text[1:])
+    rows = list(csv.DictReader(io.StringIO(p2.motions_csv(run_c.motions))))
+    assert rows and all(r["sense"] in ("cw", "ccw") for r in rows)
     assert "SENSE" in p2.format_tables(run_c) and "ccw" in p2.format_tables(run_c)
 
 
