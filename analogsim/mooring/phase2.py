@@ -1321,6 +1321,12 @@ def add_phase2_parsers(msub):
     dp.add_argument("--ic", default="prerun",
                     help="prerun (default: integrator ICs from the digital pre-run's orbit) or "
                          "rest (start at rest and ramp the ellipse in, as the report did)")
+    dp.add_argument("--trim", action="store_true",
+                    help="with --realism: the operators' set-up, the constant pots trimmed "
+                         "under load and the rest-drag pots nulled in RESET (docs/realism.md)")
+    dp.add_argument("--drag-boost", action="store_true",
+                    help="the slow nodes' drag velocities at gain 10, off the squarers' first "
+                         "segment (docs/realism.md)")
     dp.add_argument("--csv", metavar="PATH|-", help="write the motions table as CSV (- for stdout)")
     dp.add_argument("--out", metavar="DIR", help="write motions.csv, tensions.csv, xy.png, "
                                                   "stripchart.png and the patch")
@@ -1366,8 +1372,12 @@ def cmd_dynamic(args):
     Hd = None if args.design_height is None else _number(args.design_height, "--design-height")
     if args.ic not in ("prerun", "rest"):
         raise Phase2Error(f"--ic must be prerun or rest, got {args.ic!r}", field="--ic")
-    dsg = design(case, H, P, seg, design_height=Hd, ic=args.ic)
-    mr = run_design(dsg, periods=periods, realism=args.realism, seed=args.seed)
+    if args.trim and args.realism in (None, "ideal"):
+        raise Phase2Error("--trim sets the dials of the machine as it was: give --realism",
+                          field="--trim")
+    dsg = design(case, H, P, seg, design_height=Hd, ic=args.ic, drag_boost=args.drag_boost)
+    mr = run_design(dsg, periods=periods, realism=args.realism, seed=args.seed,
+                    trim=args.trim)
     to_stdout = args.csv == "-"
     if not to_stdout:
         sys.stdout.write(format_tables(mr) + "\n" + machine_summary(mr) + "\n")
