@@ -41,6 +41,12 @@ ADAPTIVE_MAX_STEPS = 2_000_000
 LOOP_TOL = 1.0e-9
 LOOP_MAX_ITER = 50
 LOOP_FD_STEP = 1.0e-6
+#: A loop's first solve (no earlier answer to start from) starts where the machine's amplifiers
+#: go out of RESET: every member at what it asks for with the others at 0 V, clipped at its
+#: limit (a high-gain amplifier leaves 0 V towards the side its input drives it and saturates
+#: there first). From there Newton walks to the branch the machine settles on: a square-root
+#: loop (high gain, squarer feedback) started at 0 V takes the stable root, not the
+#: regenerative one (tests/engine/test_loop_branch.py).
 
 #: RESET (IC) mode: passes of the IC networks until the integrator outputs settle.
 IC_MAX_PASSES = 200

@@ -88,6 +88,7 @@ class BatchLoop:
         self.N = N
         self.linear = linear
         self.z = np.zeros((nvar, N))
+        self.started = False
         self.jac = {}
 
     def clear(self):
@@ -102,6 +103,9 @@ class BatchLoop:
     def solve(self, G, t):
         n, L = self.n, self.L
         z = np.minimum(np.maximum(self.z, -L), L)
+        if not self.started:  # out of RESET: what each member asks for (defaults.py)
+            self.started = True
+            z = np.minimum(np.maximum(G(z)[:n], -L), L)
         fixed = np.full((n, self.N), np.nan)
         z, raw = self._newton(G, z, fixed, t, None)
         if np.any(np.abs(raw[:n]) > L):

@@ -581,6 +581,11 @@ class CodeGen:
         tol = lit(defaults.LOOP_TOL)
         o = [f"def {name}(_t):", f"    _LL = _L{gi}", f"    {zt} = _LL.{z}",
              f"    {gall} = {G}({zt})"]
+        if z == "z":  # the loop's first solve starts out of RESET (ScalarLoop.solve)
+            o += ["    if not _LL.started:", "        _LL.started = True"]
+            o += [f"        z{i} = min(max(g{i}, {lit(-limits[i])}), {lit(limits[i])})"
+                  if math.isfinite(limits[i]) else f"        z{i} = g{i}" for i in R]
+            o.append(f"        {gall} = {G}({zt})")
         o += [f"    r{i} = z{i} - g{i}" for i in R]
         o.append("    _rm = max(" + ", ".join(f"abs(r{i})" for i in R) + (", 0.0)" if n == 1
                                                                          else ")"))

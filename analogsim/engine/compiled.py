@@ -148,6 +148,7 @@ class ScalarLoop:
         self.n = nvar
         self.linear = linear
         self.z = (0.0,) * self.n
+        self.started = False  # solved once (the first solve starts out of RESET)
         self.jac = {}
         self.jac0 = None
         self.zt = ()  # the cut form's unknowns (codegen._torn_loop), sized by FastProgram
@@ -163,6 +164,9 @@ class ScalarLoop:
 
     def solve(self, G, t):
         z = [_clipf(v, lim) for v, lim in zip(self.z, self.L)]
+        if not self.started:  # out of RESET: what each member asks for (defaults.py)
+            self.started = True
+            z = [_clipf(v, lim) for v, lim in zip(G(z), self.L)]
         fixed = [None] * self.n
         z, raw = self._newton(G, z, fixed, t)
         return self._outer(G, z, raw, fixed, t, 1)

@@ -40,6 +40,7 @@ class Program:
             b.slot = int(b.out_slots[0]) if b.single else -1
             b.lim = float(b.limits[0]) if b.single else 0.0
         self.s = np.zeros(self.nslot)
+        self._loops_started = set()  # loops solved once: later solves start from the last answer
         self.raw = np.zeros(self.nslot)
         self.v_ref = float(getattr(getattr(patch, "machine", None), "v_ref", defaults.V_REF))
         self._lamp_slots = Lamps(self).slots
@@ -99,6 +100,9 @@ class Program:
         limits = np.concatenate([b.limits for b in g.blocks])
         fixed = np.full(len(slots), np.nan)
         z = np.clip(s[slots], -limits, limits)
+        if id(g) not in self._loops_started:  # first solve: out of RESET (defaults.py, loops)
+            self._loops_started.add(id(g))
+            z = np.clip(z - self._loop_residual(g, slots, z, t, x, s, raw, fixed), -limits, limits)
         for _ in range(len(slots) + 2):
             z = self._newton(g, slots, z, t, x, s, raw, fixed)
             g_raw = raw[slots].copy()  # what each member asks for, given the others
