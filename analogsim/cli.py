@@ -165,13 +165,23 @@ def build_parser():
     from .sweep import add_sweep_parser
     add_sweep_parser(sub)
 
-    try:
-        from .mooring.cli import add_mooring_parser
-    except ImportError:
-        pass
-    else:
-        add_mooring_parser(sub)
+    # The mooring studies' own parser is built only when the command is ``mooring``: start-up
+    # imports only what the command needs (the mooring package loads numpy and its tables).
+    mp = sub.add_parser("mooring", help="the TR65-79 buoy-mooring studies", add_help=False,
+                        prefix_chars="\0")  # every word after "mooring" is for its parser
+    mp.add_argument("mooring_args", nargs=argparse.REMAINDER)
+    mp.set_defaults(func=cmd_mooring)
     return p
+
+
+def cmd_mooring(args):
+    """``analogsim mooring ...``: parse the rest with the mooring package's parser (same
+    program name and messages as one parser would give) and run its command."""
+    from .mooring.cli import add_mooring_parser
+    parser = argparse.ArgumentParser(prog="analogsim")
+    add_mooring_parser(parser.add_subparsers(dest="command", required=True))
+    inner = parser.parse_args(["mooring", *args.mooring_args])
+    return inner.func(inner)
 
 
 def main(argv=None):

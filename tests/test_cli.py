@@ -155,3 +155,32 @@ def test_realism_profile_on_the_command_line(tmp_path):
     assert (tmp_path / "i" / "traces.csv").read_text() != (tmp_path / "a" / "traces.csv").read_text()
     bad = analogsim("run", EX / "spring_mass.yaml", "--realism", "nosuch")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+HEAVY = ("matplotlib", "scipy", "dask", "distributed", "analogsim.mooring")
+
+
+def _modules_after(*argv):
+    """The top-level modules a fresh interpreter holds after ``analogsim ARGV``."""
+    code = ("import sys; from analogsim.cli import main; code = main(sys.argv[1:]); "
+            "print(' '.join(sorted(sys.modules))); sys.exit(code)")
+    r = subprocess.run([sys.executable, "-c", code, *map(str, argv)], capture_output=True,
+                       text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return set(r.stdout.split("\n")[-2].split())
+
+
+@pytest.mark.parametrize("argv", [("check", EX / "oscillator.yaml"),
+                                  ("run", EX / "oscillator.yaml")])
+def test_start_up_imports_only_what_the_command_needs(argv):
+    loaded = _modules_after(*argv)
+    assert not [m for m in HEAVY if m in loaded], sorted(m for m in HEAVY if m in loaded)
+
+
+def test_mooring_commands_keep_their_own_parser():
+    r = analogsim("mooring", "--help")
+    assert r.returncode == 0 and "static" in r.stdout and "dynamic" in r.stdout
+    r = analogsim("mooring", "dynamic", "--case", "Q", "--height", "5", "--period", "4")
+    assert r.returncode == 2 and "--case" in r.stderr and "Traceback" not in r.stderr
+    r = analogsim("mooring", "static", "--nonsense")
+    assert r.returncode == 2 and "unrecognized arguments: --nonsense" in r.stderr
