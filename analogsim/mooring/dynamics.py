@@ -712,7 +712,14 @@ def stable_step(cm: CaseModel, safety: float = 1.0) -> float:
 
 
 def rk4(cm: CaseModel, t0, y0, dt, nsteps, record_every=1, f=None):
-    """Fixed-step classical RK4; returns (t, Y) with Y of shape (nrec, 4M, B)."""
+    """Fixed-step classical RK4; returns (t, Y) with Y of shape (nrec, 4M, B).
+
+    With no ``f``, the loop compiled by numba (:mod:`.native`) where numba is installed and
+    the period is one number, else ``rhs_fast`` stage by stage (the reference)."""
+    if f is None and np.ndim(cm.excitation.period) == 0:
+        from . import native
+        if native.available():
+            return native.rk4(cm, t0, y0, dt, nsteps, record_every)
     f = f or rhs_fast
     y = np.array(y0, float)
     t = float(t0)

@@ -1,0 +1,168 @@
+"""The digital pre-run's RK4 (:func:`analogsim.mooring.dynamics.rk4`) compiled by numba.
+
+The pre-run integrates the perturbation equations of the lumped rope (the Appendix of TR65-79,
+eqs. 40, 48-60, 72-74, as :func:`dynamics.rhs` writes them) for whole wave periods, for a
+batch of runs at once (the Newton shooting's finite-difference Jacobian is 4M+1 runs). With
+numpy every RK stage is a handful of array calls on 36 x 37 numbers, and the per-call overhead
+dominates; here the stages, the steps and the batch columns run in one compiled loop. Per
+moving node n (index i = n - 1) and segment n (index j = n - 1)::
+
+    dy_j = y'_{n-1} - y'_n,   dx_j = x'_n - x'_{n-1}
+    gy_j = a_n dy_j + b_n dx_j,   gx_j = -(b_n dy_j + c_n dx_j)              (eqs. 73-74)
+    Fy_i = gy_i - gy_{i+1} + Qy'_i,   Fx_i = gx_i - gx_{i+1} + Qx'_i          (eq. 40)
+    [y''; x''] = [[J K]; [K I]]^-1 [Fy; Fx]                                   (eq. 61)
+
+with the drag Q' of eqs. 52-60 and the buoy ellipse of ``dynamics.excitation``. numba is the
+field's standard JIT for numeric Python; where it is not installed, ``available()`` is False
+and ``dynamics.rk4`` keeps its numpy path (``rhs_fast``), the reference these are tested
+against (``tests/mooring/test_native.py``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # pragma: no cover - exercised where numba is missing
+    from numba import njit
+except ImportError:  # pragma: no cover
+    njit = None
+
+
+def available() -> bool:
+    """True where numba is installed (the compiled pre-run is used)."""
+    return njit is not None
+
+
+def _buoy(t, P, ramp):
+    """cos(w t), sin(w t) and the start-up ramp r(t) of the buoy ellipse (dynamics.excitation)."""
+    w = 2.0 * math.pi / P
+    r = 1.0
+    if ramp > 0.0:
+        uu = t / (P * ramp)
+        if uu < 1.0:
+            uu = max(uu, 0.0)
+            r = uu * uu * (3.0 - 2.0 * uu)
+    return math.cos(w * t), math.sin(w * t), r
+
+
+def _deriv(cw, sw, r, y, out, H, ratio, sense, a, b, c, m00, m01, m11, sp, cp, kN, kT, Vc,
+           qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Y):
+    """d/dt of one run's state y = [x'_1..x'_M, y'_1..y'_M, x._1..x._M, y._1..y._M] into out,
+    the buoy at phase (cw, sw) = (cos, sin)(w t), ramp r."""
+    M = m00.shape[0]
+    X[0] = -0.5 * H * cw * r                                  # node 0: the buoy ellipse
+    Y[0] = sense * 0.5 * H / ratio * sw * r
+    for i in range(M):
+        X[i + 1] = y[i]
+        Y[i + 1] = y[M + i]
+    X[M + 1] = 0.0                                            # node N: the anchor
+    Y[M + 1] = 0.0
+    gy_up = 0.0
+    gx_up = 0.0
+    for j in range(M + 1):
+        dy = Y[j] - Y[j + 1]
+        dx = X[j + 1] - X[j]
+        gy = a[j] * dy + b[j] * dx
+        gx = -(b[j] * dy + c[j] * dx)
+        if j > 0:
+            i = j - 1
+            Fy = gy_up - gy
+            Fx = gx_up - gx
+            if i == 0 and node1:
+                dy0 = Y[0] - Y[1]
+                dx0 = X[1] - X[0]
+                extra = k1 * dy0 * dy0 / (2.0 * s1 * s1)
+                Tp1 = k1 * (dy0 * sn1 + dx0 * cs1) / s1 + extra
+                thp1 = (dy0 * cs1 - dx0 * sn1) / s1
+                Fy += extra * sn1 + Tp1 * thp1 * cs1
+                Fx -= extra * cs1
+            if drag:
+                xd = y[2 * M + i]
+                yr = y[3 * M + i] - Vc[i]
+                VT = yr * sp[i] - xd * cp[i]
+                VN = yr * cp[i] + xd * sp[i]
+                DN = kN[i] * abs(VN) * VN
+                DT = kT[i] * abs(VT) * VT
+                Fx += -DN * sp[i] + DT * cp[i] - qx0[i]
+                Fy += -DN * cp[i] - DT * sp[i] - qy0[i]
+            out[2 * M + i] = m01[i] * Fy + m11[i] * Fx
+            out[3 * M + i] = m00[i] * Fy + m01[i] * Fx
+        gy_up = gy
+        gx_up = gx
+    for i in range(2 * M):
+        out[i] = y[2 * M + i]
+
+
+def _rk4(t0, Y0, dt, nsteps, record_every, P, H, ratio, sense, ramp, a, b, c, m00, m01, m11,
+         sp, cp, kN, kT, Vc, qx0, qy0, drag, node1, s1, k1, sn1, cs1):
+    """Classical RK4 of every column of Y0 (ns, B), column b at height H[b]; the records
+    (nsteps // record_every + 1, ns, B), the first the start. The buoy's phase is taken once
+    per stage for the whole batch."""
+    ns, B = Y0.shape
+    M = m00.shape[0]
+    nrec = nsteps // record_every + 1
+    rec = np.empty((nrec, ns, B))
+    y = Y0.T.copy()                      # (B, ns): one run's state contiguous
+    yt = np.empty(ns)
+    ks = np.empty((4, ns))
+    X = np.empty(M + 2)
+    Yn = np.empty(M + 2)
+    rec[0] = Y0
+    t = t0
+    r = 1
+    for k in range(1, nsteps + 1):
+        c1, s1_, r1 = _buoy(t, P, ramp)
+        c2, s2, r2 = _buoy(t + dt / 2, P, ramp)
+        c4, s4, r4 = _buoy(t + dt, P, ramp)
+        for col in range(B):
+            h = H[col]
+            yc = y[col]
+            for st in range(4):
+                if st == 0:
+                    cw, sw, rr = c1, s1_, r1
+                    for i in range(ns):
+                        yt[i] = yc[i]
+                elif st < 3:
+                    cw, sw, rr = c2, s2, r2
+                    for i in range(ns):
+                        yt[i] = yc[i] + dt / 2 * ks[st - 1, i]
+                else:
+                    cw, sw, rr = c4, s4, r4
+                    for i in range(ns):
+                        yt[i] = yc[i] + dt * ks[2, i]
+                _deriv(cw, sw, rr, yt, ks[st], h, ratio, sense, a, b, c, m00, m01, m11, sp,
+                       cp, kN, kT, Vc, qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Yn)
+            for i in range(ns):
+                yc[i] = yc[i] + dt / 6 * (ks[0, i] + 2 * ks[1, i] + 2 * ks[2, i] + ks[3, i])
+        t = t0 + k * dt
+        if k % record_every == 0:
+            rec[r] = y.T
+            r += 1
+    return rec
+
+
+if njit is not None:
+    _buoy = njit(cache=True, nogil=True)(_buoy)
+    _deriv = njit(cache=True, nogil=True)(_deriv)
+    _rk4 = njit(cache=True, nogil=True)(_rk4)
+
+
+def rk4(cm, t0, y0, dt, nsteps, record_every=1):
+    """:func:`dynamics.rk4` (same arguments and result) on the compiled loop. The excitation's
+    period is one number; its height one number or one per batch column."""
+    f = cm.fast()
+    ex = cm.excitation
+    y = np.array(y0, float)
+    one = y.ndim == 1
+    Y0 = np.ascontiguousarray(y[:, None] if one else y)
+    H = np.broadcast_to(np.asarray(ex.height, float), (Y0.shape[1],)).copy()
+    col = lambda v: np.ascontiguousarray(np.asarray(v, float).reshape(-1))  # noqa: E731
+    rec = _rk4(float(t0), Y0, float(dt), int(nsteps), int(record_every), float(ex.period), H,
+               float(ex.ratio), float(ex.sense), float(ex.ramp_periods or 0.0),
+               col(f["a"]), col(f["b"]), col(f["c"]), col(f["m00"]), col(f["m01"]),
+               col(f["m11"]), col(f["sp"]), col(f["cp"]), col(f["kN"]), col(f["kT"]),
+               col(f["Vc"]), col(f["qx0"]), col(f["qy0"]), bool(cm.drag),
+               bool(cm.node1_higher_order), f["s1"], f["kap1"], f["sin1"], f["cos1"])
+    ts = float(t0) + dt * np.arange(0, nsteps + 1, record_every)
+    return ts, (rec[:, :, 0] if one else rec)
