@@ -43,12 +43,14 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from bench_engine import best  # noqa: E402
 
 
-def machine_period(dsg, vector=True, periods=1):
-    """Seconds per wave period of the compiled machine (after RESET, from the pre-run ICs)."""
+def machine_period(dsg, vector=True, periods=1, native=True):
+    """Seconds per wave period of the compiled machine (after RESET, from the pre-run ICs);
+    ``native``: the matrix form's segments on the native backend where numba is installed."""
     patch = phase2.load_design_patch(dsg)
     t0 = time.perf_counter()
     prog = compile_fast(patch)
     prog.use_vector = None if vector else False
+    prog.use_native = None if native else False
     x, LS, rec = prog.start()
     prog.vector()                     # the matrix form is built on first use: one-off
     prog.ns["seg_rk4_0"]              # so is the scalar segment's code

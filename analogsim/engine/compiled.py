@@ -376,6 +376,32 @@ class FastProgram:
             self._vector_fp = self._fingerprint
         return self._vector
 
+    #: the native backend (engine/native.py, numba) for the matrix form's segments: None =
+    #: where numba is installed, False = never (the numpy matrix form runs them)
+    use_native = None
+
+    def _native_ok(self):
+        if self.use_native is False:
+            return False
+        from . import native
+        return native.available()
+
+    def native(self, vec):
+        """The native segment of the matrix form ``vec`` (built once per matrix form), or
+        None (``native_why`` says why)."""
+        if getattr(self, "_native_of", None) is not vec:
+            self._native, self.native_why = None, "switched off"
+            if self._native_ok():
+                from . import native
+                self._native = native.build(vec)
+                self.native_why = native.last_why
+            self._native_of = vec
+        return self._native
+
+    def _ran(self, backend):
+        """Note which engine path ran a segment (the run summary says)."""
+        self.__dict__.setdefault("backends", set()).add(backend)
+
     def _lamps(self):
         n, m = len(self.gen.lim), len(self.gen.slim)
         return [[0.0] * n, [math.nan] * n, [0.0] * n, [0.0] * n, [math.nan] * m, [0.0] * m]
@@ -436,6 +462,7 @@ class FastProgram:
         run = patch.run
         method = integration_method(patch, method)
         self._build()
+        self.backends = set()
         h = float(step) if step else self.auto_step()
         LS = self._lamps()
         rec, cycles = [], []
@@ -482,6 +509,7 @@ class FastProgram:
     def start(self):
         """RESET at t = 0 and its record: -> (x, LS, rec) for :meth:`advance`."""
         self._build()
+        self.backends = set()
         LS = self._lamps()
         rec = []
         x = self.reset(0.0)
@@ -528,7 +556,9 @@ class FastProgram:
         beta = float(getattr(patch, "beta", 1.0) or 1.0)
         result = Result(t=tt, t_problem=tt / beta, signals=signals, overloads=lamps.report(),
                         peaks=lamps.peaks(self.slot_names), patch=patch,
-                        cycle=np.array(cycles), stopped_by=stopped_by, v_ref=self.v_ref)
+                        cycle=np.array(cycles), stopped_by=stopped_by, v_ref=self.v_ref,
+                        backend=" + ".join(sorted(getattr(self, "backends", ()))) or
+                        "generated scalar code")
         result.printouts = Program._printouts(self.program, result)
         return result
 
@@ -546,10 +576,13 @@ class FastProgram:
         if vec is not None:
             # the matrix form while every signal is within its limits (engine/vector.py);
             # the rest of the grid, from the first interval that comes near a limit, here
-            t0, x, k = vec.segment(t0, grid, m, x, self.P, LS, rec, hold)
+            nat = self.native(vec)
+            t0, x, k = (nat or vec).segment(t0, grid, m, x, self.P, LS, rec, hold)
+            self._ran("native (numba)" if nat else "matrix form (numpy)")
             grid = grid[k:]
             if not grid:
                 return t_end, x, False
+        self._ran("generated scalar code")
         code, t, xs, extra = ns[f"seg_rk4_{int(hold)}"](t0, grid, m, x, self.P, LS, rec,
                                                         self.wprev)
         if code == 1:
@@ -581,6 +614,7 @@ class FastProgram:
         rtol = float(getattr(run, "rtol", None) or defaults.ADAPTIVE_RTOL)
         atol = float(getattr(run, "atol", None) or defaults.ADAPTIVE_ATOL)
         dp = ns[f"dp_one_{int(hold)}"]
+        self._ran("generated scalar code")
         post = ns["post"]
         nst = self.nstate
         slim = self.gen.slim

@@ -230,6 +230,7 @@ class VectorPath:
             level[v] = 1 + max((level[u] for u in g.predecessors(v)), default=-1)
         nlev = 1 + max(level.values(), default=-1)
         self.levels = []
+        self.level_code = []  # per level: (input slots, parameters, lines, output expressions)
         src = []
         for k in range(nlev):
             members = [b for b in nl_blocks if level[id(b)] == k]
@@ -249,16 +250,18 @@ class VectorPath:
                 f.append("    " + "".join(f"s{q}, " for q in ins) + "= _v")
             f += ["    " + ln for ln in lines]
             slots = [int(s_) for b in members for s_ in b.out_slots]
-            ret, raws = [], []
+            ret, raws, rdefs = [], [], []
             for i, (s_, e) in enumerate(zip(slots, outs)):
                 if s_ in zraw:
                     L = lit(clip[s_])
+                    rdefs.append(f"_r{i} = {e}")
                     f.append(f"    _r{i} = {e}")
                     ret.append(f"({L} if _r{i} > {L} else (-{L} if _r{i} < -{L} else _r{i}))")
                     raws.append(f"_r{i}")
                 else:
                     ret.append(e)
             f.append("    return (" + "".join(f"{e}, " for e in ret + raws) + ")")
+            self.level_code.append((ins, used, lines + rdefs, ret + raws))
             src += f
             rows = np.ascontiguousarray(S[ins]) if ins else None
             zi = np.array([zslot[s_] for s_ in slots] + [zraw[s_] for s_ in slots if s_ in zraw],

@@ -678,9 +678,13 @@ def mass_matrix(cm: CaseModel) -> np.ndarray:
 
 
 def natural_frequencies(cm: CaseModel) -> np.ndarray:
-    """Undamped natural angular frequencies (rad/s) of the linear model, ascending."""
-    from scipy.linalg import eigh
-    w2 = eigh(stiffness_matrix(cm), mass_matrix(cm), eigvals_only=True)
+    """Undamped natural angular frequencies (rad/s) of the linear model, ascending: the
+    generalised symmetric problem K v = w^2 M v through M = L L^T (numpy alone, so a run
+    needs no scipy import)."""
+    L = np.linalg.cholesky(mass_matrix(cm))
+    Li = np.linalg.inv(L)
+    A = Li @ stiffness_matrix(cm) @ Li.T
+    w2 = np.linalg.eigvalsh(0.5 * (A + A.T))
     return np.sqrt(np.maximum(w2, 0.0))
 
 

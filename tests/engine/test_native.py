@@ -1,0 +1,74 @@
+"""The native backend (engine/native.py: the matrix form's RK4 segments as one numba function
+per circuit structure) against the reference path, and its disk cache keyed by structure.
+
+Same tolerances as the matrix form (tests/engine/test_vector.py): the native loop sums the
+same products in another order, so equality is to rounding amplified by the patch's dynamics.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analogsim import defaults
+from analogsim.engine import compile_fast, compile_patch, native
+
+from .test_codegen import EXAMPLES, MOORING, V_REF, assert_same, short
+from .test_vector import NOT_VECTOR
+
+ROOT = Path(__file__).resolve().parents[2]
+
+pytestmark = pytest.mark.skipif(not native.available(), reason="numba is not installed")
+
+
+def native_program(make):
+    prog = compile_fast(make())
+    prog.use_vector = True           # the matrix form (and so the native backend) wherever
+    return prog                      # the patch allows, small patches too
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+def test_every_example_natively_equals_reference(path):
+    duration = 2.0 if path.stem == "lorenz" else 10.0
+    make = lambda: short(path, duration)  # noqa: E731
+    prog = native_program(make)
+    if path.stem in NOT_VECTOR:
+        got = prog.run()
+        assert "native" not in got.backend
+        return
+    assert prog.native(prog.vector()) is not None, prog.native_why
+    got = prog.run()
+    assert "native (numba)" in got.backend
+    ref = compile_patch(make()).run()
+    assert_same(ref, got, lamp_dt=compile_patch(make()).auto_step() if ref.overloads else None)
+
+
+@pytest.mark.parametrize("path", [p for p in MOORING if "dynamic" in p.stem], ids=lambda p: p.stem)
+def test_mooring_patches_natively_equal_reference(path):
+    tol = 10 * defaults.LOOP_TOL * (1 + V_REF)      # as test_vector: the scalar loop's Newton
+    prog = compile_fast(short(path, 2.0))
+    got = prog.run()
+    assert got.backend == "native (numba)"
+    ref = compile_patch(short(path, 2.0)).run()
+    assert_same(ref, got, tol=tol, lamp_dt=1e-9)
+
+
+def test_native_equals_the_numpy_matrix_form_on_a_mooring_patch():
+    path = [p for p in MOORING if "dynamic_A" in p.stem][0]
+    nat = compile_fast(short(path, 3.0)).run()
+    prog = compile_fast(short(path, 3.0))
+    prog.use_native = False
+    ref = prog.run()
+    assert ref.backend == "matrix form (numpy)"
+    assert_same(ref, nat, tol=1e-9 * V_REF, lamp_dt=1e-12)
+
+
+def test_settings_are_parameters_not_structure():
+    # two oscillators with different omega share one generated module (one compile, cached)
+    a = native_program(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0, omega=1.0))
+    b = native_program(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0, omega=2.0))
+    na, nb = a.native(a.vector()), b.native(b.vector())
+    assert na.kernel is nb.kernel
+    files = list(native.cache_dir().glob("circuit_*.py"))
+    assert files and all(f.read_text().startswith(native.HEADER) for f in files)
+    ra, rb = a.run(), b.run()
+    assert not np.allclose(ra.signal("I01"), rb.signal("I01"))   # the settings did differ
