@@ -48,6 +48,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import operator
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -730,6 +731,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
         idx = {name: i for i, name in enumerate(prog.slot_names)}
         pos = [idx[f"I{4 * n - 2:02d}.out"] for n in range(1, N)] + \
               [idx[f"I{4 * n:02d}.out"] for n in range(1, N)]
+        take = operator.itemgetter(*pos)
         t = 0.0
         k = 0
         change = math.inf
@@ -739,8 +741,10 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
             t, x = prog.advance(t, x, Pm, LS, rec, h)
             k += 1
             if k >= 2:
-                last = np.array([rec[-1 - j] for j in range(nrec, -1, -1)])[:, pos]
-                prev = np.array([rec[-1 - nrec - j] for j in range(nrec, -1, -1)])[:, pos]
+                # only the node displacements of the last two periods (a record row holds
+                # every signal: converting whole rows would cost more than the period)
+                rows = np.array([take(r) for r in rec[-2 * nrec - 1:]])
+                last, prev = rows[nrec:], rows[:nrec + 1]
                 change, conv = _loop_change(last, prev, N, tol)
                 if periods is None and k >= (MIN_PERIODS if dsg.ic == "rest" else 2) and conv:
                     break
