@@ -51,35 +51,6 @@ _LOCAL = re.compile(r"^(s|p)\d+$|^_[er]\w*$")
 #: levels (numba compiles and caches the pair as one module)
 _KERNEL = '''
 @njit(cache=True, nogil=True)
-def _csr(ptr, idx, dat, z, out, n0):
-    for r in range(ptr.shape[0] - 1):
-        acc = 0.0
-        for q in range(ptr[r], ptr[r + 1]):
-            acc += dat[q] * z[idx[q]]
-        out[n0 + r] = acc
-
-
-@njit(cache=True, nogil=True)
-def _lstep(a, b, lim, t0, t1, over, first):
-    h = t1 - t0
-    o0 = b > lim
-    o1 = a > lim
-    if o0 and o1:
-        over += h
-    elif o1:
-        frac = (lim - b) / max(a - b, 1e-300)
-        frac = min(max(frac, 0.0), 1.0)
-        tc = t0 + frac * h
-        over += t1 - tc
-        if first != first or first > tc:
-            first = tc
-    elif o0:
-        frac = (b - lim) / max(b - a, 1e-300)
-        over += min(max(frac, 0.0), 1.0) * h
-    return over, first
-
-
-@njit(cache=True, nogil=True)
 def _rates(tt, xx, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, d, a, PK, peak,
            nlk, nl_mask, FI):
     """The rates into d, |limited outputs| (in threshold units) into a; -> ok (False: a
@@ -113,15 +84,6 @@ def _rates(tt, xx, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, d, a
 
 
 @njit(cache=True, nogil=True)
-def _inside(xx, wx, lo, hi):
-    for q in range(wx.shape[0]):
-        v = xx[wx[q]]
-        if not (v > lo[q] and v < hi[q]):
-            return False
-    return True
-
-
-@njit(cache=True, nogil=True)
 def segment(t0, grid, m, x0, P, lp, li, ld, lv, Mp, Mi, Md, Sp, Si, Sd, nz, nrec, PK, FI, OV,
             PV, nlk, nl_thr, nl_mask, wx, lo, hi, mask, use_mask, last):
     """RK4 over the record grid, m steps per interval, while within limits (VectorPath.segment).
@@ -133,10 +95,7 @@ def segment(t0, grid, m, x0, P, lp, li, ld, lv, Mp, Mi, Md, Sp, Si, Sd, nz, nrec
     z[0] = 1.0
     r = np.empty(ns + nlim)
     x = x0.copy()
-    k1 = np.empty(ns)
-    k2 = np.empty(ns)
-    k3 = np.empty(ns)
-    k4 = np.empty(ns)
+    ks = np.empty((4, ns))
     xt = np.empty(ns)
     xn = np.empty(ns)
     xs = np.empty(ns)
@@ -145,7 +104,7 @@ def segment(t0, grid, m, x0, P, lp, li, ld, lv, Mp, Mi, Md, Sp, Si, Sd, nz, nrec
     nn = nlk.shape[0]
     lamps = nn > 0
     t = t0
-    ok = _rates(t, x, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, k1, last, PK,
+    ok = _rates(t, x, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, ks[0], last, PK,
                 False, nlk, nl_mask, FI)
     done = 0
     if ok and _inside(x, wx, lo, hi):
@@ -169,35 +128,24 @@ def segment(t0, grid, m, x0, P, lp, li, ld, lv, Mp, Mi, Md, Sp, Si, Sd, nz, nrec
                 for k in range(nlim):
                     if last[k] != last[k] or last[k] > PK[k]:
                         PK[k] = last[k]
-                for j in range(ns):
-                    xt[j] = x[j] + hh * k1[j]
-                if not _inside(xt, wx, lo, hi):
-                    good = False
-                    break
-                ok = _rates(t + hh, xt, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask,
-                            ns, k2, last, PK, True, nlk, nl_mask, FI)
-                for j in range(ns):
-                    xt[j] = x[j] + hh * k2[j]
-                if not (ok and _inside(xt, wx, lo, hi)):
-                    good = False
-                    break
-                ok = _rates(t + hh, xt, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask,
-                            ns, k3, last, PK, True, nlk, nl_mask, FI)
-                for j in range(ns):
-                    xt[j] = x[j] + hs * k3[j]
-                if not (ok and _inside(xt, wx, lo, hi)):
-                    good = False
-                    break
-                ok = _rates(t + hs, xt, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask,
-                            ns, k4, last, PK, True, nlk, nl_mask, FI)
-                if not ok:
+                for st in range(1, 4):          # RK4 stages 2-4: x + a h k, at t + c h
+                    f = hh if st < 3 else hs
+                    for j in range(ns):
+                        xt[j] = x[j] + f * ks[st - 1, j]
+                    if not (ok and _inside(xt, wx, lo, hi)):
+                        break
+                    ok = _rates(t + f, xt, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask,
+                                use_mask, ns, ks[st], last, PK, True, nlk, nl_mask, FI)
+                else:
+                    st = 4
+                if st < 4 or not ok:
                     good = False
                     break
                 for j in range(ns):
-                    xn[j] = x[j] + h6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j])
+                    xn[j] = x[j] + h6 * (ks[0, j] + 2 * ks[1, j] + 2 * ks[2, j] + ks[3, j])
                 t1 = t + hs
                 ok = _rates(t1, xn, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns,
-                            k1, last, PK, False, nlk, nl_mask, FI)
+                            ks[0], last, PK, False, nlk, nl_mask, FI)
                 if lamps:
                     for i in range(nn):
                         an = last[nlk[i]] * nl_thr[i]
@@ -226,10 +174,35 @@ def segment(t0, grid, m, x0, P, lp, li, ld, lv, Mp, Mi, Md, Sp, Si, Sd, nz, nrec
             tp = tg
             done += 1
     if done < grid.shape[0]:
-        _rates(t, x, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, k1, last, PK,
+        _rates(t, x, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, ks[0], last, PK,
                False, nlk, nl_mask, FI)
     return t, x, done, rec[:done]
 '''
+
+
+def _csr(ptr, idx, dat, z, out, n0):
+    """out[n0 + r] = row r of the CSR matrix (ptr, idx, dat) applied to z."""
+    for r in range(ptr.shape[0] - 1):
+        acc = 0.0
+        for q in range(ptr[r], ptr[r + 1]):
+            acc += dat[q] * z[idx[q]]
+        out[n0 + r] = acc
+
+
+def _inside(xx, wx, lo, hi):
+    """Every watched state strictly within its swing (VectorPath.segment's ``inside``)."""
+    for q in range(wx.shape[0]):
+        v = xx[wx[q]]
+        if not (v > lo[q] and v < hi[q]):
+            return False
+    return True
+
+
+if numba is not None:
+    from .compiled import _lstep
+    _csr = numba.njit(cache=True, nogil=True)(_csr)
+    _inside = numba.njit(cache=True, nogil=True)(_inside)
+    _lstep = numba.njit(cache=True, nogil=True)(_lstep)
 
 
 def available() -> bool:
@@ -312,8 +285,9 @@ def _module(text):
     return mod
 
 
-HEADER = "import math as _m\nimport numpy as np\nfrom numba import njit\n_INF = _m.inf\n" \
-         "_NAN = _m.nan\n\n\n"
+HEADER = ("import math as _m\nimport numpy as np\nfrom numba import njit\n"
+          "from analogsim.engine.native import _csr, _inside, _lstep\n"
+          "_INF = _m.inf\n_NAN = _m.nan\n\n\n")
 
 
 class NativeSegment:
@@ -322,6 +296,7 @@ class NativeSegment:
     def __init__(self, vec, mod):
         self.vec = vec
         self.kernel = mod.segment
+        self.path = Path(mod.__file__)          # the generated module (numba's cache beside it)
         rows = [np.zeros((0, vec.nz)) if r is None else r for _, r, _ in vec.levels]
         counts = np.cumsum([0] + [r.shape[0] for r in rows])
         stacked = np.vstack([r.toarray() if hasattr(r, "toarray") else np.asarray(r)

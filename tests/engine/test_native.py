@@ -13,24 +13,18 @@ from analogsim import defaults
 from analogsim.engine import compile_fast, compile_patch, native
 
 from .test_codegen import EXAMPLES, MOORING, V_REF, assert_same, short
-from .test_vector import NOT_VECTOR
+from .test_vector import NOT_VECTOR, forced
 
 ROOT = Path(__file__).resolve().parents[2]
 
 pytestmark = pytest.mark.skipif(not native.available(), reason="numba is not installed")
 
 
-def native_program(make):
-    prog = compile_fast(make())
-    prog.use_vector = True           # the matrix form (and so the native backend) wherever
-    return prog                      # the patch allows, small patches too
-
-
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
 def test_every_example_natively_equals_reference(path):
     duration = 2.0 if path.stem == "lorenz" else 10.0
     make = lambda: short(path, duration)  # noqa: E731
-    prog = native_program(make)
+    prog = forced(make)  # the matrix form (so the native backend) on small patches too
     if path.stem in NOT_VECTOR:
         got = prog.run()
         assert "native" not in got.backend
@@ -64,11 +58,11 @@ def test_native_equals_the_numpy_matrix_form_on_a_mooring_patch():
 
 def test_settings_are_parameters_not_structure():
     # two oscillators with different omega share one generated module (one compile, cached)
-    a = native_program(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0, omega=1.0))
-    b = native_program(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0, omega=2.0))
+    a = forced(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0, omega=1.0))
+    b = forced(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0, omega=2.0))
     na, nb = a.native(a.vector()), b.native(b.vector())
     assert na.kernel is nb.kernel
-    files = list(native.cache_dir().glob("circuit_*.py"))
-    assert files and all(f.read_text().startswith(native.HEADER) for f in files)
+    assert na.path.parent == native.cache_dir() and na.path.read_text().startswith(native.HEADER)
+    assert list(na.path.parent.glob("__pycache__/*.nbi"))      # numba's machine code kept
     ra, rb = a.run(), b.run()
     assert not np.allclose(ra.signal("I01"), rb.signal("I01"))   # the settings did differ
