@@ -104,7 +104,7 @@ def cmd_run(args):
         with OutputDir(args.out) as tmp:
             write_all(result, tmp)
     print("\n".join(summary_lines(patch, result)))
-    print(f"engine: {result.backend}", file=sys.stderr)  # which path ran (stdout: the machine's)
+    print(f"engine: {result.path}", file=sys.stderr)  # which path ran (stdout: the machine's)
     return 0
 
 

@@ -536,7 +536,7 @@ class BatchProgram:
             result = Result(t=tt, t_problem=tt / beta, signals=signals,
                             overloads=lamps.report(), peaks=lamps.peaks(self.slot_names),
                             patch=patch, cycle=np.array(cycles), stopped_by=None,
-                            v_ref=self.v_ref, backend="batch array program (numpy)")
+                            v_ref=self.v_ref, path="batch array program (numpy)")
             result.printouts = Program._printouts(prog, result)
             out.append(result)
         return out

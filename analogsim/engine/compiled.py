@@ -557,7 +557,7 @@ class FastProgram:
         result = Result(t=tt, t_problem=tt / beta, signals=signals, overloads=lamps.report(),
                         peaks=lamps.peaks(self.slot_names), patch=patch,
                         cycle=np.array(cycles), stopped_by=stopped_by, v_ref=self.v_ref,
-                        backend=" + ".join(sorted(getattr(self, "backends", ()))) or
+                        path=" + ".join(sorted(getattr(self, "backends", ()))) or
                         "generated scalar code")
         result.printouts = Program._printouts(self.program, result)
         return result

@@ -45,7 +45,8 @@ class Result:
     cycle: np.ndarray | None = None  # rep-op cycle number of each sample
     stopped_by: str | None = None  # comparator that put the machine in HOLD, if any
     v_ref: float = 100.0
-    backend: str = "reference (component by component)"  # the engine path(s) that ran
+    #: which execution path ran, and why a slower one when it did (for the run summary)
+    path: str = "reference (component by component)"
 
     def ref(self, name):
         """Normalise "A01" to "A01.out" (the component's default output)."""

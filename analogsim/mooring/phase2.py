@@ -882,7 +882,7 @@ def machine_summary(mr: MachineRun) -> str:
     lamps = ", ".join(f"{o.component}" for o in mr.overloads[:8]) or "none"
     return (f"machine: {mr.periods} wave periods of OPERATE ({st}: last two periods differ by "
             f"{100 * mr.change:.2f} % of a major axis), {mr.seconds:.1f} s "
-            f"({getattr(mr.result, 'backend', '')}); beta {sc.beta:g}, "
+            f"({getattr(mr.result, 'path', '')}); beta {sc.beta:g}, "
             f"s_d {sc.s_d:g} V/ft, s_v {sc.s_v:g} V/(ft/s), s_a {sc.s_a:g} V/(ft/s^2); "
             f"overload lamps: {lamps}")
 

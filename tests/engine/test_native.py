@@ -27,11 +27,11 @@ def test_every_example_natively_equals_reference(path):
     prog = forced(make)  # the matrix form (so the native backend) on small patches too
     if path.stem in NOT_VECTOR:
         got = prog.run()
-        assert "native" not in got.backend
+        assert "native" not in got.path
         return
     assert prog.native(prog.vector()) is not None, prog.native_why
     got = prog.run()
-    assert "native (numba)" in got.backend
+    assert "native (numba)" in got.path
     ref = compile_patch(make()).run()
     assert_same(ref, got, lamp_dt=compile_patch(make()).auto_step() if ref.overloads else None)
 
@@ -41,7 +41,7 @@ def test_mooring_patches_natively_equal_reference(path):
     tol = 10 * defaults.LOOP_TOL * (1 + V_REF)      # as test_vector: the scalar loop's Newton
     prog = compile_fast(short(path, 2.0))
     got = prog.run()
-    assert got.backend == "native (numba)"
+    assert got.path == "native (numba)"
     ref = compile_patch(short(path, 2.0)).run()
     assert_same(ref, got, tol=tol, lamp_dt=1e-9)
 
@@ -52,7 +52,7 @@ def test_native_equals_the_numpy_matrix_form_on_a_mooring_patch():
     prog = compile_fast(short(path, 3.0))
     prog.use_native = False
     ref = prog.run()
-    assert ref.backend == "matrix form (numpy)"
+    assert ref.path == "matrix form (numpy)"
     assert_same(ref, nat, tol=1e-9 * V_REF, lamp_dt=1e-12)
 
 
