@@ -577,8 +577,9 @@ class FastProgram:
             # the matrix form while every signal is within its limits (engine/vector.py);
             # the rest of the grid, from the first interval that comes near a limit, here
             nat = self.native(vec)
+            nat = nat if nat is not None and not nat.broken else None
             t0, x, k = (nat or vec).segment(t0, grid, m, x, self.P, LS, rec, hold)
-            self._ran("native (numba)" if nat else "matrix form (numpy)")
+            self._ran("native (numba)" if nat and not nat.broken else "matrix form (numpy)")
             grid = grid[k:]
             if not grid:
                 return t_end, x, False

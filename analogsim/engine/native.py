@@ -297,6 +297,7 @@ class NativeSegment:
         self.vec = vec
         self.kernel = mod.segment
         self.path = Path(mod.__file__)          # the generated module (numba's cache beside it)
+        self.broken = ""                        # why numba could not compile it, once tried
         rows = [np.zeros((0, vec.nz)) if r is None else r for _, r, _ in vec.levels]
         counts = np.cumsum([0] + [r.shape[0] for r in rows])
         stacked = np.vstack([r.toarray() if hasattr(r, "toarray") else np.asarray(r)
@@ -320,11 +321,16 @@ class NativeSegment:
         PV = np.array(LS[3], dtype=float)[v.nlk]
         last = np.zeros(len(scale))
         g = np.asarray(grid, dtype=float)
-        t, xo, done, recs = self.kernel(
-            float(t0), g, int(m), np.array(x, dtype=float), np.asarray(P, dtype=float),
-            *self.L, self.lv, *self.Mc, *self.Sc, v.nz, self.nrec, PK, FI, OV, PV,
-            self.nlk, np.asarray(v.nl_thr, float), self.nl_mask, self.wx,
-            np.asarray(v.x_lo, float), np.asarray(v.x_hi, float), self.mask, bool(hold), last)
+        try:
+            t, xo, done, recs = self.kernel(
+                float(t0), g, int(m), np.array(x, dtype=float), np.asarray(P, dtype=float),
+                *self.L, self.lv, *self.Mc, *self.Sc, v.nz, self.nrec, PK, FI, OV, PV,
+                self.nlk, np.asarray(v.nl_thr, float), self.nl_mask, self.wx,
+                np.asarray(v.x_lo, float), np.asarray(v.x_hi, float), self.mask, bool(hold),
+                last)
+        except numba.core.errors.NumbaError as exc:  # a template numba cannot compile:
+            self.broken = str(exc).strip().splitlines()[0]  # the numpy matrix form runs
+            return v.segment(t0, grid, m, x, P, LS, rec, hold)
         tg = g[:done].tolist()
         rec.extend((a,) + tuple(row) for a, row in zip(tg, recs.tolist()))
         LS[0][:] = np.maximum(PK * scale, np.asarray(LS[0], dtype=float)).tolist()
@@ -349,5 +355,10 @@ def build(vec):
         last_why = f"a template uses {bad}, a Python helper"
         return None
     text = HEADER + _level_text(vec.level_code, [sl for _, _, sl in vec.levels]) + _KERNEL
+    try:
+        mod = _module(text)
+    except OSError as exc:
+        last_why = f"cannot write the native code cache {cache_dir()}: {exc}"
+        return None
     last_why = ""
-    return NativeSegment(vec, _module(text))
+    return NativeSegment(vec, mod)

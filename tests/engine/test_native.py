@@ -66,3 +66,13 @@ def test_settings_are_parameters_not_structure():
     assert list(na.path.parent.glob("__pycache__/*.nbi"))      # numba's machine code kept
     ra, rb = a.run(), b.run()
     assert not np.allclose(ra.signal("I01"), rb.signal("I01"))   # the settings did differ
+
+
+def test_an_unwritable_cache_falls_back_to_numpy(tmp_path, monkeypatch):
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    monkeypatch.setenv("ANALOGSIM_CACHE", str(blocker))
+    monkeypatch.setattr(native, "_MODULES", {})
+    prog = forced(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0))
+    assert prog.native(prog.vector()) is None and "cache" in prog.native_why
+    assert prog.run().path == "matrix form (numpy)"
