@@ -390,11 +390,13 @@ class FastProgram:
         """The native segment of the matrix form ``vec`` (built once per matrix form), or
         None (``native_why`` says why)."""
         if getattr(self, "_native_of", None) is not vec:
+            from . import native
             self._native, self.native_why = None, "switched off"
             if self._native_ok():
-                from . import native
                 self._native = native.build(vec)
                 self.native_why = native.last_why
+            elif self.use_native is not False:
+                self.native_why = "numba is not installed"
             self._native_of = vec
         return self._native
 

@@ -17,9 +17,10 @@ from .test_vector import NOT_VECTOR, forced
 
 ROOT = Path(__file__).resolve().parents[2]
 
-pytestmark = pytest.mark.skipif(not native.available(), reason="numba is not installed")
+needs_numba = pytest.mark.skipif(not native.available(), reason="numba is not installed")
 
 
+@needs_numba
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
 def test_every_example_natively_equals_reference(path):
     duration = 2.0 if path.stem == "lorenz" else 10.0
@@ -36,6 +37,7 @@ def test_every_example_natively_equals_reference(path):
     assert_same(ref, got, lamp_dt=compile_patch(make()).auto_step() if ref.overloads else None)
 
 
+@needs_numba
 @pytest.mark.parametrize("path", [p for p in MOORING if "dynamic" in p.stem], ids=lambda p: p.stem)
 def test_mooring_patches_natively_equal_reference(path):
     tol = 10 * defaults.LOOP_TOL * (1 + V_REF)      # as test_vector: the scalar loop's Newton
@@ -46,6 +48,7 @@ def test_mooring_patches_natively_equal_reference(path):
     assert_same(ref, got, tol=tol, lamp_dt=1e-9)
 
 
+@needs_numba
 def test_native_equals_the_numpy_matrix_form_on_a_mooring_patch():
     path = [p for p in MOORING if "dynamic_A" in p.stem][0]
     nat = compile_fast(short(path, 3.0)).run()
@@ -56,6 +59,7 @@ def test_native_equals_the_numpy_matrix_form_on_a_mooring_patch():
     assert_same(ref, nat, tol=1e-9 * V_REF, lamp_dt=1e-12)
 
 
+@needs_numba
 def test_settings_are_parameters_not_structure():
     # two oscillators with different omega share one generated module (one compile, cached)
     a = forced(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0, omega=1.0))
@@ -68,6 +72,7 @@ def test_settings_are_parameters_not_structure():
     assert not np.allclose(ra.signal("I01"), rb.signal("I01"))   # the settings did differ
 
 
+@needs_numba
 def test_an_unwritable_cache_falls_back_to_numpy(tmp_path, monkeypatch):
     blocker = tmp_path / "not_a_folder"
     blocker.write_text("")
@@ -76,3 +81,11 @@ def test_an_unwritable_cache_falls_back_to_numpy(tmp_path, monkeypatch):
     prog = forced(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0))
     assert prog.native(prog.vector()) is None and "cache" in prog.native_why
     assert prog.run().path == "matrix form (numpy)"
+
+
+def test_without_numba_the_numpy_matrix_form_runs(monkeypatch):
+    monkeypatch.setattr(native, "numba", None)
+    prog = forced(lambda: short(ROOT / "patches/examples/oscillator.yaml", 1.0))
+    got = prog.run()
+    assert got.path == "matrix form (numpy)" and prog.native_why == "numba is not installed"
+    assert_same(compile_patch(short(ROOT / "patches/examples/oscillator.yaml", 1.0)).run(), got)
