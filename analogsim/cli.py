@@ -134,6 +134,7 @@ def cmd_run(args):
         with OutputDir(args.out) as tmp:
             write_all(result, tmp)
     print("\n".join(summary_lines(patch, result)))
+    print(f"engine: {result.path}", file=sys.stderr)  # which path ran (stdout: the machine's)
     return 0
 
 
@@ -273,12 +274,12 @@ def build_parser():
     from .scaling.cli import add_scaling_parsers  # analogsim scale, analogsim compare
     add_scaling_parsers(sub)
 
-    try:
-        from .mooring.cli import add_mooring_parser
-    except ImportError:
-        pass
-    else:
-        add_mooring_parser(sub)
+    # The mooring studies' own parser is built only when the command is ``mooring``: start-up
+    # imports only what the command needs (the mooring package loads numpy and its tables).
+    mp = sub.add_parser("mooring", help="the TR65-79 buoy-mooring studies", add_help=False,
+                        prefix_chars="\0")  # every word after "mooring" is for its parser
+    mp.add_argument("mooring_args", nargs=argparse.REMAINDER)
+    mp.set_defaults(func=cmd_mooring)
     return p
 
 
@@ -293,6 +294,16 @@ def _quiet_stdout():
         sys.stdout = open(os.devnull, "w")
     except OSError:
         pass
+
+
+def cmd_mooring(args):
+    """``analogsim mooring ...``: parse the rest with the mooring package's parser (same
+    program name and messages as one parser would give) and run its command."""
+    from .mooring.cli import add_mooring_parser
+    parser = argparse.ArgumentParser(prog="analogsim")
+    add_mooring_parser(parser.add_subparsers(dest="command", required=True))
+    inner = parser.parse_args(["mooring", *args.mooring_args])
+    return inner.func(inner)
 
 
 def main(argv=None):

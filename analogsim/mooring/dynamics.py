@@ -678,9 +678,13 @@ def mass_matrix(cm: CaseModel) -> np.ndarray:
 
 
 def natural_frequencies(cm: CaseModel) -> np.ndarray:
-    """Undamped natural angular frequencies (rad/s) of the linear model, ascending."""
-    from scipy.linalg import eigh
-    w2 = eigh(stiffness_matrix(cm), mass_matrix(cm), eigvals_only=True)
+    """Undamped natural angular frequencies (rad/s) of the linear model, ascending: the
+    generalised symmetric problem K v = w^2 M v through M = L L^T (numpy alone, so a run
+    needs no scipy import)."""
+    L = np.linalg.cholesky(mass_matrix(cm))
+    Li = np.linalg.inv(L)
+    A = Li @ stiffness_matrix(cm) @ Li.T
+    w2 = np.linalg.eigvalsh(0.5 * (A + A.T))
     return np.sqrt(np.maximum(w2, 0.0))
 
 
@@ -712,7 +716,14 @@ def stable_step(cm: CaseModel, safety: float = 1.0) -> float:
 
 
 def rk4(cm: CaseModel, t0, y0, dt, nsteps, record_every=1, f=None):
-    """Fixed-step classical RK4; returns (t, Y) with Y of shape (nrec, 4M, B)."""
+    """Fixed-step classical RK4; returns (t, Y) with Y of shape (nrec, 4M, B).
+
+    With no ``f``, the loop compiled by numba (:mod:`.native`) where numba is installed and
+    the period is one number, else ``rhs_fast`` stage by stage (the reference)."""
+    if f is None and np.ndim(cm.excitation.period) == 0:
+        from . import native
+        if native.available():
+            return native.rk4(cm, t0, y0, dt, nsteps, record_every)
     f = f or rhs_fast
     y = np.array(y0, float)
     t = float(t0)
