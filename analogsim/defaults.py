@@ -49,6 +49,10 @@ IC_TOL = 1.0e-12
 #: Default samples recorded per machine second when a patch gives no output interval.
 RECORD_INTERVAL = 0.01
 
+#: Record intervals per call of the native backend (engine/native.py): bounds the rows one call
+#: holds and how long a run goes between the driver's budget checks (one per record).
+NATIVE_CHUNK = 1024
+
 #: Overload lamp: an output counts as overloaded above this fraction of its limit.
 OVERLOAD_FRACTION = 1.0
 

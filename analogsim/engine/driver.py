@@ -568,13 +568,18 @@ class Driver:
         native = self.be.interval_kernel(hold) if method == "rk4" and not self.events and \
             hasattr(self.be, "interval_kernel") else None
         if native is not None:  # whole intervals natively while nothing is near a limit
-            L, rows = lamps.lists(), []
+            L = lamps.lists()
             m = max(1, int(math.ceil(interval / h - 1e-9)))
-            t0, x, k = native(t0, grid, m, x, L, rows)
-            lamps.absorb(L)
-            for row in rows:
-                rec(row[0], None, np.array(row))  # column 0 is slot 0's place: t
-            x, grid = np.array(x, dtype=float), grid[k:]
+            while grid:
+                rows, chunk = [], grid[:defaults.NATIVE_CHUNK]
+                t0, x, k = native(t0, chunk, m, x, L, rows)
+                lamps.absorb(L)
+                for row in rows:
+                    rec(row[0], None, np.array(row))  # column 0 is slot 0's place: t
+                grid = grid[k:]
+                if k < len(chunk):
+                    break
+            x = np.array(x, dtype=float)
             if not grid:
                 return t0, x, False
         kern = self.be.kernel() if hasattr(self.be, "kernel") else None

@@ -91,3 +91,15 @@ def test_without_numba_the_numpy_matrix_form_runs(monkeypatch):
     got = prog.run()
     assert "native code not used: numba is not installed" in got.path
     assert_same(compile_patch(short(ROOT / "patches/examples/oscillator.yaml", 1.0)).run(), got)
+
+
+@needs_numba
+def test_native_calls_in_chunks_give_the_same_run(monkeypatch):
+    # the driver calls the native backend at most NATIVE_CHUNK intervals at a time (its budget
+    # check sees every record): chunk boundaries must not show in the record or the lamps
+    path = ROOT / "patches/examples/oscillator.yaml"
+    whole = forced(lambda: short(path, 3.0)).run()
+    monkeypatch.setattr(defaults, "NATIVE_CHUNK", 7)
+    chunked = forced(lambda: short(path, 3.0)).run()
+    assert "native (numba)" in chunked.path
+    assert_same(whole, chunked, tol=1e-12 * V_REF, lamp_dt=1e-12)
