@@ -470,7 +470,10 @@ class FastProgram:
         (t, every signal from slot 1) per interval done, or None where it does not apply (no
         matrix form, numba missing, an integrator gated by a mode-control level)."""
         vec = self._vec
-        if vec is None or getattr(vec, "_gate_slots", None):
+        if vec is None:
+            return None
+        if getattr(vec, "_gate_slots", None):
+            self.native_why = "an integrator's mode is gated by a control level"
             return None
         nat = self.native(vec)
         if nat is None or nat.broken:
