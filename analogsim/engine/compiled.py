@@ -414,11 +414,17 @@ class FastProgram:
         for lp in self.loops:
             lp.clear()
         self._vec = self.vector()
+        if cycle == 0:
+            self.native_ran = False  # Result.path says whether native intervals ran
 
     def describe(self):
         """The path this program runs on, and why not a faster one."""
-        if self._vec is not None:
-            path = "compiled: matrix form (engine/vector.py)"
+        if self._vec is not None and self.native_ran:
+            path = "compiled: matrix form, native (numba) intervals (engine/native.py)"
+        elif self._vec is not None:
+            why = getattr(self, "native_why", "")
+            path = "compiled: matrix form (engine/vector.py)" + (
+                f" (native code not used: {why})" if why else "")
         else:
             why = getattr(self, "vector_why", "") or "switched off"
             path = f"compiled: generated scalar code (matrix form not used: {why})"
@@ -436,6 +442,52 @@ class FastProgram:
         if getattr(self, "_drv", None) is None:
             self._drv = Driver(self)
         return self._drv
+
+    #: the native backend (engine/native.py, numba) for the matrix form's segments: None =
+    #: where numba is installed, False = never (the numpy matrix form runs them)
+    use_native = None
+    native_ran = False
+
+    def _native_ok(self):
+        if self.use_native is False:
+            return False
+        from . import native
+        return native.available()
+
+    def native(self, vec):
+        """The native segment of the matrix form ``vec`` (built once per matrix form), or
+        None (``native_why`` says why)."""
+        if getattr(self, "_native_of", None) is not vec:
+            from . import native
+            self._native, self.native_why = None, "switched off"
+            if self._native_ok():
+                self._native = native.build(vec)
+                self.native_why = native.last_why
+            elif self.use_native is not False:
+                self.native_why = "numba is not installed"
+            self._native_of = vec
+        return self._native
+
+    def interval_kernel(self, hold):
+        """Whole RK4 record intervals in native code (``Driver.segment``): a callable
+        ``(t0, grid, m, x, lamp lists, rows) -> (t, x, k intervals done)`` appending one row
+        (t, every signal from slot 1) per interval done, or None where it does not apply (no
+        matrix form, numba missing, an integrator gated by a mode-control level)."""
+        vec = self._vec
+        if vec is None:
+            return None
+        if getattr(vec, "_gate_slots", None):
+            self.native_why = "an integrator's mode is gated by a control level"
+            return None
+        nat = self.native(vec)
+        if nat is None or nat.broken:
+            return None
+
+        def run(t0, grid, m, x, L, rows):
+            got = nat.segment(t0, grid, m, x, self.P, L, rows, hold)
+            self.native_ran = self.native_ran or (got[2] > 0 and not nat.broken)
+            return got
+        return run
 
     # -- evaluation ----------------------------------------------------------------------------
     def evaluate(self, t, x):

@@ -560,16 +560,38 @@ class Driver:
     def segment(self, t0, x, duration, hold, lamps, rec, method, h):
         """Integrate one mode segment from t0 for ``duration`` and record on its grid.
         -> (t, x, stopped): stopped when the hold_on relay put the machine in HOLD."""
+        run = self.patch.run
+        interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
+        n_rec = max(1, int(round(duration / interval)))
+        t0 = float(t0)  # plain floats: numpy scalars cost in the generated step
+        grid = (t0 + duration * np.arange(1, n_rec + 1) / n_rec).tolist()
+        native = self.be.interval_kernel(hold) if method == "rk4" and not self.events and \
+            hasattr(self.be, "interval_kernel") else None
+        if native is not None:  # whole intervals natively while nothing is near a limit
+            L = lamps.lists()
+            m = max(1, int(math.ceil(interval / h - 1e-9)))
+            while grid:
+                rows, chunk = [], grid[:defaults.NATIVE_CHUNK]
+                t0, x, k = native(t0, chunk, m, x, L, rows)
+                lamps.absorb(L)
+                for row in rows:
+                    rec(row[0], None, np.array(row))  # column 0 is slot 0's place: t
+                grid = grid[k:]
+                if k < len(chunk):
+                    break
+            x = np.array(x, dtype=float)
+            if not grid:
+                return t0, x, False
         kern = self.be.kernel() if hasattr(self.be, "kernel") else None
         if kern is None:
             return self._segment(self._step, self._post, lamps, t0, np.asarray(x, float),
-                                 duration, hold, rec, method, h)
+                                 grid, hold, rec, method, h, interval)
         L = lamps.lists()
         step, post, fused = kern.bind(METHODS[method], hold)
         try:
             t, x, stopped = self._segment(step, post, L, t0,
-                                          tuple(float(v) for v in x), duration, hold, rec,
-                                          method, h, fused)
+                                          tuple(float(v) for v in x), grid, hold, rec,
+                                          method, h, interval, fused)
         finally:
             lamps.absorb(L)
         return t, np.array(x, dtype=float), stopped
@@ -577,12 +599,9 @@ class Driver:
     def _conv(self, xa):
         return xa if self._as_array else tuple(xa.tolist())
 
-    def _segment(self, step, post, L, t0, x, duration, hold, rec, method, h, fused=None):
+    def _segment(self, step, post, L, t0, x, grid, hold, rec, method, h, interval,
+                 fused=None):
         run = self.patch.run
-        interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
-        n_rec = max(1, int(round(duration / interval)))
-        t0 = float(t0)  # plain floats: numpy scalars cost in the generated step
-        grid = (t0 + duration * np.arange(1, n_rec + 1) / n_rec).tolist()
         tab = METHODS[method]
         adaptive = tab.e is not None
         self._as_array = isinstance(x, np.ndarray)
