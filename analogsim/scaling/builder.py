@@ -35,9 +35,15 @@ def number(v, digits=12):
     return float(f"{v:.{digits}g}")
 
 
+class Cords(list):
+    """A patch's cords, written one a line as on the sheet (``- I01 -> P01.in``)."""
+
+
 def _numbers(obj, digits=12):
     if isinstance(obj, dict):
         return {k: _numbers(v, digits) for k, v in obj.items()}
+    if isinstance(obj, Cords):
+        return Cords(obj)
     if isinstance(obj, (list, tuple)):
         return [_numbers(v, digits) for v in obj]
     if isinstance(obj, (int, float)) and not isinstance(obj, bool):
@@ -114,19 +120,53 @@ class PatchBuilder:
         return document_text(self.document(), header)
 
 
-def document_text(doc, header=None, digits=12):
+def document_text(doc, header=None, digits=12, sheet=False):
     """A patch document as YAML text (numbers to ``digits`` significant digits), after
-    ``header`` lines as comments (the sheet's margin)."""
-    body = dump(_numbers(doc, digits))
+    ``header`` lines as comments (the sheet's margin); ``sheet``: lists indented under their
+    key and cords one a line, as a hand-written patch sheet has them."""
+    if sheet:
+        body = _sheet_text(_numbers(doc, digits))
+    else:
+        body = dump(_numbers(doc, digits))
     if header:
         return "".join(f"# {h}\n" if h else "#\n" for h in header) + body
     return body
 
 
-def dump(doc):
+def _sheet_text(doc):
+    """The document as a patch sheet: each component's note a comment at the end of its own
+    line (a comment is not data; the fragments are each dumped by yaml)."""
+    comps = doc.get("components", {})
+    bare = {name: {k: v for k, v in entry.items() if k != "note"}
+            for name, entry in comps.items()}
+    head = dump({k: v for k, v in doc.items() if k not in ("components", "wires", "recorders",
+                                                             "run")}, True)
+    lines = ["components:"]
+    for name, entry in bare.items():
+        line = "  " + yaml.dump({name: entry}, Dumper=_SheetDumper, sort_keys=False,
+                                default_flow_style=True, width=10 ** 6,
+                                allow_unicode=True).strip()[1:-1]
+        note = comps[name].get("note")
+        lines.append(f"{line}  # {note}" if note else line)
+    tail = dump({k: doc[k] for k in ("wires", "recorders", "run") if k in doc}, True)
+    return head + "\n".join(lines) + "\n" + tail
+
+
+class _SheetDumper(yaml.SafeDumper):
+    """safe_dump's dumper with block sequences indented under their key."""
+
+    def increase_indent(self, flow=False, indentless=False):
+        return super().increase_indent(flow, False)
+
+
+_SheetDumper.add_representer(Cords, lambda d, data: d.represent_sequence(
+    "tag:yaml.org,2002:seq", list(data), flow_style=False))
+
+
+def dump(doc, sheet=False):
     """YAML text of a document (insertion order kept, block style, short flow mappings)."""
-    return yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=100,
-                          allow_unicode=True)
+    return yaml.dump(doc, Dumper=_SheetDumper if sheet else yaml.SafeDumper, sort_keys=False,
+                     default_flow_style=None, width=100, allow_unicode=True)
 
 
 def record_interval(duration, samples):

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from .builder import PatchBuilder, record_interval
-from .factors import V_REF, ScalingError, coefficient, nice_floor
+from .factors import V_REF, Coefficient, ScalingError, coefficient, nice_floor
 from .problem import TIME, Quotient, evaluate, mono, poly_text, thaw
 
 #: Resolver shaft scale: 100 V = 180 degrees, so pi radians per 100 V.
@@ -204,8 +204,9 @@ class Signal:
 class Circuit:
     """Build the patch of ``problem`` at ``scales`` and time scale ``ts`` (TimeScale)."""
 
-    def __init__(self, problem, scales, ts, machine=None, title=None):
+    def __init__(self, problem, scales, ts, machine=None, title=None, forced=()):
         self.p = problem
+        self.forced = set(forced)  # (variable, monomial): on a pot even at weight 1 or 10
         self.s = scales
         self.ts = ts
         self.b = PatchBuilder(title or f"{problem.title} (scaled by analogsim scale)",
@@ -339,10 +340,13 @@ class Circuit:
         return sig
 
     # ----- weighted inputs -----
-    def feed(self, amp, term_sign, weight, sig, what):
-        """One input of amplifier ``amp``: ``weight * get(sig, term_sign)``."""
+    def feed(self, amp, term_sign, weight, sig, what, pot=False):
+        """One input of amplifier ``amp``: ``weight * get(sig, term_sign)``; on a pot when
+        ``pot`` even where a direct cord would do (a coefficient a parameter sets)."""
         src = self.get(sig, term_sign)
         coef = coefficient(weight, what)
+        if pot and coef.setting is None:
+            coef = Coefficient(weight, coef.gain, 1.0)
         port = self.b.free_input(amp, what)
         if coef.setting is None:
             self.b.wire(src, f"{amp}.{port}")
@@ -364,12 +368,13 @@ class Circuit:
         self.nodes.append((amp, sig))
         return sig
 
-    def _feed_poly(self, amp, poly, target_scale, rate, what):
+    def _feed_poly(self, amp, poly, target_scale, rate, what, owner=None):
         for m, c in sorted(poly.items(), key=lambda kv: repr(kv[0])):
             sig = self.mono_signal(m)
             w = abs(c) * target_scale * rate / sig.scale
             self.feed(amp, -1 if c > 0 else 1, w, sig,
-                      f"{what}: {'-' if c < 0 else '+'}{abs(c):.6g}*{_mt(m)}")
+                      f"{what}: {'-' if c < 0 else '+'}{abs(c):.6g}*{_mt(m)}",
+                      pot=(owner, m) in self.forced)
 
     # ----- the whole patch -----
     def build(self, record=True):
@@ -391,12 +396,12 @@ class Circuit:
             amp, S = amps[v.name], self.s.var[v.name]
             if v.kind == "state":
                 self._feed_poly(amp, v.rhs, S, 1.0 / (self.ts.beta * self.ts.switch),
-                                f"{v.name}'")
+                                f"{v.name}'", owner=v.name)
                 self._initial(amp, v, S)
             elif isinstance(v.rhs, Quotient):
                 self._quotient(amp, v, S)
             else:
-                self._feed_poly(amp, v.rhs, S, 1.0, v.name)
+                self._feed_poly(amp, v.rhs, S, 1.0, v.name, owner=v.name)
         duration = self.ts.beta * p.t_end
         from .. import defaults
         b.run = {"duration": duration,
@@ -441,9 +446,15 @@ class Circuit:
 
     def _poly_signal(self, poly, what):
         """A signal carrying a polynomial: its monomial's own signal when it is one term with
-        coefficient 1, else a summer at a series scale from the polynomial's bound."""
-        if len(poly) == 1 and list(poly.values())[0] == 1.0:
-            return self.mono_signal(list(poly)[0])
+        coefficient 1 (or -1: the same volts, read with the other sign), else a summer at a series scale from the polynomial's bound."""
+        if len(poly) == 1 and abs(list(poly.values())[0]) == 1.0:
+            (m, c), = poly.items()
+            sig = self.mono_signal(m)
+            if c == 1.0:
+                return sig
+            # -m: the same volts read with the other sign
+            return Signal(sig.source, -sig.sign, sig.scale,
+                          lambda env, f=sig.value: -np.asarray(f(env)), sig.amplifier)
         fns = self.p.functions
         bound = sum(abs(c) * self.bound_mono(m) for m, c in poly.items())
         scale = nice_floor(V_REF / bound)

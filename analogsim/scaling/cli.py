@@ -54,10 +54,11 @@ def cmd_scale(args):
                            amplitude=_positive(args.amp, "--amp") if args.amp else 1.0,
                            beta=_positive(args.beta, "--beta") if args.beta else None,
                            margin=_positive(args.margin, "--margin") if args.margin else None)
-    text = scaled.text()
+    sheet = Path(args.sheet) if args.sheet else sheet_path(args.output)
+    where = Path(os.path.relpath(sheet, Path(args.output).parent)).as_posix()
+    text = scaled.text(where if args.sheet else None)
     patch = load_patch_text(text, file=str(args.output))   # an ordinary patch ...
     patch.machine.check_fits(patch)                          # ... that fits the machine
-    sheet = Path(args.sheet) if args.sheet else sheet_path(args.output)
     write_atomic(args.output, text)
     write_atomic(sheet, scaled.sheet_text())
     print("\n".join(scaled.lines()))

@@ -320,6 +320,8 @@ class Variable:
     max: float | None = None    # the user's estimate of the largest |value|
     unit: str = ""
     record: bool = True
+    scale: float | None = None  # the scale factor pinned on the patch sheet (V per unit)
+    amplifier: str | None = None  # the machine number pinned on the patch sheet
 
 
 @dataclass
@@ -335,6 +337,7 @@ class Problem:
     max_rate: float | None
     document: dict = field(default_factory=dict)
     order: list = field(default_factory=list)   # algebraic variables in evaluation order
+    sheet: dict = field(default_factory=dict)   # what is pinned on the patch sheet (sheet:)
 
     @property
     def states(self):
@@ -412,6 +415,8 @@ def load_problem_text(text, file="<problem>"):
     if not isinstance(doc, dict):
         raise ProblemError("a problem file is a mapping (problem: 1, equations:, time:)",
                            file=file)
+    if isinstance(doc.get("base"), str):
+        doc = _with_base(doc, file)
     errors = list(_validator().iter_errors(doc))
     if errors:
         err = min(errors, key=lambda e: line_at(doc, list(e.absolute_path)) or 0)
@@ -419,6 +424,43 @@ def load_problem_text(text, file="<problem>"):
         fld = ".".join(str(k) for k in path) or None
         raise ProblemError(msg, file=file, line=line_at(doc, path), field=fld)
     return _build(doc, file)
+
+
+#: sections of a base problem that a problem built on it merges name by name
+MERGED = ("parameters", "variables", "functions")
+
+
+def _with_base(doc, file):
+    """A problem built on another (``base: ../vanderpol.yaml``, relative to this file): the
+    base's document, this one's sections over it, ``parameters``/``variables``/``functions``
+    merged name by name (a variable's entries merged too). The teaching patches pin their
+    sheets this way without writing the equations twice."""
+    path = Path(file).parent / doc["base"]
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ProblemError(f"cannot read the base problem {doc['base']}: "
+                           f"{exc.strerror or exc}", file=file, line=line_at(doc, ["base"]),
+                           field="base") from None
+    base = read_yaml(data, file=str(path), error=ProblemError)
+    if not isinstance(base, dict) or "base" in base:
+        raise ProblemError(f"the base problem {doc['base']} is not a problem mapping without "
+                           f"a base of its own", file=file, field="base")
+    out = dict(base)
+    for key, value in doc.items():
+        if key == "base":
+            continue
+        if key in MERGED and isinstance(value, dict) and isinstance(base.get(key), dict):
+            merged = dict(base[key])
+            for name, entry in value.items():
+                if isinstance(entry, dict) and isinstance(merged.get(name), dict):
+                    merged[name] = {**merged[name], **entry}
+                else:
+                    merged[name] = entry
+            out[key] = merged
+        else:
+            out[key] = value
+    return out
 
 
 def _number(raw, scope, file, line, fld, name=None):
@@ -513,8 +555,15 @@ def _build(doc, file):
         if mx is not None and mx <= 0:
             raise ProblemError(f"max must be positive, got {mx:g}", file=file, line=vline,
                                field=f"variables.{n}.max", component=f"equation {n}")
+        pinned = decl.get("scale")
+        pinned = None if pinned is None else _number(pinned, params, file, vline,
+                                                     f"variables.{n}.scale", n)
+        if pinned is not None and pinned <= 0:
+            raise ProblemError(f"scale must be positive, got {pinned:g}", file=file, line=vline,
+                               field=f"variables.{n}.scale", component=f"equation {n}")
         variables[n] = Variable(n, "state" if is_state else "algebraic", rhs, text, initial, mx,
-                                str(decl.get("unit", "")), bool(decl.get("record", True)))
+                                str(decl.get("unit", "")), bool(decl.get("record", True)),
+                                pinned, decl.get("amplifier"))
     tdoc = doc["time"]
     t_end = _number(tdoc["end"], params, file, line_at(doc, ["time"]), "time.end")
     if t_end <= 0:
@@ -527,7 +576,12 @@ def _build(doc, file):
                    machine=str(doc.get("machine") or "pace-231r"), parameters=params,
                    variables=variables, functions=functions, t_end=t_end,
                    time_unit=str(tdoc.get("unit", "s")), max_rate=max_rate,
-                   document=plain(doc))
+                   document=plain(doc), sheet=plain(doc.get("sheet") or {}))
+    for n in prob.sheet.get("parameters", []):
+        if n not in params:
+            raise ProblemError(f"{n!r} is not a parameter of the problem", file=file,
+                               line=line_at(doc, ["sheet", "parameters"]),
+                               field="sheet.parameters")
     prob.order = _algebraic_order(prob)
     return prob
 

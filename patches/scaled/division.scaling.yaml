@@ -1,11 +1,11 @@
 scaling_sheet: 1
-problem: /work/wt15/patches/problems/division.yaml
+problem: patches/problems/division.yaml
 method: bounds
 beta: 1.0
 time_scale: 1
 time_unit: s
 time_recovery: t = machine time / 1
-t_signal_scale: 10.0
+t_signal_scale: 5.0
 variables:
   x: {kind: algebraic, unit: '', scale_v_per_unit: 200.0, max_used: 0.4, amplifier: A01, expected_peak_v: 80.0,
     recovery: x = A01 / 200}

@@ -1,5 +1,5 @@
 scaling_sheet: 1
-problem: /work/wt15/patches/problems/lag.yaml
+problem: patches/problems/lag.yaml
 method: bounds
 beta: 1.0
 time_scale: 1

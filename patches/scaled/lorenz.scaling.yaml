@@ -1,5 +1,5 @@
 scaling_sheet: 1
-problem: /work/wt15/patches/problems/lorenz.yaml
+problem: patches/problems/lorenz.yaml
 method: bounds
 beta: 20.0
 time_scale: 1

@@ -1,5 +1,5 @@
 scaling_sheet: 1
-problem: /work/wt15/patches/problems/predator_prey.yaml
+problem: patches/problems/predator_prey.yaml
 method: prerun
 beta: 1.0
 time_scale: 1

@@ -1,5 +1,5 @@
 scaling_sheet: 1
-problem: /work/wt15/patches/problems/vanderpol.yaml
+problem: patches/problems/vanderpol.yaml
 method: bounds
 beta: 5.0
 time_scale: 1

@@ -96,7 +96,7 @@ def test_misscaled_lamp_same_first_time_and_time_over():
 def test_division_loop_on_the_rounding_floor_of_the_exact_answer():
     p = short(ROOT / "patches/examples/division.yaml", 10.0)
     r = compile_fast(p).run()
-    x, y, z = r.signal("SR1.sin"), r.signal("A02"), r.signal("A01")
+    x, y, z = r.signal("A03"), r.signal("A02"), r.signal("A01")  # x on A03 (generated)
     assert np.max(np.abs(z - (-100 * x / (y + 100.0 / p.machine.high_gain)))) < 1e-7
 
 

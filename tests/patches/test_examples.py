@@ -69,7 +69,7 @@ def test_damped_spring_mass_matches_analytic():
 
 def test_division_through_high_gain_loop():
     patch, r = run("division.yaml")
-    x = r.signal("SR1.sin")
+    x = r.signal("A03")  # generated from patches/problems/division.yaml: x on a summer
     y = r.signal("A02")
     w = 2 * np.pi * 0.1
     assert np.max(np.abs(x - 40 * np.sin(w * r.t))) < 1e-9
