@@ -10,6 +10,8 @@ lost (the largest relative error of a weight set on a four-digit dial).
 """
 from __future__ import annotations
 
+import dataclasses
+
 import csv
 import io
 import math
@@ -116,7 +118,7 @@ def recovered(scaled, result):
     out = {}
     for v in scaled.problem.variables.values():
         sig = scaled.circuit.var_signal[v.name]
-        out[v.name] = result.signal(sig.source)[op] / (sig.sign * sig.scale)
+        out[v.name] = result.signal(scaled.rename(sig.source))[op] / (sig.sign * sig.scale)
     return result.t_problem[op], out
 
 
@@ -155,6 +157,9 @@ class Row:
 def compare(problem, specs, profile=None, seeds=(None,), machine=None, progress=None):
     """Run every scaling; one Row each (errors averaged over the seeds, peaks the largest)."""
     rows = []
+    # the dials a patch sheet pins hold for its own scaling only: compared scalings go without
+    # (its pinned scale factors stay, times each amplitude factor)
+    problem = dataclasses.replace(problem, sheet={})
     for spec in specs:
         scaled = scale_problem(problem, spec.method, amplitude=spec.amplitude, beta=spec.beta,
                                machine=machine)

@@ -129,7 +129,7 @@ def check_settings(problem, comps, where=""):
         got = comps[name].get(fld)
         if not isinstance(got, (int, float)):
             raise ScalingError(f"the generated {comps[name]['type']} has no numeric {fld} "
-                               f"(it is {got!r})", component=name, field=f"sheet.settings")
+                               f"(it is {got!r})", component=name, field="sheet.settings")
         want = _value(raw, params, name, f"sheet.settings.{name}")
         tol = POT_TOLERANCE if fld == "setting" else FIELD_TOLERANCE * max(1.0, abs(got))
         if abs(want - got) > tol:

@@ -84,3 +84,14 @@ def test_base_mistakes_are_one_line(tmp_path):
     p = derived(tmp_path, "sheet:\n  parameters: [nosuch]\n")
     with pytest.raises(ProblemError, match="'nosuch' is not a parameter"):
         load_problem(p)
+
+
+def test_compare_on_a_sheet_reads_the_pinned_amplifiers():
+    """compare drops the sheet's dials (they hold for its own scaling) but reads x where the
+    sheet numbers it (I02 for the spring-mass): the errors stay at the integration's floor."""
+    from analogsim.scaling.compare import compare, parse_spec
+    rows = compare(load_problem(PROBLEMS / "examples" / "spring_mass.yaml"),
+                   [parse_spec("1"), parse_spec("0.5")])
+    assert [r.scales["x"] for r in rows] == [100, 50]
+    for r in rows:
+        assert r.worst() < 1e-4    # % of full scale
