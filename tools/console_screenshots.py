@@ -28,7 +28,7 @@ SHOTS = [
 
 
 def shoot(driver, patch, signal, figure, pot):
-    console = Launched(ROOT / patch)
+    console = Launched(patch)  # relative to the repository: the page shows it so
     driver.get(console.url)
     wait = WebDriverWait(driver, 60, poll_frequency=0.1)
     wait.until(lambda d: d.find_elements(By.CSS_SELECTOR, "#pots input"))
