@@ -168,27 +168,11 @@ def typewriter_page(dsg, result, *, page=None):
 
 
 @dataclass
-class Table:
-    """The reduced table (the report's "Cable configurations and tensions" page)."""
+class Table(st.PageColumns):
+    """The reduced table (the report's "Cable configurations and tensions" page), with the
+    print-out ``readings`` it was reduced from."""
 
-    node: list
-    x: np.ndarray
-    y: np.ndarray
-    length: np.ndarray
-    tension: np.ndarray
-    theta_deg: np.ndarray
-    t_anchor: float
-    theta_anchor_deg: float
     readings: dict = field(default_factory=dict)   # (row, column) -> value
-
-    def rows(self):
-        out = [dict(node=int(n), x=float(a), y=float(b), length=float(c), tension=float(d),
-                    theta_deg=float(e))
-               for n, a, b, c, d, e in zip(self.node, self.x, self.y, self.length,
-                                           self.tension, self.theta_deg)]
-        out.append(dict(node="anchor", tension=float(self.t_anchor),
-                        theta_deg=float(self.theta_anchor_deg)))
-        return out
 
 
 def parse_typewriter(text):

@@ -690,13 +690,14 @@ def solve_case(case: Case, constants: Constants | None = None, **kw) -> Solution
 # ----------------------------------------------------------------------------------------------
 
 @dataclass
-class Table:
-    """The columns of a "Cable configurations and tensions" page.
+class PageColumns:
+    """The columns of a "Cable configurations and tensions" page, however they were found
+    (the direct solve's :class:`Table`, the machine's reduced print-out ``phase1_printout.Table``).
 
     Per node n = 0..N: ``x``, ``y``, ``length`` (rope length from the anchor), ``tension`` (just
     above node n: ``T_0`` from eq 18 at the buoy, ``T_n`` of segment n below), ``theta_deg``
     (angle from the vertical just above node n; ``th_0`` from eq 18). The anchor row: ``t_anchor``,
-    ``theta_anchor_deg`` (eqs 19-20). ``buoyancy`` = B, ``d_b`` = D_B.
+    ``theta_anchor_deg`` (eqs 19-20).
     """
 
     node: np.ndarray
@@ -707,8 +708,6 @@ class Table:
     theta_deg: np.ndarray
     t_anchor: float
     theta_anchor_deg: float
-    buoyancy: float
-    d_b: float
 
     def rows(self):
         out = [dict(node=int(n), x=float(a), y=float(b), length=float(c), tension=float(d),
@@ -718,6 +717,15 @@ class Table:
         out.append(dict(node="anchor", tension=float(self.t_anchor),
                         theta_deg=float(self.theta_anchor_deg)))
         return out
+
+
+@dataclass
+class Table(PageColumns):
+    """A page's columns from the direct solve of eqs 1-20, with ``buoyancy`` = B and
+    ``d_b`` = D_B."""
+
+    buoyancy: float
+    d_b: float
 
 
 def reduce_table(sol: Solution, length_factors: Mapping[int, float] | None = None,
