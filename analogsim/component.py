@@ -15,33 +15,34 @@ The engine knows nothing of component kinds. A component declares
 * ``resources``: what it uses of the machine (``{"amplifier": 1, "integrator": 1}``), for the
   inventory check against the machine description.
 
-and offers ``output(t, u, x)`` and, when it has state, ``deriv(t, u, x)`` (bdsim's contract).
-``u`` is indexable by input-port position (``u[i]``), ``x`` by state position; both may carry a
-trailing batch axis, so implementations use numpy operations that broadcast. ``output`` returns
-a sequence with one entry per output port, in order, *before* limiting: the engine applies
-``limits`` so that every overload is seen.
+Its arithmetic is written once, as expression nodes (``analogsim/engine/expr.py``):
 
-Compiled path (``analogsim.engine.codegen``), optional: a component may also offer
+* ``emit(ctx)``: one node per output port, before limiting (the engine applies ``limits``, so
+  that every overload is seen), built from what ``ctx`` hands out: ``ctx.u(port)`` (an input;
+  the constant 0 when no cord reaches it), ``ctx.wired(port)``, ``ctx.x(j)`` (a state),
+  ``ctx.t`` (machine time), ``ctx.param(key, value)`` (a setting that may differ between the
+  cases of a batch: pot settings, ICs, source amplitudes, input gains under ``"gain:<port>"``;
+  its bounds are the declared ones of ``PARAMS[key]``), ``ctx.const(value)`` (a structural
+  number: the reference, time scales), ``ctx.array(values)``, python operators
+  (``+ - * / %``, comparisons, ``& | ~``) and ``ctx.fn(name, *args)``, ``ctx.where``,
+  ``ctx.clip``, ``ctx.interp``. Nodes have no truth value: never ``if`` on one;
+* ``emit_deriv(ctx)``: one node per state, the state derivative (machine seconds);
+* ``emit_reset(ctx)``: one node per state, the value RESET (IC) drives it to.
 
-* ``emit(ctx)``: one Python expression (source text) per output port, before limiting, the
-  same arithmetic as ``output`` written in terms of the names ``ctx`` hands out: ``ctx.u(port)``
-  (an input; ``"0.0"`` when unwired), ``ctx.x(j)`` (a state), ``ctx.t`` (machine time),
-  ``ctx.param(key, value)`` (a setting that may differ between the cases of a batch: pot
-  settings, ICs, ...), ``ctx.const(value)`` (a structural number: gains, the reference),
-  ``ctx.array(values)``, ``ctx.temp(expr)`` (a shared subexpression) and the functions
-  ``ctx.fn(name, *args)``, ``ctx.where``, ``ctx.clip``, ``ctx.interp``. The text must work on
-  plain floats when ``ctx.scalar`` is true and on numpy arrays with one entry per case
-  otherwise: use the ctx helpers, never ``if`` on a value;
-* ``emit_deriv(ctx)``: one expression per state (as ``deriv``);
-* ``emit_reset(ctx)``: one expression per state for the RESET value (as ``reset_state``);
+From these nodes the base class derives ``output(t, u, x)``, ``deriv(t, u, x)`` and
+``reset_state(t, u, x)`` (bdsim's contract; ``u`` indexable by input-port position, ``x`` by
+state position, both may carry a trailing batch axis), the compiled path its generated code,
+the matrix form its rows and the bounds analysis its intervals. The nodes are built once and
+kept (``expressions``); ``set_param``, ``bind_wiring`` and ``invalidate`` rebuild them.
+
+A component without templates (a template returning ``None``) writes ``output``/``deriv``/
+``reset_state`` itself; the compiled path then calls them with the batch axis. Also:
+
 * ``affine``: output (and rates) affine in inputs and states with fixed coefficients, so the
   compiled path may take the component as rows of a matrix;
 * ``linear_inputs``: the input ports in which all its outputs are jointly affine when the other
   inputs are held (a summer's inputs, a pot's, a multiplier's cups but not its shaft). An
   algebraic loop that enters each member only through such ports is solved exactly (linear).
-
-Each returns ``None`` (the default) when the component has no template: the compiled path then
-calls ``output``/``deriv``/``reset_state`` with the batch axis instead.
 
 Events (``engine/driver.py``), optional:
 
@@ -210,6 +211,8 @@ class Component:
         self.connected: frozenset[str] = frozenset()
         #: Inputs in which every output is jointly affine (see the module notes; compiled path).
         self.linear_inputs: frozenset[str] = frozenset()
+        self.wired = False  # bind_wiring called: an input without a cord reads ground
+        self._exprs, self._evals = {}, {}
         self._setup()
         self.index = {p: i for i, p in enumerate(self.inputs)}
 
@@ -219,33 +222,62 @@ class Component:
         raise NotImplementedError
 
     def output(self, t, u, x):
-        """Output values (one per output port, before limiting) at time t."""
-        raise NotImplementedError
+        """Output values (one per output port, before limiting) at time t (from ``emit``)."""
+        ev = self._evaluator("o")
+        if ev is None:
+            raise NotImplementedError(f"{type(self).__name__} has neither emit nor output")
+        return ev(t, u, x)
 
     def deriv(self, t, u, x):
-        """State derivative (machine seconds) when ``nstates`` > 0."""
-        return np.zeros(self.nstates)
+        """State derivative (machine seconds) when ``nstates`` > 0 (from ``emit_deriv``)."""
+        ev = self._evaluator("d")
+        return np.zeros(self.nstates) if ev is None else ev(t, u, x)
 
     def reset_state(self, t, u, x):
-        """The state the RESET (IC) mode drives this component to, given its inputs."""
-        return x
+        """The state the RESET (IC) mode drives this component to, given its inputs (from
+        ``emit_reset``)."""
+        ev = self._evaluator("r")
+        return x if ev is None else ev(t, u, x)
 
     def initial_state(self):
         """State before any mode has been applied."""
         return np.zeros(self.nstates)
 
-    # -- compiled path (optional templates; None: the engine calls output/deriv instead) ------
+    # -- templates: the arithmetic as expression nodes (see the module notes) ----------------
     def emit(self, ctx):
-        """One expression (source text) per output port, before limiting; see module notes."""
+        """One node per output port, before limiting; None: ``output`` is written instead."""
         return None
 
     def emit_deriv(self, ctx):
-        """One expression per state: the state derivative, as ``deriv``."""
+        """One node per state: the state derivative."""
         return None
 
     def emit_reset(self, ctx):
-        """One expression per state: the RESET (IC) value, as ``reset_state``."""
+        """One node per state: the RESET (IC) value."""
         return None
+
+    def expressions(self, kind):
+        """The nodes of ``emit`` ("o"), ``emit_deriv`` ("d") or ``emit_reset`` ("r"), built
+        once (None: no template)."""
+        got = self._exprs.get(kind, False)
+        if got is False:
+            from .engine.expr import Context, node
+            built = {"o": self.emit, "d": self.emit_deriv, "r": self.emit_reset}[kind](
+                Context(self))
+            got = self._exprs[kind] = None if built is None else tuple(map(node, built))
+        return got
+
+    def _evaluator(self, kind):
+        ev = self._evals.get(kind, False)
+        if ev is False:
+            from .engine.expr import Evaluator
+            nodes = self.expressions(kind)
+            ev = self._evals[kind] = None if nodes is None else Evaluator(nodes, kind != "o")
+        return ev
+
+    def invalidate(self):
+        """Settings changed: the nodes are built again on next use."""
+        self._exprs, self._evals = {}, {}
 
     def bind_wiring(self, connected):
         """Called once the wiring is known with the set of input ports that have a cord.
@@ -255,6 +287,8 @@ class Component:
         through ``self.fail``. Unconnected inputs read ground (0 V).
         """
         self.connected = frozenset(connected)
+        self.wired = True
+        self.invalidate()
         self.check_wiring()
 
     def check_wiring(self):
@@ -273,6 +307,7 @@ class Component:
         self.params[key] = self.PARAMS[key].check(value, component=self.name, field_name=key)
         self._setup()
         self.index = {p: i for i, p in enumerate(self.inputs)}
+        self.invalidate()
         self.check_wiring()
 
     # -- helpers ------------------------------------------------------------------------------

@@ -52,24 +52,27 @@ class GainedInputs:
         self.gains = gains
         self.given_gains = {p: gains[p] for p in ports if p in given}
 
-    def weighted_sum(self, u):
-        """sum(g_i * u_i) over the summing inputs (broadcasts over a trailing batch axis)."""
-        total = 0.0
-        for port in self.sum_ports:
-            total = total + self.gains[port] * u[self.index[port]]
-        return total
-
     def emit_sum(self, ctx):
-        """Source text of ``weighted_sum`` for the compiled path: the wired inputs in port order
-        (an unwired input reads ground and adds an exact zero)."""
-        terms = []
+        """sum(g_i * in_i) over the wired summing inputs, in port order, each gain a setting
+        (``gain:<port>``, within the machine's gains) so that cases differing only in gains
+        share one structure. An unwired input reads ground and adds nothing."""
+        total = None
+        gains = self.machine.gains
         for port in self.sum_ports:
-            u = ctx.u(port)
-            if u == "0.0":
+            if not ctx.wired(port):
                 continue
-            g = self.gains[port]
-            terms.append(u if g == 1.0 else f"{ctx.const(g)} * {u}")
-        return "(" + " + ".join(terms) + ")" if terms else "0.0"
+            g = ctx.param(f"gain:{port}", self.gains[port], bounds=(min(gains), max(gains)))
+            term = g * ctx.u(port)
+            total = term if total is None else total + term
+        return ctx.const(0.0) if total is None else total
+
+    def weighted_sum(self, u):
+        """sum(g_i * u_i) over the summing inputs, evaluated from ``emit_sum``."""
+        ev = self._evals.get("sum")
+        if ev is None:
+            from ..engine.expr import Context, Evaluator
+            ev = self._evals["sum"] = Evaluator([self.emit_sum(Context(self))])
+        return ev(0.0, u, ())[0]
 
     def gains_label(self):
         """``x1,x10``: the gains of the wired inputs (or of those the patch set), in port order."""
@@ -101,11 +104,8 @@ class Summer(GainedInputs, Component):
         self._setup_gains(ports)
         self._setup_summing_ports(ports)
 
-    def output(self, t, u, x):
-        return [-self.weighted_sum(u)]
-
     def emit(self, ctx):
-        return [f"-{self.emit_sum(ctx)}"]
+        return [-self.emit_sum(ctx)]
 
     def static_values(self):
         return self.gains_label()
@@ -134,11 +134,8 @@ class Inverter(Component):
         self.state_limits = ()
         self.resources = {"amplifier": 1}
 
-    def output(self, t, u, x):
-        return [-u[0]]
-
     def emit(self, ctx):
-        return [f"-{ctx.u('in')}"]
+        return [-ctx.u("in")]
 
     def static_values(self):
         return "-1"
@@ -175,12 +172,8 @@ class HighGain(GainedInputs, Component):
         self.open_loop_gain = float(self.machine.high_gain if gain is None else gain)
         self._setup_summing_ports(ports)
 
-    def output(self, t, u, x):
-        return [-self.open_loop_gain * self.weighted_sum(u)]
-
     def emit(self, ctx):
-        a = ctx.param("gain", self.open_loop_gain)
-        return [f"(-{a}) * {self.emit_sum(ctx)}"]
+        return [-ctx.param("gain", self.open_loop_gain) * self.emit_sum(ctx)]
 
     def static_values(self):
         label = f"A={self.open_loop_gain:.3g}"

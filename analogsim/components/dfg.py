@@ -42,18 +42,12 @@ class Squarer(Component):
         self.state_limits = ()
         self.resources = {"squarer": 1}
 
-    def output(self, t, u, x):
-        v = u[0]
-        if self.function == "square":
-            return [v * v / self.machine.v_ref]
-        return [v * np.abs(v) / self.machine.v_ref]
-
     def emit(self, ctx):
         v = ctx.u("in")
         vref = ctx.const(self.machine.v_ref)
         if self.function == "square":
-            return [f"({v} * {v}) / {vref}"]
-        return [f"({v} * {ctx.fn('abs', v)}) / {vref}"]
+            return [v * v / vref]
+        return [v * ctx.fn("abs", v) / vref]
 
     def static_values(self):
         return "x^2" if self.function == "square" else "x|x|"
@@ -110,11 +104,6 @@ class FunctionGenerator(Component):
         self.state_limits = ()
         self.resources = {"function_generator": 1}
 
-    def output(self, t, u, x):
-        # np.interp evaluates elementwise over any input shape and clamps to fp[0] / fp[-1].
-        out = np.interp(u[0], self.xp, self.fp)
-        return [out]
-
     def emit(self, ctx):
         return [ctx.interp(ctx.u("in"), ctx.array(self.xp), ctx.array(self.fp))]
 
@@ -159,9 +148,6 @@ class Limiter(Component):
         self.limits = self.amplifier_limits("out")
         self.state_limits = ()
         self.resources = {"limiter": 1}
-
-    def output(self, t, u, x):
-        return [np.clip(u[0], self.lo, self.hi)]
 
     def emit(self, ctx):
         return [ctx.clip(ctx.u("in"), ctx.param("lo", self.lo), ctx.param("hi", self.hi))]

@@ -7,15 +7,6 @@ from ..component import Component, Param, register
 from .amplifiers import _GAINS, GainedInputs
 
 
-def per_state(values, x):
-    """Stack one value per state, each broadcast to the shape of the matching ``x[j]``."""
-    out = []
-    for j, value in enumerate(values):
-        shape = np.broadcast_shapes(np.shape(value), np.shape(x[j]))
-        out.append(np.broadcast_to(np.asarray(value, dtype=float), shape))
-    return np.array(out, dtype=float)
-
-
 @register
 class Integrator(GainedInputs, Component):
     """An integrator of the PACE 231-R: an amplifier with a feedback capacitor.
@@ -112,23 +103,9 @@ class Integrator(GainedInputs, Component):
         """k * (sum of the gains of the wired summing inputs), 1/machine-second."""
         return self.time_scale * sum(self.gains[p] for p in self.sum_ports if p in self.connected)
 
-    def output(self, t, u, x):
-        return [x[0]]
-
     def _operating(self):
         """(high, low): 1.0 where the level selects OPERATE, else 0.0 (HOLD, RESET)."""
         return tuple(1.0 if m == "OPERATE" else 0.0 for m in self.mc_modes)
-
-    def deriv(self, t, u, x):
-        rate = -self.time_scale * self.weighted_sum(u)
-        if self.rate_gate is not None:
-            _, hi, lo = self.rate_gate
-            rate = rate * np.where(u[self.index["mc"]] > 0, hi, lo)
-        return per_state([rate], x)
-
-    def reset_state(self, t, u, x):
-        ic = self.ic if self.ic is not None else u[self.index["ic"]]
-        return per_state([-ic], x)
 
     def initial_state(self):
         return np.zeros(self.nstates)
@@ -137,16 +114,14 @@ class Integrator(GainedInputs, Component):
         return [ctx.x(0)]
 
     def emit_deriv(self, ctx):
-        rate = f"{ctx.const(-self.time_scale)} * {self.emit_sum(ctx)}"
+        rate = ctx.const(-self.time_scale) * self.emit_sum(ctx)
         if self.rate_gate is not None:
             _, hi, lo = self.rate_gate
-            level = ctx.where(f"{ctx.u('mc')} > 0.0", ctx.const(hi), ctx.const(lo))
-            rate = f"({rate}) * {level}"
+            rate = rate * ctx.where(ctx.u("mc") > 0.0, ctx.const(hi), ctx.const(lo))
         return [rate]
 
     def emit_reset(self, ctx):
-        ic = ctx.param("ic", self.ic) if self.ic is not None else ctx.u("ic")
-        return [f"-{ic}"]
+        return [-(ctx.param("ic", self.ic) if self.ic is not None else ctx.u("ic"))]
 
     def static_values(self):
         parts = []

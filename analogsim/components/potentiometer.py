@@ -57,21 +57,13 @@ class Potentiometer(Component):
         """Effective divider ratio out/in (ideal: the dial setting; loading hooks in here)."""
         return self.setting
 
-    def output(self, t, u, x):
-        a = self.ratio()
-        top = u[0]
-        if self.grounded:
-            return [a * top]
-        low = u[1]
-        return [low + a * (top - low)]
-
     def emit(self, ctx):
         a = ctx.param("setting", self.ratio())
         top = ctx.u("in")
         if self.grounded:
-            return [f"{a} * {top}"]
+            return [a * top]
         low = ctx.u("low")
-        return [f"{low} + {a} * ({top} - {low})"]
+        return [low + a * (top - low)]
 
     def static_values(self):
         label = f"{self.setting:.{self.machine.pot_digits}f}"

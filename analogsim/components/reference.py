@@ -29,10 +29,6 @@ class Reference(Component):
         self.state_limits = ()
         self.resources = {}
 
-    def output(self, t, u, x):
-        v = self.machine.v_ref
-        return [v, -v]
-
     def emit(self, ctx):
         v = self.machine.v_ref
         return [ctx.const(v), ctx.const(-v)]

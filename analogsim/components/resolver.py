@@ -83,45 +83,27 @@ class Resolver(Component):
             if port not in self.connected:
                 self.fail(f"{self.mode} resolver needs a cord to .{port}", field=port)
 
-    def angle(self, u):
+    def emit_angle(self, ctx):
         """Shaft angle in radians (forward: from the theta input; inverse: atan2(y, x))."""
         if self.mode == "forward":
-            return np.deg2rad(u[1] / self.volts_per_degree)
-        return np.arctan2(u[0], u[1])
-
-    def output(self, t, u, x):
-        th = self.angle(u)
-        s, c = np.sin(th), np.cos(th)
-        if self.mode == "forward":
-            r = u[0]
-            main = [r * s, r * c]
-        else:
-            main = [np.hypot(u[1], u[0]), np.rad2deg(th) * self.volts_per_degree]
-        n = len(self.main_inputs)
-        cups = []
-        for k in range(len(self.cup_inputs)):
-            ck = u[n + k]
-            cups += [ck * s, ck * c]
-        return main + cups
+            vpd = ctx.param("volts_per_degree", self.volts_per_degree)
+            return ctx.u("theta") / vpd * ctx.const(np.pi / 180.0)
+        return ctx.fn("atan2", ctx.u("y"), ctx.u("x"))
 
     def emit(self, ctx):
-        vpd = ctx.param("volts_per_degree", self.volts_per_degree)
-        if self.mode == "forward":
-            th = ctx.temp(f"({ctx.u('theta')} / {vpd}) * {ctx.const(np.pi / 180.0)}")
-        else:
-            th = ctx.temp(ctx.fn("atan2", ctx.u("y"), ctx.u("x")))
-        s = ctx.temp(ctx.fn("sin", th))
-        c = ctx.temp(ctx.fn("cos", th))
+        th = self.emit_angle(ctx)
+        s, c = ctx.fn("sin", th), ctx.fn("cos", th)
         if self.mode == "forward":
             r = ctx.u("r")
-            main = [f"{r} * {s}", f"{r} * {c}"]
+            main = [r * s, r * c]
         else:
+            vpd = ctx.param("volts_per_degree", self.volts_per_degree)
             main = [ctx.fn("hypot", ctx.u("x"), ctx.u("y")),
-                    f"({th} * {ctx.const(180.0 / np.pi)}) * {vpd}"]
+                    th * ctx.const(180.0 / np.pi) * vpd]
         cups = []
         for port in self.cup_inputs:
             ck = ctx.u(port)
-            cups += [f"{ck} * {s}", f"{ck} * {c}"]
+            cups += [ck * s, ck * c]
         return main + cups
 
     def static_values(self):

@@ -44,15 +44,9 @@ class ServoMultiplier(Component):
         """Shaft position in volts (ideal servo: the ``shaft`` input itself)."""
         return u[0]
 
-    def output(self, t, u, x):
-        pos = self.shaft_position(u, x) / self.machine.v_ref
-        return [pos * u[k] for k in range(1, len(self.inputs))]
-
     def emit(self, ctx):
-        if type(self).shaft_position is not ServoMultiplier.shaft_position:
-            return None  # a servo with its own shaft model: call output
-        pos = ctx.temp(f"{ctx.u('shaft')} / {ctx.const(self.machine.v_ref)}")
-        return [f"{pos} * {ctx.u(p)}" for p in self.cup_inputs]
+        pos = ctx.u("shaft") / ctx.const(self.machine.v_ref)
+        return [pos * ctx.u(p) for p in self.cup_inputs]
 
     def static_values(self):
         return f"x{self.machine.servo_cups}"

@@ -49,12 +49,9 @@ class Step(Component):
         self.state_limits = ()
         self.resources = {}
 
-    def output(self, t, u, x):
-        return [np.where(np.asarray(t) >= self.t0, self.amplitude, 0.0)[()]]
-
     def emit(self, ctx):
         t0 = ctx.param("t0", self.t0)
-        return [ctx.where(f"{ctx.t} >= {t0}", ctx.param("amplitude", self.amplitude), "0.0")]
+        return [ctx.where(ctx.t >= t0, ctx.param("amplitude", self.amplitude), 0.0)]
 
     def static_values(self):
         return f"{self.amplitude:g} V @ {self.t0:g} s"
@@ -87,14 +84,10 @@ class Ramp(Component):
         self.state_limits = ()
         self.resources = {}
 
-    def output(self, t, u, x):
-        t = np.asarray(t, dtype=float)
-        return [np.where(t >= self.t0, self.slope * (t - self.t0), 0.0)[()]]
-
     def emit(self, ctx):
         t0 = ctx.param("t0", self.t0)
         slope = ctx.param("slope", self.slope)
-        return [ctx.where(f"{ctx.t} >= {t0}", f"{slope} * ({ctx.t} - {t0})", "0.0")]
+        return [ctx.where(ctx.t >= t0, slope * (ctx.t - t0), 0.0)]
 
     def static_values(self):
         return f"{self.slope:g} V/s @ {self.t0:g} s"
@@ -147,17 +140,18 @@ class SineCosine(Component):
             self.fail("amplitude is given but .r is wired (r sets the amplitude); keep one",
                       field="amplitude")
 
-    def output(self, t, u, x):
-        angle = 2.0 * math.pi * self.frequency * np.asarray(t, dtype=float) + self.phase
-        a = u[0] if "r" in self.connected else self.amplitude
-        return [(a * np.sin(angle))[()], (a * np.cos(angle))[()]]
+    def emit_angle(self, ctx):
+        """The shaft angle 2 pi f t + phi (radians)."""
+        f = ctx.param("frequency", self.frequency)
+        ph = ctx.param("phase_deg", self.phase, bounds=(None, None))  # radians
+        return ctx.const(2.0 * math.pi) * f * ctx.t + ph
+
+    def emit_amplitude(self, ctx):
+        return ctx.u("r") if "r" in self.connected else ctx.param("amplitude", self.amplitude)
 
     def emit(self, ctx):
-        f = ctx.param("frequency", self.frequency)
-        ph = ctx.param("phase_deg", self.phase)  # radians
-        angle = ctx.temp(f"{ctx.const(2.0 * math.pi)} * {f} * {ctx.t} + {ph}")
-        a = ctx.u("r") if "r" in self.connected else ctx.param("amplitude", self.amplitude)
-        return [f"{a} * {ctx.fn('sin', angle)}", f"{a} * {ctx.fn('cos', angle)}"]
+        angle, a = self.emit_angle(ctx), self.emit_amplitude(ctx)
+        return [a * ctx.fn("sin", angle), a * ctx.fn("cos", angle)]
 
     def static_values(self):
         label = f"{self.frequency:g} Hz"

@@ -47,46 +47,29 @@ class Comparator(Component):
         """The switching function: in1 + in2 - threshold (its sign throws the relay)."""
         return [u[0] + u[1] - self.THRESHOLD]
 
-    def _position(self, u, x):
-        if len(x):
-            return x[0]
-        return np.where((u[0] + u[1]) >= self.THRESHOLD, 1.0, -1.0)
-
     def output(self, t, u, x):
-        q = self._position(u, x)
-        v = self.machine.v_ref
-        # q strictly between -1 and 1 only in a sliding mode: the duty-cycle average
-        out = np.where(q >= 1.0, u[2], np.where(q <= -1.0, u[3],
-                                                u[3] + (u[2] - u[3]) * (q + 1.0) * 0.5))
-        state = q * v
-        return [out[()], np.asarray(state)[()]]
-
-    def deriv(self, t, u, x):
-        return [0.0 * x[0]]
+        if not len(x):  # no state: the relay follows in1 + in2 at once (as RESET settles it)
+            x = self.reset_state(t, u, np.ones(1))
+        return super().output(t, u, x)
 
     def initial_state(self):
         return np.ones(1)
 
-    def reset_state(self, t, u, x):
-        g = u[0] + u[1] - self.THRESHOLD
-        return [np.where(g > 0, 1.0, np.where(g < 0, -1.0, np.where(x[0] > 0, 1.0, -1.0)))]
-
     def emit(self, ctx):
         q = ctx.x(0)
-        v = self.machine.v_ref
         a, b = ctx.u("a"), ctx.u("b")
-        mix = f"({b} + ({a} - {b}) * ({q} + 1.0) * 0.5)"
-        return [ctx.where(f"{q} >= 1.0", a, ctx.where(f"{q} <= -1.0", b, mix)),
-                f"({q} * {ctx.const(v)})"]
+        # q strictly between -1 and 1 only in a sliding mode: the duty-cycle average
+        mix = b + (a - b) * (q + 1.0) * 0.5
+        return [ctx.where(q >= 1.0, a, ctx.where(q <= -1.0, b, mix)),
+                q * ctx.const(self.machine.v_ref)]
 
     def emit_deriv(self, ctx):
-        return ["0.0"]
+        return [ctx.const(0.0)]
 
     def emit_reset(self, ctx):
-        g = ctx.temp(f"({ctx.u('in1')} + {ctx.u('in2')} - {ctx.const(self.THRESHOLD)})")
-        q = ctx.x(0)
-        keep = ctx.where(f"{q} > 0.0", "1.0", "-1.0")
-        return [ctx.where(f"{g} > 0.0", "1.0", ctx.where(f"{g} < 0.0", "-1.0", keep))]
+        g = ctx.u("in1") + ctx.u("in2") - ctx.const(self.THRESHOLD)
+        keep = ctx.where(ctx.x(0) > 0.0, 1.0, -1.0)
+        return [ctx.where(g > 0.0, 1.0, ctx.where(g < 0.0, -1.0, keep))]
 
     def static_values(self):
         return "a if in1+in2>=0"

@@ -1,223 +1,42 @@
 """Compiled execution path, part 1: a compiled Program becomes the source of one array program.
 
 The reference path (``runner.Program``) calls every component's ``output`` in the compiled order
-at every evaluation. Here the same order is written out once as Python source: each component
-contributes expressions for its outputs, state derivatives and RESET values through its
-``emit``/``emit_deriv``/``emit_reset`` templates (see ``analogsim/component.py``), and this module
-pastes them, with limiting and the algebraic-loop solvers, into three evaluation functions
-(no run loop: steps, events, lamps and records are the driver's, ``engine/driver.py``):
+at every evaluation. Here the same order is written out once as Python source: each component's
+expression nodes (``emit``/``emit_deriv``/``emit_reset``, see ``analogsim/component.py`` and
+``engine/expr.py``) are rendered, and this module pastes them, with limiting and the
+algebraic-loop solvers, into three evaluation functions (no run loop: steps, events, lamps and
+records are the driver's, ``engine/driver.py``):
 
 * ``evaluate(_t, X, P)`` -> (signals, raw limited outputs); ``evald`` adds the derivatives;
   ``reset`` gives the RESET state.
 
-The text is generated from component templates (data), compiled once with ``compile`` and run
-with ``exec`` in a private namespace: no user text is ever executed.
+The text is rendered from the nodes (data), compiled once with ``compile`` and run with
+``exec`` in a private namespace: no user text is ever executed, and no generated text is read
+back: which limits can never act is decided on the nodes (``expr.bounds``), the functions are
+kept by name (``functions``).
 
 Two flavours: **scalar** (one case; every signal a plain float in a local variable, math module)
 and **batch** (N cases; every signal a numpy array of shape (N,), states and lamps 2-D
-arrays (n, N)). Settings that may differ between cases (pot settings, ICs, source amplitudes)
-are parameters ``p<i>`` read from the ``P`` argument; gains, the reference and wiring are
-structure, part of the text. Two cases can share one batch exactly when their texts (and their
-structural arrays) are equal.
+arrays (n, N)). Settings that may differ between cases (pot settings, ICs, source amplitudes,
+input gains) are parameters ``p<i>`` read from the ``P`` argument; the reference, time scales
+and wiring are structure, part of the text. Two cases can share one batch exactly when their
+texts (and their structural arrays) are equal.
 
 Variable names in the generated text: ``_t`` time of the evaluation, ``x<j>`` the state seen by
 the evaluation, ``s<slot>`` signal after limiting, ``r<slot>`` raw (unlimited) value of a
-limited output, ``p<i>`` parameters, ``b<j>``/``k<stage>_<j>``/``n<j>`` RK bookkeeping,
+limited output, ``p<i>`` parameters, ``_e<block><kind><n>`` a block's temporaries,
+``b<j>``/``k<stage>_<j>``/``n<j>`` RK bookkeeping,
 ``pk/fi/ov/pv<k>`` lamp peak, first time, time over and previous |raw| of limited output k,
 ``sf/so<q>`` first time and time over of limited state q.
 """
 from __future__ import annotations
 
-import functools
 import math
-import re
 
 import numpy as np
 
 from ..errors import PatchError
-
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$|^-?[0-9.eE+-]+$")
-
-def lit(value):
-    """A float as source text (inf and nan through namespace names)."""
-    v = float(value)
-    if math.isnan(v):
-        return "_NAN"
-    if math.isinf(v):
-        return "_INF" if v > 0 else "(-_INF)"
-    return repr(v)
-
-
-# Functions a template may ask for: scalar (math) and batch (numpy) spellings.
-_FUNCS = {
-    "abs": ("abs", "_np.abs"), "sin": ("_m.sin", "_np.sin"), "cos": ("_m.cos", "_np.cos"),
-    "tan": ("_m.tan", "_np.tan"), "atan2": ("_m.atan2", "_np.arctan2"),
-    "hypot": ("_m.hypot", "_np.hypot"), "sqrt": ("_m.sqrt", "_np.sqrt"),
-    "exp": ("_m.exp", "_np.exp"), "log": ("_m.log", "_np.log"), "tanh": ("_m.tanh", "_np.tanh"),
-    "atan": ("_m.atan", "_np.arctan"), "asin": ("_m.asin", "_np.arcsin"),
-    "acos": ("_m.acos", "_np.arccos"), "floor": ("_m.floor", "_np.floor"),
-    "min": ("min", "_np.minimum"), "max": ("max", "_np.maximum"),
-}
-
-
-# -- interval analysis: which limits can never act ----------------------------------------------
-_UNB = (-math.inf, math.inf)
-
-
-def _iv_mul(a, b):
-    c = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]  # floats: inf * 0 is nan, no error
-    if any(v != v for v in c):
-        return _UNB
-    return (min(c), max(c))
-
-
-@functools.lru_cache(maxsize=8192)
-def _parse(expr):
-    import ast
-    try:
-        return ast.parse(expr, mode="eval").body
-    except SyntaxError:
-        return None
-
-
-def interval(expr, env):
-    """Bounds of a generated expression from bounds of its names (None: unknown -> unbounded).
-
-    Float rounding is monotone, so bounds computed with the same operations on the endpoints
-    hold for the rounded values too."""
-    import ast
-
-    def ev(n):
-        if isinstance(n, ast.Constant) and isinstance(n.value, (int, float)) and \
-                not isinstance(n.value, bool):
-            return (float(n.value), float(n.value))
-        if isinstance(n, ast.Name):
-            return env.get(n.id) or _UNB
-        if isinstance(n, ast.UnaryOp) and isinstance(n.op, ast.USub):
-            lo, hi = ev(n.operand)
-            return (-hi, -lo)
-        if isinstance(n, ast.BinOp):
-            a, b = ev(n.left), ev(n.right)
-            if a == _UNB or b == _UNB:
-                return _UNB
-            if isinstance(n.op, ast.Add):
-                return (a[0] + b[0], a[1] + b[1])
-            if isinstance(n.op, ast.Sub):
-                return (a[0] - b[1], a[1] - b[0])
-            if isinstance(n.op, ast.Mult):
-                return _iv_mul(a, b)
-            if isinstance(n.op, ast.Div) and b[0] == b[1] and b[0] != 0.0:
-                return _iv_mul(a, (1.0 / b[0], 1.0 / b[0])) if abs(b[0]) in (1.0, 2.0, 4.0) \
-                    else (min(a[0] / b[0], a[1] / b[0]), max(a[0] / b[0], a[1] / b[0]))
-            return _UNB
-        if isinstance(n, ast.IfExp):
-            a, b = ev(n.body), ev(n.orelse)
-            return (min(a[0], b[0]), max(a[1], b[1]))
-        if isinstance(n, ast.Compare):
-            return (0.0, 1.0)
-        if isinstance(n, ast.Call):
-            f = ast.unparse(n.func)
-            if f in ("_m.sin", "_m.cos", "_np.sin", "_np.cos"):
-                return (-1.0, 1.0)
-            if f in ("abs", "_np.abs"):
-                lo, hi = ev(n.args[0])
-                m = max(abs(lo), abs(hi))
-                return (0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi)), m)
-            if f == "_np.where":
-                a, b = ev(n.args[1]), ev(n.args[2])
-                return (min(a[0], b[0]), max(a[1], b[1]))
-            if f in ("_np.minimum", "_np.maximum", "min", "max"):
-                a, b = ev(n.args[0]), ev(n.args[1])
-                if f in ("_np.minimum", "min"):
-                    return (min(a[0], b[0]), min(a[1], b[1]))
-                return (max(a[0], b[0]), max(a[1], b[1]))
-            if f in ("_m.atan2", "_np.arctan2"):
-                return (-math.pi, math.pi)
-            return _UNB
-        return _UNB
-
-    tree = _parse(expr)
-    if tree is None:
-        return _UNB
-    try:
-        lo, hi = ev(tree)
-    except (ValueError, TypeError, ZeroDivisionError, OverflowError):
-        return _UNB
-    if math.isnan(lo) or math.isnan(hi):
-        return _UNB
-    return (lo, hi)
-
-
-class EmitContext:
-    """What a component template sees: names of its inputs, states, parameters; helpers."""
-
-    def __init__(self, gen, block, bi, kind):
-        self._gen = gen
-        self._block = block
-        self._bi = bi
-        self._kind = kind
-        self.scalar = gen.scalar
-        self.t = "_t"
-        self.lines = []
-        self._ntemp = 0
-
-    @property
-    def component(self):
-        return self._block.comp
-
-    def u(self, port):
-        """The value on an input port: a signal name, or ``"0.0"`` (ground) when unwired."""
-        comp = self._block.comp
-        try:
-            i = comp.index[port]
-        except KeyError:
-            raise PatchError(f"template asks for input {port!r}, which a {comp.type_name} has "
-                             f"not", component=comp.name) from None
-        slot = int(self._block.in_slots[i])
-        return "0.0" if slot == 0 else f"s{slot}"
-
-    def x(self, j):
-        return f"x{self._block.x0 + j}"
-
-    def param(self, key, value):
-        return self._gen.param(self._block, key, value)
-
-    def const(self, value):
-        return lit(value)
-
-    def array(self, values):
-        return self._gen.array(self._block, values)
-
-    def temp(self, expr):
-        name = f"_e{self._bi}{self._kind}{self._ntemp}"
-        self._ntemp += 1
-        self.lines.append(f"{name} = {expr}")
-        return name
-
-    def _simple(self, expr):
-        return expr if _NAME.match(expr) else self.temp(expr)
-
-    def fn(self, name, *args):
-        scalar_name, batch_name = _FUNCS[name]
-        return f"{scalar_name if self.scalar else batch_name}({', '.join(args)})"
-
-    def where(self, cond, a, b):
-        if self.scalar:
-            return f"(({a}) if ({cond}) else ({b}))"
-        return f"_np.where({cond}, {a}, {b})"
-
-    def clip(self, v, lo, hi):
-        """np.clip semantics (NaN stays NaN)."""
-        if self.scalar:
-            v, lo, hi = self._simple(v), self._simple(lo), self._simple(hi)
-            return f"({hi} if {v} > {hi} else ({lo} if {v} < {lo} else {v}))"
-        return f"_np.minimum(_np.maximum({v}, {lo}), {hi})"
-
-    def interp(self, v, xp, fp):
-        """Piecewise-linear through (xp, fp), clamped ends (np.interp); xp, fp from array()."""
-        if self.scalar:
-            return f"_interp({v}, {xp}, {fp})"
-        return f"_np.interp({v}, {xp}, {fp})"
+from .expr import UNBOUNDED, Renderer, bounds, lit  # noqa: F401  (lit: stepgen, vector)
 
 
 def _defining_class(comp, name):
@@ -240,7 +59,8 @@ def has_template(comp, template, method):
     ct, cm = _defining_class(comp, template), _defining_class(comp, method)
     if ct is None or ct is Component:
         return False
-    return cm is None or issubclass(ct, cm)
+    mro = type(comp).__mro__  # a mixin's template describes the methods below it
+    return cm is None or mro.index(ct) <= mro.index(cm)
 
 
 def declares_affine(comp):
@@ -263,8 +83,9 @@ class CodeGen:
         self.N = nbatch
         self.param_keys = []  # (component, key) of each p<i>
         self.param_values = []
-        self.param_bounds = {}  # p<i> -> declared (lo, hi) of the setting
         self._pindex = {}
+        self.params_used = {}  # id(block) -> indices of the parameters its outputs read
+        self.helpers = {}  # id(block) -> Python helpers its output text calls
         self.arrays = {}  # name -> np.ndarray (structure)
         self.fallback = {}  # "_C<bi>" -> component
         self.loops = []  # (index, group, member slots, limits, linear)
@@ -274,29 +95,40 @@ class CodeGen:
         self._source = None
 
     @property
-    def source(self):
+    def functions(self):
+        """name -> source text of each generated function (``evaluate``, ``evald``, ``reset``)."""
         if self._source is None:
             self._source = self._functions()
         return self._source
 
-    # -- registries ----------------------------------------------------------------------------
-    def param(self, block, key, value):
-        k = (block.name, key)
-        if k not in self._pindex:
-            self._pindex[k] = len(self.param_keys)
-            self.param_keys.append(k)
-            self.param_values.append(float(value))
-            spec = getattr(block.comp, "PARAMS", {}).get(key)
-            lo = getattr(spec, "lo", None)
-            hi = getattr(spec, "hi", None)
-            self.param_bounds[f"p{self._pindex[k]}"] = (
-                -math.inf if lo is None else float(lo), math.inf if hi is None else float(hi))
-        return f"p{self._pindex[k]}"
+    @property
+    def source(self):
+        return "".join(self.functions.values())
 
-    def array(self, block, values):
-        name = f"_A{len(self.arrays)}"
-        arr = np.array(values, dtype=float)
-        self.arrays[name] = tuple(arr.tolist()) if self.scalar else arr
+    # -- registries ----------------------------------------------------------------------------
+    def _names(self, b):
+        """Text of a block's leaves: its input signals, states, parameters, time, arrays."""
+        def name(leaf):
+            op, a = leaf.op, leaf.args
+            if op == "u":
+                slot = int(b.in_slots[a[0]])
+                return "0.0" if slot == 0 else f"s{slot}"
+            if op == "x":
+                return f"x{b.x0 + a[0]}"
+            if op == "t":
+                return "_t"
+            if op == "param":
+                k = (b.name, a[0])
+                if k not in self._pindex:
+                    self._pindex[k] = len(self.param_keys)
+                    self.param_keys.append(k)
+                    self.param_values.append(a[1])
+                i = self._pindex[k]
+                self.params_used.setdefault(id(b), set()).add(i)
+                return f"p{i}"
+            arr = f"_A{len(self.arrays)}"  # array
+            self.arrays[arr] = a[0] if self.scalar else np.array(a[0])
+            return arr
         return name
 
     def structure_key(self):
@@ -335,9 +167,6 @@ class CodeGen:
                     self.mode[j] = True
 
     # -- emission ------------------------------------------------------------------------------
-    def _ctx(self, b, kind):
-        return EmitContext(self, b, self.bindex[id(b)], kind)
-
     def _u_list(self, b):
         return "(" + "".join(("0.0" if int(s) == 0 else f"s{int(s)}") + ", "
                              for s in b.in_slots) + ")"
@@ -352,22 +181,28 @@ class CodeGen:
         var = f"_f{bi}{kind}"
         line = f"{var} = {fname}({cname}, _t, {self._u_list(b)}, {self._x_list(b)})"
         n = len(b.out_slots) if kind == "o" else b.nx
+        if kind == "o":
+            self.helpers[id(b)] = {fname}
         return [line], [f"{var}[{k}]" for k in range(n)]
 
     def _emit(self, b, kind):
-        """(lines, expressions) of a block's outputs ("o"), derivatives ("d"), resets ("r")."""
-        ctx = self._ctx(b, kind)
+        """(lines, expressions) of a block's outputs ("o"), derivatives ("d"), resets ("r"):
+        its nodes rendered, or a call of its own method when it has no template."""
         method = {"o": "emit", "d": "emit_deriv", "r": "emit_reset"}[kind]
         plain = {"o": "output", "d": "deriv", "r": "reset_state"}[kind]
-        exprs = getattr(b.comp, method)(ctx) if has_template(b.comp, method, plain) else None
+        nodes = b.comp.expressions(kind) if has_template(b.comp, method, plain) else None
         n = len(b.out_slots) if kind == "o" else b.nx
-        if exprs is None:
+        if nodes is None:
             return self._fallback(b, {"o": "_fbo", "d": "_fbd", "r": "_fbr"}[kind], kind)
-        exprs = list(exprs)
-        if len(exprs) != n:
-            raise PatchError(f"{method} gave {len(exprs)} expressions for {n} "
+        if len(nodes) != n:
+            raise PatchError(f"{method} gave {len(nodes)} expressions for {n} "
                              f"{'outputs' if kind == 'o' else 'states'}", component=b.name)
-        return ctx.lines, exprs
+        r = Renderer(self.scalar, self._names(b), f"_e{self.bindex[id(b)]}{kind}")
+        lines, exprs = r.render(nodes)
+        if kind == "o":
+            self.out_nodes[id(b)] = nodes
+            self.helpers[id(b)] = r.helpers
+        return lines, exprs
 
     def _clip_line(self, slot, lim, single):
         r, L = f"r{slot}", lit(lim)
@@ -381,16 +216,21 @@ class CodeGen:
 
     def _block_lines(self, b, env):
         """A plain block's statements; a limit its output provably never reaches is left out
-        (``env``: bounds of the names so far, extended here)."""
+        (``env``: bounds of the signals and states so far, extended here)."""
         lines, exprs = self.out_exprs[id(b)]
         out = list(lines)
-        for ln in lines:
-            name, _, expr = ln.partition(" = ")
-            env[name] = interval(expr, env)
+        nodes = self.out_nodes.get(id(b))
+        if nodes is None:
+            ivs = [UNBOUNDED] * len(exprs)
+        else:
+            def leaf(n):
+                if n.op == "u":
+                    return env.get(f"s{int(b.in_slots[n.args[0]])}")
+                return env.get(f"x{b.x0 + n.args[0]}") if n.op == "x" else None
+            ivs = bounds(nodes, leaf)
         single = len(b.out_slots) == 1
-        for slot, lim, e in zip(b.out_slots, b.limits, exprs):
+        for slot, lim, e, iv in zip(b.out_slots, b.limits, exprs, ivs):
             slot = int(slot)
-            iv = interval(e, env)
             if np.isfinite(lim):
                 out.append(f"r{slot} = {e}")
                 if -lim <= iv[0] and iv[1] <= lim:
@@ -404,18 +244,14 @@ class CodeGen:
                 env[f"s{slot}"] = iv
         return out
 
-    def param_bounds_all(self):
-        return self.param_bounds
-
     def _emit_all(self):
         prog = self.prog
-        self.out_exprs = {}
+        self.out_exprs, self.out_nodes = {}, {}
         for b in prog.blocks:
             self.out_exprs[id(b)] = self._emit(b, "o")
         body, gdefs = [], []
         bodyc = []  # the same, for states known to lie within their limits (a step's stages)
-        env = dict(self.param_bounds_all())
-        envc = dict(env)
+        env, envc = {"s0": (0.0, 0.0)}, {"s0": (0.0, 0.0)}
         for j in self.limited_state:
             envc[f"x{j}"] = (self.state_lo[j], self.state_hi[j])
         for gi, g in enumerate(prog.groups):
@@ -705,11 +541,12 @@ class CodeGen:
 
     # -- the evaluation functions ----------------------------------------------------------
     def _functions(self):
-        """``evaluate``, ``evald`` and ``reset`` (see the module notes); the scalar flavour
-        unpacks the state tuple, the batch flavour the rows of the (n, N) state array."""
+        """``evaluate``, ``evald`` and ``reset`` (see the module notes), name -> source; the
+        scalar flavour unpacks the state tuple, the batch flavour the rows of the (n, N) state
+        array."""
         ns = self.nstate
         unpack = "".join(f"x{j}, " for j in range(ns)) + "= X"
-        src = []
+        src = {}
         for name, extra in (("evaluate", None), ("evald", "d"), ("reset", "r")):
             f = self._prologue(name, "_t, X, P")
             if ns:
@@ -724,5 +561,5 @@ class CodeGen:
                 f += [f"    n{j} = {self.rexpr[j]}" for j in range(ns)]
                 ret += ", " + self._tuple(f"n{j}" for j in range(ns))
             f.append(f"    return {ret}")
-            src += f
-        return "\n".join(src) + "\n"
+            src[name] = "\n".join(f) + "\n"
+        return src

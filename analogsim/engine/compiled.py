@@ -12,10 +12,8 @@ path equal to it on every example patch.
 """
 from __future__ import annotations
 
-import bisect
 import functools
 import math
-import re
 
 import numpy as np
 
@@ -24,6 +22,7 @@ from ..errors import PatchError, RunError
 from .codegen import CodeGen
 from .compiler import compile_patch, loop_error, reset_error
 from .driver import METHODS, Driver, lamp_step
+from .expr import _interp
 from .runner import Program
 from .stepgen import kernel_source
 
@@ -35,18 +34,6 @@ _TOL = defaults.LOOP_TOL
 # =============================================================================================
 def _finite(values):
     return all(math.isfinite(v) for v in values)
-
-
-def _interp(v, xp, fp):
-    """np.interp for one float (clamped ends)."""
-    if v != v:
-        return v
-    if v <= xp[0]:
-        return fp[0]
-    if v >= xp[-1]:
-        return fp[-1]
-    j = bisect.bisect_right(xp, v) - 1
-    return (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]) * (v - xp[j]) + fp[j]
 
 
 def _floats(values):
@@ -256,14 +243,10 @@ class _LazyNamespace(dict):
     """The generated program's namespace: each function is compiled on first use (a run on
     the matrix path needs only ``evaluate`` and ``reset`` of the scalar program)."""
 
-    def __init__(self, base, source, filename):
+    def __init__(self, base, functions, filename):
         super().__init__(base)
         self._filename = filename
-        self._pending = {}
-        for chunk in re.split(r"(?m)^(?=def )", source):
-            m = re.match(r"def ([A-Za-z_0-9]+)\(", chunk)
-            if m:
-                self._pending[m.group(1)] = chunk
+        self._pending = dict(functions)  # name -> source, as the generator wrote them
 
     def __missing__(self, key):
         text = self._pending.pop(key, None)
@@ -354,7 +337,7 @@ class FastProgram:
             for gi, n in gen.torn.items():
                 loops[f"_L{gi}"].zt = (0.0,) * n
             ns = _LazyNamespace(_namespace(gen, loops),
-                                gen.source + kernel_source(gen, METHODS.values()),
+                                {**gen.functions, **kernel_source(gen, METHODS.values())},
                                 f"<analogsim compiled {self.patch.file}>")
             self.ns, self.gen, self._key = ns, gen, key
             self.loops = list(loops.values())

@@ -115,6 +115,8 @@ def compile_patch(patch):
             gain = float(gains.get(w.dst_port, 1.0))
         src = comps[w.src]
         src.loads[w.src_port] = src.loads.get(w.src_port, 0.0) + gain
+    for comp in comps.values():
+        comp.invalidate()  # a loaded output's arithmetic depends on its loads (realism)
 
     # -- feedthrough graph, loops, order -----------------------------------------------------
     graph = nx.DiGraph()

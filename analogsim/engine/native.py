@@ -10,7 +10,7 @@ watch that hands over to the scalar program) runs natively around it: one call p
 
 Interface (so the backend can be re-pointed at another program representation): ``build(vec)``
 takes the evaluation as data - the levels' input slots, parameter indices, statement lines and
-output expressions (``VectorPath.level_code``, generated from the component templates), the
+output expressions (``VectorPath.level_code``, rendered from the components' nodes), the
 level slices of ``z`` and the matrices - and returns a :class:`NativeSegment` whose
 ``segment(t0, grid, m, x, P, LS, rec, hold)`` is ``VectorPath.segment``'s, or None (``why``
 says why: numba not installed, a template needing a Python helper).
@@ -29,7 +29,6 @@ import hashlib
 import importlib.util
 import math
 import os
-import re
 import sys
 import tempfile
 from pathlib import Path
@@ -40,12 +39,6 @@ try:
     import numba
 except ImportError:  # pragma: no cover - where numba is missing
     numba = None
-
-#: names a level's expressions may use besides s<slot>, p<i>, _t and its own temporaries
-_ALLOWED = {"_m", "abs", "min", "max", "_INF", "_NAN", "_t", "if", "else", "and", "or", "not",
-            "True", "False"}
-_IDENT = re.compile(r"(?<![\w.])([A-Za-z_][A-Za-z0-9_]*)")
-_LOCAL = re.compile(r"^(s|p)\d+$|^_[er]\w*$")
 
 #: the segment kernel, the same for every circuit: appended to each circuit's generated
 #: levels (numba compiles and caches the pair as one module)
@@ -249,16 +242,6 @@ def _level_text(level_code, slices):
     return "\n".join(out) + "\n"
 
 
-def _unsupported(level_code):
-    """A name a level uses that the native module does not define (a Python helper), or ''."""
-    for _, _, lines, exprs in level_code:
-        for text in list(lines) + list(exprs):
-            for name in _IDENT.findall(text):
-                if name not in _ALLOWED and not _LOCAL.match(name):
-                    return name
-    return ""
-
-
 _MODULES = {}
 
 
@@ -350,9 +333,8 @@ def build(vec):
     if numba is None:
         last_why = "numba is not installed"
         return None
-    bad = _unsupported(vec.level_code)
-    if bad:
-        last_why = f"a template uses {bad}, a Python helper"
+    if vec.level_helpers:
+        last_why = f"a template uses {', '.join(sorted(vec.level_helpers))}, a Python helper"
         return None
     text = HEADER + _level_text(vec.level_code, [sl for _, _, sl in vec.levels]) + _KERNEL
     try:

@@ -146,12 +146,12 @@ def post_source(gen, hold):
 
 
 def kernel_source(gen, tableaux):
-    """Every step and post function of the scalar program, as one source text."""
-    lines = []
+    """Every step and post function of the scalar program: name -> source text."""
+    out = {}
     for hold in (0, 1):
         for tab in tableaux:
-            lines += step_source(gen, tab, hold)
+            out[f"kstep_{tab.name}_{hold}"] = step_source(gen, tab, hold)
             if tab.e is None:
-                lines += step_source(gen, tab, hold, fused=True)
-        lines += post_source(gen, hold)
-    return "\n".join(lines) + "\n"
+                out[f"kfused_{tab.name}_{hold}"] = step_source(gen, tab, hold, fused=True)
+        out[f"kpost_{hold}"] = post_source(gen, hold)
+    return {name: "\n".join(lines) + "\n" for name, lines in out.items()}

@@ -27,15 +27,11 @@ nonlinear member (division, square roots: the scalar program solves those by New
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 
 from .. import defaults
 from .codegen import declares_affine, lit
-
-_P = re.compile(r"\bp(\d+)\b")
-
 
 def _sparse_if_large(m):
     if m.size < defaults.VECTOR_SPARSE_MIN:
@@ -243,18 +239,20 @@ class VectorPath:
             level[v] = 1 + max((level[u] for u in g.predecessors(v)), default=-1)
         nlev = 1 + max(level.values(), default=-1)
         self.levels = []
+        self.level_helpers = set()  # Python helpers the levels' text calls (native: none)
         self.level_code = []  # per level: (input slots, parameters, lines, output expressions)
         src = []
         for k in range(nlev):
             members = [b for b in nl_blocks if level[id(b)] == k]
             ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})
-            lines, outs = [], []
+            lines, outs, used = [], [], set()
             for b in members:
                 bl, exprs = gen.out_exprs[id(b)]
                 lines += bl
                 outs += list(exprs)
-            text = "\n".join(lines + outs)
-            used = sorted({int(m) for m in _P.findall(text)})
+                used |= gen.params_used.get(id(b), set())
+                self.level_helpers |= gen.helpers.get(id(b), set())
+            used = sorted(used)
             f = [f"def _lv{k}(_t, _v, P, X):"]
             xs = sorted({b.x0 + j for b in members for j in range(b.nx)})
             if xs:  # a relay's position, read by its contact

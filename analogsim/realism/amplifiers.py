@@ -34,20 +34,16 @@ judged on the ideal output alone, so w cannot hold itself up. Summer, inverter a
 states are not mode-controlled (an amplifier recovers in every mode); an integrator's w is part
 of the integrator (RESET clears it, HOLD freezes it).
 
-Compiled path: every class here has ``emit``/``emit_deriv``/``emit_reset`` templates that do
-the same arithmetic in the same order as ``output``/``deriv``/``reset_state`` (the offset and
-drift are parameters of the generated program, so cases that differ only in their draws share
-one batch).
+Every class here writes its arithmetic once, as ``emit``/``emit_deriv``/``emit_reset``
+expression nodes (``output``, ``deriv``, ``reset_state`` and the compiled path come from them);
+the offset and drift are parameters, so cases that differ only in their draws share one batch.
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
 from ..components.amplifiers import HighGain, Inverter, Summer
 from ..components.integrator import Integrator
-from .signals import stack
 
 
 class _Recovery:
@@ -60,19 +56,13 @@ class _Recovery:
             self.t_rec = float(rec["recovery_time_s"])
             self.w_max = float(rec["max_windup_v"])
 
-    def recovery_rate(self, ideal, w):
+    def emit_recovery_rate(self, ctx, ideal, w):
         """dw/dt for an amplifier whose unlimited ideal output is ``ideal``."""
-        lim = self.machine.v_ref
-        if np.ndim(ideal) == 0 and np.ndim(w) == 0:  # scalar fast path
-            ideal, w = float(ideal), float(w)
-            excess = abs(ideal) - lim
-            if excess > 0:
-                return (math.copysign(min(excess, self.w_max), ideal) - w) / self.t_wind
-            return -w / self.t_rec
-        excess = np.abs(ideal) - lim
-        over = excess > 0
-        target = np.sign(ideal) * np.minimum(np.maximum(excess, 0.0), self.w_max)
-        return np.where(over, (target - w) / self.t_wind, -w / self.t_rec)
+        excess = ctx.fn("abs", ideal) - ctx.const(self.machine.v_ref)
+        m = ctx.fn("min", excess, ctx.const(self.w_max))
+        target = ctx.where(ideal > 0.0, m, -m)  # copysign: excess > 0 means ideal != 0
+        return ctx.where(excess > 0.0, (target - w) / ctx.const(self.t_wind),
+                         -w / ctx.const(self.t_rec))
 
 
 def _connected_gain(comp):
@@ -106,66 +96,37 @@ class _RealSumming(_Recovery):
     def input_gain(self):
         return _connected_gain(self)
 
-    def ideal(self, u):
-        raise NotImplementedError
-
-    def output(self, t, u, x):
-        v = self.ideal(u)
-        if self.fx_recovery:
-            v = v + x[0]
-        return [v]
-
-    def deriv(self, t, u, x):
-        if not self.fx_recovery:
-            return np.zeros(0)
-        return stack([self.recovery_rate(self.ideal(u), x[0])], x)
-
     def initial_state(self):
         return np.zeros(self.nstates)
 
     def rate_hint(self):
         return 1.0 / self.t_rec if self.fx_recovery else 0.0
 
-    # -- compiled path -------------------------------------------------------------------------
     def emit_ideal(self, ctx):
-        """Source text of ``ideal(u)``."""
+        """The unlimited output of the amplifier with its junction offset (a node)."""
         raise NotImplementedError
 
     def emit(self, ctx):
         v = self.emit_ideal(ctx)
-        if self.fx_recovery:
-            v = f"({v}) + {ctx.x(0)}"
-        return [v]
+        return [v + ctx.x(0) if self.fx_recovery else v]
 
     def emit_deriv(self, ctx):
         if not self.fx_recovery:
             return []
-        return [emit_recovery_rate(self, ctx, ctx.temp(self.emit_ideal(ctx)), ctx.x(0))]
+        return [self.emit_recovery_rate(ctx, self.emit_ideal(ctx), ctx.x(0))]
 
     def _emit_offset(self, ctx, value):
         """The offset term as a parameter (volts), or None when it is exactly zero."""
         return ctx.param("offset", value) if value else None
 
 
-def emit_recovery_rate(comp, ctx, ideal, w):
-    """Source text of ``_Recovery.recovery_rate(ideal, w)`` (its scalar arithmetic)."""
-    excess = ctx.temp(f"{ctx.fn('abs', ideal)} - {ctx.const(comp.machine.v_ref)}")
-    m = ctx.temp(ctx.fn("min", excess, ctx.const(comp.w_max)))
-    target = ctx.where(f"{ideal} > 0.0", m, f"-{m}")  # copysign: excess > 0 means ideal != 0
-    return ctx.where(f"{excess} > 0.0", f"({target} - {w}) / {ctx.const(comp.t_wind)}",
-                     f"(-{w}) / {ctx.const(comp.t_rec)}")
-
-
 class RealSummer(_RealSumming, Summer):
     """A summer with a junction offset (``amplifier_offset``) and overload recovery."""
 
-    def ideal(self, u):
-        return -self.weighted_sum(u) + (1.0 + self.input_gain()) * self.offset
-
     def emit_ideal(self, ctx):
         c = self._emit_offset(ctx, (1.0 + self.input_gain()) * self.offset)
-        v = f"-{self.emit_sum(ctx)}"
-        return v if c is None else f"{v} + {c}"
+        v = -self.emit_sum(ctx)
+        return v if c is None else v + c
 
 
 class RealInverter(_RealSumming, Inverter):
@@ -174,26 +135,20 @@ class RealInverter(_RealSumming, Inverter):
     def input_gain(self):
         return 1.0 if "in" in self.connected else 0.0
 
-    def ideal(self, u):
-        return -u[0] + (1.0 + self.input_gain()) * self.offset
-
     def emit_ideal(self, ctx):
         c = self._emit_offset(ctx, (1.0 + self.input_gain()) * self.offset)
-        v = f"-{ctx.u('in')}"
-        return v if c is None else f"{v} + {c}"
+        v = -ctx.u("in")
+        return v if c is None else v + c
 
 
 class RealHighGain(_RealSumming, HighGain):
     """An open-loop amplifier with a junction offset and overload recovery."""
 
-    def ideal(self, u):
-        return -self.open_loop_gain * (self.weighted_sum(u) - self.input_gain() * self.offset)
-
     def emit_ideal(self, ctx):
         a = ctx.param("gain", self.open_loop_gain)
         c = self._emit_offset(ctx, self.input_gain() * self.offset)
         s = self.emit_sum(ctx)
-        return f"(-{a}) * {s}" if c is None else f"(-{a}) * ({s} - {c})"
+        return -a * s if c is None else -a * (s - c)
 
 
 class RealIntegrator(_Recovery, Integrator):
@@ -214,59 +169,29 @@ class RealIntegrator(_Recovery, Integrator):
         self.state_limits = ((-self.machine.v_ref, self.machine.v_ref),)
         self.state_outputs = ("out",)
 
-    def capacitor_rate(self, u):
-        return -self.time_scale * self.weighted_sum(u) + self.time_scale * self.drift
-
-    def output(self, t, u, x):
-        if self.fx_recovery:
-            return [x[0] + x[1]]
-        return [x[0]]
-
-    def deriv(self, t, u, x):
-        dx = self.capacitor_rate(u)
-        if not self.fx_recovery:
-            return stack([dx], x)
-        lim = self.machine.v_ref
-        pushing = ((x[0] >= lim) & (dx > 0)) | ((x[0] <= -lim) & (dx < 0))
-        target = np.sign(dx) * self.w_max
-        dw = np.where(pushing, (target - x[1]) / self.t_wind, -x[1] / self.t_rec)
-        return stack([dx, dw], x)
-
-    def reset_state(self, t, u, x):
-        ic = self.ic if self.ic is not None else u[self.index["ic"]]
-        if self.fx_recovery:
-            return stack([-ic, 0.0 * ic], x)
-        return stack([-ic], x)
-
     def initial_state(self):
         return np.zeros(self.nstates)
 
-    # -- compiled path -------------------------------------------------------------------------
     def emit(self, ctx):
-        return [f"{ctx.x(0)} + {ctx.x(1)}"] if self.fx_recovery else [ctx.x(0)]
+        return [ctx.x(0) + ctx.x(1)] if self.fx_recovery else [ctx.x(0)]
 
     def emit_deriv(self, ctx):
         k = self.time_scale
-        dx = f"{ctx.const(-k)} * {self.emit_sum(ctx)}"
+        dx = ctx.const(-k) * self.emit_sum(ctx)
         if k * self.drift:
-            dx = f"{dx} + {ctx.param('drift', k * self.drift)}"
+            dx = dx + ctx.param("drift", k * self.drift)
         if not self.fx_recovery:
             return [dx]
-        dx = ctx.temp(dx)
         x0, x1 = ctx.x(0), ctx.x(1)
         L = ctx.const(self.machine.v_ref)
-        if ctx.scalar:
-            push = f"({x0} >= {L} and {dx} > 0.0) or ({x0} <= -{L} and {dx} < 0.0)"
-        else:
-            push = f"(({x0} >= {L}) & ({dx} > 0.0)) | (({x0} <= -{L}) & ({dx} < 0.0))"
+        push = ((x0 >= L) & (dx > 0.0)) | ((x0 <= -L) & (dx < 0.0))
         wm = ctx.const(self.w_max)
-        target = ctx.where(f"{dx} > 0.0", wm, f"-{wm}")  # sign(dx) w_max while pushing
-        dw = ctx.where(push, f"({target} - {x1}) / {ctx.const(self.t_wind)}",
-                       f"(-{x1}) / {ctx.const(self.t_rec)}")
+        target = ctx.where(dx > 0.0, wm, -wm)  # sign(dx) w_max while pushing
+        dw = ctx.where(push, (target - x1) / ctx.const(self.t_wind), -x1 / ctx.const(self.t_rec))
         return [dx, dw]
 
     def emit_reset(self, ctx):
         ic = ctx.param("ic", self.ic) if self.ic is not None else ctx.u("ic")
         if self.fx_recovery:
-            return [f"-{ic}", f"0.0 * {ic}"]
-        return [f"-{ic}"]
+            return [-ic, 0.0 * ic]
+        return [-ic]

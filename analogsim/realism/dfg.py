@@ -13,8 +13,8 @@ by half that, so the error alternates within +-h^2 / (8 v_ref) (a trimmed square
 then -h^2/(8 v_ref) at zero input). ``abs_square`` gives sign(in) f_N(|in|). Beyond v_ref the last
 segment is extended (the input amplifiers limit there anyway).
 
-Compiled path: ``RealSquarer.emit`` is the same piecewise-linear curve (``ctx.interp`` is
-np.interp's arithmetic), the extension and the shift.
+``RealSquarer.emit`` writes the curve once, as expression nodes (``ctx.interp``: np.interp's
+arithmetic), with the extension and the shift.
 """
 from __future__ import annotations
 
@@ -40,23 +40,6 @@ class RealSquarer(Squarer):
             self.shift = self.h ** 2 / (8.0 * v) if seg.get("fit") == "equal_ripple" else 0.0
             self.last_slope = (self.by[-1] - self.by[-2]) / self.h
 
-    def segmented(self, a):
-        """f_N(a) for a >= 0."""
-        v = self.machine.v_ref
-        out = np.interp(a, self.bx, self.by)
-        out = np.where(a > v, self.by[-1] + self.last_slope * (a - v), out)
-        return out - self.shift
-
-    def output(self, t, u, x):
-        if not self.n_segments:
-            return super().output(t, u, x)
-        v = u[0]
-        f = self.segmented(np.abs(v))
-        if self.function == "square":
-            return [f[()] if np.ndim(f) == 0 else f]
-        res = np.sign(v) * f
-        return [res[()] if np.ndim(res) == 0 else res]
-
     def static_values(self):
         base = super().static_values()
         return f"{base} {self.n_segments}seg" if self.n_segments else base
@@ -66,13 +49,12 @@ class RealSquarer(Squarer):
             return super().emit(ctx)
         v = ctx.u("in")
         vr = ctx.const(self.machine.v_ref)
-        a = ctx.temp(ctx.fn("abs", v))
+        a = ctx.fn("abs", v)
         seg = ctx.interp(a, ctx.array(self.bx), ctx.array(self.by))
-        ext = f"{ctx.const(self.by[-1])} + {ctx.const(self.last_slope)} * ({a} - {vr})"
-        f = ctx.where(f"{a} > {vr}", ext, seg)
+        ext = ctx.const(self.by[-1]) + ctx.const(self.last_slope) * (a - vr)
+        f = ctx.where(a > vr, ext, seg)  # beyond v_ref the last segment extended
         if self.shift:
-            f = f"({f}) - {ctx.const(self.shift)}"
-        f = ctx.temp(f)
+            f = f - ctx.const(self.shift)
         if self.function == "square":
             return [f]
-        return [ctx.where(f"{v} > 0.0", f, ctx.where(f"{v} < 0.0", f"-{f}", f"0.0 * {f}"))]
+        return [ctx.where(v > 0.0, f, ctx.where(v < 0.0, -f, 0.0 * f))]  # sign(in) f

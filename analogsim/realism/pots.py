@@ -22,7 +22,7 @@ An ungrounded pot (bottom on ``low``) is the same Thevenin source ``low + a (in 
 uses the grounded reading (the pot bus measures the ratio with the bottom grounded), so it
 compensates an ungrounded pot's a-term but not its low-term.
 
-Compiled path: ``RealPot.emit`` gives the same arithmetic as ``output``; the loaded ratio (and,
+``RealPot.emit`` writes the arithmetic once (expression nodes); the loaded ratio (and,
 ungrounded, the dial and the load factor) are parameters of the generated program.
 """
 from __future__ import annotations
@@ -101,21 +101,13 @@ class RealPot(Potentiometer):
         a, k = self._state()
         return a * k
 
-    def output(self, t, u, x):
-        a, k = self._state()
-        top = u[0]
-        if self.grounded:
-            return [a * k * top]
-        low = u[1]
-        return [k * (low + a * (top - low))]
-
     def emit(self, ctx):
         a, k = self._state()
         top = ctx.u("in")
         if self.grounded:
-            return [f"{ctx.param('setting', a * k)} * {top}"]
+            return [ctx.param("setting", a * k) * top]
         low = ctx.u("low")
-        return [f"{ctx.param('load', k)} * ({low} + {ctx.param('setting', a)} * ({top} - {low}))"]
+        return [ctx.param("load", k) * (low + ctx.param("setting", a) * (top - low))]
 
     def static_values(self):
         label = f"{self.dial:.{self.machine.pot_digits}f}"

@@ -35,11 +35,11 @@ from the wiper contacts of the resolvers". Every resolver pot output (sin, cos, 
 r, theta) gets independent band-limited noise of rms ``rms_fraction`` of its excitation (theta:
 of v_ref), seeded per component and output.
 
-Compiled path: each class has ``emit`` (and ``emit_deriv`` for the shaft states) templates that
-write the same arithmetic, in the same order, as ``output``/``deriv``: the error curves' sums
-of sines, the wiper noise's hashed samples (``BandNoise.emit``, bit-identical), the rate
-limit as a clip and a where. The servos are not mode-controlled, so RESET (``emit_reset``)
-never asks them; ``runtime.settle`` presets the shaft.
+Each class writes its arithmetic once, as ``emit`` (and ``emit_deriv``, ``emit_reset`` for the
+shaft states) expression nodes: the error curves' sums of sines, the wiper noise's hashed
+samples (``BandNoise.emit``), the rate limit as a clip and a where; ``output``, ``deriv`` and
+the compiled path come from them. The servos are not mode-controlled: ``runtime.settle``
+applies ``reset_state`` (the settled shaft) and presets the shaft.
 """
 from __future__ import annotations
 
@@ -50,7 +50,7 @@ import numpy as np
 from ..components.resolver import Resolver
 from ..components.servo import ServoMultiplier
 from ..components.sources import SineCosine
-from .signals import BandNoise, PeriodicError, SmoothError, stack
+from .signals import BandNoise, PeriodicError, SmoothError
 
 
 class ServoShaft:
@@ -61,28 +61,16 @@ class ServoShaft:
         self.zeta = float(damping)
         self.w_max = None if max_rate_v_per_s in (None, 0) else float(max_rate_v_per_s)
 
-    def deriv(self, err, p, w, gain=None):
-        """[dp/dt, dw/dt] for position error ``err`` (volts) and states p, w."""
-        k = self.wn * self.wn if gain is None else gain
-        acc = k * err - 2.0 * self.zeta * self.wn * w
-        if self.w_max is None:
-            return [w, acc]
-        wm = self.w_max
-        stop = ((w >= wm) & (acc > 0)) | ((w <= -wm) & (acc < 0))
-        return [np.clip(w, -wm, wm), np.where(stop, 0.0, acc)]
-
     def emit_deriv(self, ctx, err, w, gain=None):
-        """Source text of ``deriv(err, p, w, gain)`` (gain: source text or None)."""
+        """[dp/dt, dw/dt] for position error ``err`` (volts) and speed ``w`` (nodes; gain: a
+        node or None for wn^2)."""
         k = ctx.const(self.wn * self.wn) if gain is None else gain
-        acc = ctx.temp(f"{k} * {err} - {ctx.const(2.0 * self.zeta * self.wn)} * {w}")
+        acc = k * err - ctx.const(2.0 * self.zeta * self.wn) * w
         if self.w_max is None:
             return [w, acc]
         wm = ctx.const(self.w_max)
-        if ctx.scalar:
-            stop = f"({w} >= {wm} and {acc} > 0.0) or ({w} <= -{wm} and {acc} < 0.0)"
-        else:
-            stop = f"(({w} >= {wm}) & ({acc} > 0.0)) | (({w} <= -{wm}) & ({acc} < 0.0))"
-        return [ctx.clip(w, f"-{wm}", wm), ctx.where(stop, "0.0", acc)]
+        stop = ((w >= wm) & (acc > 0.0)) | ((w <= -wm) & (acc < 0.0))
+        return [ctx.clip(w, -wm, wm), ctx.where(stop, 0.0, acc)]
 
     def phase_lag(self, omega):
         """Small-signal phase lag (rad) of the shaft behind a sine of angular frequency omega."""
@@ -136,65 +124,31 @@ class RealServoMultiplier(_ShaftStates, ServoMultiplier):
                            for k in range(len(self.cup_inputs))]
             self.error_fraction = float(self.fx_static["fraction_fs"])
 
-    def shaft_position(self, u, x):
-        return x[0] if self.shaft is not None else u[0]
-
-    def output(self, t, u, x):
-        v_ref = self.machine.v_ref
-        pos = self.shaft_position(u, x) / v_ref
-        if self.errors is None:
-            return [pos * u[k] for k in range(1, len(self.inputs))]
-        f = self.error_fraction
-        out = []
-        for k, (port, e) in enumerate(zip(self.cup_inputs, self.errors), start=1):
-            out.append((pos + f * e(pos)) * u[k] if port in self.connected else pos * u[k])
-        return out
-
-    def deriv(self, t, u, x):
-        if self.shaft is None:
-            return np.zeros(0)
-        return stack(self.shaft.deriv(u[0] - x[0], x[0], x[1]), x)
-
-    def reset_state(self, t, u, x):
-        if self.shaft is None:
-            return x
-        return stack([u[0], 0.0 * u[0]], x)
-
-    # -- compiled path -------------------------------------------------------------------------
     def emit(self, ctx):
-        v_ref = ctx.const(self.machine.v_ref)
         src = ctx.x(0) if self.shaft is not None else ctx.u("shaft")
-        pos = ctx.temp(f"{src} / {v_ref}")
+        pos = src / ctx.const(self.machine.v_ref)
         if self.errors is None:
-            return [f"{pos} * {ctx.u(p)}" for p in self.cup_inputs]
+            return [pos * ctx.u(p) for p in self.cup_inputs]
         f = ctx.const(self.error_fraction)
         out = []
         for port, e in zip(self.cup_inputs, self.errors):
-            if port in self.connected:
-                ev = e.emit(ctx, pos, key=f"err.{port}")
-                out.append(f"({pos} + {f} * {ev}) * {ctx.u(port)}")
+            if ctx.wired(port):
+                out.append((pos + f * e.emit(ctx, pos, key=f"err.{port}")) * ctx.u(port))
             else:
-                out.append(f"{pos} * {ctx.u(port)}")
+                out.append(pos * ctx.u(port))
         return out
 
     def emit_deriv(self, ctx):
         if self.shaft is None:
             return []
-        err = ctx.temp(f"{ctx.u('shaft')} - {ctx.x(0)}")
-        return self.shaft.emit_deriv(ctx, err, ctx.x(1))
+        return self.shaft.emit_deriv(ctx, ctx.u("shaft") - ctx.x(0), ctx.x(1))
 
     def emit_reset(self, ctx):
-        # not asked by today's engine (the servo is not mode-controlled; runtime.settle), ready
-        # for a RESET that settles servos itself
+        # runtime.settle: the shaft settled on its input, at rest
         if self.shaft is None:
             return []
         u = ctx.u("shaft")
-        return [u, f"0.0 * {u}"]
-
-
-def _wrap_volts(theta_v, volts_per_degree):
-    half = 180.0 * volts_per_degree
-    return half - np.mod(half - theta_v, 2.0 * half)  # (-half, half]
+        return [u, 0.0 * u]
 
 
 class _ResolverFunctions:
@@ -218,37 +172,21 @@ class _ResolverFunctions:
                 self.noises[port] = BandNoise(self.seed, "resolver_wiper_noise", self.name, port,
                                               interval=nz["sample_interval_s"])
 
-    def sc(self, th, ch):
-        """(sin, cos) of angle th (rad) as pot pair ``ch`` gives them."""
-        s, c = np.sin(th), np.cos(th)
-        if self.err_curves:
-            f = self.err_fraction
-            s = s + f * self.err_curves[(ch, "sin")](th)
-            c = c + f * self.err_curves[(ch, "cos")](th)
-        return s, c
-
-    def noisy(self, t, port, value, excitation):
-        if not self.noises:
-            return value
-        return value + self.noise_rms * np.abs(excitation) * self.noises[port](t)
-
-    # -- compiled path: the same, as source text ---------------------------------------------
     def emit_sc(self, ctx, th, ch):
-        s = ctx.temp(ctx.fn("sin", th))
-        c = ctx.temp(ctx.fn("cos", th))
+        """(sin, cos) of angle th (rad) as pot pair ``ch`` gives them (static error added)."""
+        s, c = ctx.fn("sin", th), ctx.fn("cos", th)
         if self.err_curves:
             f = ctx.const(self.err_fraction)
-            es = self.err_curves[(ch, "sin")].emit(ctx, th, key=f"err.{ch}.sin")
-            s = ctx.temp(f"{s} + {f} * {es}")
-            ec = self.err_curves[(ch, "cos")].emit(ctx, th, key=f"err.{ch}.cos")
-            c = ctx.temp(f"{c} + {f} * {ec}")
+            s = s + f * self.err_curves[(ch, "sin")].emit(ctx, th, key=f"err.{ch}.sin")
+            c = c + f * self.err_curves[(ch, "cos")].emit(ctx, th, key=f"err.{ch}.cos")
         return s, c
 
     def emit_noisy(self, ctx, port, value, excitation):
+        """``value`` with the wiper noise of ``port``, rms in proportion to |excitation|."""
         if not self.noises:
             return value
         n = self.noises[port].emit(ctx, ctx.t, key=f"noise.{port}")
-        return (f"{value} + {ctx.const(self.noise_rms)} * {ctx.fn('abs', excitation)} * {n}")
+        return value + ctx.const(self.noise_rms) * ctx.fn("abs", excitation) * n
 
 
 class RealResolver(_ShaftStates, _ResolverFunctions, Resolver):
@@ -282,65 +220,20 @@ class RealResolver(_ShaftStates, _ResolverFunctions, Resolver):
         # rad per volt of shaft angle
         self.rad_per_volt = math.radians(1.0 / self.volts_per_degree)
 
-    def shaft_angle(self, u, x):
+    def emit_angle(self, ctx):
         """Shaft angle in radians: the servo state when it has one, else where an ideal servo
         stops: for an inverse resolver with static error, the null of its own (erroneous)
         sine/cosine pots, found by three Newton steps from atan2(y, x)."""
         if self.shaft is not None:
-            return x[0] * self.rad_per_volt
-        th = self.angle(u)
+            return ctx.x(0) * ctx.const(self.rad_per_volt)
+        th = super().emit_angle(ctx)
         if self.mode == "inverse" and self.err_curves:
-            y, xx = u[0], u[1]
-            rad = np.hypot(xx, y)
-            for _ in range(3):
-                s, c = self.sc(th, 0)
-                # f = y cos - x sin = r sin(theta_true - theta): turn towards the null
-                th = th + np.where(rad > 0, (y * c - xx * s) / np.maximum(rad, 1e-300), 0.0)
-        return th
-
-    def output(self, t, u, x):
-        th = self.shaft_angle(u, x)
-        s, c = self.sc(th, 0)
-        if self.mode == "forward":
-            r = u[0]
-            main = [self.noisy(t, "sin", r * s, r), self.noisy(t, "cos", r * c, r)]
-        else:
-            y, xx = u[0], u[1]
-            # r: the in-line component through the shaft's own sine/cosine pots
-            r = xx * c + y * s
-            theta_v = x[0] if self.shaft is not None else np.rad2deg(th) * self.volts_per_degree
-            rad = np.hypot(xx, y)
-            # the follow-up pot's wiper noise, then the pot's wrap at +-180 degrees
-            theta_v = _wrap_volts(self.noisy(t, "theta", theta_v, self.machine.v_ref),
-                                  self.volts_per_degree)
-            main = [self.noisy(t, "r", r, rad), theta_v]
-        n = len(self.main_inputs)
-        cups = []
-        for k in range(len(self.cup_inputs)):
-            ck = u[n + k]
-            sk, ck_c = self.sc(th, k + 1)
-            name = self.cup_inputs[k]
-            cups += [self.noisy(t, f"{name}_sin", ck * sk, ck),
-                     self.noisy(t, f"{name}_cos", ck * ck_c, ck)]
-        return main + cups
-
-    def emit_angle(self, ctx):
-        """Source text of ``shaft_angle``."""
-        if self.shaft is not None:
-            return ctx.temp(f"{ctx.x(0)} * {ctx.const(self.rad_per_volt)}")
-        if self.mode == "forward":
-            vpd = ctx.param("volts_per_degree", self.volts_per_degree)
-            return ctx.temp(f"({ctx.u('theta')} / {vpd}) * {ctx.const(np.pi / 180.0)}")
-        y, xx = ctx.u("y"), ctx.u("x")
-        th = ctx.temp(ctx.fn("atan2", y, xx))
-        if self.err_curves:
-            rad = ctx.temp(ctx.fn("hypot", xx, y))
+            y, xx = ctx.u("y"), ctx.u("x")
+            rad = ctx.fn("hypot", xx, y)
             for _ in range(3):
                 s, c = self.emit_sc(ctx, th, 0)
-                step = ctx.where(f"{rad} > 0.0",
-                                 f"({y} * {c} - {xx} * {s}) / {ctx.fn('max', rad, '1e-300')}",
-                                 "0.0")
-                th = ctx.temp(f"{th} + {step}")
+                # y cos - x sin = r sin(theta_true - theta): turn towards the null
+                th = th + ctx.where(rad > 0.0, (y * c - xx * s) / ctx.fn("max", rad, 1e-300), 0.0)
         return th
 
     def emit(self, ctx):
@@ -348,46 +241,45 @@ class RealResolver(_ShaftStates, _ResolverFunctions, Resolver):
         s, c = self.emit_sc(ctx, th, 0)
         if self.mode == "forward":
             r = ctx.u("r")
-            main = [self.emit_noisy(ctx, "sin", f"{r} * {s}", r),
-                    self.emit_noisy(ctx, "cos", f"{r} * {c}", r)]
+            main = [self.emit_noisy(ctx, "sin", r * s, r), self.emit_noisy(ctx, "cos", r * c, r)]
         else:
             y, xx = ctx.u("y"), ctx.u("x")
-            r = ctx.temp(f"{xx} * {c} + {y} * {s}")
+            r = xx * c + y * s  # the in-line component through the shaft's own pots
             if self.shaft is not None:
                 theta_v = ctx.x(0)
             else:
                 vpd = ctx.param("volts_per_degree", self.volts_per_degree)
-                theta_v = f"({th} * {ctx.const(180.0 / np.pi)}) * {vpd}"
-            rad = ctx.temp(ctx.fn("hypot", xx, y))
-            tv = ctx.temp(self.emit_noisy(ctx, "theta", theta_v, ctx.const(self.machine.v_ref)))
-            half = 180.0 * self.volts_per_degree
-            wrapped = f"{ctx.const(half)} - (({ctx.const(half)} - {tv}) % {ctx.const(2.0 * half)})"
+                theta_v = th * ctx.const(180.0 / np.pi) * vpd
+            rad = ctx.fn("hypot", xx, y)
+            # the follow-up pot's wiper noise, then the pot's wrap at +-180 degrees
+            tv = self.emit_noisy(ctx, "theta", theta_v, ctx.const(self.machine.v_ref))
+            half = ctx.const(180.0 * self.volts_per_degree)
+            wrapped = half - (half - tv) % ctx.const(2.0 * 180.0 * self.volts_per_degree)
             main = [self.emit_noisy(ctx, "r", r, rad), wrapped]
         cups = []
         for k, port in enumerate(self.cup_inputs):
             ck = ctx.u(port)
             sk, ckc = self.emit_sc(ctx, th, k + 1)
-            cups += [self.emit_noisy(ctx, f"{port}_sin", f"{ck} * {sk}", ck),
-                     self.emit_noisy(ctx, f"{port}_cos", f"{ck} * {ckc}", ck)]
+            cups += [self.emit_noisy(ctx, f"{port}_sin", ck * sk, ck),
+                     self.emit_noisy(ctx, f"{port}_cos", ck * ckc, ck)]
         return main + cups
 
     def emit_deriv(self, ctx):
         if self.shaft is None:
             return []
         if self.mode == "forward":
-            err = ctx.temp(f"{ctx.u('theta')} - {ctx.x(0)}")
-            return self.shaft.emit_deriv(ctx, err, ctx.x(1))
+            return self.shaft.emit_deriv(ctx, ctx.u("theta") - ctx.x(0), ctx.x(1))
         y, xx = ctx.u("y"), ctx.u("x")
-        th = ctx.temp(f"{ctx.x(0)} * {ctx.const(self.rad_per_volt)}")
-        s, c = self.emit_sc(ctx, th, 0)
-        err = ctx.temp(f"{y} * {c} - {xx} * {s}")
+        s, c = self.emit_sc(ctx, self.emit_angle(ctx), 0)  # the resolver's own pots: the null
+        across = y * c - xx * s  # r sin(theta_true - theta), volts
+        # small signal: across = r * dtheta_rad = r * rad_per_volt * dtheta_volts
         wn2 = self.shaft.wn ** 2
         if self.radius_normalised:
             rad = ctx.fn("max", ctx.fn("hypot", xx, y), ctx.const(1e-3 * self.machine.v_ref))
-            gain = ctx.temp(f"{ctx.const(wn2)} / ({ctx.const(self.rad_per_volt)} * {rad})")
+            gain = ctx.const(wn2) / (ctx.const(self.rad_per_volt) * rad)
         else:
             gain = ctx.const(wn2 / (self.rad_per_volt * self.machine.v_ref))
-        return self.shaft.emit_deriv(ctx, err, ctx.x(1), gain=gain)
+        return self.shaft.emit_deriv(ctx, across, ctx.x(1), gain=gain)
 
     def emit_reset(self, ctx):
         # see RealServoMultiplier.emit_reset
@@ -397,38 +289,8 @@ class RealResolver(_ShaftStates, _ResolverFunctions, Resolver):
             pos = ctx.u("theta")
         else:
             th = ctx.fn("atan2", ctx.u("y"), ctx.u("x"))
-            pos = ctx.temp(f"({th} * {ctx.const(180.0 / np.pi)}) * {ctx.const(self.volts_per_degree)}")
-        return [pos, f"0.0 * {pos}"]
-
-    def _error(self, u, x):
-        """Position error in shaft volts (forward) or the servo's error with its gain."""
-        if self.mode == "forward":
-            return u[1] - x[0], None
-        y, xx = u[0], u[1]
-        th = x[0] * self.rad_per_volt
-        s, c = self.sc(th, 0)  # the resolver's own pots form the null
-        across = y * c - xx * s  # r sin(theta_true - theta), volts
-        # small signal: across = r * dtheta_rad = r * rad_per_volt * dtheta_volts
-        wn2 = self.shaft.wn ** 2
-        if self.radius_normalised:
-            rad = np.maximum(np.hypot(xx, y), 1e-3 * self.machine.v_ref)
-            return across, wn2 / (self.rad_per_volt * rad)
-        return across, wn2 / (self.rad_per_volt * self.machine.v_ref)
-
-    def deriv(self, t, u, x):
-        if self.shaft is None:
-            return np.zeros(0)
-        err, gain = self._error(u, x)
-        return stack(self.shaft.deriv(err, x[0], x[1], gain=gain), x)
-
-    def reset_state(self, t, u, x):
-        if self.shaft is None:
-            return x
-        if self.mode == "forward":
-            pos = u[1]
-        else:
-            pos = np.rad2deg(np.arctan2(u[0], u[1])) * self.volts_per_degree
-        return stack([pos, 0.0 * pos], x)
+            pos = th * ctx.const(180.0 / np.pi) * ctx.const(self.volts_per_degree)
+        return [pos, 0.0 * pos]
 
 
 class RealSineCosine(_ResolverFunctions, SineCosine):
@@ -446,18 +308,7 @@ class RealSineCosine(_ResolverFunctions, SineCosine):
         super()._setup()
         self._setup_functions(1)
 
-    def output(self, t, u, x):
-        angle = 2.0 * math.pi * self.frequency * np.asarray(t, dtype=float) + self.phase
-        a = u[0] if "r" in self.connected else self.amplitude
-        s, c = self.sc(angle, 0)
-        return [np.asarray(self.noisy(t, "sin", a * s, a))[()],
-                np.asarray(self.noisy(t, "cos", a * c, a))[()]]
-
     def emit(self, ctx):
-        f = ctx.param("frequency", self.frequency)
-        ph = ctx.param("phase_deg", self.phase)  # radians, as the ideal template
-        angle = ctx.temp(f"{ctx.const(2.0 * math.pi)} * {f} * {ctx.t} + {ph}")
-        a = ctx.u("r") if "r" in self.connected else ctx.param("amplitude", self.amplitude)
+        angle, a = self.emit_angle(ctx), self.emit_amplitude(ctx)
         s, c = self.emit_sc(ctx, angle, 0)
-        return [self.emit_noisy(ctx, "sin", f"{a} * {s}", a),
-                self.emit_noisy(ctx, "cos", f"{a} * {c}", a)]
+        return [self.emit_noisy(ctx, "sin", a * s, a), self.emit_noisy(ctx, "cos", a * c, a)]

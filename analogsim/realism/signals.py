@@ -16,17 +16,7 @@ import zlib
 
 import numpy as np
 
-
-def stack(values, x):
-    """One derivative per state, like ``components.integrator.per_state`` but with a fast path
-    for the engine's scalar states."""
-    if len(x) and np.ndim(x[0]) == 0 and all(np.ndim(v) == 0 for v in values):
-        return np.array([float(v) for v in values])
-    out = []
-    for j, value in enumerate(values):
-        shape = np.broadcast_shapes(np.shape(value), np.shape(x[j]))
-        out.append(np.broadcast_to(np.asarray(value, dtype=float), shape))
-    return np.array(out, dtype=float)
+from ..engine.expr import Context, Evaluator, inp
 
 
 def key_of(*parts) -> list[int]:
@@ -51,7 +41,18 @@ def draw_uniform(seed, effect, name, max_abs, channel=0):
     return float(rng_for(seed, effect, name, channel).uniform(-max_abs, max_abs))
 
 
-class BandNoise:
+class _Curve:
+    """A function of one variable written once, as expression nodes (``emit(ctx, v)``); calling
+    it evaluates those nodes (a float, or numpy arrays elementwise)."""
+
+    def __call__(self, v):
+        ev = self.__dict__.get("_ev")
+        if ev is None:
+            ev = self._ev = Evaluator([self.emit(Context(), inp(0))])
+        return ev(0.0, (v,), ())[0]
+
+
+class BandNoise(_Curve):
     """Unit-rms band-limited noise n(t), a deterministic function of (machine) time.
 
     Independent, approximately normal samples are placed every ``interval`` seconds and joined
@@ -62,8 +63,8 @@ class BandNoise:
 
     The sample at index i is a keyed hash of i (counter-based, no stored state), computed with
     +, *, % on integers held exactly in doubles (every product below 2^53), so it is the same
-    number on every path: the reference calls, the compiled path's generated text
-    (``emit``, with the same operations) and numpy arrays. The hash: an affine map of i mod P,
+    number on every path (plain floats, numpy arrays, generated code): ``emit`` writes it once,
+    as expression nodes, and calling the noise evaluates them. The hash: an affine map of i mod P,
     then two rounds of ``x -> x^3 + c mod P`` (a permutation of Z_P, P = 67108859, a prime
     with P = 2 mod 3), then four more such rounds, each giving one uniform ``(x + 1/2) / P``;
     the sample is the Irwin-Hall sum of the four, ``(u1 + u2 + u3 + u4 - 2) sqrt(3)``: mean 0,
@@ -86,58 +87,30 @@ class BandNoise:
         self.a, self.b = float(k[0]), float(k[1])
         self.c = [float(v) for v in k[2:]]
 
-    def samples(self, idx):
-        """The unit samples at integer indices (array or scalar, idx >= 0)."""
-        P = self.P
-        x = (idx % P * self.a + self.b) % P
-        for c in self.c[:self.MIX]:
-            x = (x * x % P * x + c) % P
-        total = 0.0
-        for c in self.c[self.MIX:]:
-            x = (x * x % P * x + c) % P
-            total = total + (x + 0.5)
-        return (total / P - 2.0) * self.ROOT3
-
-    def __call__(self, t):
-        if np.ndim(t) == 0:  # the engine's usual call: plain floats, as the generated text
-            s = max(float(t), 0.0) / self.interval
-            i = math.floor(s)
-            f = s - i
-            return self.GAIN * ((1.0 - f) * self.samples(i) + f * self.samples(i + 1.0))
-        s = np.maximum(np.asarray(t, dtype=float), 0.0) / self.interval
-        i = np.floor(s)
-        f = s - i
-        return self.GAIN * ((1.0 - f) * self.samples(i) + f * self.samples(i + 1.0))
-
     def emit(self, ctx, t, key="noise"):
-        """Source text of ``self(t)`` for the compiled path (the same operations). The keyed
-        constants are parameters ``<key>.a`` ... of the generated program, so cases that differ
-        only in their seed share one batch."""
+        """``n(t)`` as nodes. The keyed constants are parameters ``<key>.a`` ... of the
+        generated program, so cases that differ only in their seed share one batch."""
         P = ctx.const(self.P)
         ka, kb = ctx.param(f"{key}.a", self.a), ctx.param(f"{key}.b", self.b)
         kc = [ctx.param(f"{key}.c{j}", c) for j, c in enumerate(self.c)]
-        s = ctx.temp(f"{ctx.fn('max', t, '0.0')} / {ctx.const(self.interval)}")
-        i = ctx.temp(ctx.fn("floor", s))
-        f = ctx.temp(f"{s} - {i}")
+        s = ctx.fn("max", t, 0.0) / ctx.const(self.interval)
+        i = ctx.fn("floor", s)
+        f = s - i
 
-        def sample(idx):
-            x = ctx.temp(f"({idx} % {P} * {ka} + {kb}) % {P}")
+        def sample(idx):  # the unit sample at integer index idx >= 0
+            x = (idx % P * ka + kb) % P
             for c in kc[:self.MIX]:
-                x = ctx.temp(f"({x} * {x} % {P} * {x} + {c}) % {P}")
-            terms = []
+                x = (x * x % P * x + c) % P
+            total = ctx.const(0.0)
             for c in kc[self.MIX:]:
-                x = ctx.temp(f"({x} * {x} % {P} * {x} + {c}) % {P}")
-                terms.append(f"({x} + 0.5)")
-            total = "0.0"
-            for term in terms:
-                total = f"({total} + {term})"
-            return ctx.temp(f"({total} / {P} - 2.0) * {ctx.const(self.ROOT3)}")
+                x = (x * x % P * x + c) % P
+                total = total + (x + 0.5)
+            return (total / P - 2.0) * ctx.const(self.ROOT3)
 
-        a, b = sample(i), sample(f"({i} + 1.0)")
-        return ctx.temp(f"{ctx.const(self.GAIN)} * ((1.0 - {f}) * {a} + {f} * {b})")
+        return ctx.const(self.GAIN) * ((1.0 - f) * sample(i) + f * sample(i + 1.0))
 
 
-class SmoothError:
+class SmoothError(_Curve):
     """A static error e(s) for s in [-1, 1] (pot travel), |e| <= 1 with max |e| = 1.
 
     ``e(s) = sum_m c_m sin(m pi (s + 1) / 2)``, m = 1..M with seeded normal c_m, scaled so its
@@ -151,35 +124,24 @@ class SmoothError:
     def __init__(self, seed, *key):
         c = rng_for(seed, *key).standard_normal(self.HARMONICS)
         self.m = np.arange(1, self.HARMONICS + 1, dtype=float)
-        peak = np.max(np.abs(self._raw(self.GRID, c)))
+        self._c = [float(v) for v in c]
+        peak = np.max(np.abs(self(self.GRID)))  # the raw curve's largest magnitude
+        del self._ev
         self.c = c / peak
         self._c = [float(v) for v in self.c]
 
-    def _raw(self, s, c):
-        s = np.asarray(s, dtype=float)
-        phase = np.multiply.outer(np.pi * (s + 1.0) / 2.0, self.m)
-        return np.sin(phase) @ c
-
-    def __call__(self, s):
-        if np.ndim(s) == 0:  # scalar fast path (the engine's usual call)
-            ph = math.pi * (min(max(float(s), -1.0), 1.0) + 1.0) / 2.0
-            return sum(c * math.sin(m * ph) for c, m in zip(self._c, range(1, self.HARMONICS + 1)))
-        s = np.clip(s, -1.0, 1.0)
-        return self._raw(s, self.c)
-
     def emit(self, ctx, s, key="err"):
-        """Source text of ``self(s)`` (the scalar arithmetic); the coefficients are parameters
-        ``<key>.c1`` ... of the generated program."""
-        ph = ctx.temp(f"{ctx.const(math.pi)} * ({ctx.clip(s, '-1.0', '1.0')} + 1.0) / 2.0")
+        """``e(s)`` as nodes; the coefficients are parameters ``<key>.c1`` ... of the generated
+        program."""
+        ph = ctx.const(math.pi) * (ctx.clip(s, -1.0, 1.0) + 1.0) / 2.0
         total = None
         for m, c in zip(range(1, self.HARMONICS + 1), self._c):
-            c = ctx.param(f"{key}.c{m}", c)
-            term = f"{c} * {ctx.fn('sin', f'{ctx.const(m)} * {ph}')}"
-            total = term if total is None else f"({total} + {term})"
-        return ctx.temp(total)
+            term = ctx.param(f"{key}.c{m}", c) * ctx.fn("sin", ctx.const(m) * ph)
+            total = term if total is None else total + term
+        return total
 
 
-class PeriodicError:
+class PeriodicError(_Curve):
     """A static error e(theta) of a sine or cosine pot, periodic in theta (radians), max |e| = 1.
 
     ``e = sum_m c_m sin(m theta + phi_m)``, m = 1..M, seeded, scaled to a largest magnitude of 1
@@ -194,28 +156,19 @@ class PeriodicError:
         c = rng.standard_normal(self.HARMONICS)
         self.phi = rng.uniform(0.0, 2.0 * np.pi, self.HARMONICS)
         self.m = np.arange(1, self.HARMONICS + 1, dtype=float)
-        peak = np.max(np.abs(self._raw(self.GRID, c)))
+        self._c = [float(v) for v in c]
+        self._phi = [float(v) for v in self.phi]
+        peak = np.max(np.abs(self(self.GRID)))  # the raw curve's largest magnitude over a turn
+        del self._ev
         self.c = c / peak
         self._c = [float(v) for v in self.c]
-        self._phi = [float(v) for v in self.phi]
-
-    def _raw(self, th, c):
-        th = np.asarray(th, dtype=float)
-        return np.sin(np.multiply.outer(th, self.m) + self.phi) @ c
-
-    def __call__(self, th):
-        if np.ndim(th) == 0:
-            th = float(th)
-            return sum(c * math.sin(m * th + p)
-                       for c, m, p in zip(self._c, range(1, self.HARMONICS + 1), self._phi))
-        return self._raw(th, self.c)
 
     def emit(self, ctx, th, key="err"):
-        """Source text of ``self(th)`` (the scalar arithmetic); the coefficients and phases are
-        parameters ``<key>.c1``, ``<key>.phi1`` ... of the generated program."""
+        """``e(theta)`` as nodes; the coefficients and phases are parameters ``<key>.c1``,
+        ``<key>.phi1`` ... of the generated program."""
         total = None
         for m, c, p in zip(range(1, self.HARMONICS + 1), self._c, self._phi):
-            arg = f"{ctx.const(m)} * {th} + {ctx.param(f'{key}.phi{m}', p)}"
-            term = f"{ctx.param(f'{key}.c{m}', c)} * {ctx.fn('sin', arg)}"
-            total = term if total is None else f"({total} + {term})"
-        return ctx.temp(total)
+            arg = ctx.const(m) * th + ctx.param(f"{key}.phi{m}", p)
+            term = ctx.param(f"{key}.c{m}", c) * ctx.fn("sin", arg)
+            total = term if total is None else total + term
+        return total

@@ -360,7 +360,7 @@ def test_batch_refuses_different_structure():
     with pytest.raises(PatchError, match="wiring differs"):
         run_batch([a, b])
     a, b = load_batch(path, [{}, {}])
-    b.components["I01"].set_param("gains", {"in1": 1})
+    b.components["I01"].set_param("time_scale", 10.0)  # gains are settings (gain:<port>)
     with pytest.raises(PatchError, match="structure"):
         run_batch([a, b])
     a, b = load_batch(path, [{}, {}])

@@ -1,0 +1,554 @@
+"""Expression nodes: each component's arithmetic, written once.
+
+A component's template (``emit``, ``emit_deriv``, ``emit_reset``; see ``analogsim/component.py``)
+returns one node per output (per state) built from leaves and operations:
+
+* leaves: ``const`` (a structural number), ``param`` (a setting that may differ between cases:
+  its key, value and declared bounds), ``u`` (an input port), ``x`` (a state), ``t`` (machine
+  time), ``array`` (structural numbers, for ``interp``);
+* operations: ``+ - * / %``, unary ``-``, comparisons ``< <= > >=``, ``&`` ``|`` ``~`` (logic),
+  the functions of ``FUNCS``, ``where(c, a, b)``, ``clip(v, lo, hi)`` (np.clip: NaN stays NaN)
+  and ``interp(v, xp, fp)`` (np.interp: clamped ends).
+
+Nodes are immutable and compare (and hash) by structure, so a node used twice is one node: a
+DAG. From a list of nodes everything else is derived, never by reading text back:
+
+* ``evaluate(nodes, leaf_value)``: numpy, on values that may carry a trailing batch axis;
+* ``Renderer``: source text, scalar (math module, plain floats) or batch (numpy), with the
+  names of the leaves supplied by the caller; a node used more than once becomes a temporary;
+* ``Evaluator``: the component's own ``output``/``deriv``/``reset_state``: its nodes rendered
+  once into a small function of ``(t, u, x)`` (scalar or batch by the arguments);
+* ``bounds(nodes, leaf_bounds)``: interval bounds from bounds of the leaves. Every bound is
+  computed with the same floating-point operation as the rendered code on the endpoints
+  (round to nearest is monotone), so it holds for the rounded values too.
+"""
+from __future__ import annotations
+
+import bisect
+import functools
+import math
+
+import numpy as np
+
+UNBOUNDED = (-math.inf, math.inf)
+
+#: functions a template may call: name -> (scalar spelling, batch spelling, numpy function)
+FUNCS = {
+    "abs": ("abs", "_np.abs", np.abs), "sin": ("_m.sin", "_np.sin", np.sin),
+    "cos": ("_m.cos", "_np.cos", np.cos), "tan": ("_m.tan", "_np.tan", np.tan),
+    "atan2": ("_m.atan2", "_np.arctan2", np.arctan2),
+    "hypot": ("_m.hypot", "_np.hypot", np.hypot), "sqrt": ("_m.sqrt", "_np.sqrt", np.sqrt),
+    "exp": ("_m.exp", "_np.exp", np.exp), "log": ("_m.log", "_np.log", np.log),
+    "tanh": ("_m.tanh", "_np.tanh", np.tanh), "atan": ("_m.atan", "_np.arctan", np.arctan),
+    "asin": ("_m.asin", "_np.arcsin", np.arcsin), "acos": ("_m.acos", "_np.arccos", np.arccos),
+    "floor": ("_m.floor", "_np.floor", np.floor),
+    "min": ("min", "_np.minimum", np.minimum), "max": ("max", "_np.maximum", np.maximum),
+}
+
+#: binary operators: op -> (text, precedence level)
+_BIN = {"add": ("+", 5), "sub": ("-", 5), "mul": ("*", 6), "div": ("/", 6), "mod": ("%", 6),
+        "lt": ("<", 4), "le": ("<=", 4), "gt": (">", 4), "ge": (">=", 4)}
+_NUMPY = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.divide,
+          "mod": np.remainder, "lt": np.less, "le": np.less_equal, "gt": np.greater,
+          "ge": np.greater_equal, "and": np.logical_and, "or": np.logical_or}
+_LEAVES = frozenset(("const", "param", "u", "x", "t", "array"))
+_ATOM, _UNARY = 9, 7
+
+
+def lit(value):
+    """A float as source text (inf and nan through the namespace names ``_INF``, ``_NAN``)."""
+    v = float(value)
+    if math.isnan(v):
+        return "_NAN"
+    if math.isinf(v):
+        return "_INF" if v > 0 else "(-_INF)"
+    return repr(v)
+
+
+class Node:
+    """One expression node (see the module notes); build with the functions below."""
+
+    __slots__ = ("op", "args", "_key", "_hash")
+
+    def __init__(self, op, args, key=None):
+        object.__setattr__(self, "op", op)
+        object.__setattr__(self, "args", tuple(args))
+        key = (op,) + self.args if key is None else key
+        object.__setattr__(self, "_key", key)
+        object.__setattr__(self, "_hash", hash(key))
+
+    def __setattr__(self, name, value):
+        raise AttributeError("expression nodes are immutable")
+
+    def __hash__(self):
+        return self._hash
+
+    def __eq__(self, other):
+        return self is other or (isinstance(other, Node) and self._hash == other._hash and
+                                 self._key == other._key)
+
+    def __bool__(self):
+        raise TypeError("an expression node has no truth value: use where(), not if")
+
+    def __repr__(self):
+        return Renderer(True, lambda leaf: f"{leaf.op}{leaf.args[:1]}").render([self])[1][0]
+
+    @property
+    def children(self):
+        return () if self.op in _LEAVES else tuple(a for a in self.args if isinstance(a, Node))
+
+    # arithmetic: python numbers become constants
+    def __add__(self, o): return _bin("add", self, o)
+    def __radd__(self, o): return _bin("add", o, self)
+    def __sub__(self, o): return _bin("sub", self, o)
+    def __rsub__(self, o): return _bin("sub", o, self)
+    def __mul__(self, o): return _bin("mul", self, o)
+    def __rmul__(self, o): return _bin("mul", o, self)
+    def __truediv__(self, o): return _bin("div", self, o)
+    def __rtruediv__(self, o): return _bin("div", o, self)
+    def __mod__(self, o): return _bin("mod", self, o)
+    def __rmod__(self, o): return _bin("mod", o, self)
+    def __neg__(self): return Node("neg", (self,))
+    def __lt__(self, o): return _bin("lt", self, o)
+    def __le__(self, o): return _bin("le", self, o)
+    def __gt__(self, o): return _bin("gt", self, o)
+    def __ge__(self, o): return _bin("ge", self, o)
+    def __and__(self, o): return _bin("and", self, o)
+    def __or__(self, o): return _bin("or", self, o)
+    def __invert__(self): return Node("not", (self,))
+
+
+def node(value):
+    """A node as it is; a number as a constant."""
+    if isinstance(value, Node):
+        return value
+    if isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool):
+        return const(value)
+    raise TypeError(f"not an expression: {value!r}")
+
+
+def _bin(op, a, b):
+    return Node(op, (node(a), node(b)))
+
+
+def const(value):
+    v = float(value)
+    return Node("const", (v,), ("const", repr(v)))
+
+
+def param(key, value, lo=None, hi=None):
+    """A setting: rendered as a parameter of the generated program (cases may differ)."""
+    return Node("param", (key, float(value), -math.inf if lo is None else float(lo),
+                          math.inf if hi is None else float(hi)), ("param", key))
+
+
+def inp(index, port=""):
+    return Node("u", (int(index), port), ("u", int(index)))
+
+
+def state(j):
+    return Node("x", (int(j),))
+
+
+def array(values):
+    return Node("array", (tuple(float(v) for v in np.asarray(values, dtype=float).ravel()),))
+
+
+TIME = Node("t", ())
+ZERO = const(0.0)
+
+
+def call(name, *args):
+    if name not in FUNCS:
+        raise KeyError(f"no function {name!r} for templates")
+    return Node("fn", (name,) + tuple(node(a) for a in args))
+
+
+def where(cond, a, b):
+    return Node("where", (node(cond), node(a), node(b)))
+
+
+def clip(v, lo, hi):
+    """np.clip semantics: NaN stays NaN."""
+    return Node("clip", (node(v), node(lo), node(hi)))
+
+
+def interp(v, xp, fp):
+    """Piecewise-linear through (xp, fp), clamped ends (np.interp); xp, fp: ``array`` nodes."""
+    return Node("interp", (node(v), xp, fp))
+
+
+def leaves(nodes):
+    """Every distinct leaf the nodes read, in first-seen order (depth first)."""
+    out, seen, stack = [], set(), list(reversed(list(nodes)))
+    while stack:
+        n = stack.pop()
+        if n in seen:
+            continue
+        seen.add(n)
+        if n.op in _LEAVES:
+            out.append(n)
+        else:
+            stack.extend(reversed(n.children))
+    return out
+
+
+# -- (a) evaluation with numpy -------------------------------------------------------------------
+def evaluate(nodes, leaf_value):
+    """Values of the nodes (numpy; a trailing batch axis broadcasts); ``leaf_value(leaf)`` gives
+    the value of an input, state or time leaf (constants, parameters, arrays give their own)."""
+    memo = {}
+
+    def ev(n):
+        v = memo.get(n)
+        if v is not None:
+            return v
+        op, a = n.op, n.args
+        if op == "const" or op == "param":
+            v = np.float64(a[1] if op == "param" else a[0])
+        elif op == "array":
+            v = np.array(a[0])
+        elif op in _LEAVES:
+            v = np.asarray(leaf_value(n), dtype=float)
+        elif op in _NUMPY:
+            v = _NUMPY[op](ev(a[0]), ev(a[1]))
+        elif op == "neg":
+            v = np.negative(ev(a[0]))
+        elif op == "not":
+            v = np.logical_not(ev(a[0]))
+        elif op == "fn":
+            v = FUNCS[a[0]][2](*[ev(c) for c in a[1:]])
+        elif op == "where":
+            v = np.where(ev(a[0]), ev(a[1]), ev(a[2]))
+        elif op == "clip":
+            v = np.minimum(np.maximum(ev(a[0]), ev(a[1])), ev(a[2]))
+        else:  # interp
+            v = np.interp(ev(a[0]), ev(a[1]), ev(a[2]))
+        memo[n] = v
+        return v
+
+    with np.errstate(all="ignore"):
+        return [ev(node(n)) for n in nodes]
+
+
+# -- (b) source text -----------------------------------------------------------------------------
+class Renderer:
+    """Source text of nodes, scalar (math, plain floats) or batch (numpy) flavour.
+
+    ``name(leaf)`` gives the text of an input, state, parameter, time or array leaf (called once
+    per distinct leaf). ``render(roots)`` -> (lines, expressions): ``lines`` assign the
+    temporaries (``<prefix><n> = ...``: every node used more than once, and in the scalar
+    flavour every operand of a clip, which its text reads up to three times), in order;
+    ``helpers`` collects the Python helpers the text calls (``_interp``)."""
+
+    def __init__(self, scalar, name, prefix="_e"):
+        self.scalar = scalar
+        self.name = name
+        self.prefix = prefix
+        self.helpers = set()
+        self._memo = {}
+        self._ntemp = 0
+
+    def render(self, roots):
+        roots = [node(r) for r in roots]
+        uses, seen, order = {}, set(), []
+        stack = [(r, False) for r in reversed(roots)]
+        while stack:  # count the parents of every node (a DAG: expand each once)
+            n, done = stack.pop()
+            if done:
+                order.append(n)
+                continue
+            uses[n] = uses.get(n, 0) + 1
+            if n in seen or n in self._memo:
+                continue
+            seen.add(n)
+            stack.append((n, True))
+            kids = n.children
+            if self.scalar and n.op == "clip":
+                for c in kids:
+                    uses[c] = uses.get(c, 0) + 1  # its text reads each operand more than once
+            stack.extend((c, False) for c in reversed(kids))
+        lines = []
+        for n in order:  # children before parents
+            text = self._text(n)
+            if n.op not in _LEAVES and uses[n] > 1:
+                tname = f"{self.prefix}{self._ntemp}"
+                self._ntemp += 1
+                lines.append(f"{tname} = {text[0]}")
+                text = (tname, _ATOM)
+            self._memo[n] = text
+        return lines, [self._memo[r][0] for r in roots]
+
+    def _sub(self, n, min_level):
+        text, level = self._memo[n]
+        return text if level >= min_level else f"({text})"
+
+    def _text(self, n):
+        op, a = n.op, n.args
+        if op == "const":
+            t = lit(a[0])
+            return t, (_UNARY if t.startswith("-") else _ATOM)
+        if op in _LEAVES:
+            return self.name(n), _ATOM
+        if op in ("and", "or"):
+            if self.scalar:
+                word = " and " if op == "and" else " or "
+                return f"({self._sub(a[0], 5)}{word}{self._sub(a[1], 5)})", _ATOM
+            word = " & " if op == "and" else " | "
+            return f"({self._sub(a[0], _ATOM)}{word}{self._sub(a[1], _ATOM)})", _ATOM
+        if op in _BIN:
+            sym, level = _BIN[op]
+            left = level + 1 if level == 4 else level
+            return f"{self._sub(a[0], left)} {sym} {self._sub(a[1], level + 1)}", level
+        if op == "neg":
+            return f"-{self._sub(a[0], _UNARY + 1)}", _UNARY
+        if op == "not":
+            return (f"(not {self._sub(a[0], 5)})" if self.scalar
+                    else f"(~{self._sub(a[0], _ATOM)})"), _ATOM
+        if op == "fn":
+            spelled = FUNCS[a[0]][0 if self.scalar else 1]
+            return f"{spelled}({', '.join(self._memo[c][0] for c in a[1:])})", _ATOM
+        c, x, y = (self._memo[v][0] for v in a)
+        if op == "where":
+            if self.scalar:
+                return f"({x} if {self._sub(a[0], 5)} else {y})", _ATOM
+            return f"_np.where({c}, {x}, {y})", _ATOM
+        if op == "clip":  # c: value, x: lo, y: hi
+            if self.scalar:
+                return f"({y} if {c} > {y} else ({x} if {c} < {x} else {c}))", _ATOM
+            return f"_np.minimum(_np.maximum({c}, {x}), {y})", _ATOM
+        if self.scalar:  # interp
+            self.helpers.add("_interp")
+            return f"_interp({c}, {x}, {y})", _ATOM
+        return f"_np.interp({c}, {x}, {y})", _ATOM
+
+
+# -- the component's own evaluation, from its nodes ----------------------------------------------
+def _interp(v, xp, fp):
+    """np.interp for one float (clamped ends)."""
+    if v != v:
+        return v
+    if v <= xp[0]:
+        return fp[0]
+    if v >= xp[-1]:
+        return fp[-1]
+    j = bisect.bisect_right(xp, v) - 1
+    return (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]) * (v - xp[j]) + fp[j]
+
+
+NAMESPACE = {"_m": math, "_np": np, "_interp": _interp, "_INF": math.inf, "_NAN": math.nan}
+
+
+@functools.lru_cache(maxsize=4096)
+def _function(text):
+    ns = dict(NAMESPACE)
+    exec(compile(text, "<analogsim component>", "exec"), ns)  # noqa: S102  (rendered from nodes)
+    return ns["_f"]
+
+
+def per_state(values, x):
+    """Stack one value per state, each broadcast to the shape of the matching ``x[j]``."""
+    out = []
+    for j, value in enumerate(values):
+        shape = np.broadcast_shapes(np.shape(value), np.shape(x[j]))
+        out.append(np.broadcast_to(np.asarray(value, dtype=float), shape))
+    return np.array(out, dtype=float).reshape((len(out),) + (out[0].shape if out else ()))
+
+
+def _flat(v):
+    if isinstance(v, np.ndarray):
+        return v.ndim <= 1
+    return all(np.ndim(e) == 0 for e in v)
+
+
+class Evaluator:
+    """``f(t, u, x)`` of a component's nodes: the nodes rendered once into a function (scalar
+    flavour when t and every entry of u and x are plain numbers, else numpy, batch axis last).
+    Functions of equal text are shared; parameter values and arrays are arguments.
+    ``stacked``: the values are one per state (``per_state``: an array broadcast to x)."""
+
+    def __init__(self, nodes, stacked=False):
+        self.nodes = list(nodes)
+        self.stacked = stacked
+        self._fn = {}
+        params, arrays = {}, {}
+        for leaf in leaves(self.nodes):
+            if leaf.op == "param":
+                params[leaf] = len(params)
+            elif leaf.op == "array":
+                arrays[leaf] = len(arrays)
+        self.P = tuple(leaf.args[1] for leaf in params)
+        self.A = {True: tuple(leaf.args[0] for leaf in arrays),
+                  False: tuple(np.array(leaf.args[0]) for leaf in arrays)}
+        self._names = {"u": lambda n: f"u[{n.args[0]}]", "x": lambda n: f"x[{n.args[0]}]",
+                       "t": lambda n: "t", "param": lambda n: f"P[{params[n]}]",
+                       "array": lambda n: f"A[{arrays[n]}]"}
+
+    def function(self, scalar):
+        fn = self._fn.get(scalar)
+        if fn is None:
+            r = Renderer(scalar, lambda n: self._names[n.op](n))
+            lines, exprs = r.render(self.nodes)
+            text = "\n    ".join(["def _f(t, u, x, P, A):"] + lines +
+                                 ["return [" + ", ".join(exprs) + "]"]) + "\n"
+            fn = self._fn[scalar] = _function(text)
+        return fn
+
+    def __call__(self, t, u, x):
+        scalar = np.ndim(t) == 0 and _flat(u) and _flat(x)
+        out = self.function(scalar)(t, u, x, self.P, self.A[scalar])
+        if self.stacked:
+            return np.array(out, dtype=float) if scalar else per_state(out, x)
+        return out if scalar else [np.asarray(v)[()] for v in out]
+
+
+# -- (c) interval bounds -------------------------------------------------------------------------
+def _mul(a, b):
+    c = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
+    if any(v != v for v in c):  # inf * 0
+        return UNBOUNDED
+    return (min(c), max(c))
+
+
+def _union(a, b):
+    return (min(a[0], b[0]), max(a[1], b[1]))
+
+
+def _bound(op, a, b):
+    if op == "add":
+        return (a[0] + b[0], a[1] + b[1])
+    if op == "sub":
+        return (a[0] - b[1], a[1] - b[0])
+    if op == "mul":
+        return _mul(a, b)
+    if op == "div":
+        if b[0] > 0.0 or b[1] < 0.0:  # the divisor keeps its sign: monotone in each argument
+            return _div(a, b)
+        return UNBOUNDED
+    if op == "mod":
+        return (0.0, b[1]) if b[0] == b[1] and b[0] > 0.0 else UNBOUNDED
+    if op in ("lt", "le", "gt", "ge", "and", "or", "not"):
+        return (0.0, 1.0)
+    return UNBOUNDED
+
+
+def _div(a, b):
+    c = (a[0] / b[0], a[0] / b[1], a[1] / b[0], a[1] / b[1])
+    if any(v != v for v in c):
+        return UNBOUNDED
+    return (min(c), max(c))
+
+
+def _fn_bound(name, iv):
+    if name in ("sin", "cos", "tanh"):
+        return (-1.0, 1.0)
+    if name in ("atan2",):
+        return (-math.pi, math.pi)
+    if name == "abs":
+        lo, hi = iv[0]
+        m = max(abs(lo), abs(hi))
+        return (0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi)), m)
+    if name == "min":
+        return (min(iv[0][0], iv[1][0]), min(iv[0][1], iv[1][1]))
+    if name == "max":
+        return (max(iv[0][0], iv[1][0]), max(iv[0][1], iv[1][1]))
+    if name == "hypot":
+        m = [max(abs(lo), abs(hi)) for lo, hi in iv]
+        return (0.0, math.hypot(*m))
+    if name == "floor" and all(map(math.isfinite, iv[0])):
+        return (float(math.floor(iv[0][0])), float(math.floor(iv[0][1])))
+    return UNBOUNDED
+
+
+def bounds(nodes, leaf_bounds=lambda leaf: None):
+    """(lo, hi) of every node, from ``leaf_bounds(leaf)`` of its inputs, states and time
+    (None: unbounded; a parameter's declared bounds and a constant's value are its own)."""
+    memo = {}
+
+    def bd(n):
+        got = memo.get(n)
+        if got is not None:
+            return got
+        op, a = n.op, n.args
+        if op == "const":
+            iv = (a[0], a[0])
+        elif op == "param":
+            iv = leaf_bounds(n) or (a[2], a[3])
+        elif op in _LEAVES:
+            iv = leaf_bounds(n) or UNBOUNDED
+        elif op in _BIN or op in ("and", "or"):
+            iv = _bound(op, bd(a[0]), bd(a[1]))
+        elif op == "neg":
+            lo, hi = bd(a[0])
+            iv = (-hi, -lo)
+        elif op == "not":
+            iv = (0.0, 1.0)
+        elif op == "fn":
+            iv = _fn_bound(a[0], [bd(c) for c in a[1:]])
+        elif op == "where":
+            iv = _union(bd(a[1]), bd(a[2]))
+        elif op == "clip":
+            v, lo, hi = bd(a[0]), bd(a[1]), bd(a[2])
+            iv = (min(max(v[0], lo[0]), hi[0]), min(max(v[1], lo[1]), hi[1]))
+            if lo[1] > hi[0]:  # lo may exceed hi: the scalar text may then give lo
+                iv = _union(iv, lo)
+        else:  # interp: unbounded (its rounding may leave the breakpoints' range)
+            iv = UNBOUNDED
+        if iv[0] != iv[0] or iv[1] != iv[1]:
+            iv = UNBOUNDED
+        memo[n] = iv
+        return iv
+
+    with np.errstate(all="ignore"):
+        try:
+            return [bd(node(n)) for n in nodes]
+        except (OverflowError, ValueError, ZeroDivisionError):
+            return [UNBOUNDED] * len(nodes)
+
+
+# -- what a template sees ------------------------------------------------------------------------
+class Context:
+    """The ``ctx`` handed to a component's templates: its leaves and the node functions.
+
+    ``u(port)`` is an input; an input with no cord reads ground, the constant 0 (before the
+    wiring is bound every input is taken as wired); ``wired(port)`` says which; ``x(j)`` a
+    state; ``t`` machine time; ``param(key, value)`` a setting (bounds: the declared ones of
+    ``PARAMS[key]``, or given); ``const(value)``; ``array(values)``; ``fn(name, *args)``;
+    ``where``, ``clip``, ``interp``."""
+
+    t = TIME
+
+    def __init__(self, component=None):
+        self.component = component
+
+    def wired(self, port):
+        comp = self.component
+        return comp is None or not getattr(comp, "wired", False) or port in comp.connected
+
+    def u(self, port):
+        comp = self.component
+        if comp is None:
+            return inp(0, port)
+        try:
+            i = comp.index[port]
+        except KeyError:
+            from ..errors import PatchError
+            raise PatchError(f"template asks for input {port!r}, which a {comp.type_name} has "
+                             f"not", component=comp.name) from None
+        return inp(i, port) if self.wired(port) else ZERO
+
+    def x(self, j):
+        return state(j)
+
+    def param(self, key, value, bounds=None):
+        if bounds is None:
+            spec = getattr(self.component, "PARAMS", {}).get(key)
+            bounds = (getattr(spec, "lo", None), getattr(spec, "hi", None))
+        return param(key, value, *bounds)
+
+    const = staticmethod(const)
+    array = staticmethod(array)
+    fn = staticmethod(call)
+    where = staticmethod(where)
+    clip = staticmethod(clip)
+    interp = staticmethod(interp)
