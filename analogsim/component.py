@@ -223,20 +223,20 @@ class Component:
 
     def output(self, t, u, x):
         """Output values (one per output port, before limiting) at time t (from ``emit``)."""
-        ev = self._evaluator("o")
+        ev = self._evals.get("o") or self._evaluator("o")
         if ev is None:
             raise NotImplementedError(f"{type(self).__name__} has neither emit nor output")
         return ev(t, u, x)
 
     def deriv(self, t, u, x):
         """State derivative (machine seconds) when ``nstates`` > 0 (from ``emit_deriv``)."""
-        ev = self._evaluator("d")
+        ev = self._evals.get("d") or self._evaluator("d")
         return np.zeros(self.nstates) if ev is None else ev(t, u, x)
 
     def reset_state(self, t, u, x):
         """The state the RESET (IC) mode drives this component to, given its inputs (from
         ``emit_reset``)."""
-        ev = self._evaluator("r")
+        ev = self._evals.get("r") or self._evaluator("r")
         return x if ev is None else ev(t, u, x)
 
     def initial_state(self):

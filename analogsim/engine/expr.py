@@ -356,9 +356,12 @@ def per_state(values, x):
 
 
 def _flat(v):
-    if isinstance(v, np.ndarray):
+    if type(v) is np.ndarray:
         return v.ndim <= 1
     return all(np.ndim(e) == 0 for e in v)
+
+
+_SCALARS = (float, int, np.float64)
 
 
 class Evaluator:
@@ -370,7 +373,7 @@ class Evaluator:
     def __init__(self, nodes, stacked=False):
         self.nodes = list(nodes)
         self.stacked = stacked
-        self._fn = {}
+        self._fn = [None, None]  # batch, scalar
         params, arrays = {}, {}
         for leaf in leaves(self.nodes):
             if leaf.op == "param":
@@ -378,28 +381,29 @@ class Evaluator:
             elif leaf.op == "array":
                 arrays[leaf] = len(arrays)
         self.P = tuple(leaf.args[1] for leaf in params)
-        self.A = {True: tuple(leaf.args[0] for leaf in arrays),
-                  False: tuple(np.array(leaf.args[0]) for leaf in arrays)}
+        self.A = (tuple(np.array(leaf.args[0]) for leaf in arrays),
+                  tuple(leaf.args[0] for leaf in arrays))
         self._names = {"u": lambda n: f"u[{n.args[0]}]", "x": lambda n: f"x[{n.args[0]}]",
                        "t": lambda n: "t", "param": lambda n: f"P[{params[n]}]",
                        "array": lambda n: f"A[{arrays[n]}]"}
 
     def function(self, scalar):
-        fn = self._fn.get(scalar)
+        """The rendered function ``(t, u, x, P, A) -> [values]`` of one flavour."""
+        fn = self._fn[scalar]
         if fn is None:
             r = Renderer(scalar, lambda n: self._names[n.op](n))
             lines, exprs = r.render(self.nodes)
             text = "\n    ".join(["def _f(t, u, x, P, A):"] + lines +
-                                 ["return [" + ", ".join(exprs) + "]"]) + "\n"
+                                  ["return [" + ", ".join(exprs) + "]"]) + "\n"
             fn = self._fn[scalar] = _function(text)
         return fn
 
     def __call__(self, t, u, x):
-        scalar = np.ndim(t) == 0 and _flat(u) and _flat(x)
-        out = self.function(scalar)(t, u, x, self.P, self.A[scalar])
-        if self.stacked:
-            return np.array(out, dtype=float) if scalar else per_state(out, x)
-        return out if scalar else [np.asarray(v)[()] for v in out]
+        if type(t) in _SCALARS and _flat(u) and _flat(x):
+            out = (self._fn[1] or self.function(True))(t, u, x, self.P, self.A[1])
+            return np.array(out, dtype=float) if self.stacked else out
+        out = self.function(False)(t, u, x, self.P, self.A[0])
+        return per_state(out, x) if self.stacked else [np.asarray(v)[()] for v in out]
 
 
 # -- (c) interval bounds -------------------------------------------------------------------------
