@@ -13,11 +13,11 @@ returns one node per output (per state) built from leaves and operations:
 Nodes are immutable and compare (and hash) by structure, so a node used twice is one node: a
 DAG. From a list of nodes everything else is derived, never by reading text back:
 
-* ``evaluate(nodes, leaf_value)``: numpy, on values that may carry a trailing batch axis;
 * ``Renderer``: source text, scalar (math module, plain floats) or batch (numpy), with the
   names of the leaves supplied by the caller; a node used more than once becomes a temporary;
-* ``Evaluator``: the component's own ``output``/``deriv``/``reset_state``: its nodes rendered
-  once into a small function of ``(t, u, x)`` (scalar or batch by the arguments);
+* ``Evaluator``: the evaluation (the component's own ``output``/``deriv``/``reset_state``):
+  its nodes rendered once into a small function of ``(t, u, x)``, plain floats or numpy with
+  a trailing batch axis, chosen by the arguments;
 * ``bounds(nodes, leaf_bounds)``: interval bounds from bounds of the leaves. Every bound is
   computed with the same floating-point operation as the rendered code on the endpoints
   (round to nearest is monotone), so it holds for the rounded values too.
@@ -32,25 +32,20 @@ import numpy as np
 
 UNBOUNDED = (-math.inf, math.inf)
 
-#: functions a template may call: name -> (scalar spelling, batch spelling, numpy function)
+#: functions a template may call: name -> (scalar spelling, batch spelling)
 FUNCS = {
-    "abs": ("abs", "_np.abs", np.abs), "sin": ("_m.sin", "_np.sin", np.sin),
-    "cos": ("_m.cos", "_np.cos", np.cos), "tan": ("_m.tan", "_np.tan", np.tan),
-    "atan2": ("_m.atan2", "_np.arctan2", np.arctan2),
-    "hypot": ("_m.hypot", "_np.hypot", np.hypot), "sqrt": ("_m.sqrt", "_np.sqrt", np.sqrt),
-    "exp": ("_m.exp", "_np.exp", np.exp), "log": ("_m.log", "_np.log", np.log),
-    "tanh": ("_m.tanh", "_np.tanh", np.tanh), "atan": ("_m.atan", "_np.arctan", np.arctan),
-    "asin": ("_m.asin", "_np.arcsin", np.arcsin), "acos": ("_m.acos", "_np.arccos", np.arccos),
-    "floor": ("_m.floor", "_np.floor", np.floor),
-    "min": ("min", "_np.minimum", np.minimum), "max": ("max", "_np.maximum", np.maximum),
+    "abs": ("abs", "_np.abs"), "sin": ("_m.sin", "_np.sin"), "cos": ("_m.cos", "_np.cos"),
+    "tan": ("_m.tan", "_np.tan"), "atan2": ("_m.atan2", "_np.arctan2"),
+    "hypot": ("_m.hypot", "_np.hypot"), "sqrt": ("_m.sqrt", "_np.sqrt"),
+    "exp": ("_m.exp", "_np.exp"), "log": ("_m.log", "_np.log"), "tanh": ("_m.tanh", "_np.tanh"),
+    "atan": ("_m.atan", "_np.arctan"), "asin": ("_m.asin", "_np.arcsin"),
+    "acos": ("_m.acos", "_np.arccos"), "floor": ("_m.floor", "_np.floor"),
+    "min": ("min", "_np.minimum"), "max": ("max", "_np.maximum"),
 }
 
 #: binary operators: op -> (text, precedence level)
 _BIN = {"add": ("+", 5), "sub": ("-", 5), "mul": ("*", 6), "div": ("/", 6), "mod": ("%", 6),
         "lt": ("<", 4), "le": ("<=", 4), "gt": (">", 4), "ge": (">=", 4)}
-_NUMPY = {"add": np.add, "sub": np.subtract, "mul": np.multiply, "div": np.divide,
-          "mod": np.remainder, "lt": np.less, "le": np.less_equal, "gt": np.greater,
-          "ge": np.greater_equal, "and": np.logical_and, "or": np.logical_or}
 _LEAVES = frozenset(("const", "param", "u", "x", "t", "array"))
 _ATOM, _UNARY = 9, 7
 
@@ -191,44 +186,6 @@ def leaves(nodes):
         else:
             stack.extend(reversed(n.children))
     return out
-
-
-# -- (a) evaluation with numpy -------------------------------------------------------------------
-def evaluate(nodes, leaf_value):
-    """Values of the nodes (numpy; a trailing batch axis broadcasts); ``leaf_value(leaf)`` gives
-    the value of an input, state or time leaf (constants, parameters, arrays give their own)."""
-    memo = {}
-
-    def ev(n):
-        v = memo.get(n)
-        if v is not None:
-            return v
-        op, a = n.op, n.args
-        if op == "const" or op == "param":
-            v = np.float64(a[1] if op == "param" else a[0])
-        elif op == "array":
-            v = np.array(a[0])
-        elif op in _LEAVES:
-            v = np.asarray(leaf_value(n), dtype=float)
-        elif op in _NUMPY:
-            v = _NUMPY[op](ev(a[0]), ev(a[1]))
-        elif op == "neg":
-            v = np.negative(ev(a[0]))
-        elif op == "not":
-            v = np.logical_not(ev(a[0]))
-        elif op == "fn":
-            v = FUNCS[a[0]][2](*[ev(c) for c in a[1:]])
-        elif op == "where":
-            v = np.where(ev(a[0]), ev(a[1]), ev(a[2]))
-        elif op == "clip":
-            v = np.minimum(np.maximum(ev(a[0]), ev(a[1])), ev(a[2]))
-        else:  # interp
-            v = np.interp(ev(a[0]), ev(a[1]), ev(a[2]))
-        memo[n] = v
-        return v
-
-    with np.errstate(all="ignore"):
-        return [ev(node(n)) for n in nodes]
 
 
 # -- (b) source text -----------------------------------------------------------------------------

@@ -1,10 +1,11 @@
 """Expression nodes (engine/expr.py): evaluation, rendered scalar and batch code, intervals.
 
-A component's arithmetic exists once, as nodes; the reference evaluation (numpy), the generated
-scalar code (math module, plain floats) and the batch code (numpy arrays) are all derived from
-them, and so are the bounds the code generator uses to leave out limits that never act. These
-tests hold the three evaluations equal to the last bit on random expressions and inputs, and
-every evaluated value inside the bounds computed from the bounds of the leaves.
+A component's arithmetic exists once, as nodes; its evaluation, the generated scalar code (math
+module, plain floats) and the batch code (numpy arrays) are all rendered from them, and the
+bounds the code generator uses to leave out limits that never act are computed on them. These
+tests hold the scalar and batch renderings equal to the last bit on random expressions and
+inputs (and to numpy's own functions where there is one), and every value inside the bounds
+computed from the bounds of the leaves.
 """
 import math
 
@@ -23,15 +24,12 @@ LEAF_BOUNDS = {U0: (-100.0, 100.0), U1: (-100.0, 100.0), X0: (-100.0, 100.0),
 
 
 def run_all(nodes, t, u, x):
-    """(numpy evaluation, rendered scalar code, rendered batch code) of nodes at one point."""
+    """(rendered scalar code, rendered batch code on a batch of one) of nodes at one point."""
     ev = E.Evaluator(nodes)
-    ref = E.evaluate(nodes, lambda n: {"u": lambda: u[n.args[0]], "x": lambda: x[n.args[0]],
-                                       "t": lambda: t}[n.op]())
     scalar = ev.function(True)(t, u, x, ev.P, ev.A[True])
     batch = ev.function(False)(np.array([t]), [np.array([v]) for v in u],
                                [np.array([v]) for v in x], ev.P, ev.A[False])
-    return [float(v) for v in ref], [float(v) for v in scalar], \
-        [float(np.broadcast_to(v, (1,))[0]) for v in batch]
+    return [float(v) for v in scalar], [float(np.broadcast_to(v, (1,))[0]) for v in batch]
 
 
 def test_operators_build_nodes_rendered_with_their_precedence():
@@ -67,9 +65,9 @@ def test_interp_and_clip_follow_numpy():
     xp, fp = E.array([-50.0, 0.0, 50.0]), E.array([-20.0, 10.0, 0.0])
     nodes = [E.interp(U0, xp, fp), E.clip(U0, -10.0, 10.0)]
     for v in (-80.0, -25.0, 0.0, 12.5, 50.0, 75.0):
-        ref, scalar, batch = run_all(nodes, 0.0, [v, 0.0], [0.0])
-        assert ref == scalar == batch
-        assert ref == [float(np.interp(v, [-50, 0, 50], [-20, 10, 0])), float(np.clip(v, -10, 10))]
+        scalar, batch = run_all(nodes, 0.0, [v, 0.0], [0.0])
+        assert scalar == batch == [float(np.interp(v, [-50, 0, 50], [-20, 10, 0])),
+                                   float(np.clip(v, -10, 10))]
     ev = E.Evaluator([E.clip(U0, -1.0, 1.0)])
     assert math.isnan(ev(0.0, [math.nan], [])[0])  # NaN stays NaN
     assert np.isnan(ev(0.0, [np.array([math.nan, 3.0])], [])[0][0])
@@ -102,8 +100,8 @@ def test_band_noise_is_the_same_number_on_every_path():
     for k in (0, 13, 96):
         assert n(float(t[k])) == va[k]  # scalar (math) and numpy flavours, bit for bit
     nodes = [n.emit(E.Context(), E.TIME)]
-    ref, scalar, batch = run_all(nodes, 0.0137, [], [])
-    assert ref == scalar == batch == [n(0.0137)]
+    scalar, batch = run_all(nodes, 0.0137, [], [])
+    assert scalar == batch == [n(0.0137)]
 
 
 # -- property: rendered scalar, rendered batch and evaluated values agree; bounds hold -----------
@@ -137,10 +135,12 @@ _volt = st.floats(-100.0, 100.0, allow_nan=False)
 
 @settings(max_examples=300, deadline=None)
 @given(st.lists(_expr, min_size=1, max_size=3), _volt, _volt, _volt, st.floats(0.0, 10.0))
-def test_scalar_batch_and_evaluation_agree_and_bounds_hold(nodes, u0, u1, x0, t):
-    ref, scalar, batch = run_all(nodes, t, [u0, u1], [x0])
-    for r, s, b in zip(ref, scalar, batch):
-        assert (r == s == b) or (math.isnan(r) and math.isnan(s) and math.isnan(b)), \
-            (r, s, b)
-    for r, (lo, hi) in zip(ref, E.bounds(nodes, LEAF_BOUNDS.get)):
-        assert math.isnan(r) or lo <= r <= hi, (r, lo, hi)
+def test_scalar_and_batch_renderings_agree_and_bounds_hold(nodes, u0, u1, x0, t):
+    scalar, batch = run_all(nodes, t, [u0, u1], [x0])
+    for s, b in zip(scalar, batch):
+        assert s == b or (math.isnan(s) and math.isnan(b)), (s, b)
+    for s, (lo, hi) in zip(scalar, E.bounds(nodes, LEAF_BOUNDS.get)):
+        assert math.isnan(s) or lo <= s <= hi, (s, lo, hi)
+    numpy_sin = E.Evaluator([E.call("sin", n) for n in nodes])
+    for s, v in zip(numpy_sin(t, [u0, u1], [x0]), numpy_sin(np.array([t]), [u0, u1], [x0])):
+        assert s == float(np.ravel(v)[0])  # math.sin and np.sin on the same value
