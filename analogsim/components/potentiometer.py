@@ -48,6 +48,16 @@ class Potentiometer(Component):
         self.state_limits = ()
         self.resources = {}
 
+    @property
+    def setting(self):
+        """The dial setting a (set directly by a trim: the nodes are built again)."""
+        return self._setting
+
+    @setting.setter
+    def setting(self, value):
+        self._setting = value
+        self.invalidate()
+
     def check_wiring(self):
         if self.grounded and "low" in self.connected:
             self.fail("a cord goes to .low of a grounded pot; set grounded: false to use the "

@@ -8,6 +8,7 @@ inputs (and to numpy's own functions where there is one), and every value inside
 computed from the bounds of the leaves.
 """
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -91,6 +92,29 @@ def test_unwired_inputs_read_ground_once_the_wiring_is_bound():
     assert summer.output(0.0, u, [])[0] == -20.0
     (node,) = summer.expressions("o")
     assert {leaf.args[0] for leaf in E.leaves([node]) if leaf.op == "param"} == {"gain:in2"}
+
+
+def test_patches_differing_only_in_settings_share_one_structure():
+    # pot settings, ICs and input gains are parameters of the generated program, not text
+    from analogsim.engine.codegen import CodeGen
+    from analogsim.engine.compiler import compile_patch
+    from analogsim.patch import load_patch
+    path = Path(__file__).resolve().parents[2] / "patches" / "examples" / "oscillator.yaml"
+    a, b = load_patch(path), load_patch(path, overrides={"omega": 2.0})
+    b.components["I01"].set_param("gains", {"in1": 1})
+    b.components["I01"].set_param("ic", 50.0)
+    ga, gb = (CodeGen(compile_patch(p)) for p in (a, b))
+    assert ga.structure_key() == gb.structure_key()
+    assert ga.param_values != gb.param_values
+    k = ga.param_keys.index(("I01", "gain:in1"))
+    assert (ga.param_values[k], gb.param_values[k]) == (10.0, 1.0)
+
+
+def test_a_pot_set_directly_is_read_at_once():
+    pot = component_class("pot")("P1", {"setting": 0.5}, MachineContext())
+    assert pot.output(0.0, [100.0, 0.0], [])[0] == 50.0
+    pot.setting = 0.25  # a trim sets the dial itself
+    assert pot.output(0.0, [100.0, 0.0], [])[0] == 25.0
 
 
 def test_band_noise_is_the_same_number_on_every_path():
