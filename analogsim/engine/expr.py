@@ -188,7 +188,7 @@ def leaves(nodes):
     return out
 
 
-# -- (b) source text -----------------------------------------------------------------------------
+# -- source text --------------------------------------------------------------------------------
 class Renderer:
     """Source text of nodes, scalar (math, plain floats) or batch (numpy) flavour.
 
@@ -363,7 +363,7 @@ class Evaluator:
         return per_state(out, x) if self.stacked else [np.asarray(v)[()] for v in out]
 
 
-# -- (c) interval bounds -------------------------------------------------------------------------
+# -- interval bounds ----------------------------------------------------------------------------
 def _mul(a, b):
     c = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
     if any(v != v for v in c):  # inf * 0
