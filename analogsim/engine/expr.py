@@ -63,14 +63,18 @@ def lit(value):
 class Node:
     """One expression node (see the module notes); build with the functions below."""
 
-    __slots__ = ("op", "args", "_key", "_hash")
+    __slots__ = ("op", "args", "children", "_key", "_hash")
 
     def __init__(self, op, args, key=None):
-        object.__setattr__(self, "op", op)
-        object.__setattr__(self, "args", tuple(args))
-        key = (op,) + self.args if key is None else key
-        object.__setattr__(self, "_key", key)
-        object.__setattr__(self, "_hash", hash(key))
+        args = tuple(args)
+        setattr_ = object.__setattr__
+        setattr_(self, "op", op)
+        setattr_(self, "args", args)
+        setattr_(self, "children", () if op in _LEAVES else
+                 tuple(a for a in args if isinstance(a, Node)))
+        key = (op,) + args if key is None else key
+        setattr_(self, "_key", key)
+        setattr_(self, "_hash", hash(key))
 
     def __setattr__(self, name, value):
         raise AttributeError("expression nodes are immutable")
@@ -87,10 +91,6 @@ class Node:
 
     def __repr__(self):
         return Renderer(True, lambda leaf: f"{leaf.op}{leaf.args[:1]}").render([self])[1][0]
-
-    @property
-    def children(self):
-        return () if self.op in _LEAVES else tuple(a for a in self.args if isinstance(a, Node))
 
     # arithmetic: python numbers become constants
     def __add__(self, o): return _bin("add", self, o)
@@ -224,7 +224,8 @@ class Renderer:
             if self.scalar and n.op == "clip":
                 for c in kids:
                     uses[c] = uses.get(c, 0) + 1  # its text reads each operand more than once
-            stack.extend((c, False) for c in reversed(kids))
+            for c in reversed(kids):
+                stack.append((c, False))
         lines = []
         for n in order:  # children before parents
             text = self._text(n)
