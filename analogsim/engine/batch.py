@@ -22,14 +22,12 @@ import math
 import numpy as np
 
 from .. import defaults
-from ..errors import LoopError, PatchError, RunError
+from ..errors import PatchError, RunError
+from . import newton
 from .codegen import CodeGen
 from .compiled import FastProgram, _floats, _interp, settings_fingerprint
-from .compiler import compile_patch, loop_error, reset_error
+from .compiler import compile_patch, reset_error
 from .driver import Driver, has_events, integration_method
-
-_TOL = defaults.LOOP_TOL
-
 
 def load_batch(path, overrides_list):
     """One Patch per entry of ``overrides_list`` (parameter name -> value, as ``--set``)."""
@@ -71,141 +69,6 @@ def _helpers(N):
         "_fbr": lambda c, t, u, x: call(c, "reset_state", t, u, x),
         "_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan, "_N": N, "_interp": _interp,
     }
-
-
-# =============================================================================================
-# algebraic loops, every case at once
-# =============================================================================================
-class BatchLoop:
-    """ScalarLoop's algorithm (runner._solve_loop) with one column per case: each case has its
-    own active set, convergence and Jacobian; cases that have converged are frozen."""
-
-    def __init__(self, group, limits, linear, nvar, N):
-        self.group = group
-        self.L = np.array(limits[:nvar], dtype=float).reshape(-1, 1)
-        self.LP = np.array(limits[nvar:], dtype=float).reshape(-1, 1)
-        self.n = nvar
-        self.N = N
-        self.linear = linear
-        self.z = np.zeros((nvar, N))
-        self.started = False
-        self.jac = {}
-
-    def clear(self):
-        self.jac.clear()
-
-    def _fail(self, t, residual, cases):
-        k = int(np.flatnonzero(cases)[0])
-        tk = float(np.broadcast_to(np.asarray(t, dtype=float), (self.N,))[k])
-        err = loop_error(self.group, tk, float(residual[k]))
-        return LoopError(f"{err.message} (batch case {k + 1})", component=err.component)
-
-    def solve(self, G, t):
-        n, L = self.n, self.L
-        z = np.minimum(np.maximum(self.z, -L), L)
-        if not self.started:  # out of RESET: what each member asks for (defaults.py)
-            self.started = True
-            z = np.minimum(np.maximum(G(z)[:n], -L), L)
-        fixed = np.full((n, self.N), np.nan)
-        z, raw = self._newton(G, z, fixed, t, None)
-        if np.any(np.abs(raw[:n]) > L):
-            z, raw = self._outer(G, z, raw, fixed, t)
-        s = np.minimum(np.maximum(z, -L), L)
-        self.z = s.copy()
-        if len(self.LP):
-            s = np.vstack([s, np.minimum(np.maximum(raw[n:], -self.LP), self.LP)])
-        return raw, s
-
-    def _outer(self, G, z, raw, fixed, t):
-        n, L = self.n, self.L
-        done = np.zeros(self.N, dtype=bool)
-        out_z, out_raw = z.copy(), raw.copy()
-        k = 1
-        while True:
-            g = raw[:n]
-            new_fixed = np.where(np.abs(g) > L, np.sign(g) * L, np.nan)
-            same = ((np.isnan(new_fixed) == np.isnan(fixed)) &
-                    ((new_fixed == fixed) | np.isnan(fixed))).all(axis=0)
-            fin = same & ~done
-            out_z[:, fin], out_raw[:, fin] = z[:, fin], raw[:, fin]
-            done |= same
-            if done.all():
-                break
-            fixed = np.where(done, fixed, new_fixed)
-            z = np.minimum(np.maximum(z, -L), L)
-            if k >= n + 2:
-                out_z[:, ~done], out_raw[:, ~done] = z[:, ~done], raw[:, ~done]
-                break
-            z, raw = self._newton(G, z, fixed, t, ~done)
-            k += 1
-        return out_z, out_raw
-
-    def _solve_lin(self, J, r):
-        n = self.n
-        if n == 1:
-            j = J[:, 0, 0]
-            with np.errstate(all="ignore"):
-                return np.where(j != 0.0, -r[0] / j, 0.0)[None, :]
-        try:
-            return np.linalg.solve(J, -r.T[:, :, None])[:, :, 0].T
-        except np.linalg.LinAlgError:
-            out = np.empty_like(r)
-            for c in range(self.N):
-                out[:, c] = np.linalg.lstsq(J[c], -r[:, c], rcond=None)[0]
-            return out
-
-    def _newton(self, G, z, fixed, t, active):
-        n = self.n
-        free = np.isnan(fixed)
-        anyfixed = not free.all()
-
-        def resid(zz):
-            g = G(zz)
-            gv = g[:n]
-            return g, zz - (np.where(free, gv, fixed) if anyfixed else gv)
-
-        g, r = resid(z)
-        key = free.tobytes()
-        J = None if self.linear else self.jac.get(key)
-        act = np.ones(self.N, dtype=bool) if active is None else active.copy()
-        zres, gres = z.copy(), g.copy()
-        rmax = np.abs(r).max(axis=0)
-        fresh = False
-        for _ in range(defaults.LOOP_MAX_ITER):
-            if J is None:
-                J = np.empty((self.N, n, n))
-                for j in range(n):
-                    h = np.maximum(1.0, np.abs(z[j]))
-                    if not self.linear:
-                        h = h * defaults.LOOP_FD_STEP
-                    zp = z.copy()
-                    zp[j] += h
-                    _, rp = resid(zp)
-                    J[:, :, j] = ((rp - r) / h).T
-                fresh = True
-                if not self.linear:
-                    self.jac[key] = J
-            dz = self._solve_lin(J, r)
-            dz[:, ~act] = 0.0
-            z = z + dz
-            g, rn = resid(z)
-            rnm = np.abs(rn).max(axis=0)
-            small = np.abs(dz).max(axis=0) <= _TOL * (1.0 + np.abs(z).max(axis=0))
-            conv = act & (small | (rnm <= _TOL))
-            if conv.any():
-                zres[:, conv] = (z - rn)[:, conv]
-                gres[:, conv] = g[:, conv]
-                act &= ~conv
-                if not act.any():
-                    return zres, gres
-            bad = act & ~np.isfinite(rn).all(axis=0)
-            if bad.any():
-                raise self._fail(t, rmax, bad)
-            if not fresh and np.any(act & (rnm > 0.25 * rmax)):
-                J = None
-            fresh = False
-            r, rmax = rn, np.where(act, rnm, rmax)
-        raise self._fail(t, rmax, act)
 
 
 # =============================================================================================
@@ -290,8 +153,9 @@ class BatchProgram:
                 same = all(c.params == comps[0].params and type(c) is type(comps[0])
                            for c in comps)
                 ns[name] = comps[0] if same else comps
-            self.loops = [BatchLoop(g, limits, linear, nvar, N)
-                          for gi, g, slots, limits, linear, nvar in gen.loops]
+            ns.update(newton.BATCH)
+            self.loops = [newton.Loop(g, nvar, N=N) for gi, g, slots, limits, linear, nvar
+                          in gen.loops]
             ns.update({f"_L{lp[0]}": bl for lp, bl in zip(gen.loops, self.loops)})
             code = compile(gen.source, f"<analogsim batch {self.patches[0].file}>", "exec")
             exec(code, ns)  # noqa: S102  (text generated here from component templates)
@@ -439,4 +303,4 @@ def _first_difference(g1, g2):
     return "settings that are structure (gains, time scales, modes)"
 
 
-__all__ = ["BatchProgram", "BatchLoop", "run_batch", "load_batch"]
+__all__ = ["BatchProgram", "run_batch", "load_batch"]

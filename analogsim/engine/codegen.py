@@ -35,6 +35,7 @@ import re
 import numpy as np
 
 from ..errors import PatchError
+from . import newton
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$|^-?[0-9.eE+-]+$")
 
@@ -425,22 +426,11 @@ class CodeGen:
                 bodyc += self._block_lines(b, envc)
                 continue
             # an algebraic loop. Its unknowns are the member outputs that members read (the
-            # reference iterates on every member output; the others follow from these, so the
-            # answer is the same): G(z) -> raw outputs, unknowns first, then the rest.
-            all_slots = [int(s) for b in g.blocks for s in b.out_slots]
-            all_lim = {int(s): float(v) for b in g.blocks for s, v in zip(b.out_slots, b.limits)}
-            member = set(all_slots)
-            read = {int(s) for b in g.blocks for s in b.in_slots if int(s) in member}
-            unknowns = [s for s in all_slots if s in read]
-            passive = [s for s in all_slots if s not in read]
-            slots = unknowns + passive
-            limits = [all_lim[s] for s in slots]
-            linear = True
-            for b in g.blocks:
-                for port, s in zip(b.comp.inputs, b.in_slots):
-                    if int(s) in member and port not in getattr(b.comp, "linear_inputs", ()):
-                        linear = False
-            self.loops.append((gi, g, slots, limits, linear, len(unknowns)))
+            # others follow from these): G(z) -> raw outputs, unknowns first, then the rest.
+            slots, limits, linear, nvar = newton.shape(g)
+            all_lim = dict(zip(slots, limits))
+            unknowns, npass = slots[:nvar], len(slots) - nvar
+            self.loops.append((gi, g, slots, limits, linear, nvar))
             n = len(slots)
             gl = [f"def _G{gi}(_z):", "    " + "".join(f"s{s}, " for s in unknowns) + "= _z"]
             for b in g.blocks:
@@ -456,20 +446,18 @@ class CodeGen:
                 gl += [f"    _go[{k}] = {o}" for k, o in enumerate(outs)]
                 gl.append("    return _go")
             gdefs += gl
-            solver = f"_L{gi}.solve(_G{gi}, _t)"
+            gdefs += newton.solver(gi, nvar, limits, linear, npass, batch=not self.scalar)
+            solver = f"_S{gi}(_t)"
             inline = []
-            if self.scalar:
-                gdefs += self._s_loop_solver(gi, len(unknowns), limits, linear, len(passive))
-                solver = f"_S{gi}(_t)"
-                # cut only loops of affine members (constant coefficients): there Newton with
-                # the kept exact Jacobian lands on the answer to rounding whichever unknowns
-                # it iterates on; other loops keep the reference's unknowns and iterates
-                torn = (self._torn_loop(gi, g, slots, all_lim, linear, len(unknowns))
-                        if all(declares_affine(b.comp) for b in g.blocks) else None)
-                if torn is not None:
-                    tdefs, slots, limits, self.torn[gi], inline = torn
-                    gdefs += tdefs
-                    solver = f"_U{gi}(_t)"
+            # cut only loops of affine members (constant coefficients): there Newton with the
+            # kept exact Jacobian lands on the answer to rounding whichever unknowns it
+            # iterates on; other loops keep the reference's unknowns and iterates
+            torn = (self._torn_loop(gi, g, slots, all_lim, linear, nvar)
+                    if self.scalar and all(declares_affine(b.comp) for b in g.blocks) else None)
+            if torn is not None:
+                tdefs, slots, limits, self.torn[gi], inline = torn
+                gdefs += tdefs
+                solver = f"_U{gi}(_t)"
             line = ("(" + "".join(f"r{s}, " for s in slots) + "), (" +
                     "".join(f"s{s}, " for s in slots) + f") = {solver}")
             if inline:
@@ -534,148 +522,10 @@ class CodeGen:
         limits = [all_lim[s] for s in order]
         n = len(unknowns)
         perm = [slots.index(s) for s in order]
-        solver = self._s_loop_solver(gi, n, limits, linear, len(others), name=f"_U{gi}",
-                                     G=f"_T{gi}", z="zt", jac="jt", full=(f"_S{gi}", perm))
-        inline = self._inline_newton(gi, unknowns[0], others, tb, limits) if n == 1 else []
+        solver = newton.solver(gi, n, limits, linear, len(others), name=f"_U{gi}", G=f"_T{gi}",
+                               z="zt", jac="jt", full=(f"_S{gi}", perm))
+        inline = newton.inline(gi, unknowns[0], others, tb, limits) if n == 1 else []
         return gl + solver, order, limits, n, inline
-
-    def _inline_newton(self, gi, u, others, tb, limits):
-        """A cut loop with one unknown, written into the evaluation itself: one Newton step
-        with the kept slope from the last answer, checked by a second pass; ``_ok`` is False
-        (and ``_U<gi>`` then does the whole solve) when there is no kept slope yet, the
-        residual is not within the loop tolerance (in volts: a small step is not enough where
-        a high-gain member multiplies what is left), or a member lies beyond its limit."""
-        from .. import defaults
-        tol = lit(defaults.LOOP_TOL)
-        within = [f"-{lit(v)} <= {e} <= {lit(v)}"
-                  for e, v in zip([f"_g{u}"] + [f"s{o}" for o in others], limits)
-                  if math.isfinite(v)]
-        o = [f"_LL = _L{gi}", "_J = _LL.jt", "_ok = False", "if _J:",
-             "    _z = _LL.zt[0]", f"    s{u} = _z"]
-        o += ["    " + ln for ln in tb]
-        o += [f"    _d = (_g{u} - _z) / _J", "    _z = _z + _d", f"    s{u} = _z"]
-        o += ["    " + ln for ln in tb]
-        o += [f"    _n = _z - _g{u}",
-              f"    if -{tol} <= _n <= {tol}" +
-              "".join(f" and {w}" for w in within) + ":",
-              "        _ok = True", f"        _LL.zt = (_g{u},)", f"        s{u} = _g{u}"]
-        o += [f"        r{v} = s{v}" for v in [u] + others]
-        return o
-
-    def _s_loop_solver(self, gi, n, limits, linear, npass, name=None, G=None, z="z", jac="jac0",
-                       full=None):
-        """Unrolled Newton for loop gi with no unknown saturated (ScalarLoop's algorithm); an
-        unknown beyond its limit hands over to ScalarLoop._outer (the active-set iterations).
-        n unknowns, then npass outputs computed from them. The Jacobian is kept between calls
-        and taken afresh when it stops contracting; for a loop affine in its unknowns it is
-        taken with unit steps (exact), so a kept one gives the answer in one step.
-
-        ``full=(solver, perm)``: the cut form (``_torn_loop``): any member beyond its limit
-        hands the evaluation to the full solver, whose outputs are taken in the order perm."""
-        from .. import defaults
-        name = name or f"_S{gi}"
-        G = G or f"_G{gi}"
-        R = range(n)
-        zt = self._tuple(f"z{i}" for i in R)
-        gall = self._tuple([f"g{i}" for i in R] + [f"w{i}" for i in range(npass)])
-        tol = lit(defaults.LOOP_TOL)
-        o = [f"def {name}(_t):", f"    _LL = _L{gi}", f"    {zt} = _LL.{z}",
-             f"    {gall} = {G}({zt})"]
-        if z == "z":  # the loop's first solve starts out of RESET (ScalarLoop.solve)
-            o += ["    if not _LL.started:", "        _LL.started = True"]
-            o += [f"        z{i} = min(max(g{i}, {lit(-limits[i])}), {lit(limits[i])})"
-                  if math.isfinite(limits[i]) else f"        z{i} = g{i}" for i in R]
-            o.append(f"        {gall} = {G}({zt})")
-        o += [f"    r{i} = z{i} - g{i}" for i in R]
-        o.append("    _rm = max(" + ", ".join(f"abs(r{i})" for i in R) + (", 0.0)" if n == 1
-                                                                         else ")"))
-        # an affine loop whose coefficients may move (a multiplier's shaft): a fresh exact
-        # Jacobian at every call; otherwise the kept one
-        o.append("    _J = None" if linear and full is None else f"    _J = _LL.{jac}")
-        o += ["    _fresh = False", f"    for _it in range({defaults.LOOP_MAX_ITER}):",
-              "        if _J is None:"]
-        for j in R:
-            step = "max(1.0, abs(z{}))".format(j)
-            if not linear:
-                step += f" * {lit(defaults.LOOP_FD_STEP)}"
-            o.append(f"            _h = {step}")
-            args = self._tuple(f"z{i} + _h" if i == j else f"z{i}" for i in R)
-            o.append(f"            {self._tuple(f'q{i}' for i in R)} = {G}({args})[:{n}]")
-            for i in R:
-                zi = f"(z{i} + _h)" if i == j else f"z{i}"
-                o.append(f"            c{i}_{j} = ({zi} - q{i} - r{i}) / _h")
-        if n == 1:
-            o.append("            _J = c0_0")
-        elif n == 2:
-            o.append("            _J = (c0_0, c0_1, c1_0, c1_1, c0_0 * c1_1 - c0_1 * c1_0)")
-        else:
-            rows = ", ".join("[" + ", ".join(f"c{i}_{j}" for j in R) + "]" for i in R)
-            o.append(f"            _J = _factor([{rows}])")
-        o.append("            _fresh = True")
-        if not linear or full is not None:
-            o.append(f"            _LL.{jac} = _J")
-        dz = self._tuple(f"d{i}" for i in R)
-        if n == 1:
-            o.append("        d0 = -r0 / _J if _J else 0.0")
-        elif n == 2:
-            o += ["        if _J[4]:",
-                  "            d0 = (-r0 * _J[3] + _J[1] * r1) / _J[4]",
-                  "            d1 = (-r1 * _J[0] + _J[2] * r0) / _J[4]",
-                  "        else:",
-                  "            d0, d1 = _lsq2(_J, r0, r1)"]
-        else:
-            o.append(f"        {dz} = _lsolve(_J, [" + ", ".join(f"-r{i}" for i in R) + "])")
-        o += [f"        z{i} = z{i} + d{i}" for i in R]
-        o.append(f"        {gall} = {G}({zt})")
-        o += [f"        n{i} = z{i} - g{i}" for i in R]
-        o.append("        _rn = max(" + ", ".join(f"abs(n{i})" for i in R) +
-                 (", 0.0)" if n == 1 else ")"))
-        o.append("        if max(" + ", ".join(f"abs(d{i})" for i in R) + (", 0.0" if n == 1
-                                                                            else "") +
-                 f") <= {tol} * (1.0 + max(" + ", ".join(f"abs(z{i})" for i in R) +
-                 (", 0.0" if n == 1 else "") + f")) or _rn <= {tol}:")
-        o.append("            break")
-        o.append("        _c = " + " + ".join(f"n{i}" for i in R))
-        o.append("        if _c - _c != 0.0 and not _finite(" +
-                 self._tuple(f"n{i}" for i in R) + "):")
-        o.append("            raise _LL.fail(_t, _rm)")
-        o += ["        if not _fresh and _rn > 0.25 * _rm:", "            _J = None",
-              "        _fresh = False"]
-        o += [f"        r{i} = n{i}" for i in R]
-        o += ["        _rm = _rn", "    else:", "        raise _LL.fail(_t, _rm)"]
-        o += [f"    o{i} = z{i} - n{i}" for i in R]
-        lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
-        if full is not None:
-            solver, perm = full
-            over = [f"abs(g{i}) > {L}" for i, L in lim] + [
-                f"abs(w{i}) > {lit(v)}" for i, v in enumerate(limits[n:]) if math.isfinite(v)]
-            if over:
-                o.append("    if " + " or ".join(over) + ":")
-                o.append(f"        _ra, _sa = {solver}(_t)")
-                o.append(f"        _LL.{z} = " + self._tuple(f"_sa[{perm[i]}]" for i in R))
-                o.append("        return " + self._tuple(f"_ra[{k}]" for k in perm) + ", " +
-                         self._tuple(f"_sa[{k}]" for k in perm))
-            lim = []  # nothing beyond a limit: every output is its own value
-        if lim:
-            o.append("    if " + " or ".join(f"abs(g{i}) > {L}" for i, L in lim) + ":")
-            o.append(f"        return _LL._outer(_G{gi}, [" + ", ".join(f"o{i}" for i in R) +
-                     f"], list({gall}), [None] * {n}, _t, 1)")
-        for i in R:
-            v = dict(lim).get(i)
-            if v:
-                o.append(f"    o{i} = {v} if o{i} > {v} else (-{v} if o{i} < -{v} else o{i})")
-        outs = [f"o{i}" for i in R]
-        for i in range(npass):
-            v = limits[n + i]
-            if math.isfinite(v):
-                v = lit(v)
-                o.append(f"    c{i} = {v} if w{i} > {v} else (-{v} if w{i} < -{v} else w{i})")
-                outs.append(f"c{i}")
-            else:
-                outs.append(f"w{i}")
-        o += [f"    _LL.{z} = {self._tuple(f'o{i}' for i in R)}",
-              f"    return {gall}, {self._tuple(outs)}"]
-        return o
 
     # -- text helpers --------------------------------------------------------------------------
     @staticmethod

@@ -20,23 +20,16 @@ import re
 import numpy as np
 
 from .. import defaults
-from ..errors import PatchError, RunError
+from . import newton
 from .codegen import CodeGen
-from .compiler import compile_patch, loop_error, reset_error
+from .compiler import compile_patch, reset_error
 from .driver import METHODS, Driver, lamp_step
 from .runner import Program
 from .stepgen import kernel_source
 
-_TOL = defaults.LOOP_TOL
-
-
 # =============================================================================================
 # helpers seen by the generated code (scalar flavour)
 # =============================================================================================
-def _finite(values):
-    return all(math.isfinite(v) for v in values)
-
-
 def _interp(v, xp, fp):
     """np.interp for one float (clamped ends)."""
     if v != v:
@@ -63,178 +56,6 @@ def _fbd(comp, t, u, x):
 
 def _fbr(comp, t, u, x):
     return _floats(comp.reset_state(t, np.array(u, dtype=float), np.array(x, dtype=float)))
-
-
-def _factor(a):
-    return _lu(a) or ("lstsq", np.array(a))
-
-
-def _lsolve(fact, b):
-    if fact[0] == "lstsq":
-        return np.linalg.lstsq(fact[1], np.array(b), rcond=None)[0].tolist()
-    return _lu_solve(fact, b)
-
-
-def _lsq2(J, r0, r1):
-    a = np.array([[J[0], J[1]], [J[2], J[3]]])
-    return np.linalg.lstsq(a, -np.array([r0, r1]), rcond=None)[0].tolist()
-
-
-def _clipf(v, lim):
-    return lim if v > lim else (-lim if v < -lim else v)
-
-
-# =============================================================================================
-# algebraic loops, one case: active-set Newton (runner.Program._solve_loop), plain floats
-# =============================================================================================
-def _lu(a):
-    """LU with partial pivoting of a small dense matrix (lists); None if singular."""
-    n = len(a)
-    a = [row[:] for row in a]
-    piv = list(range(n))
-    for k in range(n):
-        p = max(range(k, n), key=lambda i: abs(a[i][k]))
-        if a[p][k] == 0.0 or a[p][k] != a[p][k]:
-            return None
-        if p != k:
-            a[k], a[p] = a[p], a[k]
-            piv[k], piv[p] = piv[p], piv[k]
-        akk = a[k][k]
-        for i in range(k + 1, n):
-            f = a[i][k] / akk
-            if f:
-                a[i][k] = f
-                ri, rk = a[i], a[k]
-                for j in range(k + 1, n):
-                    ri[j] -= f * rk[j]
-            else:
-                a[i][k] = 0.0
-    return a, piv
-
-
-def _lu_solve(fact, b):
-    a, piv = fact
-    n = len(a)
-    y = [b[p] for p in piv]
-    for i in range(n):
-        ai = a[i]
-        s = y[i]
-        for j in range(i):
-            s -= ai[j] * y[j]
-        y[i] = s
-    for i in range(n - 1, -1, -1):
-        ai = a[i]
-        s = y[i]
-        for j in range(i + 1, n):
-            s -= ai[j] * y[j]
-        y[i] = s / ai[i]
-    return y
-
-
-class ScalarLoop:
-    """One algebraic loop of the compiled program, one case.
-
-    The same algorithm as the reference: Newton on the unlimited loop, members whose answer
-    lies beyond their limit then held at the limit and the rest re-solved (active set), the
-    Jacobian kept between calls for each active set and refreshed when it stops contracting,
-    the same tolerance. A loop that enters every member only through ``linear_inputs`` is
-    affine in the loop variables: its Jacobian is taken with unit steps (exact) and fresh at
-    every call, so one Newton step is the exact linear solve and the next only polishes."""
-
-    def __init__(self, group, limits, linear, nvar):
-        self.group = group
-        self.L = [float(v) for v in limits[:nvar]]  # the unknowns
-        self.LP = [float(v) for v in limits[nvar:]]  # outputs that follow from them
-        self.n = nvar
-        self.linear = linear
-        self.z = (0.0,) * self.n
-        self.started = False  # solved once (the first solve starts out of RESET)
-        self.jac = {}
-        self.jac0 = None
-        self.zt = ()  # the cut form's unknowns (codegen._torn_loop), sized by FastProgram
-        self.jt = None
-
-    def clear(self):
-        self.jac.clear()
-        self.jac0 = None  # the generated solver's kept Jacobian (no member saturated)
-        self.jt = None  # the same, of the cut form
-
-    def fail(self, t, residual):
-        return loop_error(self.group, t, float(residual))
-
-    def solve(self, G, t):
-        z = [_clipf(v, lim) for v, lim in zip(self.z, self.L)]
-        if not self.started:  # out of RESET: what each member asks for (defaults.py)
-            self.started = True
-            z = [_clipf(v, lim) for v, lim in zip(G(z), self.L)]
-        fixed = [None] * self.n
-        z, raw = self._newton(G, z, fixed, t)
-        return self._outer(G, z, raw, fixed, t, 1)
-
-    def _outer(self, G, z, raw, fixed, t, k):
-        """The active-set iterations after the k-th Newton solve (runner._solve_loop); raw
-        holds every output of G (unknowns first)."""
-        L = self.L
-        while True:
-            new_fixed = [(lim if g > 0 else -lim) if abs(g) > lim else None
-                         for g, lim in zip(raw[:self.n], L)]
-            if new_fixed == fixed:
-                break
-            fixed = new_fixed
-            z = [_clipf(v, lim) for v, lim in zip(z, L)]
-            if k >= self.n + 2:
-                break
-            z, raw = self._newton(G, z, fixed, t)
-            k += 1
-        s = [_clipf(v, lim) for v, lim in zip(z, L)]
-        self.z = tuple(s)
-        s += [_clipf(v, lim) for v, lim in zip(raw[self.n:], self.LP)]
-        return tuple(raw), tuple(s)
-
-    def _residual(self, G, z, fixed):
-        g = G(z)
-        return g, [zi - (gi if f is None else f) for zi, gi, f in zip(z, g, fixed)]  # zip: n
-
-    def _newton(self, G, z, fixed, t):
-        n = self.n
-        g, r = self._residual(G, z, fixed)
-        key = tuple(f is None for f in fixed)
-        fact = None if self.linear else self.jac.get(key)
-        fresh = False
-        rmax = max(abs(v) for v in r)
-        for _ in range(defaults.LOOP_MAX_ITER):
-            if fact is None:
-                cols = []
-                for j in range(n):
-                    h = max(1.0, abs(z[j]))
-                    if not self.linear:
-                        h *= defaults.LOOP_FD_STEP
-                    zp = list(z)
-                    zp[j] += h
-                    _, rp = self._residual(G, zp, fixed)
-                    cols.append([(a - b) / h for a, b in zip(rp, r)])
-                jac = [[cols[j][i] for j in range(n)] for i in range(n)]
-                fact = _lu(jac) or ("lstsq", np.array(jac))
-                fresh = True
-                if not self.linear:
-                    self.jac[key] = fact
-            if fact[0] == "lstsq":
-                dz = np.linalg.lstsq(fact[1], -np.array(r), rcond=None)[0].tolist()
-            else:
-                dz = _lu_solve(fact, [-v for v in r])
-            z = [a + b for a, b in zip(z, dz)]
-            g, r_new = self._residual(G, z, fixed)
-            rn = max(abs(v) for v in r_new)
-            small = max(abs(v) for v in dz) <= _TOL * (1.0 + max(abs(v) for v in z))
-            if small or rn <= _TOL:
-                return [a - b for a, b in zip(z, r_new)], g
-            if not _finite(r_new):
-                break
-            if not fresh and rn > 0.25 * rmax:
-                fact = None
-            fresh = False
-            r, rmax = r_new, rn
-        raise loop_error(self.group, t, float(rmax))
 
 
 # =============================================================================================
@@ -276,9 +97,8 @@ class _LazyNamespace(dict):
 def _namespace(gen, loops):
     ns = {"abs": abs, "min": min, "max": max,  # builtins found at once (no __missing__)
           "_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan, "_lstep": lamp_step,
-          "_finite": _finite, "_interp": _interp, "_fbo": _fbo, "_fbd": _fbd, "_fbr": _fbr,
-          "_factor": _factor, "_lsolve": _lsolve, "_lsq2": _lsq2,
-          "_N": gen.N}
+          "_interp": _interp, "_fbo": _fbo, "_fbd": _fbd, "_fbr": _fbr, "_N": gen.N}
+    ns.update(newton.SCALAR)
     ns.update(gen.arrays)
     ns.update(gen.fallback)
     ns.update(loops)
@@ -349,10 +169,8 @@ class FastProgram:
         gen = CodeGen(self.program, scalar=True)
         key = gen.structure_key()
         if key != self._key:
-            loops = {f"_L{gi}": ScalarLoop(g, limits, linear, nvar)
+            loops = {f"_L{gi}": newton.Loop(g, nvar, cut=gen.torn.get(gi, 0))
                      for gi, g, slots, limits, linear, nvar in gen.loops}
-            for gi, n in gen.torn.items():
-                loops[f"_L{gi}"].zt = (0.0,) * n
             ns = _LazyNamespace(_namespace(gen, loops),
                                 gen.source + kernel_source(gen, METHODS.values()),
                                 f"<analogsim compiled {self.patch.file}>")

@@ -11,7 +11,8 @@ import numpy as np
 
 from .. import defaults
 from ..errors import RunError
-from .compiler import loop_error, reset_error
+from .compiler import reset_error
+from . import newton
 from .driver import Driver, Lamps
 
 
@@ -32,18 +33,37 @@ class Program:
         for b in self.stateful:
             if b.comp.mode_controlled:
                 self.mode_mask[b.xs] = True
-        self._loop_jac = {}
         self._last_key = None
+        self._loops = self._loop_solvers()
         for b in blocks:
             b.xslice = b.xs
             b.single = len(b.out_slots) == 1
             b.slot = int(b.out_slots[0]) if b.single else -1
             b.lim = float(b.limits[0]) if b.single else 0.0
         self.s = np.zeros(self.nslot)
-        self._loops_started = set()  # loops solved once: later solves start from the last answer
         self.raw = np.zeros(self.nslot)
         self.v_ref = float(getattr(getattr(patch, "machine", None), "v_ref", defaults.V_REF))
         self._lamp_slots = Lamps(self).slots
+
+    def _loop_solvers(self):
+        """id(loop group) -> (its solver, unknown slots, member slots, order of the members'
+        outputs in ``slots``): the one solver (engine/newton.py), scalar flavour."""
+        ns = dict(newton.SCALAR)
+        src, out, self._loop_state = [], {}, []
+        for gi, g in enumerate(self.groups):
+            if g.loop:
+                slots, limits, linear, nvar = newton.shape(g)
+                src += newton.solver(gi, nvar, limits, linear, len(slots) - nvar,
+                                     sig=f"_t, _G{gi}")
+                ns[f"_L{gi}"] = newton.Loop(g, nvar)
+                self._loop_state.append(ns[f"_L{gi}"])
+                pos = {int(v): k for k, v in enumerate(np.concatenate(
+                    [b.out_slots for b in g.blocks]))}
+                out[id(g)] = (gi, np.array(slots[:nvar], dtype=int), np.array(slots, dtype=int),
+                              np.array([pos[v] for v in slots], dtype=int))
+        if src:
+            exec(compile("\n".join(src) + "\n", "<analogsim loop solvers>", "exec"), ns)  # noqa: S102,E501
+        return {k: (ns[f"_S{gi}"], *rest) for k, (gi, *rest) in out.items()}
 
     # -- one evaluation of every output -------------------------------------------------------
     def _eval_block(self, b, t, x, s, raw):
@@ -76,78 +96,17 @@ class Program:
         self._last_key = key
         return s
 
-    def _loop_residual(self, g, slots, z, t, x, s, raw, fixed):
-        """z - G(z) for the loop members' outputs; saturated members are held at the limit.
-
-        Newton works on the unlimited loop (a limit would zero the Jacobian and stall it);
-        members whose solution lies beyond their limit are then fixed at the limit, as a real
-        amplifier saturates, and the rest re-solved (an active-set iteration)."""
-        s[slots] = z
-        new = np.empty_like(z)
-        pos = 0
-        for b in g.blocks:
-            vals = np.asarray(b.comp.output(t, s[b.in_slots], x[b.xslice]), dtype=float).reshape(-1)
-            n = len(vals)
-            raw[b.out_slots] = vals
-            new[pos:pos + n] = vals
-            pos += n
-        new = np.where(np.isnan(fixed), new, fixed)
-        return z - new
-
     def _solve_loop(self, g, t, x, s, raw):
-        """Newton on the loop members' outputs, with the Jacobian kept between calls."""
-        slots = np.concatenate([b.out_slots for b in g.blocks])
-        limits = np.concatenate([b.limits for b in g.blocks])
-        fixed = np.full(len(slots), np.nan)
-        z = np.clip(s[slots], -limits, limits)
-        if id(g) not in self._loops_started:  # first solve: out of RESET (defaults.py, loops)
-            self._loops_started.add(id(g))
-            z = np.clip(z - self._loop_residual(g, slots, z, t, x, s, raw, fixed), -limits, limits)
-        for _ in range(len(slots) + 2):
-            z = self._newton(g, slots, z, t, x, s, raw, fixed)
-            g_raw = raw[slots].copy()  # what each member asks for, given the others
-            over = np.abs(g_raw) > limits
-            new_fixed = np.where(over, np.sign(g_raw) * np.where(over, limits, 0.0), np.nan)
-            if np.array_equal(np.isnan(new_fixed), np.isnan(fixed)) and \
-                    np.all((new_fixed == fixed) | np.isnan(fixed)):
-                s[slots] = np.clip(z, -limits, limits)
-                return
-            fixed = new_fixed
-            z = np.clip(z, -limits, limits)
-        s[slots] = np.clip(z, -limits, limits)
+        """The loop's solver (engine/newton.py) with G calling the members' ``output``."""
+        fn, unknowns, slots, order = self._loops[id(g)]
 
-    def _newton(self, g, slots, z, t, x, s, raw, fixed):
-        key = (id(g), tuple(np.isnan(fixed)))
-        r = self._loop_residual(g, slots, z, t, x, s, raw, fixed)
-        jac = self._loop_jac.get(key)
-        fresh = False
-        n = len(z)
-        for _ in range(defaults.LOOP_MAX_ITER):
-            if jac is None:
-                jac = np.empty((n, n))
-                h = defaults.LOOP_FD_STEP * np.maximum(1.0, np.abs(z))
-                for j in range(n):
-                    zp = z.copy()
-                    zp[j] += h[j]
-                    jac[:, j] = (self._loop_residual(g, slots, zp, t, x, s, raw, fixed) - r) / h[j]
-                fresh = True
-                self._loop_jac[key] = jac
-            try:
-                dz = np.linalg.solve(jac, -r)
-            except np.linalg.LinAlgError:
-                dz = np.linalg.lstsq(jac, -r, rcond=None)[0]
-            z = z + dz
-            r_new = self._loop_residual(g, slots, z, t, x, s, raw, fixed)
-            small = np.max(np.abs(dz)) <= defaults.LOOP_TOL * (1.0 + np.max(np.abs(z)))
-            if small or np.max(np.abs(r_new)) <= defaults.LOOP_TOL:
-                return z - r_new  # the members' own outputs at the converged point
-            if not np.all(np.isfinite(r_new)):
-                break
-            if not fresh and np.max(np.abs(r_new)) > 0.25 * np.max(np.abs(r)):
-                jac = None  # the kept Jacobian no longer contracts: take a fresh one
-            fresh = False
-            r = r_new
-        raise loop_error(g, t, float(np.max(np.abs(r))))
+        def G(z):
+            s[unknowns] = z
+            vals = [np.asarray(b.comp.output(t, s[b.in_slots], x[b.xslice]),
+                               dtype=float).reshape(-1) for b in g.blocks]
+            return tuple(np.concatenate(vals)[order].tolist())
+
+        raw[slots], s[slots] = fn(t, G)
 
     def deriv(self, t, x, hold=False):
         """dx/dt (machine seconds) at t, x; HOLD freezes the mode-controlled states."""
@@ -259,7 +218,8 @@ class Program:
         for key, values in (getattr(self.patch.run, "repop_vary", None) or {}).items():
             cname, field = key.split(".", 1)
             self.patch.components[cname].set_param(field, values[cycle % len(values)])
-        self._loop_jac.clear()
+        for lp in self._loop_state:
+            lp.clear()
         self._last_key = None
 
     def nan_error(self, t, x):
