@@ -184,9 +184,11 @@ class _Flavour:
 
     def max(self, items):
         items = list(items)
+        if not self.batch:
+            return items[0] if len(items) == 1 else f"max({', '.join(items)})"
         out = items[0]
         for v in items[1:]:
-            out = f"_np.maximum({out}, {v})" if self.batch else f"max({out}, {v})"
+            out = f"_np.maximum({out}, {v})"
         return out
 
     def maxabs(self, fmt, R):
@@ -323,7 +325,7 @@ def _active_set(F, n, G, gall, zt, linear, lim):
     if F.batch:
         o += [f"        {a} = _np.where(_done, {a}, {b})" for a, b in zip(saved, outs)]
     o.append("        break")
-    o += [f"    z{i} = o{i}" for i in range(n)]
+    o += [f"    z{i} = o{i}" for i in range(n)] + [f"    {_tuple(gall)} = {G}({zt})"]
     if F.batch:
         o.append("    _a = ~_done")
     if not linear:
@@ -392,6 +394,17 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
     o += [f"    _LL.{z} = {_tuple(f'o{i}' for i in R)}",
           f"    return {_tuple(gall)}, {_tuple(outs)}"]
     return o
+
+
+def build(group, n, limits, linear, npass, N=None):
+    """(``fn(t, G)`` -> (raw outputs, limited outputs), its ``Loop``): the solver of one loop
+    compiled on its own, scalar flavour (N None) or batch flavour for N cases; G as in
+    ``solver`` (the reference path's G calls the members' ``output``)."""
+    loop = Loop(group, n, N)
+    ns = dict(SCALAR if N is None else BATCH, _L0=loop, _np=np, _N=N, _NAN=math.nan)
+    src = solver(0, n, limits, linear, npass, batch=N is not None, sig="_t, _G0")
+    exec(compile("\n".join(src) + "\n", "<analogsim loop solver>", "exec"), ns)  # noqa: S102
+    return ns["_S0"], loop
 
 
 def inline(gi, u, others, tb, limits):

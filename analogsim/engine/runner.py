@@ -46,24 +46,18 @@ class Program:
         self._lamp_slots = Lamps(self).slots
 
     def _loop_solvers(self):
-        """id(loop group) -> (its solver, unknown slots, member slots, order of the members'
-        outputs in ``slots``): the one solver (engine/newton.py), scalar flavour."""
-        ns = dict(newton.SCALAR)
-        src, out, self._loop_state = [], {}, []
-        for gi, g in enumerate(self.groups):
+        """id(loop group) -> (its solver, its Loop, unknown slots, member slots, order of the
+        members' outputs in ``slots``): the one solver (engine/newton.py), scalar flavour."""
+        out = {}
+        for g in self.groups:
             if g.loop:
                 slots, limits, linear, nvar = newton.shape(g)
-                src += newton.solver(gi, nvar, limits, linear, len(slots) - nvar,
-                                     sig=f"_t, _G{gi}")
-                ns[f"_L{gi}"] = newton.Loop(g, nvar)
-                self._loop_state.append(ns[f"_L{gi}"])
                 pos = {int(v): k for k, v in enumerate(np.concatenate(
                     [b.out_slots for b in g.blocks]))}
-                out[id(g)] = (gi, np.array(slots[:nvar], dtype=int), np.array(slots, dtype=int),
-                              np.array([pos[v] for v in slots], dtype=int))
-        if src:
-            exec(compile("\n".join(src) + "\n", "<analogsim loop solvers>", "exec"), ns)  # noqa: S102,E501
-        return {k: (ns[f"_S{gi}"], *rest) for k, (gi, *rest) in out.items()}
+                out[id(g)] = newton.build(g, nvar, limits, linear, len(slots) - nvar) + (
+                    np.array(slots[:nvar], dtype=int), np.array(slots, dtype=int),
+                    np.array([pos[v] for v in slots], dtype=int))
+        return out
 
     # -- one evaluation of every output -------------------------------------------------------
     def _eval_block(self, b, t, x, s, raw):
@@ -98,7 +92,7 @@ class Program:
 
     def _solve_loop(self, g, t, x, s, raw):
         """The loop's solver (engine/newton.py) with G calling the members' ``output``."""
-        fn, unknowns, slots, order = self._loops[id(g)]
+        fn, _, unknowns, slots, order = self._loops[id(g)]
 
         def G(z):
             s[unknowns] = z
@@ -218,8 +212,8 @@ class Program:
         for key, values in (getattr(self.patch.run, "repop_vary", None) or {}).items():
             cname, field = key.split(".", 1)
             self.patch.components[cname].set_param(field, values[cycle % len(values)])
-        for lp in self._loop_state:
-            lp.clear()
+        for lp in self._loops.values():
+            lp[1].clear()
         self._last_key = None
 
     def nan_error(self, t, x):
