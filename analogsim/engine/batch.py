@@ -154,7 +154,7 @@ class BatchProgram:
                            for c in comps)
                 ns[name] = comps[0] if same else comps
             ns.update(newton.BATCH)
-            self.loops = [newton.Loop(g, nvar, N=N) for gi, g, slots, limits, linear, nvar
+            self.loops = [newton.Loop(g, nvar, limits, linear, N=N) for gi, g, slots, limits, linear, nvar
                           in gen.loops]
             ns.update({f"_L{lp[0]}": bl for lp, bl in zip(gen.loops, self.loops)})
             code = compile(gen.source, f"<analogsim batch {self.patches[0].file}>", "exec")

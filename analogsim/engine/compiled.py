@@ -169,7 +169,7 @@ class FastProgram:
         gen = CodeGen(self.program, scalar=True)
         key = gen.structure_key()
         if key != self._key:
-            loops = {f"_L{gi}": newton.Loop(g, nvar, cut=gen.torn.get(gi, 0))
+            loops = {f"_L{gi}": newton.Loop(g, nvar, limits, linear, cut=gen.torn.get(gi, 0))
                      for gi, g, slots, limits, linear, nvar in gen.loops}
             ns = _LazyNamespace(_namespace(gen, loops),
                                 gen.source + kernel_source(gen, METHODS.values()),

@@ -28,6 +28,7 @@ generated programs (``codegen``) with G generated from the templates.
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -56,10 +57,16 @@ def shape(group):
 class Loop:
     """One loop's state between evaluations: the last answer ``z`` (rows of N in the batch
     flavour), ``started`` (solved once), the kept Jacobians (``jac0`` with no member held,
-    ``jac`` per active set, ``jt`` of the cut form and its unknowns ``zt``)."""
+    ``jac`` per active set, ``jt`` of the cut form and its unknowns ``zt``); ``held(t, G, o,
+    g)``, the active set (compiled once per loop shape, the rare case kept out of the
+    evaluation's text). n unknowns, then the passive outputs; ``limits`` of them all."""
 
-    def __init__(self, group, n, N=None, cut=0):
+    def __init__(self, group, n, limits, linear, N=None, cut=0):
         self.group = group
+        if any(math.isfinite(v) for v in limits[:n]):
+            ns = dict(SCALAR if N is None else BATCH, _L0=self, _np=np, _N=N, _NAN=math.nan)
+            exec(_held(n, tuple(limits), linear, N is not None), ns)  # noqa: S102  (numbers)
+            self.held = ns["held"]
         zero = 0.0 if N is None else np.zeros(N)
         self.N = N
         self.z = (zero,) * n
@@ -381,30 +388,54 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
             o.append("        return " + _tuple(f"_ra[{k}]" for k in perm) + ", " +
                      _tuple(f"_sa[{k}]" for k in perm))
         lim = []  # nothing beyond a limit: every output is its own value
-    if lim:
+    if lim:  # a member beyond its limit: the active set (Loop.held)
         over = [f"{F.abs.format(f'g{i}')} > {L}" for i, L in lim]
         o.append("    if (" + " | ".join(f"({c})" for c in over) + ").any():" if batch else
                  "    if " + " or ".join(over) + ":")
-        o += ["        " + ln for ln in _active_set(F, n, G, gall, zt, linear, lim)]
-    o += [f"    o{i} = {F.clip(f'o{i}', L)}" for i, L in lim]
-    outs = [f"o{i}" for i in R]
-    for i in range(npass):
-        v = limits[n + i]
+        o.append(f"        return _LL.held(_t, {G}, {_tuple(f'o{i}' for i in R)}, "
+                 f"{_tuple(gall)})")
+    return o + _tail(F, n, limits, lim, gall, z)
+
+
+def _tail(F, n, limits, lim, gall, z):
+    """Every output clipped at its limit, the answer kept, (raw, limited) returned."""
+    from .codegen import lit
+    o = [f"    o{i} = {F.clip(f'o{i}', L)}" for i, L in lim]
+    outs = [f"o{i}" for i in range(n)]
+    for i, v in enumerate(limits[n:]):
         outs.append(F.clip(f"w{i}", lit(v)) if math.isfinite(v) else f"w{i}")
-    o += [f"    _LL.{z} = {_tuple(f'o{i}' for i in R)}",
-          f"    return {_tuple(gall)}, {_tuple(outs)}"]
-    return o
+    return o + [f"    _LL.{z} = {_tuple(f'o{i}' for i in range(n))}",
+                f"    return {_tuple(gall)}, {_tuple(outs)}"]
+
+
+@functools.lru_cache(maxsize=256)
+def _held(n, limits, linear, batch):
+    """The code of ``Loop.held(t, G, o, g)``: the active set from the first solve's answer."""
+    from .codegen import lit
+    F = _Flavour(batch)
+    zt = _tuple(f"z{i}" for i in range(n))
+    gall = [f"g{i}" for i in range(n)] + [f"w{i}" for i in range(len(limits) - n)]
+    lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
+    o = ["def held(_t, _G, _o, _g):", "    _LL = _L0", f"    {_tuple(f'o{i}' for i in range(n))} = _o",
+         f"    {_tuple(gall)} = _g"]
+    o += ["    " + ln for ln in _active_set(F, n, "_G", gall, zt, linear, lim)]
+    return _code("\n".join(o + _tail(F, n, limits, lim, gall, "z")))
 
 
 def build(group, n, limits, linear, npass, N=None):
     """(``fn(t, G)`` -> (raw outputs, limited outputs), its ``Loop``): the solver of one loop
     compiled on its own, scalar flavour (N None) or batch flavour for N cases; G as in
     ``solver`` (the reference path's G calls the members' ``output``)."""
-    loop = Loop(group, n, N)
+    loop = Loop(group, n, limits, linear, N)
     ns = dict(SCALAR if N is None else BATCH, _L0=loop, _np=np, _N=N, _NAN=math.nan)
-    src = solver(0, n, limits, linear, npass, batch=N is not None, sig="_t, _G0")
-    exec(compile("\n".join(src) + "\n", "<analogsim loop solver>", "exec"), ns)  # noqa: S102
+    src = "\n".join(solver(0, n, limits, linear, npass, batch=N is not None, sig="_t, _G0"))
+    exec(_code(src), ns)  # noqa: S102  (text written here, from numbers)
     return ns["_S0"], loop
+
+
+@functools.lru_cache(maxsize=256)
+def _code(text):
+    return compile(text + "\n", "<analogsim loop solver>", "exec")
 
 
 def inline(gi, u, others, tb, limits):

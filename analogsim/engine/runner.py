@@ -34,7 +34,7 @@ class Program:
             if b.comp.mode_controlled:
                 self.mode_mask[b.xs] = True
         self._last_key = None
-        self._loops = self._loop_solvers()
+        self._loops = {}  # id(loop group) -> its solver (_loop_solver)
         for b in blocks:
             b.xslice = b.xs
             b.single = len(b.out_slots) == 1
@@ -45,19 +45,16 @@ class Program:
         self.v_ref = float(getattr(getattr(patch, "machine", None), "v_ref", defaults.V_REF))
         self._lamp_slots = Lamps(self).slots
 
-    def _loop_solvers(self):
-        """id(loop group) -> (its solver, its Loop, unknown slots, member slots, order of the
-        members' outputs in ``slots``): the one solver (engine/newton.py), scalar flavour."""
-        out = {}
-        for g in self.groups:
-            if g.loop:
-                slots, limits, linear, nvar = newton.shape(g)
-                pos = {int(v): k for k, v in enumerate(np.concatenate(
-                    [b.out_slots for b in g.blocks]))}
-                out[id(g)] = newton.build(g, nvar, limits, linear, len(slots) - nvar) + (
-                    np.array(slots[:nvar], dtype=int), np.array(slots, dtype=int),
-                    np.array([pos[v] for v in slots], dtype=int))
-        return out
+    def _loop_solver(self, g):
+        """(its solver, its Loop, unknown slots, member slots, order of the members' outputs
+        in ``slots``) of loop group g: the one solver (engine/newton.py), scalar flavour, built
+        on the loop's first solve."""
+        slots, limits, linear, nvar = newton.shape(g)
+        pos = {int(v): k for k, v in enumerate(np.concatenate([b.out_slots for b in g.blocks]))}
+        self._loops[id(g)] = newton.build(g, nvar, limits, linear, len(slots) - nvar) + (
+            np.array(slots[:nvar], dtype=int), np.array(slots, dtype=int),
+            np.array([pos[v] for v in slots], dtype=int))
+        return self._loops[id(g)]
 
     # -- one evaluation of every output -------------------------------------------------------
     def _eval_block(self, b, t, x, s, raw):
@@ -92,7 +89,7 @@ class Program:
 
     def _solve_loop(self, g, t, x, s, raw):
         """The loop's solver (engine/newton.py) with G calling the members' ``output``."""
-        fn, _, unknowns, slots, order = self._loops[id(g)]
+        fn, _, unknowns, slots, order = self._loops.get(id(g)) or self._loop_solver(g)
 
         def G(z):
             s[unknowns] = z
