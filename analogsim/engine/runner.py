@@ -1,7 +1,8 @@
 """The reference backend: the compiled Program evaluated component by component.
 
 Every evaluation calls each component's ``output`` in the compiled order and solves each
-algebraic loop by Newton's method (with the active set for saturated members); limiting is
+algebraic loop with the one loop solver (``engine/newton.py``, G calling the members'
+``output``); limiting is
 applied to every limited output at every evaluation. RESET (the IC networks) is here too. The
 run itself (modes, steps, events, lamps, records) is the driver's (``engine/driver.py``).
 """
