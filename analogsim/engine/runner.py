@@ -2,9 +2,9 @@
 
 Every evaluation calls each component's ``output`` in the compiled order and solves each
 algebraic loop with the one loop solver (``engine/newton.py``, G calling the members'
-``output``); limiting is
-applied to every limited output at every evaluation. RESET (the IC networks) is here too. The
-run itself (modes, steps, events, lamps, records) is the driver's (``engine/driver.py``).
+``output``); limiting is applied to every limited output at every evaluation. RESET (the IC
+networks) is here too. The run itself (modes, steps, events, lamps, records) is the driver's
+(``engine/driver.py``).
 """
 from __future__ import annotations
 
