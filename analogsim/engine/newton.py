@@ -67,10 +67,11 @@ class Loop:
             ns = dict(SCALAR if N is None else BATCH, _L0=self, _np=np, _N=N, _NAN=math.nan)
             exec(_held(n, tuple(limits), linear, N is not None), ns)  # noqa: S102  (numbers)
             self.held = ns["held"]
-        zero = 0.0 if N is None else np.zeros(N)
         self.N = N
-        self.z = (zero,) * n
-        self.zt = (zero,) * cut
+        self.z = (0.0,) * n if N is None else np.zeros((n, N))
+        self.zt = (0.0,) * cut
+        self.Lo = np.array(limits[:n], dtype=float).reshape(-1, 1)  # batch: limit columns
+        self.Lp = np.array(limits[n:], dtype=float).reshape(-1, 1)
         self.started = False
         self.jac = {}
         self.jac0 = self.jt = None
@@ -151,30 +152,22 @@ def _lsq2(J, r0, r1):
     return np.linalg.lstsq(a, -np.array([r0, r1]), rcond=None)[0].tolist()
 
 
-def _bdiv(r, j):
-    """-r / j for each case, 0 where j is 0 (batch flavour, one unknown)."""
-    with np.errstate(all="ignore"):
-        return np.where(j != 0.0, -r / j, 0.0)
-
-
-def _bfactor(rows):
-    """The Jacobians of every case, (N, n, n), from rows of entries of shape (N,)."""
-    return np.moveaxis(np.array(rows, dtype=float), 2, 0)
-
-
 def _bsolve(J, r):
-    """Rows of -J^-1 r for every case (least squares where a case's J is singular)."""
-    b = -np.array(r, dtype=float).T
+    """-J^-1 r for every case (J (N, n, n), r (n, N)): one unknown by division (0 where J is
+    0), else one stacked solve, least squares where a case's J is singular."""
+    if J.shape[1] == 1:
+        with np.errstate(all="ignore"):
+            return np.where(J[:, 0, 0] != 0.0, -r[0] / J[:, 0, 0], 0.0)[None, :]
     try:
-        return list(np.linalg.solve(J, b[:, :, None])[:, :, 0].T)
+        return np.linalg.solve(J, -r.T[:, :, None])[:, :, 0].T
     except np.linalg.LinAlgError:
-        return list(np.array([np.linalg.lstsq(J[c], b[c], rcond=None)[0]
-                              for c in range(len(b))]).T)
+        return np.array([np.linalg.lstsq(J[c], -r[:, c], rcond=None)[0]
+                         for c in range(len(J))]).T
 
 
 #: the names the generated solvers call, by flavour
 SCALAR = {"_finite": _finite, "_factor": _factor, "_lsolve": _lsolve, "_lsq2": _lsq2}
-BATCH = {"_bdiv": _bdiv, "_bfactor": _bfactor, "_bsolve": _bsolve}
+BATCH = {"_bsolve": _bsolve}
 
 
 # -- the generated solver ------------------------------------------------------------------------
@@ -182,82 +175,78 @@ def _tuple(names):
     return "(" + "".join(f"{n}, " for n in names) + ")"
 
 
-class _Flavour:
-    """How the solver's arithmetic is spelled: plain floats, or rows of N (numpy)."""
-
-    def __init__(self, batch):
-        self.batch = batch
-        self.abs = "_np.abs({})" if batch else "abs({})"
-
-    def max(self, items):
-        items = list(items)
-        if not self.batch:
-            return items[0] if len(items) == 1 else f"max({', '.join(items)})"
-        out = items[0]
-        for v in items[1:]:
-            out = f"_np.maximum({out}, {v})"
-        return out
-
-    def maxabs(self, fmt, R):
-        return self.max(self.abs.format(fmt.format(i)) for i in R)
-
-    def clip(self, v, L):
-        if self.batch:
-            return f"_np.minimum(_np.maximum({v}, -{L}), {L})"
-        return f"({L} if {v} > {L} else (-{L} if {v} < -{L} else {v}))"
+def _maxabs(fmt, R):
+    items = [f"abs({fmt.format(i)})" for i in R]
+    return items[0] if len(items) == 1 else f"max({', '.join(items)})"
 
 
-def _newton(F, n, G, gall, zt, linear, get, put, held):
+def _clip(v, L, batch=False):
+    """v clipped to [-L, L] (np.clip semantics: NaN stays NaN)."""
+    if batch:
+        return f"_np.minimum(_np.maximum({v}, -{L}), {L})"
+    return f"({L} if {v} > {L} else (-{L} if {v} < -{L} else {v}))"
+
+
+def _newton(batch, n, G, gall, zt, linear, get, put, held):
     """Newton from z (with g = G(z) known) to o, the members' own outputs at the answer, and
-    g there. ``held``: {unknown: its fixed value's name} (held at the limit while the name is
-    not None / not NaN); ``get``/``put``: where the kept Jacobian is read and stored ("None"
+    g there. ``held``: the unknowns that may be held at their limit (f: the value held, None
+    or NaN while free); ``get``/``put``: where the kept Jacobian is read and stored ("None"
     and None: taken fresh at every call). ``linear``: unit steps (exact for an affine loop).
-    Batch flavour: cases not in ``_a`` are frozen, each converges on its own."""
+    Batch flavour: z, g, ... are arrays (n, N); cases not in ``_a`` are frozen, each
+    converges on its own."""
     from .codegen import lit
     R = range(n)
     tol = lit(defaults.LOOP_TOL)
+    fd = "" if linear else f" * {lit(defaults.LOOP_FD_STEP)}"
+    if batch:
+        def target(g):
+            return f"_np.where(f != f, {g}, f)" if held else g
+        o = [f"r = z - {target(f'_gv[:{n}]')}", "_rm = _np.abs(r).max(0)", f"_J = {get}",
+             "_fresh = False", "o, _Y = z, _gv",
+             f"for _it in range({defaults.LOOP_MAX_ITER}):", "    if _J is None:",
+             f"        _J = _np.empty((_N, {n}, {n}))", f"        for _j in range({n}):",
+             f"            _h = _np.maximum(1.0, _np.abs(z[_j])){fd}",
+             "            _zp = z.copy()", "            _zp[_j] += _h",
+             f"            _J[:, :, _j] = ((_zp - {target(f'{G}(_zp)[:{n}]')} - r) / _h).T",
+             "        _fresh = True"]
+        o += [f"        {put} = _J"] if put else []
+        o += ["    d = _np.where(_a, _bsolve(_J, r), 0.0)", "    z = z + d", f"    _gv = {G}(z)",
+              f"    nn = z - {target(f'_gv[:{n}]')}", "    _rn = _np.abs(nn).max(0)",
+              f"    _cv = _a & ((_np.abs(d).max(0) <= {tol} * (1.0 + _np.abs(z).max(0))) | "
+              f"(_rn <= {tol}))",
+              "    if _cv.any():", "        o = _np.where(_cv, z - nn, o)",
+              "        _Y = _np.where(_cv, _gv, _Y)", "        _a = _a & ~_cv",
+              "        if not _a.any():", "            break",
+              "    _bad = _a & ~_np.isfinite(nn).all(0)",
+              "    if _bad.any():", "        raise _LL.fail(_t, _rm, _bad)",
+              "    if not _fresh and (_a & (_rn > 0.25 * _rm)).any():", "        _J = None",
+              "    _fresh = False", "    r = nn", "    _rm = _np.where(_a, _rn, _rm)",
+              "else:", "    raise _LL.fail(_t, _rm, _a)", "_gv = _Y"]
+        return o
 
     def target(i, g):
-        f = held.get(i)
-        if f is None:
-            return f"{g}{i}"
-        if F.batch:
-            return f"_np.where({f} != {f}, {g}{i}, {f})"
-        return f"({g}{i} if {f} is None else {f})"
+        return f"({g}{i} if f{i} is None else f{i})" if i in held else f"{g}{i}"
 
     o = [f"r{i} = z{i} - {target(i, 'g')}" for i in R]
-    o += ["_rm = " + F.maxabs("r{}", R), f"_J = {get}", "_fresh = False"]
-    if F.batch:
-        o += [f"o{i} = z{i}" for i in R] + [f"y{k} = {v}" for k, v in enumerate(gall)]
+    o += ["_rm = " + _maxabs("r{}", R), f"_J = {get}", "_fresh = False"]
     o += [f"for _it in range({defaults.LOOP_MAX_ITER}):", "    if _J is None:"]
     for j in R:
-        step = (f"_np.maximum(1.0, _np.abs(z{j}))" if F.batch else f"max(1.0, abs(z{j}))")
-        if not linear:
-            step += f" * {lit(defaults.LOOP_FD_STEP)}"
-        o.append(f"        _h = {step}")
+        o.append(f"        _h = max(1.0, abs(z{j})){fd}")
         args = _tuple(f"z{i} + _h" if i == j else f"z{i}" for i in R)
         o.append(f"        {_tuple(f'q{i}' for i in R)} = {G}({args})[:{n}]")
         for i in R:
             zi = f"(z{i} + _h)" if i == j else f"z{i}"
             o.append(f"        c{i}_{j} = ({zi} - {target(i, 'q')} - r{i}) / _h")
-    rows = ", ".join("(" + ", ".join(f"c{i}_{j}" for j in R) + ")" for i in R)
     if n == 1:
         o.append("        _J = c0_0")
-    elif F.batch:
-        o.append(f"        _J = _bfactor(({rows}))")
     elif n == 2:
         o.append("        _J = (c0_0, c0_1, c1_0, c1_1, c0_0 * c1_1 - c0_1 * c1_0)")
     else:
-        o.append(f"        _J = _factor([{rows.replace('(', '[').replace(')', ']')}])")
+        rows = ", ".join("[" + ", ".join(f"c{i}_{j}" for j in R) + "]" for i in R)
+        o.append(f"        _J = _factor([{rows}])")
     o.append("        _fresh = True")
-    if put:
-        o.append(f"        {put} = _J")
-    dz = _tuple(f"d{i}" for i in R)
-    if F.batch:
-        o.append("    d0 = _bdiv(r0, _J)" if n == 1 else
-                 f"    {dz} = _bsolve(_J, {_tuple(f'r{i}' for i in R)})")
-        o += [f"    d{i} = _np.where(_a, d{i}, 0.0)" for i in R]
-    elif n == 1:
+    o += [f"        {put} = _J"] if put else []
+    if n == 1:
         o.append("    d0 = -r0 / _J if _J else 0.0")
     elif n == 2:
         o += ["    if _J[4]:",
@@ -266,117 +255,93 @@ def _newton(F, n, G, gall, zt, linear, get, put, held):
               "    else:",
               "        d0, d1 = _lsq2(_J, r0, r1)"]
     else:
-        o.append(f"    {dz} = _lsolve(_J, [" + ", ".join(f"-r{i}" for i in R) + "])")
+        o.append(f"    {_tuple(f'd{i}' for i in R)} = _lsolve(_J, [" +
+                 ", ".join(f"-r{i}" for i in R) + "])")
     o += [f"    z{i} = z{i} + d{i}" for i in R]
     o.append(f"    {_tuple(gall)} = {G}({zt})")
     o += [f"    n{i} = z{i} - {target(i, 'g')}" for i in R]
-    o.append("    _rn = " + F.maxabs("n{}", R))
-    small = f"{F.maxabs('d{}', R)} <= {tol} * (1.0 + {F.maxabs('z{}', R)})"
-    if F.batch:
-        o += [f"    _cv = _a & (({small}) | (_rn <= {tol}))", "    if _cv.any():"]
-        o += [f"        o{i} = _np.where(_cv, z{i} - n{i}, o{i})" for i in R]
-        o += [f"        y{k} = _np.where(_cv, {v}, y{k})" for k, v in enumerate(gall)]
-        o += ["        _a = _a & ~_cv", "        if not _a.any():", "            break",
-              "    _bad = _a & ~(" + " & ".join(f"_np.isfinite(n{i})" for i in R) + ")",
-              "    if _bad.any():", "        raise _LL.fail(_t, _rm, _bad)",
-              "    if not _fresh and (_a & (_rn > 0.25 * _rm)).any():"]
-    else:
-        o += [f"    if {small} or _rn <= {tol}:", "        break",
-              "    _c = " + " + ".join(f"n{i}" for i in R),
-              f"    if _c - _c != 0.0 and not _finite({_tuple(f'n{i}' for i in R)}):",
-              "        raise _LL.fail(_t, _rm)",
-              "    if not _fresh and _rn > 0.25 * _rm:"]
-    o += ["        _J = None", "    _fresh = False"] + [f"    r{i} = n{i}" for i in R]
-    o += ["    _rm = _np.where(_a, _rn, _rm)" if F.batch else "    _rm = _rn",
-          "else:", "    raise _LL.fail(_t, _rm" + (", _a)" if F.batch else ")")]
-    if F.batch:
-        o += [f"{_tuple(gall)} = {_tuple(f'y{k}' for k in range(len(gall)))}"]
-    else:
-        o += [f"o{i} = z{i} - n{i}" for i in R]
-    return o
+    o.append("    _rn = " + _maxabs("n{}", R))
+    o += [f"    if {_maxabs('d{}', R)} <= {tol} * (1.0 + {_maxabs('z{}', R)}) or "
+          f"_rn <= {tol}:", "        break",
+          "    _c = " + " + ".join(f"n{i}" for i in R),
+          f"    if _c - _c != 0.0 and not _finite({_tuple(f'n{i}' for i in R)}):",
+          "        raise _LL.fail(_t, _rm)",
+          "    if not _fresh and _rn > 0.25 * _rm:", "        _J = None", "    _fresh = False"]
+    o += [f"    r{i} = n{i}" for i in R]
+    o += ["    _rm = _rn", "else:", "    raise _LL.fail(_t, _rm)"]
+    return o + [f"o{i} = z{i} - n{i}" for i in R]
 
 
-def _active_set(F, n, G, gall, zt, linear, lim):
+def _active_set(batch, n, G, gall, zt, linear, lim):
     """The active-set iterations after the first Newton solve (o, g known): members beyond
     their limit held there and the rest re-solved until the set stays (at most n + 2 solves).
     ``lim``: (unknown, its limit's text) of the unknowns with a finite limit."""
-    held = {i: f"f{i}" for i, _ in lim}
-    fs, es = _tuple(f"f{i}" for i, _ in lim), _tuple(f"e{i}" for i, _ in lim)
-    key = (f"_np.isnan(_np.array({fs})).tobytes()" if F.batch else
-           _tuple(f"f{i} is None" for i, _ in lim))
-    outs = [f"o{i}" for i in range(n)] + list(gall)
-    saved = [f"O{i}" for i in range(n)] + [f"Y{k}" for k in range(len(gall))]
-    if F.batch:
-        o = ["_done = _np.zeros(_N, dtype=bool)"] + [f"f{i} = _np.full(_N, _NAN)"
-                                                     for i, _ in lim]
-        o += [f"{a} = {b}" for a, b in zip(saved, outs)]
+    key = "(f != f).tobytes()" if batch else _tuple(f"f{i} is None" for i, _ in lim)
+    if batch:
+        o = ["_done = _np.zeros(_N, dtype=bool)", f"f = _np.full(({n}, _N), _NAN)",
+             "_O, _YS = o, _gv", f"for _k in range(1, {n + 3}):",
+             f"    e = _np.where(_np.abs(_gv[:{n}]) > _Lo, _np.sign(_gv[:{n}]) * _Lo, _NAN)",
+             "    _same = (((e != e) == (f != f)) & ((e == f) | (f != f))).all(0)",
+             "    _fin = _same & ~_done", "    _O = _np.where(_fin, o, _O)",
+             "    _YS = _np.where(_fin, _gv, _YS)", "    _done = _done | _same",
+             "    if _done.all():", "        break", "    f = _np.where(_done, f, e)",
+             f"    o = {_clip('o', '_Lo', True)}", f"    if _k == {n + 2}:",
+             "        _O = _np.where(_done, _O, o)", "        _YS = _np.where(_done, _YS, _gv)",
+             "        break", "    z = o", f"    _gv = {G}(z)", "    _a = ~_done"]
     else:
-        o = [f"{fs} = {_tuple('None' for _ in lim)}"]
-    o.append(f"for _k in range(1, {n + 3}):")
-    if F.batch:
-        o += [f"    e{i} = _np.where(_np.abs(g{i}) > {L}, _np.sign(g{i}) * {L}, _NAN)"
-              for i, L in lim]
-        o.append("    _same = " + " & ".join(
-            f"((e{i} != e{i}) == (f{i} != f{i})) & ((e{i} == f{i}) | (f{i} != f{i}))"
-            for i, _ in lim))
-        o.append("    _fin = _same & ~_done")
-        o += [f"    {a} = _np.where(_fin, {b}, {a})" for a, b in zip(saved, outs)]
-        o += ["    _done = _done | _same", "    if _done.all():", "        break"]
-        o += [f"    f{i} = _np.where(_done, f{i}, e{i})" for i, _ in lim]
-    else:
+        fs, es = _tuple(f"f{i}" for i, _ in lim), _tuple(f"e{i}" for i, _ in lim)
+        o = [f"{fs} = {_tuple('None' for _ in lim)}", f"for _k in range(1, {n + 3}):"]
         o += [f"    e{i} = ({L} if g{i} > 0 else -{L}) if abs(g{i}) > {L} else None"
               for i, L in lim]
         o += [f"    if {es} == {fs}:", "        break", f"    {fs} = {es}"]
-    o += [f"    o{i} = {F.clip(f'o{i}', L)}" for i, L in lim]
-    o.append(f"    if _k == {n + 2}:")
-    if F.batch:
-        o += [f"        {a} = _np.where(_done, {a}, {b})" for a, b in zip(saved, outs)]
-    o.append("        break")
-    o += [f"    z{i} = o{i}" for i in range(n)] + [f"    {_tuple(gall)} = {G}({zt})"]
-    if F.batch:
-        o.append("    _a = ~_done")
+        o += [f"    o{i} = {_clip(f'o{i}', L)}" for i, L in lim]
+        o += [f"    if _k == {n + 2}:", "        break"]
+        o += [f"    z{i} = o{i}" for i in range(n)] + [f"    {_tuple(gall)} = {G}({zt})"]
     if not linear:
         o.append(f"    _key = {key}")
-    o += ["    " + ln for ln in _newton(F, n, G, gall, zt, linear,
+    o += ["    " + ln for ln in _newton(batch, n, G, gall, zt, linear,
                                        "None" if linear else "_LL.jac.get(_key)",
-                                       None if linear else "_LL.jac[_key]", held)]
-    if F.batch:
-        o += [f"{b} = {a}" for a, b in zip(saved, outs)]
-    return o
+                                       None if linear else "_LL.jac[_key]",
+                                       {i for i, _ in lim})]
+    return o + (["o, _gv = _O, _YS"] if batch else [])
 
 
 def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t", z="z",
            jac="jac0", full=None):
     """Source lines of ``name(sig)`` -> (raw outputs, limited outputs) of loop gi: n unknowns
     then npass outputs computed from them, G the loop function (unknowns -> every member's
-    unlimited output, unknowns first), ``_L<gi>`` its ``Loop``. ``batch``: the batch flavour.
+    unlimited output, unknowns first), ``_L<gi>`` its ``Loop``. ``batch``: the batch flavour
+    (every value an array (n, N), the outputs too).
 
     ``full=(solver, perm)``: the cut form (scalar flavour): its unknowns are ``Loop.zt``, its
     Jacobian ``Loop.jt`` (kept: the loop is affine); any member beyond its limit hands the
     evaluation to the full solver, whose outputs are taken in the order perm."""
     from .codegen import lit
-    F = _Flavour(batch)
     name = name or f"_S{gi}"
     G = G or f"_G{gi}"
     R = range(n)
-    zt = _tuple(f"z{i}" for i in R)
+    zt = "z" if batch else _tuple(f"z{i}" for i in R)
     gall = [f"g{i}" for i in R] + [f"w{i}" for i in range(npass)]
+    gv = "_gv" if batch else _tuple(gall)
     lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
-    o = [f"def {name}({sig}):", f"    _LL = _L{gi}", f"    {zt} = _LL.{z}",
-         f"    {_tuple(gall)} = {G}({zt})"]
+    o = [f"def {name}({sig}):", f"    _LL = _L{gi}"] + (["    _Lo = _LL.Lo"] if batch else [])
+    o += [f"    {zt} = _LL.{z}", f"    {gv} = {G}({zt})"]
     if z == "z":  # the loop's first solve starts out of RESET (defaults.py, loops)
         o += ["    if not _LL.started:", "        _LL.started = True"]
-        o += [f"        z{i} = {F.clip(f'g{i}', dict(lim)[i])}" if i in dict(lim) else
-              f"        z{i} = g{i}" for i in R]
-        o.append(f"        {_tuple(gall)} = {G}({zt})")
+        if batch:
+            o.append(f"        z = {_clip(f'_gv[:{n}]', '_Lo', True)}")
+        else:
+            o += [f"        z{i} = {_clip(f'g{i}', dict(lim)[i])}" if i in dict(lim) else
+                  f"        z{i} = g{i}" for i in R]
+        o.append(f"        {gv} = {G}({zt})")
     if batch:
         o.append("    _a = _np.ones(_N, dtype=bool)")
     # an affine loop whose coefficients may move (a multiplier's shaft) takes a fresh exact
     # Jacobian at every call, the cut form (constant coefficients) and others the kept one
     fresh = linear and full is None
-    o += ["    " + ln for ln in _newton(F, n, G, gall, zt, linear,
+    o += ["    " + ln for ln in _newton(batch, n, G, gall, zt, linear,
                                        "None" if fresh else f"_LL.{jac}",
-                                       None if fresh else f"_LL.{jac}", {})]
+                                       None if fresh else f"_LL.{jac}", ())]
     if full is not None:
         solver_, perm = full
         over = [f"abs(g{i}) > {L}" for i, L in lim] + [
@@ -389,21 +354,25 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
                      _tuple(f"_sa[{k}]" for k in perm))
         lim = []  # nothing beyond a limit: every output is its own value
     if lim:  # a member beyond its limit: the active set (Loop.held)
-        over = [f"{F.abs.format(f'g{i}')} > {L}" for i, L in lim]
-        o.append("    if (" + " | ".join(f"({c})" for c in over) + ").any():" if batch else
-                 "    if " + " or ".join(over) + ":")
-        o.append(f"        return _LL.held(_t, {G}, {_tuple(f'o{i}' for i in R)}, "
-                 f"{_tuple(gall)})")
-    return o + _tail(F, n, limits, lim, gall, z)
+        o.append(f"    if (_np.abs(_gv[:{n}]) > _Lo).any():" if batch else
+                 "    if " + " or ".join(f"abs(g{i}) > {L}" for i, L in lim) + ":")
+        o.append(f"        return _LL.held(_t, {G}, {'o' if batch else _tuple(f'o{i}' for i in R)}"
+                 f", {gv})")
+    return o + _tail(batch, n, limits, lim, gall, z)
 
 
-def _tail(F, n, limits, lim, gall, z):
+def _tail(batch, n, limits, lim, gall, z):
     """Every output clipped at its limit, the answer kept, (raw, limited) returned."""
     from .codegen import lit
-    o = [f"    o{i} = {F.clip(f'o{i}', L)}" for i, L in lim]
+    if batch:
+        o = [f"    o = {_clip('o', '_Lo', True)}", "    _LL.z = o"]
+        if len(limits) == n:
+            return o + ["    return _gv, o"]
+        return o + [f"    return _gv, _np.vstack((o, {_clip(f'_gv[{n}:]', '_LL.Lp', True)}))"]
+    o = [f"    o{i} = {_clip(f'o{i}', L)}" for i, L in lim]
     outs = [f"o{i}" for i in range(n)]
     for i, v in enumerate(limits[n:]):
-        outs.append(F.clip(f"w{i}", lit(v)) if math.isfinite(v) else f"w{i}")
+        outs.append(_clip(f"w{i}", lit(v)) if math.isfinite(v) else f"w{i}")
     return o + [f"    _LL.{z} = {_tuple(f'o{i}' for i in range(n))}",
                 f"    return {_tuple(gall)}, {_tuple(outs)}"]
 
@@ -412,14 +381,16 @@ def _tail(F, n, limits, lim, gall, z):
 def _held(n, limits, linear, batch):
     """The code of ``Loop.held(t, G, o, g)``: the active set from the first solve's answer."""
     from .codegen import lit
-    F = _Flavour(batch)
     zt = _tuple(f"z{i}" for i in range(n))
     gall = [f"g{i}" for i in range(n)] + [f"w{i}" for i in range(len(limits) - n)]
     lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
-    o = ["def held(_t, _G, _o, _g):", "    _LL = _L0", f"    {_tuple(f'o{i}' for i in range(n))} = _o",
-         f"    {_tuple(gall)} = _g"]
-    o += ["    " + ln for ln in _active_set(F, n, "_G", gall, zt, linear, lim)]
-    return _code("\n".join(o + _tail(F, n, limits, lim, gall, "z")))
+    if batch:
+        o = ["def held(_t, _G, o, _gv):", "    _LL = _L0", "    _Lo = _LL.Lo"]
+    else:
+        o = ["def held(_t, _G, _o, _g):", "    _LL = _L0",
+             f"    {_tuple(f'o{i}' for i in range(n))} = _o", f"    {_tuple(gall)} = _g"]
+    o += ["    " + ln for ln in _active_set(batch, n, "_G", gall, zt, linear, lim)]
+    return _code("\n".join(o + _tail(batch, n, limits, lim, gall, "z")))
 
 
 def build(group, n, limits, linear, npass, N=None):
