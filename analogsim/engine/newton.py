@@ -18,12 +18,13 @@ outputs z with z = G(z):
   (``compiler.tear``), handing over to the full solver when a member lies beyond its limit;
 * **failure**: one line naming the members (``compiler.loop_error``).
 
-``solver`` writes this as straight-line source (no interpreter loop over the unknowns) in two
-flavours from the one description: **scalar** (one case, plain floats; the reference path and
-the generated scalar program) and **batch** (N cases, every value a row of shape (N,): each case
-with its own active set and convergence, converged cases frozen). ``Loop`` is a loop's state
-between evaluations (last answer, kept Jacobians). Every path calls the function ``solver``
-wrote: the reference (``runner.Program``) with G calling the components' ``output``, the
+``solver`` writes this as source in two flavours from the one description: **scalar** (one
+case, plain floats, straight-line over the unknowns: the reference path and the generated
+scalar program) and **batch** (N cases, every value an array (n, N), one numpy operation a step
+for all unknowns: each case with its own active set and convergence, converged cases frozen).
+``Loop`` is a loop's state between evaluations (last answer, kept Jacobians) and holds the
+active set, compiled once per loop shape. Every path runs the code written here: the reference
+(``runner.Program``, through ``build``) with G calling the components' ``output``, the
 generated programs (``codegen``) with G generated from the templates.
 """
 from __future__ import annotations
@@ -55,8 +56,8 @@ def shape(group):
 
 
 class Loop:
-    """One loop's state between evaluations: the last answer ``z`` (rows of N in the batch
-    flavour), ``started`` (solved once), the kept Jacobians (``jac0`` with no member held,
+    """One loop's state between evaluations: the last answer ``z`` (an array (n, N) in the
+    batch flavour), ``started`` (solved once), the kept Jacobians (``jac0`` with no member held,
     ``jac`` per active set, ``jt`` of the cut form and its unknowns ``zt``); ``held(t, G, o,
     g)``, the active set (compiled once per loop shape, the rare case kept out of the
     evaluation's text). n unknowns, then the passive outputs; ``limits`` of them all."""
