@@ -31,6 +31,20 @@ RESOLVER_VOLTS_PER_DEGREE = 100.0 / 180.0
 RK4_STEPS_PER_TIME_CONSTANT = 100.0
 #: Upper bound of the default fixed step (machine seconds).
 RK4_MAX_STEP = 0.01
+#: The smallest |h lambda| on the boundary of RK4's stability region in the left half-plane
+#: (2.62, at 125 degrees from the positive real axis; 2.785 on the negative real axis, 2.83 on
+#: the imaginary axis): RK4 is stable for every decaying mode with |h lambda| below it.
+RK4_STABILITY_RADIUS = 2.6
+#: States a component declares fast and self-settling (``self_settling``: a servo shaft, whose
+#: bandwidth is known) are stepped for stability only: h * (the circuit's spectral radius) at
+#: most RK4_STABILITY_RADIUS / this margin (h wn <= 1 for a servo); the step's accuracy is
+#: chosen on the slow modes alone (RK4_STEPS_PER_TIME_CONSTANT). At h wn = 1 RK4 follows a
+#: servo's small-signal response to 1e-3 of its gain up to wn / 5 (tests/realism/test_servo_step.py).
+RK4_FAST_STATE_MARGIN = 2.6
+#: The automatic step may exceed those bounds by this fraction (never RK4_MAX_STEP): the driver
+#: fits whole steps in a record interval, and a rate a hair above a round figure (a loaded pot,
+#: a finite difference) would otherwise add a step to every interval.
+RK4_STEP_SLACK = 0.01
 
 #: Adaptive (Dormand-Prince 5(4)) tolerances, in volts.
 ADAPTIVE_RTOL = 1.0e-7

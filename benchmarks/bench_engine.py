@@ -13,8 +13,8 @@ differ in pot settings, and in the automatic RK4 step where that follows).
 revision REV (``git archive`` into a temporary directory, run there in a subprocess, CPU time,
 best of ``--repeat``) and the ratio this tree / REV printed: below 1 is faster than REV.
 ``--realism PROFILE``: each patch also runs under that realism profile on the compiled path;
-the ratio realistic / ideal is printed with the steps each took (a realistic servo's dynamics
-sets its own RK4 step, ``realism.servo_step``).
+the ratio realistic / ideal is printed with the automatic steps each took (``driver.auto_step``:
+the realistic servos are stepped for stability, h wn <= 1; goal: realistic / ideal <= 3).
 """
 from __future__ import annotations
 
@@ -112,7 +112,7 @@ def realism_ratio(name, duration, profile, repeat):
     from analogsim import realism as rl
     ideal = cpu_best(name, duration, repeat)
     prog = rl.compile(load(name, duration), profile, seed=1)
-    h = rl.servo_step(prog.patch, prog.auto_step())
+    h = prog.auto_step()
     prog.run(step=h)
     times = []
     for _ in range(repeat):

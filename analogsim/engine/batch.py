@@ -26,7 +26,7 @@ from ..errors import LoopError, PatchError, RunError
 from .codegen import CodeGen
 from .compiled import FastProgram, _floats, _interp, settings_fingerprint
 from .compiler import compile_patch, loop_error, reset_error
-from .driver import Driver, has_events, integration_method
+from .driver import Driver, auto_step, has_events, integration_method
 
 _TOL = defaults.LOOP_TOL
 
@@ -344,10 +344,10 @@ class BatchProgram:
         return self._rows(d) if self.nstate else np.zeros((0, self.N))
 
     def auto_steps(self):
-        """runner.Program.auto_step for every case (its own step, or from its own Jacobian)."""
+        """driver.auto_step for every case (its own step, or from its own Jacobian)."""
         N, n = self.N, self.nstate
         given = [getattr(p.run, "step", None) for p in self.patches]
-        rate = np.zeros(N)
+        jac = [np.zeros((0, 0))] * N
         if n and not all(given):
             x = self.reset(0.0)
             try:
@@ -359,20 +359,10 @@ class BatchProgram:
                     xp = x.copy()
                     xp[j] += d
                     jac[:, :, j] = ((self.deriv(0.0, xp) - f0) / d).T
-                rate = np.max(np.abs(np.linalg.eigvals(jac)), axis=1)
             except Exception:  # noqa: BLE001  (a failing loop fails again, with its message)
-                rate = np.array([max([b.comp.rate_hint() for b in p.stateful] + [0.0])
-                                 for p in self.programs])
-        steps = []
-        for c in range(N):
-            if given[c]:
-                steps.append(float(given[c]))
-                continue
-            h = defaults.RK4_MAX_STEP
-            if rate[c] > 0:
-                h = min(h, 1.0 / (defaults.RK4_STEPS_PER_TIME_CONSTANT * float(rate[c])))
-            steps.append(h)
-        return np.array(steps)
+                jac = [None] * N
+        return np.array([float(given[c]) if given[c] else
+                         auto_step(self.programs[c].stateful, jac[c]) for c in range(N)])
 
     def _nan_error(self, t, x, cases=None):
         N = self.N

@@ -318,6 +318,19 @@ class _Kernel:
 
         return step, post, None if ff is None else functools.partial(ff, P)
 
+    def intervals(self, tab, hold):
+        """Whole record intervals of fixed steps of ``tab`` (stepgen ``kint``), with the
+        protocol of ``FastProgram.interval_kernel``, or None (no such function: adaptive)."""
+        try:
+            fn = self.fast.ns[f"kint_{tab.name}_{int(hold)}"]
+        except KeyError:
+            return None
+        P = self.fast.P
+
+        def run(t0, grid, m, x, L, rows):
+            return fn(P, L, t0, grid, m, tuple(float(v) for v in x), rows)
+        return run
+
 
 class FastProgram:
     """A patch compiled to one generated array program (one case); see the module notes."""
@@ -524,6 +537,7 @@ class FastProgram:
     # the step and rate choice are the reference path's, on the compiled evaluation
     stateful = property(lambda self: self.program.stateful)
     auto_step = Program.auto_step
+    jacobian = Program.jacobian
     spectral_radius = Program.spectral_radius
 
     def nan_error(self, t, x):

@@ -83,6 +83,59 @@ def integration_method(patch, method=None):
     return method
 
 
+def settling(blocks):
+    """{global state index: rate} of the states the components declare self-settling
+    (``settling_rates()``: (local index, 1/s) pairs): a state that follows its inputs on its
+    own, stably, at a known rate at most (a servo shaft: wn; an amplifier's overload recovery:
+    1/windup time)."""
+    out = {}
+    for b in blocks:
+        rates = getattr(b.comp, "settling_rates", None)
+        if b.nx and rates is not None:
+            out.update((b.x0 + int(j), float(r)) for j, r in rates())
+    return out
+
+
+def auto_step(blocks, jac=None):
+    """The automatic fixed RK4 step of a circuit whose stateful blocks are ``blocks``, from its
+    Jacobian ``jac`` at RESET (None: from the components' rate hints).
+
+    Accuracy on the slow modes: h * rate <= 1 / RK4_STEPS_PER_TIME_CONSTANT, the rate the
+    spectral radius of the slow subsystem with the self-settling states (``settling``) slaved
+    to their inputs (the Schur complement J_ss - J_sf J_ff^-1 J_fs: the circuit as if its
+    servos were ideal). Stability on every mode: h * max(spectral radius of the whole
+    Jacobian, the declared settling rates) <= RK4_STABILITY_RADIUS / RK4_FAST_STATE_MARGIN.
+    Without self-settling states the rule is the first alone. Then RK4_STEP_SLACK longer, capped
+    at RK4_MAX_STEP."""
+    fast_rate = settling(blocks)
+    fast = np.array(sorted(fast_rate), dtype=np.intp)
+    if jac is None:  # a block whose states all settle on their own hints at their rate
+        slow_rate = max([float(b.comp.rate_hint()) for b in blocks
+                         if not set(range(b.x0, b.x0 + b.nx)) <= set(fast_rate)] + [0.0])
+        all_rate = slow_rate
+    else:
+        jac = np.asarray(jac, dtype=float)
+        slow = np.setdiff1d(np.arange(len(jac)), fast)
+        red = jac[np.ix_(slow, slow)]
+        if len(fast) and len(slow):
+            slaved = np.linalg.lstsq(jac[np.ix_(fast, fast)], jac[np.ix_(fast, slow)],
+                                     rcond=None)[0]
+            red = red - jac[np.ix_(slow, fast)] @ slaved
+        slow_rate, all_rate = _radius(red), _radius(jac)
+    h = math.inf
+    if slow_rate > 0:
+        h = 1.0 / (defaults.RK4_STEPS_PER_TIME_CONSTANT * slow_rate)
+    all_rate = max([all_rate] + list(fast_rate.values()))
+    if len(fast) and all_rate > 0:
+        h = min(h, defaults.RK4_STABILITY_RADIUS / (defaults.RK4_FAST_STATE_MARGIN * all_rate))
+    return min(defaults.RK4_MAX_STEP, h * (1.0 + defaults.RK4_STEP_SLACK))
+
+
+def _radius(m):
+    """Spectral radius of a square matrix (0 when empty)."""
+    return float(np.max(np.abs(np.linalg.eigvals(m)))) if len(m) else 0.0
+
+
 def mode_segments(run):
     """The run's OPERATE and HOLD segments, in order: (hold, machine seconds). IC/RESET are
     the cycle start; an OPERATE without a time runs ``run.duration``, a HOLD without one is a
@@ -565,9 +618,14 @@ class Driver:
         n_rec = max(1, int(round(duration / interval)))
         t0 = float(t0)  # plain floats: numpy scalars cost in the generated step
         grid = (t0 + duration * np.arange(1, n_rec + 1) / n_rec).tolist()
-        native = self.be.interval_kernel(hold) if method == "rk4" and not self.events and \
-            hasattr(self.be, "interval_kernel") else None
-        if native is not None:  # whole intervals natively while nothing is near a limit
+        kern = self.be.kernel() if hasattr(self.be, "kernel") else None
+        native = None
+        if method == "rk4" and not self.events:  # no event can fall: whole intervals at once
+            native = self.be.interval_kernel(hold) if hasattr(self.be, "interval_kernel") \
+                else None  # natively while nothing is near a limit
+            if native is None and kern is not None:  # generated scalar code (stepgen)
+                native = kern.intervals(RK4, hold)
+        if native is not None:
             L = lamps.lists()
             m = max(1, int(math.ceil(interval / h - 1e-9)))
             while grid:
@@ -575,14 +633,13 @@ class Driver:
                 t0, x, k = native(t0, chunk, m, x, L, rows)
                 lamps.absorb(L)
                 for row in rows:
-                    rec(row[0], None, np.array(row))  # column 0 is slot 0's place: t
+                    rec(row[0], None, row)  # column 0 is slot 0's place: t
                 grid = grid[k:]
                 if k < len(chunk):
                     break
             x = np.array(x, dtype=float)
             if not grid:
                 return t0, x, False
-        kern = self.be.kernel() if hasattr(self.be, "kernel") else None
         if kern is None:
             return self._segment(self._step, self._post, lamps, t0, np.asarray(x, float),
                                  grid, hold, rec, method, h, interval)

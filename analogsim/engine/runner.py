@@ -12,7 +12,7 @@ import numpy as np
 from .. import defaults
 from ..errors import RunError
 from .compiler import loop_error, reset_error
-from .driver import Driver, Lamps
+from .driver import Driver, Lamps, _radius, auto_step
 
 
 class Program:
@@ -202,27 +202,23 @@ class Program:
 
     # -- stepping ---------------------------------------------------------------------------------
     def auto_step(self, x=None):
-        """The fixed RK4 step: from the fastest rate of the patched circuit at its RESET state
-        (spectral radius of the finite-difference Jacobian), so that h * rate stays near
-        1 / RK4_STEPS_PER_TIME_CONSTANT; the components' own rate hints bound it when the
-        Jacobian cannot be formed. Capped at RK4_MAX_STEP."""
+        """The fixed RK4 step (``driver.auto_step``): from the circuit's Jacobian at its RESET
+        state (finite differences); the components' own rate hints when the Jacobian cannot
+        be formed."""
         run = self.patch.run
         if getattr(run, "step", None):
             return float(run.step)
-        rate = 0.0
+        jac = np.zeros((0, 0))
         if self.nstate:
             x = self.reset(0.0) if x is None else x
             try:
-                rate = self.spectral_radius(0.0, x)
+                jac = self.jacobian(0.0, x)
             except Exception:  # a loop that fails here fails again, with its message, in run
-                rate = max([b.comp.rate_hint() for b in self.stateful] + [0.0])
-        h = defaults.RK4_MAX_STEP
-        if rate > 0:
-            h = min(h, 1.0 / (defaults.RK4_STEPS_PER_TIME_CONSTANT * rate))
-        return h
+                jac = None
+        return auto_step(self.stateful, jac)
 
-    def spectral_radius(self, t, x):
-        """Largest |eigenvalue| of d(dx/dt)/dx at (t, x), by finite differences."""
+    def jacobian(self, t, x):
+        """d(dx/dt)/dx at (t, x), by finite differences."""
         x = np.array(x, dtype=float)  # a copy: an evaluation may reuse the caller's buffer
         f0 = np.array(self.deriv(t, x), dtype=float)
         n = len(x)
@@ -233,7 +229,11 @@ class Program:
             xp = x.copy()
             xp[j] += d
             jac[:, j] = (self.deriv(t, xp) - f0) / d
-        return float(np.max(np.abs(np.linalg.eigvals(jac)))) if n else 0.0
+        return jac
+
+    def spectral_radius(self, t, x):
+        """Largest |eigenvalue| of d(dx/dt)/dx at (t, x), by finite differences."""
+        return _radius(self.jacobian(t, x))
 
     # -- the backend protocol of the driver (engine/driver.py) -------------------------------
     def rates(self, t, x):

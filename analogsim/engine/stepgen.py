@@ -6,9 +6,10 @@ cost dominates, so for the generated scalar program the same step is also writte
 straight-line source from the same tableau (with the evaluation for states within their
 limits, ``CodeGen.bodyc``: a step's states are clamped) (the stage states, the limited-state clamps, the
 stage lamps, the error estimate), with the component evaluation inline. The driver still owns
-the loop, the step control, the events and the records: these functions take one step and stop.
-The arithmetic is the driver's, in its order (``(h * a) * k`` summed stage by stage), so the two
-agree to the last bit on the same evaluation.
+the step control, the events and the records: these functions take one step and stop, except
+``kint``, the driver's fixed-step loop over whole record intervals for a run where no event can
+fall (no call per step). The arithmetic is the driver's, in its order (``(h * a) * k`` summed
+stage by stage), so they agree to the last bit on the same evaluation.
 
 * ``kstep_<method>_<hold>(t, h, X, K0, R0, P, L)`` -> (new state, error or None): one step from
   (t, X) given the unclamped rates K0 and the raw limited outputs R0 there;
@@ -16,7 +17,10 @@ agree to the last bit on the same evaluation.
   the step point and, with ``lamp``, its overload-lamp step (``driver.lamp_step``);
 * ``kfused_<method>_<hold>(P, L, t, h, X, K)`` -> (new state, (raw, rates), signals, finite):
   a fixed step and its step point in one call, K = (raw, rates) at (t, X) (the driver's
-  fixed-step path when no event can fall within the step).
+  fixed-step path when no event can fall within the step);
+* ``kint_<method>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done): the
+  driver's ``interval_kernel`` protocol (``Driver.segment``), ``m`` fused steps per interval of
+  ``grid`` and one record row (t, signals) per interval.
 
 ``L`` is the lamp record as lists: peak, first time, time over, previous |raw| of every limited
 output, first time and time over of every limited state (``driver.Lamps`` order).
@@ -72,25 +76,12 @@ def _weighted(j, weights, base):
     return f"{base}{terms}"
 
 
-def step_source(gen, tab, hold, fused=False):
-    """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour); ``fused``:
-    ``kfused_<tab.name>_<hold>``, the step and then its step point (``kpost`` with the lamps)
-    in one function -> (new state, signals, raw, rates, finite)."""
+def _step_body(gen, tab, hold):
+    """One step of ``tab`` from (t, b<j>) with the raw outputs r<slot> and the rates k0_<j>
+    there, stage lamps included: -> the new state in n<j> (clamped)."""
     ns = gen.nstate
-    nl, nq = len(gen.lim), len(gen.slim)
-    pk, fi = [f"pk{k}" for k in range(nl)], [f"fi{k}" for k in range(nl)]
-    sf, so = [f"sf{q}" for q in range(nq)], [f"so{q}" for q in range(nq)]
-    f = gen._prologue(f"{'kfused' if fused else 'kstep'}_{tab.name}_{hold}",
-                      "P, L, t, h, X, K" if fused else "t, h, X, K0, R0, P, L")
-    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"]
-    body += _load(pk, "_PK") + _load(fi, "_FI") + _load(sf, "_SF") + _load(so, "_SO")
-    body += _load([f"b{j}" for j in range(ns)], "X")
-    body += [f"x{j} = b{j}" for j in range(ns)]
-    if fused:
-        body.append("R0, K0 = K")
-    body += ["_t = t"] + _load([f"r{s}" for s, _ in gen.lim], "R0") + _stage_lamps(gen)
-    body += _load([f"k0_{j}" for j in range(ns)], "K0")
-    body += _clamp_derivs(gen, 0, hold, True)
+    body = [f"x{j} = b{j}" for j in range(ns)]
+    body += ["_t = t"] + _stage_lamps(gen) + _clamp_derivs(gen, 0, hold, True)
     for i in range(1, len(tab.c)):
         for j in range(ns):
             body += _clampx(gen, j, _weighted(j, tab.a[i], f"b{j}"), f"x{j}")
@@ -100,7 +91,32 @@ def step_source(gen, tab, hold, fused=False):
         body += _clamp_derivs(gen, i, hold, False)
     for j in range(ns):
         body += _clampx(gen, j, _weighted(j, tab.b, f"b{j}"), f"n{j}")
-    body += _store(pk, "_PK") + _store(fi, "_FI") + _store(sf, "_SF") + _store(so, "_SO")
+    return body
+
+
+def _lamp_lists(gen, store=False):
+    """Load (store) the lamp record's locals: peak, first time, first time and time over of
+    the limited states."""
+    nl, nq = len(gen.lim), len(gen.slim)
+    names = [([f"pk{k}" for k in range(nl)], "_PK"), ([f"fi{k}" for k in range(nl)], "_FI"),
+             ([f"sf{q}" for q in range(nq)], "_SF"), ([f"so{q}" for q in range(nq)], "_SO")]
+    return [ln for v, arr in names for ln in (_store if store else _load)(v, arr)]
+
+
+def step_source(gen, tab, hold, fused=False):
+    """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour); ``fused``:
+    ``kfused_<tab.name>_<hold>``, the step and then its step point (``kpost`` with the lamps)
+    in one function -> (new state, signals, raw, rates, finite)."""
+    ns = gen.nstate
+    f = gen._prologue(f"{'kfused' if fused else 'kstep'}_{tab.name}_{hold}",
+                      "P, L, t, h, X, K" if fused else "t, h, X, K0, R0, P, L")
+    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
+    body += _load([f"b{j}" for j in range(ns)], "X")
+    if fused:
+        body.append("R0, K0 = K")
+    body += _load([f"r{s}" for s, _ in gen.lim], "R0")
+    body += _load([f"k0_{j}" for j in range(ns)], "K0")
+    body += _step_body(gen, tab, hold) + _lamp_lists(gen, store=True)
     new = "(" + "".join(f"n{j}, " for j in range(ns)) + ")"
     if fused:
         body += [f"x{j} = n{j}" for j in range(ns)]
@@ -113,22 +129,35 @@ def step_source(gen, tab, hold, fused=False):
     return f + ["    " + ln for ln in body]
 
 
+def _point_eval(gen, hold, t1):
+    """The evaluation at the step point t1 (states x<j>): signals s<i>, raw r<slot>, rates
+    d<j>, and ``_c``, finite exactly when every state and signal is."""
+    chk = [f"x{j}" for j in range(gen.nstate)] + [f"s{i}" for i in range(1, gen.nslot)]
+    return ([f"_t = {t1}"] + gen.bodyc + gen._derivs(bool(hold), "d{}") +
+            ["_c = " + (" + ".join(chk) if chk else "0.0")])
+
+
+def _point_lamps(gen, t0, first):
+    """The lamp step of every limited output from t0 to the point ``_t`` (previous raw values
+    in pv<k>, kept with their sign; ``first``: the first-time's place, a format of k)."""
+    out = []
+    for k, (slot, lim) in enumerate(gen.lim):
+        L_, r, p, fk = lit(lim), f"r{slot}", f"pv{k}", first.format(k)
+        out += [f"if {r} > {L_} or {r} < -{L_} or {p} > {L_} or {p} < -{L_}:",
+                f"    _OV[{k}], {fk} = _lstep(abs({r}), abs({p}), {L_}, {t0}, _t, _OV[{k}], "
+                f"{fk})"]
+    return out
+
+
 def _point(gen, hold, t0, t1, new, lamp):
     """The step-point evaluation at t1 (states x<j>), its finiteness, the lamp step from t0
     (``lamp``: a name or True) and the return line."""
     ns, nl = gen.nstate, len(gen.lim)
-    body = [f"_t = {t1}"] + gen.bodyc + gen._derivs(bool(hold), "d{}")
-    chk = [f"x{j}" for j in range(ns)] + [f"s{i}" for i in range(1, gen.nslot)]
-    body.append("_c = " + (" + ".join(chk) if chk else "0.0"))
+    body = _point_eval(gen, hold, t1)
     if nl:  # the previous raw value kept with its sign (driver.Lamps keeps |raw|)
         pv = [f"pv{k}" for k in range(nl)]
         body += [f"if {lamp}:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
-        body += ["    " + ln for ln in _load(pv, "_PV")]
-        for k, (slot, lim) in enumerate(gen.lim):
-            L_, r, p = lit(lim), f"r{slot}", f"pv{k}"
-            body += [f"    if {r} > {L_} or {r} < -{L_} or {p} > {L_} or {p} < -{L_}:",
-                     f"        _OV[{k}], _FI[{k}] = _lstep(abs({r}), abs({p}), {L_}, {t0}, _t, "
-                     f"_OV[{k}], _FI[{k}])"]
+        body += ["    " + ln for ln in _load(pv, "_PV") + _point_lamps(gen, t0, "_FI[{}]")]
         body += ["    " + ln for ln in _store([f"r{s}" for s, _ in gen.lim], "_PV")]
     d = "(" + "".join(f"d{j}, " for j in range(ns)) + ")"
     if new:  # the fused step: (new state, (raw, rates), signals, finite)
@@ -136,6 +165,47 @@ def _point(gen, hold, t0, t1, new, lamp):
     else:
         body.append(f"return {gen._signals()}, {gen._raws()}, {d}, _c - _c == 0.0")
     return body
+
+
+def intervals_source(gen, tab, hold):
+    """``kint_<tab.name>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done):
+    whole record intervals of ``m`` fixed steps each, as the driver's fixed-step path takes
+    them when no event can fall (``Driver.segment``: the same steps, step points, lamps and
+    records, to the bit), with no call per step. One row (t, every signal from slot 1) is
+    appended per interval. A state or signal that is not finite ends it at the start of that
+    interval (the driver retakes it and names the component)."""
+    ns, nl = gen.nstate, len(gen.lim)
+    bs, ns_ = [f"b{j}" for j in range(ns)], [f"n{j}" for j in range(ns)]
+    raws = [f"r{s}" for s, _ in gen.lim]
+    tup = lambda names: "(" + "".join(f"{n}, " for n in names) + ")"  # noqa: E731
+    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
+    body += _load([f"pv{k}" for k in range(nl)], "_PV") + _load(bs, "X")
+    body += [f"x{j} = b{j}" for j in range(ns)] + _point_eval(gen, hold, "t")
+    body += [f"k0_{j} = d{j}" for j in range(ns)]
+    body += ["tp = t", "_k = 0", "_steps = range(m)", "for tg in grid:", "    h = (tg - tp) / m",
+             "    a" + "".join(f", a{j}" for j in range(ns)) + " = t" +
+             "".join(f", b{j}" for j in range(ns)), "    for _i in _steps:"]
+    loop = _step_body(gen, tab, hold) + [f"x{j} = n{j}" for j in range(ns)]
+    loop += _point_eval(gen, hold, "t + h")
+    loop += ["if _c - _c != 0.0:"] + ["    " + ln for ln in _lamp_lists(gen, store=True)]
+    loop += ["    " + ln for ln in _store([f"pv{k}" for k in range(nl)], "_PV")]
+    loop += ["    return a, " + tup(f"a{j}" for j in range(ns)) + ", _k"]
+    loop += _point_lamps(gen, "t", "fi{}") + [f"pv{k} = {r}" for k, r in enumerate(raws)]
+    loop += ["t += h"] + [f"b{j} = n{j}" for j in range(ns)]
+    loop += [f"k0_{j} = d{j}" for j in range(ns)]
+    body += ["        " + ln for ln in loop]
+    # the record at tg: the last step point's signals, re-evaluated there when the steps'
+    # sum of h missed tg by a rounding (the raw values and rates stay the step point's)
+    rec = ["if t != tg:", "    _R = " + tup(raws), "    _t = tg"]
+    rec += ["    " + ln for ln in gen.bodyc]
+    rec += ["    " + ln for ln in _load(raws, "_R")]
+    rec += ["t = tp = tg", "rows.append((t, " + "".join(f"s{i}, " for i in range(1, gen.nslot))
+            + "))", "_k += 1"]
+    body += ["    " + ln for ln in rec]
+    body += _lamp_lists(gen, store=True) + _store([f"pv{k}" for k in range(nl)], "_PV")
+    body.append(f"return t, {tup(bs)}, _k")
+    f = gen._prologue(f"kint_{tab.name}_{hold}", "P, L, t, grid, m, X, rows")
+    return f + ["    " + ln for ln in body]
 
 
 def post_source(gen, hold):
@@ -153,5 +223,6 @@ def kernel_source(gen, tableaux):
             lines += step_source(gen, tab, hold)
             if tab.e is None:
                 lines += step_source(gen, tab, hold, fused=True)
+                lines += intervals_source(gen, tab, hold)
         lines += post_source(gen, hold)
     return "\n".join(lines) + "\n"

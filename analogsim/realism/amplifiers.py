@@ -60,6 +60,11 @@ class _Recovery:
             self.t_rec = float(rec["recovery_time_s"])
             self.w_max = float(rec["max_windup_v"])
 
+    def settling_rates(self):
+        """(local state, rate 1/s) of the recovery state w (the last): it is zero until an
+        overload and decays on its own, at most at 1/windup time (engine.driver.auto_step)."""
+        return [(self.nstates - 1, 1.0 / self.t_wind)] if self.fx_recovery else []
+
     def recovery_rate(self, ideal, w):
         """dw/dt for an amplifier whose unlimited ideal output is ``ideal``."""
         lim = self.machine.v_ref

@@ -73,12 +73,15 @@ def compile(patch, profile=None, seed=None, fast=True):  # noqa: A001  (like ana
     return program
 
 
-def servo_step(patch, step, hw=1.0):
+def servo_step(patch, step, hw=None):
     """The largest step ``step / k`` (k a whole number, so a record grid of ``step`` is kept)
     with h * wn <= ``hw`` for every servo shaft of a realistic patch (``step`` itself when none
-    has dynamics): RK4 follows a servo at h wn <= 1 and is unstable past 2.8 (docs/realism.md,
-    engine notes)."""
+    has dynamics). ``hw`` defaults to the engine's rule for self-settling states
+    (``RK4_STABILITY_RADIUS / RK4_FAST_STATE_MARGIN`` = 1: RK4 follows a servo at h wn <= 1 and
+    is unstable past 2.6; ``engine.driver.auto_step``, docs/realism.md)."""
     import math
+    if hw is None:
+        hw = defaults.RK4_STABILITY_RADIUS / defaults.RK4_FAST_STATE_MARGIN
     wn = max((c.shaft.wn for c in patch.components.values()
               if getattr(c, "shaft", None) is not None), default=0.0)
     if wn <= 0.0 or step * wn <= hw:

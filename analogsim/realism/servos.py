@@ -96,7 +96,14 @@ class ServoShaft:
 
 class _ShaftStates:
     """The states of a servo-driven shaft (position, speed): preset by the servo's settling in
-    RESET (``realism.settle``), or at rest; its bandwidth bounds the RK4 step."""
+    RESET (``realism.settle``), or at rest. A stable loop of known bandwidth (``rate_hint``: wn)
+    following its input: both states are declared self-settling (``settling_rates``), so the
+    engine steps them for stability, the step's accuracy chosen on the circuit's slow modes
+    (``engine.driver.auto_step``: h wn <= 1)."""
+
+    def settling_rates(self):
+        """(local state, rate 1/s): position and speed, at the shaft's wn."""
+        return [(j, self.shaft.wn) for j in range(self.nstates)] if self.shaft else []
 
     def initial_state(self):
         if self.preset is not None and len(self.preset) == self.nstates:
