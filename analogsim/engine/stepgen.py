@@ -71,26 +71,38 @@ def _clamp_derivs(gen, stage, hold, push):
     return out
 
 
-def _weighted(j, weights, base):
-    terms = "".join(f" + (h * {lit(w)}) * k{m}_{j}" for m, w in enumerate(weights) if w)
+def _multiples(tab):
+    """The distinct nonzero numbers of the tableau (nodes, coefficients, weights) -> the name
+    of h times each (``_multiples_of_h``): h * w is formed once per step, not per state."""
+    ws = {w for row in tab.a for w in row} | set(tab.b) | set(tab.c) | set(tab.e or ())
+    return {w: f"_h{k}" for k, w in enumerate(sorted(w for w in ws if w))}
+
+
+def _multiples_of_h(tab):
+    return [f"{name} = h * {lit(w)}" for w, name in _multiples(tab).items()]
+
+
+def _weighted(j, weights, base, hw):
+    terms = "".join(f" + {hw[w]} * k{m}_{j}" for m, w in enumerate(weights) if w)
     return f"{base}{terms}"
 
 
-def _step_body(gen, tab, hold):
+def _step_body(gen, tab, hold, new="n", fresh=True):
     """One step of ``tab`` from (t, b<j>) with the raw outputs r<slot> and the rates k0_<j>
-    there, stage lamps included: -> the new state in n<j> (clamped)."""
-    ns = gen.nstate
-    body = [f"x{j} = b{j}" for j in range(ns)]
+    there, stage lamps included: -> the new state in <new><j> (clamped). ``fresh``: set x<j>
+    to b<j> first (else they hold it already)."""
+    ns, hw = gen.nstate, _multiples(tab)
+    body = [f"x{j} = b{j}" for j in range(ns)] if fresh else []
     body += ["_t = t"] + _stage_lamps(gen) + _clamp_derivs(gen, 0, hold, True)
     for i in range(1, len(tab.c)):
         for j in range(ns):
-            body += _clampx(gen, j, _weighted(j, tab.a[i], f"b{j}"), f"x{j}")
-        body.append(f"_t = t + {lit(tab.c[i])} * h")
+            body += _clampx(gen, j, _weighted(j, tab.a[i], f"b{j}", hw), f"x{j}")
+        body.append(f"_t = t + {hw[tab.c[i]]}")
         body += gen.bodyc + _stage_lamps(gen)
         body += gen._derivs(bool(hold), f"k{i}_{{}}")
         body += _clamp_derivs(gen, i, hold, False)
     for j in range(ns):
-        body += _clampx(gen, j, _weighted(j, tab.b, f"b{j}"), f"n{j}")
+        body += _clampx(gen, j, _weighted(j, tab.b, f"b{j}", hw), f"{new}{j}")
     return body
 
 
@@ -115,7 +127,7 @@ def step_source(gen, tab, hold, fused=False):
     if fused:
         body.append("R0, K0 = K")
     body += _load([f"r{s}" for s, _ in gen.lim], "R0")
-    body += _load([f"k0_{j}" for j in range(ns)], "K0")
+    body += _load([f"k0_{j}" for j in range(ns)], "K0") + _multiples_of_h(tab)
     body += _step_body(gen, tab, hold) + _lamp_lists(gen, store=True)
     new = "(" + "".join(f"n{j}, " for j in range(ns)) + ")"
     if fused:
@@ -124,16 +136,16 @@ def step_source(gen, tab, hold, fused=False):
     if tab.e is None:
         body.append(f"return {new}, None")
     else:
-        errs = [_weighted(j, tab.e, "0.0") for j in range(ns)]
+        errs = [_weighted(j, tab.e, "0.0", _multiples(tab)) for j in range(ns)]
         body.append(f"return {new}, (" + "".join(f"{e}, " for e in errs) + ")")
     return f + ["    " + ln for ln in body]
 
 
-def _point_eval(gen, hold, t1):
+def _point_eval(gen, hold, t1, rates="d{}"):
     """The evaluation at the step point t1 (states x<j>): signals s<i>, raw r<slot>, rates
-    d<j>, and ``_c``, finite exactly when every state and signal is."""
+    (``rates``, a format of j), and ``_c``, finite exactly when every state and signal is."""
     chk = [f"x{j}" for j in range(gen.nstate)] + [f"s{i}" for i in range(1, gen.nslot)]
-    return ([f"_t = {t1}"] + gen.bodyc + gen._derivs(bool(hold), "d{}") +
+    return ([f"_t = {t1}"] + gen.bodyc + gen._derivs(bool(hold), rates) +
             ["_c = " + (" + ".join(chk) if chk else "0.0")])
 
 
@@ -175,24 +187,25 @@ def intervals_source(gen, tab, hold):
     appended per interval. A state or signal that is not finite ends it at the start of that
     interval (the driver retakes it and names the component)."""
     ns, nl = gen.nstate, len(gen.lim)
-    bs, ns_ = [f"b{j}" for j in range(ns)], [f"n{j}" for j in range(ns)]
+    bs = [f"b{j}" for j in range(ns)]
     raws = [f"r{s}" for s, _ in gen.lim]
     tup = lambda names: "(" + "".join(f"{n}, " for n in names) + ")"  # noqa: E731
     body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
     body += _load([f"pv{k}" for k in range(nl)], "_PV") + _load(bs, "X")
-    body += [f"x{j} = b{j}" for j in range(ns)] + _point_eval(gen, hold, "t")
-    body += [f"k0_{j} = d{j}" for j in range(ns)]
-    body += ["tp = t", "_k = 0", "_steps = range(m)", "for tg in grid:", "    h = (tg - tp) / m",
-             "    a" + "".join(f", a{j}" for j in range(ns)) + " = t" +
+    body += [f"x{j} = b{j}" for j in range(ns)] + _point_eval(gen, hold, "t", "k0_{}")
+    body += ["tp = t", "_k = 0", "_steps = range(m)", "for tg in grid:", "    h = (tg - tp) / m"]
+    body += ["    " + ln for ln in _multiples_of_h(tab)]
+    body += ["    a" + "".join(f", a{j}" for j in range(ns)) + " = t" +
              "".join(f", b{j}" for j in range(ns)), "    for _i in _steps:"]
-    loop = _step_body(gen, tab, hold) + [f"x{j} = n{j}" for j in range(ns)]
-    loop += _point_eval(gen, hold, "t + h")
+    # x<j> hold b<j> at every step's start, the step writes its new state there and the step
+    # point's rates are the next step's k0
+    loop = _step_body(gen, tab, hold, new="x", fresh=False)
+    loop += _point_eval(gen, hold, "t + h", "k0_{}")
     loop += ["if _c - _c != 0.0:"] + ["    " + ln for ln in _lamp_lists(gen, store=True)]
     loop += ["    " + ln for ln in _store([f"pv{k}" for k in range(nl)], "_PV")]
     loop += ["    return a, " + tup(f"a{j}" for j in range(ns)) + ", _k"]
     loop += _point_lamps(gen, "t", "fi{}") + [f"pv{k} = {r}" for k, r in enumerate(raws)]
-    loop += ["t += h"] + [f"b{j} = n{j}" for j in range(ns)]
-    loop += [f"k0_{j} = d{j}" for j in range(ns)]
+    loop += ["t += h"] + [f"b{j} = x{j}" for j in range(ns)]
     body += ["        " + ln for ln in loop]
     # the record at tg: the last step point's signals, re-evaluated there when the steps'
     # sum of h missed tg by a rounding (the raw values and rates stay the step point's)
