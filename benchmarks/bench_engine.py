@@ -169,16 +169,23 @@ def compare(args):
     print(f"{d:g} machine seconds per run, CPU seconds, best of {args.repeat}; "
           f"load {' '.join(f'{v:.1f}' for v in __import__('os').getloadavg())}")
     base = at_revision(args.base, names, d, args.repeat) if args.base else {}
+    worst = {}
     for name in names:
         now = cpu_best(name, d, args.repeat)
         line = f"{name:<12s} compiled {now:8.4f} s"
         if base:
-            line += f"   {args.base} {base[name]:8.4f} s   now/base {now / base[name]:5.2f}"
+            r = now / base[name]
+            worst["now/base"] = max(worst.get("now/base", 0.0), r)
+            line += f"   {args.base} {base[name]:8.4f} s   now/base {r:5.2f}"
         if args.realism:
             ideal, real, h0, h1 = realism_ratio(name, d, args.realism, args.repeat)
-            line += (f"   {args.realism} {real:8.4f} s  real/ideal {real / ideal:6.1f}"
+            worst["real/ideal"] = max(worst.get("real/ideal", 0.0), real / ideal)
+            line += (f"   {args.realism} {real:8.4f} s  real/ideal {real / ideal:6.2f}"
                      f" (steps {h0:.2g} -> {h1:.2g} s)")
         print(line, flush=True)
+    goals = {"now/base": 1.0, "real/ideal": 3.0}  # issue 10: none slower; realism <= 3x
+    for key, v in worst.items():
+        print(f"worst {key} {v:.2f} (goal <= {goals[key]:g})")
     return 0
 
 
