@@ -112,14 +112,13 @@ def realism_ratio(name, duration, profile, repeat):
     from analogsim import realism as rl
     ideal = cpu_best(name, duration, repeat)
     prog = rl.compile(load(name, duration), profile, seed=1)
-    h = prog.auto_step()
-    prog.run(step=h)
+    prog.run()
     times = []
-    for _ in range(repeat):
+    for _ in range(repeat):  # as cpu_best: each run takes its automatic step afresh
         t0 = time.process_time()
-        prog.run(step=h)
+        prog.run()
         times.append(time.process_time() - t0)
-    return ideal, min(times), compile_fast(load(name, duration)).auto_step(), h
+    return ideal, min(times), compile_fast(load(name, duration)).auto_step(), prog.auto_step()
 
 
 def main(argv=None):
