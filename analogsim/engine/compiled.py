@@ -295,18 +295,14 @@ class _Kernel:
         self.steps = {(tab.name, h): ns[f"kstep_{tab.name}_{h}"]
                       for tab in METHODS.values() for h in (0, 1)}
         self.posts = {h: ns[f"kpost_{h}"] for h in (0, 1)}
-        self.fused = {(tab.name, h): ns[f"kfused_{tab.name}_{h}"]
-                      for tab in METHODS.values() if tab.e is None for h in (0, 1)}
         n, m = len(gen.lim), len(gen.slim)
         self.scratch = [[0.0] * n, [math.nan] * n, [0.0] * n, [0.0] * n, [math.nan] * m,
                         [0.0] * m]
 
     def bind(self, tab, hold):
-        """(step, post, fused) for one segment of method ``tab`` in mode ``hold``: the first two
-        with the signatures of ``Driver._step`` and ``Driver._post``; ``fused(L, t, h, x, k)``
-        -> (x_new, k_new, signals, finite), a fixed step and its step point (stepgen)."""
+        """(step, post) for one segment of method ``tab`` in mode ``hold``, with the signatures
+        of ``Driver._step`` and ``Driver._post``."""
         fn, pf = self.steps[tab.name, int(hold)], self.posts[int(hold)]
-        ff = self.fused.get((tab.name, int(hold)))
         P, scratch = self.fast.P, self.scratch
 
         def step(tab, t, x, h, hold, k0, L):
@@ -316,7 +312,7 @@ class _Kernel:
             s, raw, d, ok = pf(t0, t1, x, P, scratch if L is None else L, L is not None)
             return (raw, d), s, ok
 
-        return step, post, None if ff is None else functools.partial(ff, P)
+        return step, post
 
     def intervals(self, tab, hold):
         """Whole record intervals of fixed steps of ``tab`` (stepgen ``kint``), with the

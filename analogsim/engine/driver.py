@@ -644,11 +644,11 @@ class Driver:
             return self._segment(self._step, self._post, lamps, t0, np.asarray(x, float),
                                  grid, hold, rec, method, h, interval)
         L = lamps.lists()
-        step, post, fused = kern.bind(METHODS[method], hold)
+        step, post = kern.bind(METHODS[method], hold)
         try:
             t, x, stopped = self._segment(step, post, L, t0,
                                           tuple(float(v) for v in x), grid, hold, rec,
-                                          method, h, interval, fused)
+                                          method, h, interval)
         finally:
             lamps.absorb(L)
         return t, np.array(x, dtype=float), stopped
@@ -656,8 +656,7 @@ class Driver:
     def _conv(self, xa):
         return xa if self._as_array else tuple(xa.tolist())
 
-    def _segment(self, step, post, L, t0, x, grid, hold, rec, method, h, interval,
-                 fused=None):
+    def _segment(self, step, post, L, t0, x, grid, hold, rec, method, h, interval):
         run = self.patch.run
         tab = METHODS[method]
         adaptive = tab.e is not None
@@ -692,13 +691,6 @@ class Driver:
                         continue
                 else:
                     if i >= m:
-                        break
-                    if fused is not None and not self.events:  # the interval's steps
-                        for i in range(i, m):
-                            x, k0, s1, ok = fused(L, t, hs, x, k0)
-                            t += hs
-                            if not ok:
-                                self.be.nan_error(t, x)
                         break
                     if self.events:
                         snap = _snapshot(L)

@@ -15,12 +15,10 @@ stage by stage), so they agree to the last bit on the same evaluation.
   (t, X) given the unclamped rates K0 and the raw limited outputs R0 there;
 * ``kpost_<hold>(t0, t1, X, P, L, lamp)`` -> (signals, raw, rates, finite): the evaluation at
   the step point and, with ``lamp``, its overload-lamp step (``driver.lamp_step``);
-* ``kfused_<method>_<hold>(P, L, t, h, X, K)`` -> (new state, (raw, rates), signals, finite):
-  a fixed step and its step point in one call, K = (raw, rates) at (t, X) (the driver's
-  fixed-step path when no event can fall within the step);
 * ``kint_<method>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done): the
-  driver's ``interval_kernel`` protocol (``Driver.segment``), ``m`` fused steps per interval of
-  ``grid`` and one record row (t, signals) per interval.
+  driver's ``interval_kernel`` protocol (``Driver.segment``, fixed steps where no event can
+  fall), ``m`` steps and their step points per interval of ``grid``, one record row
+  (t, signals) per interval.
 
 ``L`` is the lamp record as lists: peak, first time, time over, previous |raw| of every limited
 output, first time and time over of every limited state (``driver.Lamps`` order).
@@ -115,24 +113,16 @@ def _lamp_lists(gen, store=False):
     return [ln for v, arr in names for ln in (_store if store else _load)(v, arr)]
 
 
-def step_source(gen, tab, hold, fused=False):
-    """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour); ``fused``:
-    ``kfused_<tab.name>_<hold>``, the step and then its step point (``kpost`` with the lamps)
-    in one function -> (new state, signals, raw, rates, finite)."""
+def step_source(gen, tab, hold):
+    """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour)."""
     ns = gen.nstate
-    f = gen._prologue(f"{'kfused' if fused else 'kstep'}_{tab.name}_{hold}",
-                      "P, L, t, h, X, K" if fused else "t, h, X, K0, R0, P, L")
+    f = gen._prologue(f"kstep_{tab.name}_{hold}", "t, h, X, K0, R0, P, L")
     body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
     body += _load([f"b{j}" for j in range(ns)], "X")
-    if fused:
-        body.append("R0, K0 = K")
     body += _load([f"r{s}" for s, _ in gen.lim], "R0")
     body += _load([f"k0_{j}" for j in range(ns)], "K0") + _multiples_of_h(tab)
     body += _step_body(gen, tab, hold) + _lamp_lists(gen, store=True)
     new = "(" + "".join(f"n{j}, " for j in range(ns)) + ")"
-    if fused:
-        body += [f"x{j} = n{j}" for j in range(ns)]
-        return f + ["    " + ln for ln in body + _point(gen, hold, "t", "t + h", new, True)]
     if tab.e is None:
         body.append(f"return {new}, None")
     else:
@@ -161,9 +151,9 @@ def _point_lamps(gen, t0, first):
     return out
 
 
-def _point(gen, hold, t0, t1, new, lamp):
+def _point(gen, hold, t0, t1, lamp):
     """The step-point evaluation at t1 (states x<j>), its finiteness, the lamp step from t0
-    (``lamp``: a name or True) and the return line."""
+    (``lamp``: a name) and the return line."""
     ns, nl = gen.nstate, len(gen.lim)
     body = _point_eval(gen, hold, t1)
     if nl:  # the previous raw value kept with its sign (driver.Lamps keeps |raw|)
@@ -172,10 +162,7 @@ def _point(gen, hold, t0, t1, new, lamp):
         body += ["    " + ln for ln in _load(pv, "_PV") + _point_lamps(gen, t0, "_FI[{}]")]
         body += ["    " + ln for ln in _store([f"r{s}" for s, _ in gen.lim], "_PV")]
     d = "(" + "".join(f"d{j}, " for j in range(ns)) + ")"
-    if new:  # the fused step: (new state, (raw, rates), signals, finite)
-        body.append(f"return {new}, ({gen._raws()}, {d}), {gen._signals()}, _c - _c == 0.0")
-    else:
-        body.append(f"return {gen._signals()}, {gen._raws()}, {d}, _c - _c == 0.0")
+    body.append(f"return {gen._signals()}, {gen._raws()}, {d}, _c - _c == 0.0")
     return body
 
 
@@ -225,7 +212,7 @@ def post_source(gen, hold):
     """``kpost_<hold>``: the step-point evaluation, its finiteness and (``lamp``) lamp step."""
     f = gen._prologue(f"kpost_{hold}", "t0, t1, X, P, L, lamp")
     body = _load([f"x{j}" for j in range(gen.nstate)], "X")
-    return f + ["    " + ln for ln in body + _point(gen, hold, "t0", "t1", None, "lamp")]
+    return f + ["    " + ln for ln in body + _point(gen, hold, "t0", "t1", "lamp")]
 
 
 def kernel_source(gen, tableaux):
@@ -235,7 +222,6 @@ def kernel_source(gen, tableaux):
         for tab in tableaux:
             lines += step_source(gen, tab, hold)
             if tab.e is None:
-                lines += step_source(gen, tab, hold, fused=True)
                 lines += intervals_source(gen, tab, hold)
         lines += post_source(gen, hold)
     return "\n".join(lines) + "\n"
