@@ -13,8 +13,8 @@ differ in pot settings, and in the automatic RK4 step where that follows).
 revision REV (``git archive`` into a temporary directory, run there in a subprocess, CPU time,
 best of ``--repeat``) and the ratio this tree / REV printed: below 1 is faster than REV.
 ``--realism PROFILE``: each patch also runs under that realism profile on the compiled path;
-the ratio realistic / ideal is printed with the steps each took (a realistic servo's dynamics
-sets its own RK4 step, ``realism.servo_step``).
+the ratio realistic / ideal is printed with the automatic steps each took (``driver.auto_step``:
+the realistic servos are stepped for stability, h wn <= 1; goal: realistic / ideal <= 3).
 """
 from __future__ import annotations
 
@@ -112,14 +112,13 @@ def realism_ratio(name, duration, profile, repeat):
     from analogsim import realism as rl
     ideal = cpu_best(name, duration, repeat)
     prog = rl.compile(load(name, duration), profile, seed=1)
-    h = rl.servo_step(prog.patch, prog.auto_step())
-    prog.run(step=h)
+    prog.run()
     times = []
-    for _ in range(repeat):
+    for _ in range(repeat):  # as cpu_best: each run takes its automatic step afresh
         t0 = time.process_time()
-        prog.run(step=h)
+        prog.run()
         times.append(time.process_time() - t0)
-    return ideal, min(times), compile_fast(load(name, duration)).auto_step(), h
+    return ideal, min(times), compile_fast(load(name, duration)).auto_step(), prog.auto_step()
 
 
 def main(argv=None):
@@ -169,16 +168,23 @@ def compare(args):
     print(f"{d:g} machine seconds per run, CPU seconds, best of {args.repeat}; "
           f"load {' '.join(f'{v:.1f}' for v in __import__('os').getloadavg())}")
     base = at_revision(args.base, names, d, args.repeat) if args.base else {}
+    worst = {}
     for name in names:
         now = cpu_best(name, d, args.repeat)
         line = f"{name:<12s} compiled {now:8.4f} s"
         if base:
-            line += f"   {args.base} {base[name]:8.4f} s   now/base {now / base[name]:5.2f}"
+            r = now / base[name]
+            worst["now/base"] = max(worst.get("now/base", 0.0), r)
+            line += f"   {args.base} {base[name]:8.4f} s   now/base {r:5.2f}"
         if args.realism:
             ideal, real, h0, h1 = realism_ratio(name, d, args.realism, args.repeat)
-            line += (f"   {args.realism} {real:8.4f} s  real/ideal {real / ideal:6.1f}"
+            worst["real/ideal"] = max(worst.get("real/ideal", 0.0), real / ideal)
+            line += (f"   {args.realism} {real:8.4f} s  real/ideal {real / ideal:6.2f}"
                      f" (steps {h0:.2g} -> {h1:.2g} s)")
         print(line, flush=True)
+    goals = {"now/base": 1.0, "real/ideal": 3.0}  # issue 10: none slower; realism <= 3x
+    for key, v in worst.items():
+        print(f"worst {key} {v:.2f} (goal <= {goals[key]:g})")
     return 0
 
 

@@ -6,17 +6,19 @@ cost dominates, so for the generated scalar program the same step is also writte
 straight-line source from the same tableau (with the evaluation for states within their
 limits, ``CodeGen.bodyc``: a step's states are clamped) (the stage states, the limited-state clamps, the
 stage lamps, the error estimate), with the component evaluation inline. The driver still owns
-the loop, the step control, the events and the records: these functions take one step and stop.
-The arithmetic is the driver's, in its order (``(h * a) * k`` summed stage by stage), so the two
-agree to the last bit on the same evaluation.
+the step control, the events and the records: these functions take one step and stop, except
+``kint``, the driver's fixed-step loop over whole record intervals for a run where no event can
+fall (no call per step). The arithmetic is the driver's, in its order (``(h * a) * k`` summed
+stage by stage), so they agree to the last bit on the same evaluation.
 
 * ``kstep_<method>_<hold>(t, h, X, K0, R0, P, L)`` -> (new state, error or None): one step from
   (t, X) given the unclamped rates K0 and the raw limited outputs R0 there;
 * ``kpost_<hold>(t0, t1, X, P, L, lamp)`` -> (signals, raw, rates, finite): the evaluation at
   the step point and, with ``lamp``, its overload-lamp step (``driver.lamp_step``);
-* ``kfused_<method>_<hold>(P, L, t, h, X, K)`` -> (new state, (raw, rates), signals, finite):
-  a fixed step and its step point in one call, K = (raw, rates) at (t, X) (the driver's
-  fixed-step path when no event can fall within the step).
+* ``kint_<method>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done): the
+  driver's ``interval_kernel`` protocol (``Driver.segment``, fixed steps where no event can
+  fall), ``m`` steps and their step points per interval of ``grid``, one record row
+  (t, signals) per interval.
 
 ``L`` is the lamp record as lists: peak, first time, time over, previous |raw| of every limited
 output, first time and time over of every limited state (``driver.Lamps`` order).
@@ -67,82 +69,150 @@ def _clamp_derivs(gen, stage, hold, push):
     return out
 
 
-def _weighted(j, weights, base):
-    terms = "".join(f" + (h * {lit(w)}) * k{m}_{j}" for m, w in enumerate(weights) if w)
+def _multiples(tab):
+    """The distinct nonzero numbers of the tableau (nodes, coefficients, weights) -> the name
+    of h times each (``_multiples_of_h``): h * w is formed once per step, not per state."""
+    ws = {w for row in tab.a for w in row} | set(tab.b) | set(tab.c) | set(tab.e or ())
+    return {w: f"_h{k}" for k, w in enumerate(sorted(w for w in ws if w))}
+
+
+def _multiples_of_h(tab):
+    return [f"{name} = h * {lit(w)}" for w, name in _multiples(tab).items()]
+
+
+def _weighted(j, weights, base, hw):
+    terms = "".join(f" + {hw[w]} * k{m}_{j}" for m, w in enumerate(weights) if w)
     return f"{base}{terms}"
 
 
-def step_source(gen, tab, hold, fused=False):
-    """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour); ``fused``:
-    ``kfused_<tab.name>_<hold>``, the step and then its step point (``kpost`` with the lamps)
-    in one function -> (new state, signals, raw, rates, finite)."""
-    ns = gen.nstate
-    nl, nq = len(gen.lim), len(gen.slim)
-    pk, fi = [f"pk{k}" for k in range(nl)], [f"fi{k}" for k in range(nl)]
-    sf, so = [f"sf{q}" for q in range(nq)], [f"so{q}" for q in range(nq)]
-    f = gen._prologue(f"{'kfused' if fused else 'kstep'}_{tab.name}_{hold}",
-                      "P, L, t, h, X, K" if fused else "t, h, X, K0, R0, P, L")
-    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"]
-    body += _load(pk, "_PK") + _load(fi, "_FI") + _load(sf, "_SF") + _load(so, "_SO")
-    body += _load([f"b{j}" for j in range(ns)], "X")
-    body += [f"x{j} = b{j}" for j in range(ns)]
-    if fused:
-        body.append("R0, K0 = K")
-    body += ["_t = t"] + _load([f"r{s}" for s, _ in gen.lim], "R0") + _stage_lamps(gen)
-    body += _load([f"k0_{j}" for j in range(ns)], "K0")
-    body += _clamp_derivs(gen, 0, hold, True)
+def _step_body(gen, tab, hold, new="n", fresh=True):
+    """One step of ``tab`` from (t, b<j>) with the raw outputs r<slot> and the rates k0_<j>
+    there, stage lamps included: -> the new state in <new><j> (clamped). ``fresh``: set x<j>
+    to b<j> first (else they hold it already)."""
+    ns, hw = gen.nstate, _multiples(tab)
+    body = [f"x{j} = b{j}" for j in range(ns)] if fresh else []
+    body += ["_t = t"] + _stage_lamps(gen) + _clamp_derivs(gen, 0, hold, True)
     for i in range(1, len(tab.c)):
         for j in range(ns):
-            body += _clampx(gen, j, _weighted(j, tab.a[i], f"b{j}"), f"x{j}")
-        body.append(f"_t = t + {lit(tab.c[i])} * h")
+            body += _clampx(gen, j, _weighted(j, tab.a[i], f"b{j}", hw), f"x{j}")
+        body.append(f"_t = t + {hw[tab.c[i]]}")
         body += gen.bodyc + _stage_lamps(gen)
         body += gen._derivs(bool(hold), f"k{i}_{{}}")
         body += _clamp_derivs(gen, i, hold, False)
     for j in range(ns):
-        body += _clampx(gen, j, _weighted(j, tab.b, f"b{j}"), f"n{j}")
-    body += _store(pk, "_PK") + _store(fi, "_FI") + _store(sf, "_SF") + _store(so, "_SO")
+        body += _clampx(gen, j, _weighted(j, tab.b, f"b{j}", hw), f"{new}{j}")
+    return body
+
+
+def _lamp_lists(gen, store=False):
+    """Load (store) the lamp record's locals: peak, first time, first time and time over of
+    the limited states."""
+    nl, nq = len(gen.lim), len(gen.slim)
+    names = [([f"pk{k}" for k in range(nl)], "_PK"), ([f"fi{k}" for k in range(nl)], "_FI"),
+             ([f"sf{q}" for q in range(nq)], "_SF"), ([f"so{q}" for q in range(nq)], "_SO")]
+    return [ln for v, arr in names for ln in (_store if store else _load)(v, arr)]
+
+
+def step_source(gen, tab, hold):
+    """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour)."""
+    ns = gen.nstate
+    f = gen._prologue(f"kstep_{tab.name}_{hold}", "t, h, X, K0, R0, P, L")
+    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
+    body += _load([f"b{j}" for j in range(ns)], "X")
+    body += _load([f"r{s}" for s, _ in gen.lim], "R0")
+    body += _load([f"k0_{j}" for j in range(ns)], "K0") + _multiples_of_h(tab)
+    body += _step_body(gen, tab, hold) + _lamp_lists(gen, store=True)
     new = "(" + "".join(f"n{j}, " for j in range(ns)) + ")"
-    if fused:
-        body += [f"x{j} = n{j}" for j in range(ns)]
-        return f + ["    " + ln for ln in body + _point(gen, hold, "t", "t + h", new, True)]
     if tab.e is None:
         body.append(f"return {new}, None")
     else:
-        errs = [_weighted(j, tab.e, "0.0") for j in range(ns)]
+        errs = [_weighted(j, tab.e, "0.0", _multiples(tab)) for j in range(ns)]
         body.append(f"return {new}, (" + "".join(f"{e}, " for e in errs) + ")")
     return f + ["    " + ln for ln in body]
 
 
-def _point(gen, hold, t0, t1, new, lamp):
+def _point_eval(gen, hold, t1, rates="d{}"):
+    """The evaluation at the step point t1 (states x<j>): signals s<i>, raw r<slot>, rates
+    (``rates``, a format of j), and ``_c``, finite exactly when every state and signal is."""
+    chk = [f"x{j}" for j in range(gen.nstate)] + [f"s{i}" for i in range(1, gen.nslot)]
+    return ([f"_t = {t1}"] + gen.bodyc + gen._derivs(bool(hold), rates) +
+            ["_c = " + (" + ".join(chk) if chk else "0.0")])
+
+
+def _point_lamps(gen, t0, first):
+    """The lamp step of every limited output from t0 to the point ``_t`` (previous raw values
+    in pv<k>, kept with their sign; ``first``: the first-time's place, a format of k)."""
+    out = []
+    for k, (slot, lim) in enumerate(gen.lim):
+        L_, r, p, fk = lit(lim), f"r{slot}", f"pv{k}", first.format(k)
+        out += [f"if {r} > {L_} or {r} < -{L_} or {p} > {L_} or {p} < -{L_}:",
+                f"    _OV[{k}], {fk} = _lstep(abs({r}), abs({p}), {L_}, {t0}, _t, _OV[{k}], "
+                f"{fk})"]
+    return out
+
+
+def _point(gen, hold, t0, t1, lamp):
     """The step-point evaluation at t1 (states x<j>), its finiteness, the lamp step from t0
-    (``lamp``: a name or True) and the return line."""
+    (``lamp``: a name) and the return line."""
     ns, nl = gen.nstate, len(gen.lim)
-    body = [f"_t = {t1}"] + gen.bodyc + gen._derivs(bool(hold), "d{}")
-    chk = [f"x{j}" for j in range(ns)] + [f"s{i}" for i in range(1, gen.nslot)]
-    body.append("_c = " + (" + ".join(chk) if chk else "0.0"))
+    body = _point_eval(gen, hold, t1)
     if nl:  # the previous raw value kept with its sign (driver.Lamps keeps |raw|)
         pv = [f"pv{k}" for k in range(nl)]
         body += [f"if {lamp}:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
-        body += ["    " + ln for ln in _load(pv, "_PV")]
-        for k, (slot, lim) in enumerate(gen.lim):
-            L_, r, p = lit(lim), f"r{slot}", f"pv{k}"
-            body += [f"    if {r} > {L_} or {r} < -{L_} or {p} > {L_} or {p} < -{L_}:",
-                     f"        _OV[{k}], _FI[{k}] = _lstep(abs({r}), abs({p}), {L_}, {t0}, _t, "
-                     f"_OV[{k}], _FI[{k}])"]
+        body += ["    " + ln for ln in _load(pv, "_PV") + _point_lamps(gen, t0, "_FI[{}]")]
         body += ["    " + ln for ln in _store([f"r{s}" for s, _ in gen.lim], "_PV")]
     d = "(" + "".join(f"d{j}, " for j in range(ns)) + ")"
-    if new:  # the fused step: (new state, (raw, rates), signals, finite)
-        body.append(f"return {new}, ({gen._raws()}, {d}), {gen._signals()}, _c - _c == 0.0")
-    else:
-        body.append(f"return {gen._signals()}, {gen._raws()}, {d}, _c - _c == 0.0")
+    body.append(f"return {gen._signals()}, {gen._raws()}, {d}, _c - _c == 0.0")
     return body
+
+
+def intervals_source(gen, tab, hold):
+    """``kint_<tab.name>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done):
+    whole record intervals of ``m`` fixed steps each, as the driver's fixed-step path takes
+    them when no event can fall (``Driver.segment``: the same steps, step points, lamps and
+    records, to the bit), with no call per step. One row (t, every signal from slot 1) is
+    appended per interval. A state or signal that is not finite ends it at the start of that
+    interval (the driver retakes it and names the component)."""
+    ns, nl = gen.nstate, len(gen.lim)
+    bs = [f"b{j}" for j in range(ns)]
+    raws = [f"r{s}" for s, _ in gen.lim]
+    tup = lambda names: "(" + "".join(f"{n}, " for n in names) + ")"  # noqa: E731
+    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
+    body += _load([f"pv{k}" for k in range(nl)], "_PV") + _load(bs, "X")
+    body += [f"x{j} = b{j}" for j in range(ns)] + _point_eval(gen, hold, "t", "k0_{}")
+    body += ["tp = t", "_k = 0", "_steps = range(m)", "for tg in grid:", "    h = (tg - tp) / m"]
+    body += ["    " + ln for ln in _multiples_of_h(tab)]
+    body += ["    a" + "".join(f", a{j}" for j in range(ns)) + " = t" +
+             "".join(f", b{j}" for j in range(ns)), "    for _i in _steps:"]
+    # x<j> hold b<j> at every step's start, the step writes its new state there and the step
+    # point's rates are the next step's k0
+    loop = _step_body(gen, tab, hold, new="x", fresh=False)
+    loop += _point_eval(gen, hold, "t + h", "k0_{}")
+    loop += ["if _c - _c != 0.0:"] + ["    " + ln for ln in _lamp_lists(gen, store=True)]
+    loop += ["    " + ln for ln in _store([f"pv{k}" for k in range(nl)], "_PV")]
+    loop += ["    return a, " + tup(f"a{j}" for j in range(ns)) + ", _k"]
+    loop += _point_lamps(gen, "t", "fi{}") + [f"pv{k} = {r}" for k, r in enumerate(raws)]
+    loop += ["t += h"] + [f"b{j} = x{j}" for j in range(ns)]
+    body += ["        " + ln for ln in loop]
+    # the record at tg: the last step point's signals, re-evaluated there when the steps'
+    # sum of h missed tg by a rounding (the raw values and rates stay the step point's)
+    rec = ["if t != tg:", "    _R = " + tup(raws), "    _t = tg"]
+    rec += ["    " + ln for ln in gen.bodyc]
+    rec += ["    " + ln for ln in _load(raws, "_R")]
+    rec += ["t = tp = tg", "rows.append((t, " + "".join(f"s{i}, " for i in range(1, gen.nslot))
+            + "))", "_k += 1"]
+    body += ["    " + ln for ln in rec]
+    body += _lamp_lists(gen, store=True) + _store([f"pv{k}" for k in range(nl)], "_PV")
+    body.append(f"return t, {tup(bs)}, _k")
+    f = gen._prologue(f"kint_{tab.name}_{hold}", "P, L, t, grid, m, X, rows")
+    return f + ["    " + ln for ln in body]
 
 
 def post_source(gen, hold):
     """``kpost_<hold>``: the step-point evaluation, its finiteness and (``lamp``) lamp step."""
     f = gen._prologue(f"kpost_{hold}", "t0, t1, X, P, L, lamp")
     body = _load([f"x{j}" for j in range(gen.nstate)], "X")
-    return f + ["    " + ln for ln in body + _point(gen, hold, "t0", "t1", None, "lamp")]
+    return f + ["    " + ln for ln in body + _point(gen, hold, "t0", "t1", "lamp")]
 
 
 def kernel_source(gen, tableaux):
@@ -152,6 +222,6 @@ def kernel_source(gen, tableaux):
         for tab in tableaux:
             out[f"kstep_{tab.name}_{hold}"] = step_source(gen, tab, hold)
             if tab.e is None:
-                out[f"kfused_{tab.name}_{hold}"] = step_source(gen, tab, hold, fused=True)
+                out[f"kint_{tab.name}_{hold}"] = intervals_source(gen, tab, hold)
         out[f"kpost_{hold}"] = post_source(gen, hold)
     return {name: "\n".join(lines) + "\n" for name, lines in out.items()}
