@@ -358,7 +358,7 @@ class FastProgram:
                                 f"<analogsim compiled {self.patch.file}>")
             self.ns, self.gen, self._key = ns, gen, key
             self.loops = list(loops.values())
-            self._kern = _Kernel(self, gen)
+            self._kern = None  # the scalar steps, compiled on first use (kernel())
         self.P = list(gen.param_values)
 
     @property
@@ -436,7 +436,11 @@ class FastProgram:
 
     def kernel(self):
         """The generated scalar steps (stepgen), unless the matrix form evaluates."""
-        return self._kern if self._vec is None else None
+        if self._vec is not None:
+            return None
+        if self._kern is None:
+            self._kern = _Kernel(self, self.gen)
+        return self._kern
 
     def _driver(self):
         if getattr(self, "_drv", None) is None:

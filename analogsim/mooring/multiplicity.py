@@ -43,6 +43,7 @@ import numpy as np
 from ..errors import AnalogsimError
 from . import dynamics as dyn
 from . import statics
+from .phase2_shared import SharedPrograms
 from .rest_state import RestState
 
 __all__ = ["VARIABLES", "DEFAULTS", "COLUMNS", "MultiplicityError", "Rope", "rope", "check_name",
@@ -334,6 +335,7 @@ class _LRU(OrderedDict):
 
 _STATIC = _LRU(16)
 _PRERUN = _LRU(16)
+_SHARED = SharedPrograms()
 
 
 def _static_entry(values):
@@ -394,9 +396,12 @@ def _prerun_entry(cm, period, heights):
             for i, h in enumerate(hs)}
 
 
-def run_case(values, heights=None):
+def run_case(values, heights=None, shared=True):
     """One case (all nine values, :func:`case_values`) -> the :data:`COLUMNS` row.
-    ``heights``: the wave heights whose pre-runs are made together (default: this case's)."""
+    ``heights``: the wave heights whose pre-runs are made together (default: this case's).
+    ``shared``: run on this process's one compiled program of the circuit family with the
+    case's values set on it (``phase2_shared``), else load and compile the case's own patch
+    (the same rows)."""
     from . import phase2
     t0 = time.perf_counter()
     c0 = time.process_time()
@@ -418,7 +423,8 @@ def run_case(values, heights=None):
         dsg = phase2.design("MULT", H, P, SEGMENTS, cm=cmh, peaks=peaks[H], ic="prerun")
     except AnalogsimError as exc:
         raise MultiplicityError(f"scaling: {exc.one_line()}") from None
-    mr = phase2.run_design(dsg)
+    program = _SHARED.program(dsg, phase2.patch_document(dsg)) if shared else None
+    mr = phase2.run_design(dsg, program=program)
     t3 = time.perf_counter()
     tens = {r["where"]: r for r in mr.tensions}
     tab = statics.reduce_table(sol)
@@ -443,13 +449,14 @@ class MultiplicityCase:
 
     fieldnames = COLUMNS
 
-    def __init__(self, fixed=None, heights=None, waves=0):
+    def __init__(self, fixed=None, heights=None, waves=0, shared=True):
         self.fixed = dict(fixed or {})
         self.heights = tuple(float(h) for h in (heights or ()))
         self.waves = int(waves)
+        self.shared = bool(shared)
 
     def __call__(self, params):
-        return run_case(case_values(params, self.fixed), self.heights)
+        return run_case(case_values(params, self.fixed), self.heights, self.shared)
 
     @property
     def chunk_size(self):

@@ -756,7 +756,7 @@ def load_design_patch(dsg, text=None, file="<phase2>"):
 
 
 def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, fast=True,
-               text=None, realism=None, seed=None, trim=False) -> MachineRun:
+               text=None, realism=None, seed=None, trim=False, program=None) -> MachineRun:
     """RESET, then OPERATE whole wave periods: until the last two periods' node loops agree
     within ``tol`` of each node's major axis (after at least MIN_PERIODS), or exactly
     ``periods`` periods; then reduce the last period.
@@ -766,9 +766,20 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
     the step cut so that RK4 follows the servos (``realism.servo_step``); ``trim``: the
     constant pots trimmed under load and the rest-drag pots nulled in RESET first
     (:func:`trim_constant_pots`, :func:`null_rest_drag`; ``trim="load"``: the first only;
-    default off: the dials as the set-up sheet gives them)."""
-    text = text or patch_text(dsg, periods=periods)
-    patch = load_design_patch(dsg, text)
+    default off: the dials as the set-up sheet gives them).
+
+    ``program``: ``(patch, FastProgram)`` already carrying this design's values (a shared
+    program of the case family, ``phase2_shared.SharedPrograms``) instead of loading and
+    compiling the design's patch; the ideal machine's compiled path only. The MachineRun's
+    ``patch_text`` is then None (no text was written)."""
+    if program is not None:
+        if realism not in (None, "ideal") or not fast:
+            raise Phase2Error("a shared program runs the ideal machine's compiled path only")
+        patch, shared = program
+    else:
+        text = text or patch_text(dsg, periods=periods)
+        patch = load_design_patch(dsg, text)
+        shared = None
     t0 = time.perf_counter()
     nrec = dsg.nrec
     Pm = dsg.machine_period
@@ -785,7 +796,7 @@ def run_design(dsg: Design, *, periods=None, max_periods=MAX_PERIODS, tol=TOL, f
         h = rl.servo_step(patch, dsg.step)
     if fast:
         from ..engine import compile_fast
-        prog = rl.compile(patch) if real else compile_fast(patch)
+        prog = rl.compile(patch) if real else (shared or compile_fast(patch))
         x, LS, rec = prog.start()
         idx = {name: i for i, name in enumerate(prog.slot_names)}
         pos = [idx[f"I{4 * n - 2:02d}.out"] for n in range(1, N)] + \

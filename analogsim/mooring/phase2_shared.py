@@ -1,0 +1,129 @@
+"""One loaded, compiled Figure 29 program per case family, each case's numbers set on it.
+
+Every number of a generated Phase II patch is a named parameter (``phase2.patch_document``):
+the patches of one case family (segments, start) differ only in values, never in components
+or wires. Writing, loading and compiling a patch per case (YAML text, schema, template
+expansion, code generation) costs more than running it. Here the first case of a family is
+loaded and compiled once (:class:`SharedPrograms`); for every further case the values of its
+patch document are evaluated with the expressions the loader evaluates (``=name``, template
+columns, ``{...}`` names: :func:`document_values`) and set on the loaded components
+(``Component.set_param``, checked as the loader checks a value), on the run section and on the
+recorders (:func:`apply_document`). The compiled program (``engine.compiled.FastProgram``)
+then rebuilds only what the new values change: the parameter vector, the matrix form, and new
+code only where a gain (which the generated code holds as structure) differs.
+
+The result is the run of the case's own patch: ``tests/mooring/test_phase2_shared.py`` compares
+every component setting with a freshly loaded patch, and the multiplicity rows with the
+one-patch-per-case path.
+"""
+from __future__ import annotations
+
+from collections import ChainMap
+from dataclasses import replace
+
+from ..patch import COMPONENT_META_KEYS, evaluate_expression, is_expression, substitute
+
+
+def _value(raw, scope):
+    """``raw`` with every ``=expr`` inside it evaluated in ``scope`` (lists, mappings)."""
+    if is_expression(raw):
+        return evaluate_expression(raw, scope)
+    if isinstance(raw, dict):
+        return {k: _value(v, scope) for k, v in raw.items()}
+    if isinstance(raw, list):
+        return [_value(v, scope) for v in raw]
+    return raw
+
+
+def _fields(entry, scope):
+    return {k: _value(v, scope) for k, v in entry.items() if k not in COMPONENT_META_KEYS}
+
+
+def document_values(doc) -> dict:
+    """The values a patch document gives its components, run and recorders, evaluated as the
+    patch loader evaluates them: ``{"parameters", "components": {name: {field: value}},
+    "run": {field: value}, "beta", "recorders": {...}, "title"}``. Components of template
+    instances are named and valued from the instance's columns (``{10*n:03d}`` names)."""
+    par = dict(doc.get("parameters") or {})
+    comps = {name: _fields(entry, par) for name, entry in (doc.get("components") or {}).items()}
+    templates = doc.get("templates") or {}
+    for inst in doc.get("instances") or []:
+        template = templates[inst["template"]]
+        declared = template.get("parameters") or {}
+        declared = dict(declared) if isinstance(declared, dict) else {p: None for p in declared}
+        columns = {p: _value(inst.get(p, default), par) for p, default in declared.items()}
+        count = max((len(v) for v in columns.values() if isinstance(v, list)), default=1)
+        for j in range(count):
+            local = {p: (v[j] if isinstance(v, list) else v) for p, v in columns.items()}
+            scope = ChainMap(local, par)
+            for raw_name, entry in (template.get("components") or {}).items():
+                comps[substitute(raw_name, scope)] = _fields(entry, scope)
+    rec = doc.get("recorders") or {}
+    charts = rec.get("stripchart") or []
+    charts = [charts] if isinstance(charts, dict) else charts
+    return {"parameters": par, "components": comps,
+            "run": {k: _value(v, par) for k, v in (doc.get("run") or {}).items()},
+            "beta": _value((doc.get("problem_time") or {}).get("beta", 1.0), par),
+            "recorders": {"stripchart": [[_value(ch, par) for ch in c["channels"]]
+                                         for c in charts],
+                          "xy": [_value(pen, par) for pen in rec.get("xy") or []]},
+            "title": doc.get("title")}
+
+
+#: run-section fields a case sets (the modes, method and rep-op are the family's)
+RUN_FIELDS = ("duration", "step", "record_interval")
+
+
+def apply_document(patch, doc):
+    """Set the values of patch document ``doc`` (of the loaded ``patch``'s family) on
+    ``patch``; a component setting is changed only where it differs. -> settings changed."""
+    vals = document_values(doc)
+    changed = 0
+    for name, fields in vals["components"].items():
+        comp = patch.components[name]
+        for key, value in fields.items():
+            if key not in comp.PARAMS:
+                continue
+            if comp.params.get(key) != comp.PARAMS[key].check(value, component=name,
+                                                               field_name=key):
+                comp.set_param(key, value)
+                changed += 1
+    patch.parameters = dict(vals["parameters"])
+    patch.beta = float(vals["beta"])
+    patch.title = vals["title"] or patch.title
+    patch.run = replace(patch.run, **{k: float(vals["run"][k]) for k in RUN_FIELDS
+                                      if k in vals["run"]})
+    for chart, channels in zip(patch.recorders.get("stripchart") or [],
+                               vals["recorders"]["stripchart"]):
+        for entry, ch in zip(chart["channels"], channels):
+            entry["scale"] = None if ch.get("scale") is None else float(ch["scale"])
+    for entry, pen in zip(patch.recorders.get("xy") or [], vals["recorders"]["xy"]):
+        for key in ("x_scale", "y_scale"):
+            entry[key] = None if pen.get(key) is None else float(pen[key])
+        if "phase_marks" in pen:
+            entry["phase_marks"] = pen["phase_marks"]
+    return changed
+
+
+class SharedPrograms:
+    """The loaded patch and compiled program of each case family seen (keyed by segments,
+    start and console), reused for every case of the family with its values set on it."""
+
+    def __init__(self):
+        self._programs = {}
+
+    def program(self, dsg, document):
+        """(patch, FastProgram) carrying the design ``dsg`` (its ``document``:
+        ``phase2.patch_document(dsg)``)."""
+        from ..engine import compile_fast
+        from . import phase2
+        key = (dsg.N, dsg.ic, str(document.get("machine")))
+        got = self._programs.get(key)
+        if got is None:
+            from ..scaling import builder
+            patch = phase2.load_design_patch(dsg, builder.document_text(
+                document, [], digits=phase2.PATCH_DIGITS))
+            got = self._programs[key] = (patch, compile_fast(patch))
+        else:
+            apply_document(got[0], document)
+        return got
