@@ -260,6 +260,10 @@ class _LazyNamespace(dict):
         super().__init__(base)
         self._filename = filename
         self._pending = {}
+        self.add(source)
+
+    def add(self, source):
+        """More generated functions, compiled on first use as the others."""
         for chunk in re.split(r"(?m)^(?=def )", source):
             m = re.match(r"def ([A-Za-z_0-9]+)\(", chunk)
             if m:
@@ -353,8 +357,7 @@ class FastProgram:
                      for gi, g, slots, limits, linear, nvar in gen.loops}
             for gi, n in gen.torn.items():
                 loops[f"_L{gi}"].zt = (0.0,) * n
-            ns = _LazyNamespace(_namespace(gen, loops),
-                                gen.source + kernel_source(gen, METHODS.values()),
+            ns = _LazyNamespace(_namespace(gen, loops), gen.source,
                                 f"<analogsim compiled {self.patch.file}>")
             self.ns, self.gen, self._key = ns, gen, key
             self.loops = list(loops.values())
@@ -438,7 +441,8 @@ class FastProgram:
         """The generated scalar steps (stepgen), unless the matrix form evaluates."""
         if self._vec is not None:
             return None
-        if self._kern is None:
+        if self._kern is None:  # its source is written on first use too
+            self.ns.add(kernel_source(self.gen, METHODS.values()))
             self._kern = _Kernel(self, self.gen)
         return self._kern
 
