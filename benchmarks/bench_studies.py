@@ -86,17 +86,52 @@ def bench_dynamic(n, jobs):
             "note": ", ".join(f"{c['tr_case']} {c['height_ft']}/{c['period_s']}" for c in pick)}
 
 
-def bench_multiplicity(combos, jobs, seed=0):
+def multiplicity_sample(combos, seed=0):
+    """(cases, case function, combinations kept, of how many): whole static combinations (all
+    their waves) drawn by ``random.Random(seed)``."""
     study = sweep.load_study(MULTIPLICITY)
     cases = study.cases()
     cf = study.case_function()
     block = cf.chunk_size or 1
     nblocks = len(cases) // block
     keep = sorted(random.Random(seed).sample(range(nblocks), min(combos, nblocks)))
-    pick = [c for b in keep for c in cases[b * block:(b + 1) * block]]
+    return [c for b in keep for c in cases[b * block:(b + 1) * block]], cf, len(keep), nblocks
+
+
+#: result columns that time a multiplicity case rather than give its result
+TIMING_COLUMNS = ("static_s", "prerun_s", "machine_s", "cpu_s")
+
+
+def rows_differing(csv_a, csv_b, skip=TIMING_COLUMNS):
+    """Rows of two multiplicity results.csv files that differ in a column other than the
+    timings, as (case id, {column: (a, b)}); a case in only one file counts as differing."""
+    import csv
+
+    def read(path):
+        with open(path, newline="", encoding="utf-8") as fh:
+            return {r["case"]: r for r in csv.DictReader(fh)}
+    a, b = read(csv_a), read(csv_b)
+    out = []
+    for cid in sorted(set(a) | set(b)):
+        ra, rb = a.get(cid), b.get(cid)
+        if ra is None or rb is None:
+            out.append((cid, {"row": (ra is not None, rb is not None)}))
+            continue
+        diff = {k: (ra[k], rb.get(k)) for k in ra if k not in skip and ra[k] != rb.get(k)}
+        if diff:
+            out.append((cid, diff))
+    return out
+
+
+def bench_multiplicity(combos, jobs, seed=0, out=None):
+    """The seeded sample on ``jobs`` processes; ``out``: keep its results folder there (else
+    a temporary one)."""
+    study = sweep.load_study(MULTIPLICITY)
+    pick, cf, kept, nblocks = multiplicity_sample(combos, seed)
+    block = cf.chunk_size or 1
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        rep = sweep.run_cases(pick, cf, tmp, jobs=jobs, progress=False)
+        rep = sweep.run_cases(pick, cf, out or tmp, jobs=jobs, progress=False)
         wall = time.perf_counter() - t0
     rows = rep.rows
     ok = [r for r in rows if not r.get("error")]
@@ -112,7 +147,7 @@ def bench_multiplicity(combos, jobs, seed=0):
             "cpu_extrapolated_s": cpu / len(pick) * study.count / jobs,
             "failed_static": failed_static,
             "machine_med": statistics.median([float(r["machine_s"]) for r in ok]) if ok else 0,
-            "note": f"{len(keep)} of {nblocks} static combinations x {block} waves"}
+            "note": f"{kept} of {nblocks} static combinations x {block} waves"}
 
 
 def report(r, jobs):
@@ -134,6 +169,17 @@ def report(r, jobs):
               f"({r['total'] / cx:.2f} cases/s)")
 
 
+def report_against(out, against):
+    """Print how many of the sample's rows differ from ``against`` (and the first few)."""
+    if not out:
+        print("    --against needs --out (the sample's results are compared from its folder)")
+        return
+    diff = rows_differing(Path(out) / sweep.RESULTS, against)
+    print(f"    rows differing from {against} (timings aside): {len(diff)}")
+    for cid, d in diff[:5]:
+        print(f"      {cid}: {d}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--only", choices=("static", "dynamic", "multiplicity"), action="append",
@@ -145,6 +191,10 @@ def main(argv=None):
     ap.add_argument("--relax", default="cascade", help="Phase I relaxation: cascade "
                     "(default, the fast one) or node (the report's eq 1)")
     ap.add_argument("--quick", action="store_true", help="small samples (2, 4, 2)")
+    ap.add_argument("--out", metavar="DIR", help="multiplicity: keep the sample's results "
+                    "folder (results.csv) in DIR")
+    ap.add_argument("--against", metavar="CSV", help="multiplicity: compare the sample's rows "
+                    "with another run's results.csv (every column but the timings)")
     args = ap.parse_args(argv)
     which = args.only or ["static", "dynamic", "multiplicity"]
     sizes = {"static": 2, "dynamic": 4, "multiplicity": 2} if args.quick else \
@@ -159,8 +209,10 @@ def main(argv=None):
         elif name == "dynamic":
             r = bench_dynamic(sizes["dynamic"], args.jobs)
         else:
-            r = bench_multiplicity(sizes["multiplicity"], args.jobs)
+            r = bench_multiplicity(sizes["multiplicity"], args.jobs, out=args.out)
         report(r, args.jobs)
+        if name == "multiplicity" and args.against:
+            report_against(args.out, args.against)
         sys.stdout.flush()
     return 0
 
