@@ -26,7 +26,10 @@ What is shared: a worker process keeps the rest state and the CaseModel of the l
 static combinations (the seven values other than wave height and period), and the digital
 pre-run of one static combination and wave period is run once for all the study's wave
 heights, as one batch (``dynamics.run_periodic`` over an array of heights).  The study file
-lists wave height and period last, so consecutive cases share them.
+lists wave height and period last, so consecutive cases share them.  Every case of a worker
+runs on one loaded, compiled Figure 29 program with the case's values set on it
+(``phase2_shared.SharedPrograms``; ``shared=False``: a patch loaded and compiled per case, the
+same rows).
 
 Variables, levels and where each number comes from: ``docs/multiplicity.md``.  Estimates (not
 in the report) are marked ESTIMATE below.
