@@ -69,6 +69,10 @@ class _LazyNamespace(dict):
         self._filename = filename
         self._pending = dict(functions)  # name -> source, as the generator wrote them
 
+    def add(self, functions):
+        """More generated functions (name -> source), compiled on first use as the others."""
+        self._pending.update(functions)
+
     def __missing__(self, key):
         text = self._pending.pop(key, None)
         if text is None:
@@ -163,12 +167,11 @@ class FastProgram:
         if key != self._key:
             loops = {f"_L{gi}": newton.Loop(g, nvar, limits, linear, cut=gen.torn.get(gi, 0))
                      for gi, g, slots, limits, linear, nvar in gen.loops}
-            ns = _LazyNamespace(_namespace(gen, loops),
-                                {**gen.functions, **kernel_source(gen, METHODS.values())},
+            ns = _LazyNamespace(_namespace(gen, loops), gen.functions,
                                 f"<analogsim compiled {self.patch.file}>")
             self.ns, self.gen, self._key = ns, gen, key
             self.loops = list(loops.values())
-            self._kern = _Kernel(self, gen)
+            self._kern = None  # the scalar steps, compiled on first use (kernel())
         self.P = list(gen.param_values)
 
     @property
@@ -246,7 +249,12 @@ class FastProgram:
 
     def kernel(self):
         """The generated scalar steps (stepgen), unless the matrix form evaluates."""
-        return self._kern if self._vec is None else None
+        if self._vec is not None:
+            return None
+        if self._kern is None:  # its source is written on first use too
+            self.ns.add(kernel_source(self.gen, METHODS.values()))
+            self._kern = _Kernel(self, self.gen)
+        return self._kern
 
     def _driver(self):
         if getattr(self, "_drv", None) is None:
