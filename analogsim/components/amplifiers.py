@@ -61,14 +61,15 @@ class GainedInputs:
 
     def emit_sum(self, ctx):
         """Source text of ``weighted_sum`` for the compiled path: the wired inputs in port order
-        (an unwired input reads ground and adds an exact zero)."""
+        (an unwired input reads ground and adds an exact zero). Each gain is a setting
+        (``gain:<port>``), not structure: patches that differ only in gains share one program
+        and run as one batch."""
         terms = []
         for port in self.sum_ports:
             u = ctx.u(port)
             if u == "0.0":
                 continue
-            g = self.gains[port]
-            terms.append(u if g == 1.0 else f"{ctx.const(g)} * {u}")
+            terms.append(f"{ctx.param(f'gain:{port}', self.gains[port])} * {u}")
         return "(" + " + ".join(terms) + ")" if terms else "0.0"
 
     def gains_label(self):

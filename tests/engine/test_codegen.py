@@ -353,6 +353,23 @@ def test_batch_of_one_and_static_parts():
     batch_vs_single(ROOT / "patches/examples/lag.yaml", [{"tau": 3.0}])
 
 
+def test_batch_gains_are_settings():
+    """Input gains are settings (issue 11): patches that differ only in gains share one
+    structure key, run as one batch, and each case equals its own single run."""
+    from analogsim.engine.codegen import CodeGen
+    path = ROOT / "patches/examples/oscillator.yaml"
+    a, b = load_batch(path, [{"omega": 0.5}, {"omega": 0.5}])
+    b.components["I01"].set_param("gains", {"in1": 1})
+    b.components["P01"].set_param("setting", 0.5)
+    keys = [CodeGen(compile_patch(p), scalar=False, nbatch=2).structure_key() for p in (a, b)]
+    assert keys[0] == keys[1]
+    got = run_batch([a, b])
+    for p, g in zip((a, b), got):
+        assert_same(compile_patch(p).run(), g)
+    # the same rotation rate (gain 10 x 0.05 against gain 1 x 0.5): the same oscillator
+    assert np.max(np.abs(got[0].signal("I02") - got[1].signal("I02"))) < 1e-9 * 100
+
+
 def test_batch_refuses_different_structure():
     path = ROOT / "patches/examples/oscillator.yaml"
     a, b = load_batch(path, [{}, {}])
@@ -360,7 +377,7 @@ def test_batch_refuses_different_structure():
     with pytest.raises(PatchError, match="wiring differs"):
         run_batch([a, b])
     a, b = load_batch(path, [{}, {}])
-    b.components["I01"].set_param("gains", {"in1": 1})
+    b.components["I01"].set_param("time_scale", 10.0)
     with pytest.raises(PatchError, match="structure"):
         run_batch([a, b])
     a, b = load_batch(path, [{}, {}])
