@@ -1120,46 +1120,80 @@ def xy_loops(mr: MachineRun):
     return out
 
 
-def write_xy_loops(mr: MachineRun, path, dpi=100):
-    """The X-Y record as the report drew it: one panel per node, in feet, downstream to the
-    right and down downward (up upward), equal scales, the last wave period bold over the
-    whole record, the phase marks of the last period."""
+#: The X-Y sheets a study has built in this process, by layout (``write_xy_loops(...,
+#: reuse=True)``): drawing a sheet of many panels is most of a run's time, and building its
+#: figure, axes, ticks and labels again for every run is a third of that. A sheet of the same
+#: layout is reused with its data, limits and titles replaced; it draws the same pixels as a
+#: new one (``tests/mooring/test_phase2_plots.py``).
+_XY_SHEETS = {}
+
+
+def _xy_sheet(rows, cols, panels, cache=None):
+    """(figure, suptitle, [(axes, whole line, last-period line, [mark lines])]) of the sheet
+    with ``panels`` (each panel's phase-mark labels, or None for no legend); from ``cache``
+    (a dict) when it holds one of this layout, else built (and put there)."""
     from matplotlib.figure import Figure
 
-    from ..recorders import save_figure
-    from ..recorders.xyplotter import SHEET_IN, _grid_shape, _interp_at, phase_mark_times
-    loops = xy_loops(mr)
-    d = mr.design
-    rows, cols = _grid_shape(max(len(loops), 1))
+    from ..recorders.xyplotter import SHEET_IN
+    key = (rows, cols, panels)
+    if cache is not None and key in cache:
+        return cache[key]
     fig = Figure(figsize=SHEET_IN, facecolor="white")
-    fig.suptitle(f"Case {d.case}, {d.N} segments: node loops, H {d.height:g} ft, T {d.period:g} "
-                 f"s (downstream to the right, up upward)", fontsize=11, fontweight="bold",
-                 y=0.985)
+    title = fig.suptitle("", fontsize=11, fontweight="bold", y=0.985)
     gs = fig.add_gridspec(rows, cols, left=0.06, right=0.97, bottom=0.06, top=0.90,
                           wspace=0.4, hspace=0.5)
-    last = slice(-d.nrec - 1, None)
-    t_last = float(mr.result.t[-d.nrec - 1]) if len(mr.result.t) > d.nrec else 0.0
-    for k, (label, h, v, marks) in enumerate(loops):
+    axes = []
+    for k, marks in enumerate(panels):
         ax = fig.add_subplot(gs[k // cols, k % cols])
-        ax.plot(h, v, color="#b8c4dc", lw=0.5)
-        ax.plot(h[last], v[last], color="#1b3f8f", lw=1.1)
-        span = max(float(np.ptp(h[last])), float(np.ptp(v[last])), 1e-3) * 0.65
-        hc, vc = float(np.mean(h[last])), float(np.mean(v[last]))
-        ax.set_xlim(hc - span, hc + span)
-        ax.set_ylim(vc + span, vc - span)  # down downward
+        whole, = ax.plot([], [], color="#b8c4dc", lw=0.5)
+        last, = ax.plot([], [], color="#1b3f8f", lw=1.1)
         ax.set_aspect("equal")
         ax.grid(True, color="#dddddd", lw=0.5)
         ax.tick_params(labelsize=7)
         ax.set_xlabel("y' downstream (ft) \u2192", fontsize=8)
         ax.set_ylabel("x' down (ft)", fontsize=8)
-        ax.set_title(label, fontsize=9)
-        for j, (mark, times) in enumerate(phase_mark_times(marks, mr.result)):
-            times = [tm for tm in times if tm >= t_last - 1e-9]
-            px, py = _interp_at(mr.result, h, v, times)
-            ax.plot(px, py, ls="none", marker="o", ms=4, mec="#c0392b",
-                    mfc="#c0392b" if j == 0 else "white", label=mark)
-        if marks:
+        ax.set_title("", fontsize=9)
+        dots = [ax.plot([], [], ls="none", marker="o", ms=4, mec="#c0392b",
+                        mfc="#c0392b" if j == 0 else "white", label=mark)[0]
+                for j, mark in enumerate(marks or ())]
+        if marks is not None:
             ax.legend(fontsize=6, loc="upper right")
+        axes.append((ax, whole, last, dots))
+    sheet = (fig, title, axes)
+    if cache is not None:
+        cache[key] = sheet
+    return sheet
+
+
+def write_xy_loops(mr: MachineRun, path, dpi=100, reuse=False):
+    """The X-Y record as the report drew it: one panel per node, in feet, downstream to the
+    right and down downward (up upward), equal scales, the last wave period bold over the
+    whole record, the phase marks of the last period. ``reuse``: draw on this process's
+    sheet of the same layout, if a study has built one (see ``_XY_SHEETS``)."""
+    from ..recorders import save_figure
+    from ..recorders.xyplotter import _grid_shape, _interp_at, phase_mark_times
+    loops = xy_loops(mr)
+    d = mr.design
+    rows, cols = _grid_shape(max(len(loops), 1))
+    last = slice(-d.nrec - 1, None)
+    t_last = float(mr.result.t[-d.nrec - 1]) if len(mr.result.t) > d.nrec else 0.0
+    marks = [phase_mark_times(m, mr.result) for _, _, _, m in loops]
+    fig, title, axes = _xy_sheet(rows, cols, tuple(
+        tuple(label for label, _ in mk) if spec else None
+        for (_, _, _, spec), mk in zip(loops, marks)), _XY_SHEETS if reuse else None)
+    title.set_text(f"Case {d.case}, {d.N} segments: node loops, H {d.height:g} ft, T "
+                   f"{d.period:g} s (downstream to the right, up upward)")
+    for (label, h, v, _), mk, (ax, whole, bold, dots) in zip(loops, marks, axes):
+        whole.set_data(h, v)
+        bold.set_data(h[last], v[last])
+        span = max(float(np.ptp(h[last])), float(np.ptp(v[last])), 1e-3) * 0.65
+        hc, vc = float(np.mean(h[last])), float(np.mean(v[last]))
+        ax.set_xlim(hc - span, hc + span)
+        ax.set_ylim(vc + span, vc - span)  # down downward
+        ax.set_title(label, fontsize=9, y=1.0)  # where matplotlib would put it, not searched for
+        for dot, (_, times) in zip(dots, mk):
+            times = [tm for tm in times if tm >= t_last - 1e-9]
+            dot.set_data(*_interp_at(mr.result, h, v, times))
     return save_figure(fig, Path(path), dpi=dpi)
 
 
@@ -1201,17 +1235,18 @@ def write_tension_chart(mr: MachineRun, path, dpi=100):
         ax.grid(True, color="#dddddd", lw=0.5)
         ax.set_title(f"{row['where']}: mean {row['mean_lb']:,.0f} lb, amplitude "
                      f"{row['amplitude_lb']:,.0f} lb (rest {row['rest_lb']:,.0f} lb)",
-                     fontsize=8, loc="left")
+                     fontsize=8, loc="left", y=1.0)
     if traces:
         ax.set_xlabel("time (s)", fontsize=8)
     fig.subplots_adjust(right=0.88, hspace=0.6, top=0.88)
     return save_figure(fig, Path(path), dpi=dpi)
 
 
-def write_outputs(mr: MachineRun, folder, plots=True) -> list:
+def write_outputs(mr: MachineRun, folder, plots=True, reuse=False) -> list:
     """motions.csv, tensions.csv, tables.txt, xy.png (the node loops in feet, downstream to
     the right), stripchart.png (the tensions in lb with their means) and the patch, each
-    written whole."""
+    written whole. ``reuse``: the X-Y sheet drawn on the process's sheet of its layout (a
+    study's runs, see :func:`write_xy_loops`)."""
     from ..recorders import atomic_write
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -1224,7 +1259,7 @@ def write_outputs(mr: MachineRun, folder, plots=True) -> list:
             fh.write(text)
         written.append(folder / name)
     if plots:
-        written.append(write_xy_loops(mr, folder / "xy.png"))
+        written.append(write_xy_loops(mr, folder / "xy.png", reuse=reuse))
         written.append(write_tension_chart(mr, folder / "stripchart.png"))
         if mr.slack:
             for png in written[-2:]:
@@ -1274,7 +1309,7 @@ class StudyCase:
                       ic=self.ic)
         folder = Path(self.out_dir) / (f"{p['tr_case']}_{int(p['segments'])}seg_H{_num(p['height_ft'])}"
                                        f"_T{_num(p['period_s'])}")
-        write_outputs(mr, folder, plots=self.plots)
+        write_outputs(mr, folder, plots=self.plots, reuse=True)
         t = {r["where"]: r for r in mr.tensions}
         return {"periods": mr.periods, "converged": mr.converged, "seconds": round(mr.seconds, 2),
                 "overloads": len(mr.overloads), "node1_major_ft": round(mr.motions[0]["major_axis_ft"], 3),

@@ -1,0 +1,37 @@
+"""Phase II plots in a study: the X-Y sheet is built once per process and layout and redrawn
+with each run's data (``write_xy_loops(..., reuse=True)``); a reused sheet draws exactly the
+pixels of a new one, for a run drawn after another run of another wave on the same sheet."""
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+
+from analogsim.mooring import phase2 as p2
+
+pytestmark = pytest.mark.slow  # two machine runs of case D
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return [p2.run_design(p2.design("D", h, p, 4)) for h, p in ((15, 8), (5, 16))]
+
+
+def test_reused_xy_sheet_draws_the_pixels_of_a_new_one(runs, tmp_path, monkeypatch):
+    monkeypatch.setattr(p2, "_XY_SHEETS", {})
+    first, other = runs
+    p2.write_xy_loops(first, tmp_path / "new.png")
+    p2.write_xy_loops(other, tmp_path / "other.png", reuse=True)
+    assert len(p2._XY_SHEETS) == 1            # one layout, built by the first reuse
+    p2.write_xy_loops(first, tmp_path / "reused.png", reuse=True)
+    assert len(p2._XY_SHEETS) == 1
+    new, reused = (mpimg.imread(tmp_path / f"{n}.png") for n in ("new", "reused"))
+    assert new.shape == reused.shape
+    assert np.array_equal(new, reused)
+    assert not np.array_equal(new, mpimg.imread(tmp_path / "other.png"))
+
+
+def test_study_case_reuses_its_sheet(runs, tmp_path, monkeypatch):
+    monkeypatch.setattr(p2, "_XY_SHEETS", {})
+    for k, mr in enumerate(runs):
+        p2.write_outputs(mr, tmp_path / f"run{k}", reuse=True)
+        assert (tmp_path / f"run{k}" / "xy.png").stat().st_size > 10000
+    assert len(p2._XY_SHEETS) == 1
