@@ -304,111 +304,180 @@ def relax(coef, t1, m, gamma, h, t_max, mode="cascade", ref=None, tol_volts=None
     once every ``|dy_n - dy_n*|`` is below ``stop_rel`` times the largest ``dy*``.
     Returns dict(t, peaks (max |value| per quantity), settle, y, diverged, slack, steps); a run
     on which some vertical tension reaches zero (the rope would lie on the bottom) is
-    ``slack`` (and ``diverged``).
+    ``slack`` (and ``diverged``). One run of :func:`relax_many`.
     """
-    n = len(m)
+    return relax_many([dict(coef=coef, t1=t1, m=m, gamma=gamma, h=h, t_max=t_max, mode=mode,
+                            ref=ref, tol_volts=tol_volts, scales=scales, record=record,
+                            sqrt_rate=sqrt_rate, stop_rel=stop_rel)])[0]
+
+
+_PEAK_KEYS = ("dy", "s", "T", "V", "H", "c", "p", "G", "H0", "V0", "HA", "VA", "v")
+_RELAX_DEFAULTS = dict(mode="cascade", ref=None, tol_volts=None, scales=None, record=True,
+                       sqrt_rate=None, stop_rel=None)
+
+
+def relax_many(requests):
+    """:func:`relax` for many runs at once (each a dict of its arguments): the runs of one
+    segment count and coupling step together as rows of one array (the cases of a study,
+    each case's own rope, masses, damping, step and stops), so that numpy's per-call cost is
+    paid once a step for all of them. Every row is the arithmetic of its own run, element by
+    element, and gives the result its own :func:`relax` would. -> one dict per request."""
+    reqs = [dict(_RELAX_DEFAULTS, **r) for r in requests]
+    groups = {}
+    for i, r in enumerate(reqs):
+        groups.setdefault((len(r["m"]), r["mode"]), []).append(i)
+    out = [None] * len(reqs)
+    for (n, mode), idx in groups.items():
+        for i, res in zip(idx, _relax_rows([reqs[i] for i in idx], n, mode)):
+            out[i] = res
+    return out
+
+
+def _stack_coef(coefs):
+    """The rows' coefficients as one :class:`statics.Coefficients` with a leading axis."""
+    def rows(name):
+        return np.stack([np.asarray(getattr(c, name), float) for c in coefs])
+    sign = np.array([float(c.qx_lower_sign) for c in coefs])
+    return st.Coefficients(x=rows("x"), dh=rows("dh"), w=rows("w"), w_obj=rows("w_obj"),
+                           U=rows("U"), L=rows("L"), d_b=np.array([float(c.d_b) for c in coefs]),
+                           qx_lower_sign=float(sign[0]) if np.all(sign == sign[0])
+                           else sign[:, None])
+
+
+def _relax_rows(reqs, n, mode):
+    B = len(reqs)
     P = coupling(n, mode)
-    dh = np.asarray(coef.dh, float)
-    q = np.zeros(n) if sqrt_rate is None else np.asarray(sqrt_rate, float)
+    coef = _stack_coef([r["coef"] for r in reqs])
+    t1 = np.array([float(r["t1"]) for r in reqs])
+    m = np.stack([np.broadcast_to(np.asarray(r["m"], float), (n,)) for r in reqs])
+    gamma = np.stack([np.broadcast_to(np.asarray(r["gamma"], float), (n,)) for r in reqs])
+    h = np.array([float(r["h"]) for r in reqs])
+    hc = h[:, None]
+    t_max = np.array([float(r["t_max"]) for r in reqs])
+    record = np.array([bool(r["record"]) for r in reqs])
+    dh = coef.dh
+    q = np.stack([np.zeros(n) if r["sqrt_rate"] is None else
+                  np.broadcast_to(np.asarray(r["sqrt_rate"], float), (n,)) for r in reqs])
     lagged = q > 0
-    dy = np.zeros(n)
-    u = np.zeros(n)
+    has_ref = np.array([r["ref"] is not None for r in reqs])
+    ref = np.stack([np.zeros(n + 1) if r["ref"] is None else np.asarray(r["ref"], float)
+                    for r in reqs])
+    dref = ref[:, :-1] - ref[:, 1:]
+    s_ref = np.hypot(dh, dref)
+    stop_rel = np.array([np.nan if r["stop_rel"] is None else float(r["stop_rel"])
+                         for r in reqs])
+    use_stop = has_ref & ~np.isnan(stop_rel)
+    use_settle = has_ref & np.array([r["scales"] is not None for r in reqs])
+    scl = [r["scales"] if r["scales"] is not None else (0.0, 0.0, 0.0) for r in reqs]
+    ady, av, as_ = (np.stack([np.broadcast_to(np.asarray(sc[k], float), (n,)) for sc in scl])
+                    for k in range(3))
+    tol = np.array([np.nan if r["tol_volts"] is None else float(r["tol_volts"]) for r in reqs])
+    dy = np.zeros((B, n))
+    u = np.zeros((B, n))
     sl = dh.copy()
-    keys = ("dy", "s", "T", "V", "H", "c", "p", "G", "H0", "V0", "HA", "VA", "v")
-    peaks = {}
+    zero = np.zeros((B, 1))
+    # the peaks of every quantity, side by side in one array (one update a stage)
+    widths = [n] * 7 + [n + 1] + [1] * 4 + [n]
+    peak = [None]
 
     def free_y(D):
-        return np.cumsum(D[::-1])[::-1]
+        return np.cumsum(D[..., ::-1], -1)[..., ::-1]
 
-    def quantities(f, uu):
-        return dict(dy=f["dy"], s=f["s"], T=f["T"], V=f["V"], H=f["H"], c=f["cos"] ** 2,
-                    p=f["sin"] * f["cos"], G=f["W"] + f["Qx"], H0=np.atleast_1d(f["H0"]),
-                    V0=np.atleast_1d(f["V0"]), HA=np.atleast_1d(f["HA"]),
-                    VA=np.atleast_1d(f["VA"]), v=uu)
+    def upd(f, uu, rows):
+        a = np.abs(np.concatenate(
+            [f["dy"], f["s"], f["T"], f["V"], f["H"], f["cos"] ** 2, f["sin"] * f["cos"],
+             f["W"] + f["Qx"], f["H0"][:, None], f["V0"][:, None], f["HA"][:, None],
+             f["VA"][:, None], uu], -1))
+        pk = peak[0]
+        peak[0] = a if pk is None else np.where(rows[:, None], np.maximum(pk, a), pk)
 
-    def upd(qq):
-        for k in keys:
-            a = np.abs(np.asarray(qq[k], float))
-            peaks[k] = a if k not in peaks else np.maximum(peaks[k], a)
-
-    def rhs(D, uu, ss):
-        f, F = forces_lagged_s(coef, t1, np.concatenate([free_y(D), [0.0]]), ss, lagged)
-        if record and np.all(np.isfinite(F)):
-            upd(quantities(f, uu))      # every RK stage: the overload lamps see them all
+    def rhs(D, uu, ss, rows):
+        f, F = forces_lagged_s(coef, t1, np.concatenate([free_y(D), zero], -1), ss, lagged)
+        upd(f, uu, rows & record & np.all(np.isfinite(F), -1))  # every RK stage: the lamps see them
         ds = np.where(lagged, q * (dh ** 2 + D ** 2 - ss ** 2), 0.0)
-        return P @ uu, F / m - gamma * uu, ds
+        return uu @ P.T, F / m - gamma * uu, ds
 
-    def out(**kw):
-        return dict(dict(t=t, peaks=peaks, settle=None, y=free_y(dy), diverged=False,
-                         slack=False, steps=steps), **kw)
-
-    t = 0.0
-    steps = 0
-    f0, _ = forces_lagged_s(coef, t1, np.zeros(n + 1), sl, lagged)
-    upd(quantities(f0, u))
-    settle = None
-    if ref is not None:
-        dref = ref[:-1] - ref[1:]
-        s_ref = np.hypot(dh, dref)
+    t = np.zeros(B)
+    steps = np.zeros(B, dtype=int)
+    settle = np.full(B, np.nan)
+    diverged = np.zeros(B, dtype=bool)
+    slack = np.zeros(B, dtype=bool)
+    y_out = np.zeros((B, n + 1))
+    f0, _ = forces_lagged_s(coef, t1, np.zeros((B, n + 1)), sl, lagged)
+    upd(f0, u, np.ones(B, dtype=bool))
+    live = np.ones(B, dtype=bool)
     with np.errstate(all="ignore"):
-        while t < t_max - 1e-12:
-            a1 = rhs(dy, u, sl)
-            a2 = rhs(dy + h / 2 * a1[0], u + h / 2 * a1[1], sl + h / 2 * a1[2])
-            a3 = rhs(dy + h / 2 * a2[0], u + h / 2 * a2[1], sl + h / 2 * a2[2])
-            a4 = rhs(dy + h * a3[0], u + h * a3[1], sl + h * a3[2])
-            dy = dy + h / 6 * (a1[0] + 2 * a2[0] + 2 * a3[0] + a4[0])
-            u = u + h / 6 * (a1[1] + 2 * a2[1] + 2 * a3[1] + a4[1])
-            sl = sl + h / 6 * (a1[2] + 2 * a2[2] + 2 * a3[2] + a4[2])
-            t += h
-            steps += 1
-            if not (np.all(np.isfinite(dy)) and np.all(np.isfinite(u))
-                    and np.all(np.isfinite(sl))):
-                return out(diverged=True)
-            f, _ = forces_lagged_s(coef, t1, np.concatenate([free_y(dy), [0.0]]), sl, lagged)
-            if np.min(f["V"]) <= 0.0 or not np.all(np.isfinite(f["V"])):
-                return out(diverged=True, slack=True)
-            if record:
-                upd(quantities(f, u))
-            if ref is not None and stop_rel is not None:
-                if np.max(np.abs(dy - dref)) < stop_rel * np.max(np.abs(dref)):
-                    break
-            if ref is not None and scales is not None:
-                ady, av, as_ = scales
-                dD = np.abs(dy - dref) * ady
-                dv = np.abs(u) * av
-                dS = np.where(lagged, np.abs(sl - s_ref) * as_, 0.0)
-                if max(dD.max(), dv.max(), dS.max()) < tol_volts:
-                    settle = t if settle is None else settle
-                    if not record or t > 1.3 * settle + 10 * h:
-                        break
-                else:
-                    settle = None
-    return out(settle=settle)
+        while True:
+            live &= t < t_max - 1e-12
+            if not live.any():
+                break
+            a1 = rhs(dy, u, sl, live)
+            a2 = rhs(dy + hc / 2 * a1[0], u + hc / 2 * a1[1], sl + hc / 2 * a1[2], live)
+            a3 = rhs(dy + hc / 2 * a2[0], u + hc / 2 * a2[1], sl + hc / 2 * a2[2], live)
+            a4 = rhs(dy + hc * a3[0], u + hc * a3[1], sl + hc * a3[2], live)
+            L = live[:, None]
+            dy = np.where(L, dy + hc / 6 * (a1[0] + 2 * a2[0] + 2 * a3[0] + a4[0]), dy)
+            u = np.where(L, u + hc / 6 * (a1[1] + 2 * a2[1] + 2 * a3[1] + a4[1]), u)
+            sl = np.where(L, sl + hc / 6 * (a1[2] + 2 * a2[2] + 2 * a3[2] + a4[2]), sl)
+            t = np.where(live, t + h, t)
+            steps += live
+            bad = live & ~(np.isfinite(dy).all(-1) & np.isfinite(u).all(-1)
+                           & np.isfinite(sl).all(-1))
+            diverged |= bad
+            settle[bad] = np.nan
+            live &= ~bad
+            f, _ = forces_lagged_s(coef, t1, np.concatenate([free_y(dy), zero], -1), sl, lagged)
+            V = f["V"]
+            gone = live & ((np.min(V, -1) <= 0.0) | ~np.isfinite(V).all(-1))
+            diverged |= gone
+            slack |= gone
+            settle[gone] = np.nan
+            live &= ~gone
+            upd(f, u, live & record)
+            err = np.abs(dy - dref)
+            live &= ~(use_stop & (np.max(err, -1) < stop_rel * np.max(np.abs(dref), -1)))
+            check = live & use_settle
+            if check.any():
+                worst = np.maximum(np.maximum((err * ady).max(-1), (np.abs(u) * av).max(-1)),
+                                   np.where(lagged, np.abs(sl - s_ref) * as_, 0.0).max(-1))
+                inside = check & (worst < tol)
+                settle = np.where(inside & np.isnan(settle), t, settle)
+                settle = np.where(check & ~inside, np.nan, settle)
+                live &= ~(inside & (~record | (t > 1.3 * settle + 10 * h)))
+    y_out = free_y(dy)
+    cuts = np.cumsum(widths)[:-1]
+    peaks = dict(zip(_PEAK_KEYS, np.split(peak[0], cuts, axis=-1)))
+    return [dict(t=float(t[b]), peaks={k: v[b] for k, v in peaks.items()},
+                 settle=None if np.isnan(settle[b]) else float(settle[b]), y=y_out[b],
+                 diverged=bool(diverged[b]), slack=bool(slack[b]), steps=int(steps[b]))
+            for b in range(B)]
 
 
 def forces_lagged_s(coef, t1, y, s_state, lagged):
     """:func:`statics.forces` with the segment lengths of the ``lagged`` segments taken from
     ``s_state`` (the machine's square-root integrators) instead of the geometry; everything
-    else (angles, drag, the tension chain) as in the statics. Returns (forces, residual)."""
+    else (angles, drag, the tension chain) as in the statics. Returns (forces, residual).
+    Vectorised over leading axes as :func:`statics.forces` (a segment not lagged gets the
+    very values of the statics)."""
     f = st.forces(y, coef, t1)
     if s_state is None or not np.any(lagged):
         return f, f["residual"]
     s = np.where(lagged, s_state, f["s"])
-    zero = np.zeros(1)
+    zero = np.zeros(s.shape[:-1] + (1,))
     ws = np.asarray(coef.w, float) * s
-    W = 0.5 * (np.concatenate([zero, ws]) + np.concatenate([ws, zero])) + coef.w_obj
-    V1 = t1 * f["cos"][:1]
-    drop = np.cumsum((W + f["Qx"])[1:-1])
-    V = np.concatenate([V1, V1 - drop])
+    W = 0.5 * (np.concatenate([zero, ws], -1) + np.concatenate([ws, zero], -1)) + coef.w_obj
+    V1 = np.asarray(t1, float)[..., None] * f["cos"][..., :1]
+    drop = np.cumsum((W + f["Qx"])[..., 1:-1], -1)
+    V = np.concatenate([V1, V1 - drop], -1)
     H = V * f["tan"]
     Qy = f["Qy"]
-    inner = H[:-1] - H[1:] + Qy[1:-1]
-    top = -H[:1] + Qy[:1] + float(coef.d_b)
-    res = np.concatenate([top, inner])
+    inner = H[..., :-1] - H[..., 1:] + Qy[..., 1:-1]
+    top = -H[..., :1] + Qy[..., :1] + np.asarray(coef.d_b, float)[..., None]
+    res = np.concatenate([top, inner], -1)
     g = dict(f)
     g.update(s=s, W=W, V=V, H=H, T=np.hypot(H, V), residual=res,
-             H0=H[0] - Qy[0], V0=V[0] + f["Qx"][0] + W[0],
-             HA=H[-1] + Qy[-1], VA=V[-1] - W[-1] - f["Qx"][-1])
+             H0=H[..., 0] - Qy[..., 0], V0=V[..., 0] + f["Qx"][..., 0] + W[..., 0],
+             HA=H[..., -1] + Qy[..., -1], VA=V[..., -1] - W[..., -1] - f["Qx"][..., -1])
     return g, res
 
 
@@ -431,10 +500,60 @@ def design(case, consts, *, relax_mode=DEFAULT_RELAX, **kw):
     (a coefficient beyond gain 10 x pot 1, an expected overload, no settling) the cascade
     relaxation, which reaches the same equilibrium, is patched instead and
     ``Design.relax_fallback`` says why."""
-    if relax_mode != "node":
-        return _design(case, consts, relax_mode=relax_mode, **kw)
+    return _drive(design_steps(case, consts, relax_mode=relax_mode, **kw))
+
+
+def design_many(cases, consts, **kw):
+    """:func:`design` of many cases at once: their digital runs go together through
+    :func:`relax_many` (each case's own runs, in its own order, the same designs as one by
+    one). -> a Design, or the exception its design raised, per case."""
+    return _drive(_together([design_steps(c, consts, **kw) for c in cases]))
+
+
+def _drive(steps):
+    """Run a generator of digital runs (see :func:`design_steps`) -> what it returns."""
     try:
-        dsg = _design(case, consts, relax_mode="node", **kw)
+        request = next(steps)
+        while True:
+            request = steps.send(relax_many(request) if isinstance(request, list)
+                                 else relax(**request))
+    except StopIteration as stop:
+        return stop.value
+
+
+def _together(gens):
+    """Generators of digital runs side by side, as one: yields the list of their pending runs
+    and sends each its own results. -> what each returned, or the exception it raised."""
+    out = [None] * len(gens)
+    pending = {}
+
+    def advance(i, value):
+        try:
+            pending[i] = gens[i].send(value)
+        except StopIteration as stop:
+            out[i] = stop.value
+        except Exception as exc:  # noqa: BLE001 - that generator's own error, as its result
+            out[i] = exc
+
+    for i in range(len(gens)):
+        advance(i, None)
+    while pending:
+        ids = sorted(pending)
+        asked = [pending.pop(i) for i in ids]
+        runs = iter((yield [r for a in asked for r in (a if isinstance(a, list) else [a])]))
+        for i, a in zip(ids, asked):
+            advance(i, [next(runs) for _ in a] if isinstance(a, list) else next(runs))
+    return out
+
+
+def design_steps(case, consts, *, relax_mode=DEFAULT_RELAX, **kw):
+    """:func:`design` as a generator: it yields each digital run it needs (the arguments of
+    :func:`relax`; or a list of them, runs that may go together) and is sent the run's result
+    (a list of results), and returns the Design."""
+    if relax_mode != "node":
+        return (yield from _design(case, consts, relax_mode=relax_mode, **kw))
+    try:
+        dsg = yield from _design(case, consts, relax_mode="node", **kw)
         if not dsg.notes:
             return dsg
         why = "; ".join(dsg.notes)
@@ -443,7 +562,7 @@ def design(case, consts, *, relax_mode=DEFAULT_RELAX, **kw):
             raise
         why, dsg = str(exc), None
     try:
-        alt = _design(case, consts, relax_mode="cascade", **kw)
+        alt = yield from _design(case, consts, relax_mode="cascade", **kw)
     except Phase1Error:
         if dsg is None:
             raise
@@ -456,7 +575,8 @@ def design(case, consts, *, relax_mode=DEFAULT_RELAX, **kw):
 
 def _design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_DIGITS,
             omega_max=None, passes=4, relax_mode=DEFAULT_RELAX):
-    """Scale and time-scale the circuit for one case; returns a :class:`Design`.
+    """Scale and time-scale the circuit for one case; returns a :class:`Design` (a generator
+    of its digital runs, see :func:`design_steps`).
 
     ``coef``/``t1`` override the case's coefficients (the 4-segment construction passes its
     own). ``pot_digits=None`` leaves pot settings unrounded (an ideal dial). ``relax_mode``:
@@ -486,29 +606,29 @@ def _design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_D
     if np.any(deq <= 0):
         raise Phase1Error("the equilibrium estimate is not stable node by node (dF/dy >= 0)")
     eq = _equilibrium_magnitudes(f)
-    best, why = None, []
-    for basis, zeta, hf in CANDIDATES[relax_mode]:
+
+    def candidate(basis, zeta, hf):
+        """One time scaling (a generator of its digital runs) -> (Design or None, why)."""
         d = deq if basis == "eq" else np.maximum(deq, np.where(d0 > 0, d0, deq))
         try:
             lmin, lmax = _spectrum(Jeq, d)
         except Phase1Error as exc:
-            why.append(str(exc))
-            continue
+            return None, str(exc)
         # digital run of the transient at omega0 = 1 (m = d): peaks of every variable
         h1 = hf / math.sqrt(lmax)
-        sim = relax(coef, t1, d, _gamma(relax_mode, zeta, lmin, lmax), h1,
-                    t_max=min(200.0 / math.sqrt(lmin), MAX_STEPS * h1), mode=relax_mode,
-                    record=True, ref=est.y, stop_rel=1e-3)
+        sim = yield dict(coef=coef, t1=t1, m=d, gamma=_gamma(relax_mode, zeta, lmin, lmax),
+                         h=h1, t_max=min(200.0 / math.sqrt(lmin), MAX_STEPS * h1),
+                         mode=relax_mode, record=True, ref=est.y, stop_rel=1e-3)
         if sim["diverged"]:
-            why.append(f"{basis}/{zeta}/{hf}: " + ("slack" if sim["slack"] else "diverged"))
-            continue
+            return None, f"{basis}/{zeta}/{hf}: " + ("slack" if sim["slack"] else "diverged")
         peaks = {k: np.maximum(sim["peaks"][k], eq[k]) for k in eq}
         vhat = np.asarray(sim["peaks"]["v"], float)
         dsg = None
         try:
             for _ in range(passes):
-                dsg = _design_pass(case, coef, t1, est, Jeq, d, zeta, hf, relax_mode, peaks,
-                                   vhat, pot_digits, omega_max, basis)
+                dsg = yield from _design_pass(case, coef, t1, est, Jeq, d, zeta, hf,
+                                              relax_mode, peaks, vhat, pot_digits, omega_max,
+                                              basis)
                 over = {k: v for k, v in expected_volts(dsg).items() if v > V_REF / 1.02}
                 if not over:
                     break
@@ -519,7 +639,23 @@ def _design(case, consts, *, segments=None, coef=None, t1=None, pot_digits=POT_D
                 dsg.notes.append("expected overloads: " + ", ".join(
                     f"{k} {v:.1f} V" for k, v in sorted(over.items())))
         except Phase1Error as exc:
-            why.append(f"{basis}/{zeta}/{hf}: {exc}")
+            return None, f"{basis}/{zeta}/{hf}: {exc}"
+        return dsg, ""
+
+    # the candidates are independent: the first runs alone (it is taken when clean, as it
+    # mostly is), the others, where it is not, together; then taken in order, as one by one
+    cands = CANDIDATES[relax_mode]
+    results = yield from _together([candidate(*cands[0])])
+    first = results[0]
+    if isinstance(first, BaseException) or first[0] is None or first[0].notes:
+        results += yield from _together([candidate(*c) for c in cands[1:]])
+    best, why = None, []
+    for res in results:
+        if isinstance(res, BaseException):
+            raise res
+        dsg, whynot = res
+        if dsg is None:
+            why.append(whynot)
             continue
         steps = dsg.duration / dsg.step
         if best is None or (not dsg.notes and (best.notes or steps < best.duration / best.step)):
@@ -562,7 +698,7 @@ def _design_pass(case, coef, t1, est, J, d, zeta, hf, mode, peaks, vhat, pot_dig
                  omega_max, basis="eq"):
     """One scaling pass from the given peak magnitudes (problem units; velocities per unit
     omega0) and masses proportional to ``d``. Returns a Design (without the pot table) with
-    ``sim_peaks`` of its own digital run."""
+    ``sim_peaks`` of its own digital run (a generator of its digital runs, as :func:`_design`)."""
     f = est.forces
     N = coef.nseg
     dh = np.asarray(coef.dh, float)
@@ -676,7 +812,11 @@ def _design_pass(case, coef, t1, est, J, d, zeta, hf, mode, peaks, vhat, pot_dig
     step = nice_floor(hf / math.sqrt(lmax), SERIES_FINE)
     ady = np.array([s.ady for s in segs])
     as_arr = np.array([s.as_ for s in segs])
-    sim2 = None
+    # the digital run with the machine's own masses, damping and step; where it does not settle
+    # (unstable far from the estimate) the step is cut by 0.7, at most three times: the three
+    # shorter steps run together (their runs are independent; the first that settles or goes
+    # slack is taken, as one after the other)
+    tries = []
     for _ in range(4):
         # square-root integrators (servo segments): rate 2 k r S / 100 about 1.1 x the fastest
         # node mode, and h x rate <= 2 at the largest S (RK4 is stable up to 2.78 on the
@@ -693,16 +833,19 @@ def _design_pass(case, coef, t1, est, J, d, zeta, hf, mode, peaks, vhat, pot_dig
             r = nice_floor(r, SERIES_FINE)
             sqrt_rate[sg.n] = r
             q[sg.n - 1] = k_ts * r * sg.as_ / V_REF
-        # the digital run with the machine's own masses, damping and step
-        sim2 = relax(coef, t1, m, gamma, step,
-                     t_max=min(300.0 / math.sqrt(lmin), MAX_STEPS * step), mode=mode,
-                     ref=est.y, tol_volts=SETTLE_TOL * V_REF, scales=(ady, av, as_arr),
-                     record=True, sqrt_rate=q)
+        tries.append((step, sqrt_rate, dict(
+            coef=coef, t1=t1, m=m, gamma=gamma, h=step,
+            t_max=min(300.0 / math.sqrt(lmin), MAX_STEPS * step), mode=mode, ref=est.y,
+            tol_volts=SETTLE_TOL * V_REF, scales=(ady, av, as_arr), record=True, sqrt_rate=q)))
+        step = nice_floor(0.7 * step, SERIES_FINE)
+    sims = [(yield tries[0][2])]
+    if not (not sims[0]["diverged"] and sims[0]["settle"] is not None or sims[0]["slack"]):
+        sims += (yield [req for _, _, req in tries[1:]])
+    for (step, sqrt_rate, _), sim2 in zip(tries, sims):
         if not sim2["diverged"] and sim2["settle"] is not None:
             break
         if sim2["slack"]:
             break
-        step = nice_floor(0.7 * step, SERIES_FINE)      # unstable far from the estimate
     if sim2["diverged"] or sim2["settle"] is None:
         raise Phase1Error("the digital estimate of the relaxation does not settle"
                           + (" (the rope goes slack)" if sim2["slack"] else ""))
