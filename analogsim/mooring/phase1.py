@@ -57,6 +57,7 @@ and holds the whole static study.
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +69,8 @@ from .phase1_printout import *  # noqa: F401,F403
 from .phase1_printout import _factor  # noqa: F401
 from .phase1_plots import *  # noqa: F401,F403
 from .phase1_relax import DEFAULT_RELAX
-from .phase1_printout import load_page, page_case, run_case
+from .phase1_printout import load_page, page_case, run_case, run_design
+from .phase1_relax import constants, design_many
 from .phase1_plots import write_outputs
 
 
@@ -95,8 +97,39 @@ class StaticStudyCase:
 
     def __call__(self, p):
         pg = load_page(int(p["page"]))
-        run = run_case(page_case(pg, int(p["segments"])), relax_mode=self.relax_mode)
-        write_outputs(run, Path(self.out_dir) / f"page_{int(p['page'])}", page=pg)
+        return self._row(run_case(page_case(pg, int(p["segments"])), relax_mode=self.relax_mode),
+                         pg)
+
+    def batch(self, params_list):
+        """The rows of a chunk of pages (``sweep`` calls it with several cases): the designs
+        of the 10-segment pages together (``design_many``: their digital runs as one array),
+        then each page's machine run, one structure compiled once (the pot settings and gains
+        are parameters); a 4-segment page runs as :meth:`__call__`. -> row or exception."""
+        out = [None] * len(params_list)
+        ten = []
+        for i, p in enumerate(params_list):
+            try:
+                pg = load_page(int(p["page"]))
+                if int(p["segments"]) == 10:
+                    ten.append((i, pg, page_case(pg, 10)))
+                else:
+                    out[i] = self(p)
+            except Exception as exc:  # noqa: BLE001 - reported in the page's row
+                out[i] = exc
+        dsgs = design_many([c for _, _, c in ten], constants(), relax_mode=self.relax_mode)
+        for (i, pg, _), dsg in zip(ten, dsgs):
+            try:
+                if isinstance(dsg, BaseException):
+                    raise dsg
+                run = run_design(dsg)
+                run.shape_run = None
+                out[i] = self._row(run, pg)
+            except Exception as exc:  # noqa: BLE001
+                out[i] = exc
+        return out
+
+    def _row(self, run, pg):
+        write_outputs(run, Path(self.out_dir) / f"page_{int(pg['page'])}", page=pg)
         t = run.table
         printed = np.array([r["y"] for r in pg["rows"]], float)
         ymax = np.nanmax(np.abs(printed)) if np.any(np.isfinite(printed)) else float("nan")
@@ -113,9 +146,11 @@ class StaticStudyCase:
 def run_static_study(out_dir, jobs=1, segments=10, relax_mode=DEFAULT_RELAX, progress=True,
                      pages=None):
     """Every transcribed page on the machine: ``OUT/results.csv`` (resumable) and a folder per
-    page."""
+    page. The pages go in chunks (two a process), each designed together
+    (:meth:`StaticStudyCase.batch`)."""
     from ..sweep import run_cases
     cases = [{"page": pg, "segments": segments} for pg in (pages or transcribed_pages())]
     return run_cases(cases, StaticStudyCase(out_dir, relax_mode), out_dir, jobs=jobs,
                      progress=progress, label="mooring study --phase static",
-                     fingerprint=f"phase1 segments={segments} relax={relax_mode}")
+                     fingerprint=f"phase1 segments={segments} relax={relax_mode}",
+                     chunk_size=max(1, math.ceil(len(cases) / (2 * max(1, int(jobs))))))
