@@ -4,13 +4,21 @@
     python benchmarks/bench_studies.py --quick --jobs 2     # small samples
     python benchmarks/bench_studies.py --only multiplicity --sample 12 --jobs 2
 
-* **static**: the 65 static cases (Phase I, the Figure 24 circuit relaxed to equilibrium).
-  Only 30 pages are transcribed; a sample of them runs through
-  ``phase1.run_static_study`` (the sweep runner) and the mean wall time per page, times 65,
-  over the processes, is the extrapolation.
+* **static**: the static study (Phase I, the Figure 24 circuit relaxed to equilibrium, node
+  relaxation as ``mooring study --phase static``): the transcribed pages (30 of the report's
+  65; ``--sample N`` for N of them) through ``phase1.run_static_study``, page folders and
+  plots included; then, in the same process, the same pages **the old way**: one page at a
+  time (``StaticStudyCase.__call__``: each design's digital runs alone) with the compiled code
+  cache emptied before each page (as when a page's gains made it a structure of its own).
+  Wall and CPU seconds (this process and its workers), their ratios, and the extrapolation
+  to 65 pages.
 * **dynamic**: the Table 9 cases at the report's waves (``phase2.study_cases``: 12 cases x 11
   waves = 132 runs; the report counts 120); a sample spread over the cases runs through
-  ``sweep.run_cases`` with ``phase2.StudyCase`` (no plots), extrapolated the same way.
+  ``sweep.run_cases`` with ``phase2.StudyCase``, plots included (``--no-plots``: without),
+  extrapolated the same way; then the same runs the old way: each X-Y sheet built anew
+  (``StudyCase.reuse_sheets = False``) and the compiled code cache emptied before each run
+  (the native modules stay cached on disk, so the old way's native compile of a structure per
+  wave is not counted: the ratio understates the gain).
 * **multiplicity**: ``patches/studies/multiplicity.yaml`` (3^9 = 19,683 cases). The sample is
   whole static combinations (all nine waves of each, drawn by a seeded generator from the
   2,187), so that it shares rest states and pre-runs as the full study does; cases per second
@@ -25,7 +33,9 @@ mean more than the seconds. No study writes outside a temporary folder.
 from __future__ import annotations
 
 import argparse
+import os
 import random
+import resource
 import statistics
 import sys
 import tempfile
@@ -49,21 +59,78 @@ def spread(items, n):
     return [items[round(i * (len(items) - 1) / max(n - 1, 1))] for i in range(n)]
 
 
-def bench_static(n, jobs, relax):
+def _cpu():
+    """CPU seconds of this process and of its reaped workers."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _timed(fn):
+    c0, t0 = _cpu(), time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0, _cpu() - c0
+
+
+def _forget_compiled():
+    from analogsim.engine import compiled
+    compiled._compiled.cache_clear()
+
+
+def _old_static_case():
+    from analogsim.mooring import phase1 as p1
+
+    class OldStaticCase(p1.StaticStudyCase):
+        """A page at a time, its compiled code built afresh (the study before issue 11)."""
+        batch = None
+
+        def __call__(self, p):
+            _forget_compiled()
+            return super().__call__(p)
+    return OldStaticCase
+
+
+def bench_static(n, jobs, relax, old=True):
     from analogsim.mooring import phase1 as p1
     pages = spread(p1.transcribed_pages(), n)
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        rep = p1.run_static_study(tmp, pages=pages, jobs=jobs, relax_mode=relax, progress=False)
-        wall = time.perf_counter() - t0
-    per = wall / len(pages)
-    return {"study": f"static ({relax} relaxation)", "sample": len(pages), "failed": rep.failed,
-            "wall_s": wall, "rate": len(pages) / wall, "total": STATIC_TOTAL,
-            "extrapolated_s": per * STATIC_TOTAL,
-            "note": f"pages {', '.join(map(str, pages))} of the 30 transcribed; x {STATIC_TOTAL}"}
+        rep, wall, cpu = _timed(lambda: p1.run_static_study(
+            tmp, pages=pages, jobs=jobs, relax_mode=relax, progress=False))
+    out = {"study": f"static ({relax} relaxation)", "sample": len(pages), "failed": rep.failed,
+           "wall_s": wall, "cpu_s": cpu, "rate": len(pages) / wall, "total": STATIC_TOTAL,
+           "extrapolated_s": wall / len(pages) * STATIC_TOTAL,
+           "note": f"pages {', '.join(map(str, pages))} of the 30 transcribed; x {STATIC_TOTAL}"}
+    if old:
+        cases = [{"page": pg, "segments": 10} for pg in pages]
+        with tempfile.TemporaryDirectory() as tmp:
+            orep, owall, ocpu = _timed(lambda: sweep.run_cases(
+                cases, _old_static_case()(tmp, relax), tmp, jobs=jobs, progress=False))
+        out["old"] = {"wall_s": owall, "cpu_s": ocpu, "failed": orep.failed,
+                      "same_rows": _same_rows(rep.rows, orep.rows)}
+    return out
 
 
-def bench_dynamic(n, jobs):
+def _same_rows(a, b, skip=("seconds", "cpu_s")):
+    """Do two studies' rows agree in every column but the timings?"""
+    return len(a) == len(b) and all(
+        {k: v for k, v in x.items() if k not in skip} == {k: v for k, v in y.items()
+                                                           if k not in skip}
+        for x, y in zip(a, b))
+
+
+def _old_dynamic_case():
+    from analogsim.mooring import phase2
+
+    class OldStudyCase(phase2.StudyCase):
+        """Each run's X-Y sheet built anew, its compiled code too (before issue 11)."""
+        reuse_sheets = False
+
+        def __call__(self, p):
+            _forget_compiled()
+            return super().__call__(p)
+    return OldStudyCase
+
+
+def bench_dynamic(n, jobs, plots=True, old=True):
     from analogsim.mooring import phase2
     allc = phase2.study_cases()
     # one wave per case in turn, rotating through the waves: spread over cases and waves
@@ -71,19 +138,29 @@ def bench_dynamic(n, jobs):
     for c in allc:
         by_case.setdefault(c["tr_case"], []).append(c)
     letters = sorted(by_case)
-    pick = []
-    for i in range(n):
-        lst = by_case[letters[i % len(letters)]]
-        pick.append(lst[(i * 5 + i // len(letters)) % len(lst)])
+    if n >= len(allc):
+        pick = list(allc)
+    else:
+        pick = []
+        for i in range(n):
+            lst = by_case[letters[i % len(letters)]]
+            pick.append(lst[(i * 5 + i // len(letters)) % len(lst)])
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        rep = sweep.run_cases(pick, phase2.StudyCase(tmp, plots=False), tmp, jobs=jobs,
-                              progress=False)
-        wall = time.perf_counter() - t0
-    return {"study": "dynamic (Table 9 x waves)", "sample": len(pick), "failed": rep.failed,
-            "wall_s": wall, "rate": len(pick) / wall, "total": len(allc),
-            "extrapolated_s": wall / len(pick) * len(allc),
-            "note": ", ".join(f"{c['tr_case']} {c['height_ft']}/{c['period_s']}" for c in pick)}
+        rep, wall, cpu = _timed(lambda: sweep.run_cases(
+            pick, phase2.StudyCase(tmp, plots=plots), tmp, jobs=jobs, progress=False))
+    out = {"study": f"dynamic (Table 9 x waves{', plots' if plots else ''})",
+           "sample": len(pick), "failed": rep.failed, "wall_s": wall, "cpu_s": cpu,
+           "rate": len(pick) / wall, "total": len(allc),
+           "extrapolated_s": wall / len(pick) * len(allc),
+           "note": ", ".join(f"{c['tr_case']} {c['height_ft']}/{c['period_s']}" for c in pick)
+           if len(pick) < len(allc) else "the whole study"}
+    if old:
+        with tempfile.TemporaryDirectory() as tmp:
+            orep, owall, ocpu = _timed(lambda: sweep.run_cases(
+                pick, _old_dynamic_case()(tmp, plots=plots), tmp, jobs=jobs, progress=False))
+        out["old"] = {"wall_s": owall, "cpu_s": ocpu, "failed": orep.failed,
+                      "same_rows": _same_rows(rep.rows, orep.rows)}
+    return out
 
 
 def bench_multiplicity(combos, jobs, seed=0):
@@ -121,6 +198,17 @@ def report(r, jobs):
           f"{r['wall_s']:8.1f} s wall  {r['rate']:7.3f} cases/s  -> {r['total']} cases: "
           f"{ex:9.0f} s = {ex / 3600:6.2f} h  (--jobs {jobs})")
     print(f"    {r['note']}")
+    if "cpu_s" in r:
+        line = f"    CPU {r['cpu_s']:.1f} s (this process and its workers)"
+        if "old" in r:
+            o = r["old"]
+            line += (f"; the old way in this process: {o['wall_s']:.1f} s wall, {o['cpu_s']:.1f} s "
+                     f"CPU ({o['failed']} failed): new / old = {r['wall_s'] / o['wall_s']:.2f} "
+                     f"wall, {r['cpu_s'] / o['cpu_s']:.2f} CPU; rows "
+                     f"{'the same' if o['same_rows'] else 'DIFFER'}")
+        print(line)
+        per = r["cpu_s"] / r["sample"] * r["total"] / jobs
+        print(f"    on {jobs} free cores: {r['total']} cases ~ {per:.0f} s (CPU / cores)")
     if "split" in r:
         tot = sum(r["split"].values()) or 1.0
         print(f"    {r['ok']} ran, {r['failed_static']} without a static equilibrium; "
@@ -140,24 +228,29 @@ def main(argv=None):
                     help="run only this study (repeatable)")
     ap.add_argument("--sample", type=int, default=None,
                     help="sample size: pages (static), runs (dynamic), static combinations x 9 "
-                         "(multiplicity); default 6, 12, 6")
+                         "(multiplicity); default 30 (every transcribed page), 12, 6")
     ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
-    ap.add_argument("--relax", default="cascade", help="Phase I relaxation: cascade "
-                    "(default, the fast one) or node (the report's eq 1)")
+    ap.add_argument("--relax", default="node", help="Phase I relaxation: node (default, "
+                    "the report's eq 1, as the study command) or cascade (the fast one)")
     ap.add_argument("--quick", action="store_true", help="small samples (2, 4, 2)")
+    ap.add_argument("--no-old", action="store_true",
+                    help="skip the old way (static, dynamic) in the same process")
+    ap.add_argument("--no-plots", action="store_true", help="dynamic: without the plots")
     args = ap.parse_args(argv)
     which = args.only or ["static", "dynamic", "multiplicity"]
     sizes = {"static": 2, "dynamic": 4, "multiplicity": 2} if args.quick else \
-        {"static": 6, "dynamic": 12, "multiplicity": 6}
+        {"static": 30, "dynamic": 12, "multiplicity": 6}
     if args.sample:
         sizes = {k: args.sample for k in sizes}
     samples = ", ".join(f"{k} {sizes[k]}" for k in which)
-    print(f"bench_studies: --jobs {args.jobs}; samples {samples}")
+    print(f"bench_studies: --jobs {args.jobs}; samples {samples}; load "
+          f"{', '.join(f'{v:.1f}' for v in os.getloadavg())}")
     for name in which:
         if name == "static":
-            r = bench_static(sizes["static"], args.jobs, args.relax)
+            r = bench_static(sizes["static"], args.jobs, args.relax, old=not args.no_old)
         elif name == "dynamic":
-            r = bench_dynamic(sizes["dynamic"], args.jobs)
+            r = bench_dynamic(sizes["dynamic"], args.jobs, plots=not args.no_plots,
+                              old=not args.no_old)
         else:
             r = bench_multiplicity(sizes["multiplicity"], args.jobs)
         report(r, args.jobs)

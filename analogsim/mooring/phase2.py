@@ -1299,6 +1299,9 @@ class StudyCase:
                   "top_amplitude_lb", "top_mean_lb", "middle_amplitude_lb", "bottom_amplitude_lb",
                   "slack", "min_tension_lb")
 
+    #: draw the X-Y sheets on the process's sheet of their layout (see ``_XY_SHEETS``)
+    reuse_sheets = True
+
     def __init__(self, out_dir, ic="prerun", plots=True):
         self.out_dir = str(out_dir)
         self.ic = ic
@@ -1309,7 +1312,7 @@ class StudyCase:
                       ic=self.ic)
         folder = Path(self.out_dir) / (f"{p['tr_case']}_{int(p['segments'])}seg_H{_num(p['height_ft'])}"
                                        f"_T{_num(p['period_s'])}")
-        write_outputs(mr, folder, plots=self.plots, reuse=True)
+        write_outputs(mr, folder, plots=self.plots, reuse=self.reuse_sheets)
         t = {r["where"]: r for r in mr.tensions}
         return {"periods": mr.periods, "converged": mr.converged, "seconds": round(mr.seconds, 2),
                 "overloads": len(mr.overloads), "node1_major_ft": round(mr.motions[0]["major_axis_ft"], 3),
