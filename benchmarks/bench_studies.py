@@ -47,6 +47,7 @@ sys.path.insert(0, str(ROOT))
 
 from analogsim import sweep  # noqa: E402
 from analogsim.mooring import multiplicity as mu  # noqa: E402
+from analogsim.mooring import phase1, phase2  # noqa: E402
 
 STATIC_TOTAL = 65        # the report's static cases ("The 67 static cases studied"; 65 pages)
 MULTIPLICITY = ROOT / "patches" / "studies" / "multiplicity.yaml"
@@ -76,21 +77,27 @@ def _forget_compiled():
     compiled._compiled.cache_clear()
 
 
-def _old_static_case():
-    from analogsim.mooring import phase1 as p1
+class _Afresh:
+    """Mixin of a study's case function: its cases one at a time, the compiled code cache
+    emptied before each, the X-Y sheets built anew (the studies before issue 11)."""
+    batch = None
+    reuse_sheets = False
 
-    class OldStaticCase(p1.StaticStudyCase):
-        """A page at a time, its compiled code built afresh (the study before issue 11)."""
-        batch = None
+    def __call__(self, p):
+        _forget_compiled()
+        return super().__call__(p)
 
-        def __call__(self, p):
-            _forget_compiled()
-            return super().__call__(p)
-    return OldStaticCase
+
+class OldStaticCase(_Afresh, phase1.StaticStudyCase):
+    pass
+
+
+class OldStudyCase(_Afresh, phase2.StudyCase):
+    pass
 
 
 def bench_static(n, jobs, relax, old=True):
-    from analogsim.mooring import phase1 as p1
+    p1 = phase1
     pages = spread(p1.transcribed_pages(), n)
     with tempfile.TemporaryDirectory() as tmp:
         rep, wall, cpu = _timed(lambda: p1.run_static_study(
@@ -103,7 +110,7 @@ def bench_static(n, jobs, relax, old=True):
         cases = [{"page": pg, "segments": 10} for pg in pages]
         with tempfile.TemporaryDirectory() as tmp:
             orep, owall, ocpu = _timed(lambda: sweep.run_cases(
-                cases, _old_static_case()(tmp, relax), tmp, jobs=jobs, progress=False))
+                cases, OldStaticCase(tmp, relax), tmp, jobs=jobs, progress=False))
         out["old"] = {"wall_s": owall, "cpu_s": ocpu, "failed": orep.failed,
                       "same_rows": _same_rows(rep.rows, orep.rows)}
     return out
@@ -117,21 +124,7 @@ def _same_rows(a, b, skip=("seconds", "cpu_s")):
         for x, y in zip(a, b))
 
 
-def _old_dynamic_case():
-    from analogsim.mooring import phase2
-
-    class OldStudyCase(phase2.StudyCase):
-        """Each run's X-Y sheet built anew, its compiled code too (before issue 11)."""
-        reuse_sheets = False
-
-        def __call__(self, p):
-            _forget_compiled()
-            return super().__call__(p)
-    return OldStudyCase
-
-
 def bench_dynamic(n, jobs, plots=True, old=True):
-    from analogsim.mooring import phase2
     allc = phase2.study_cases()
     # one wave per case in turn, rotating through the waves: spread over cases and waves
     by_case = {}
@@ -157,7 +150,7 @@ def bench_dynamic(n, jobs, plots=True, old=True):
     if old:
         with tempfile.TemporaryDirectory() as tmp:
             orep, owall, ocpu = _timed(lambda: sweep.run_cases(
-                pick, _old_dynamic_case()(tmp, plots=plots), tmp, jobs=jobs, progress=False))
+                pick, OldStudyCase(tmp, plots=plots), tmp, jobs=jobs, progress=False))
         out["old"] = {"wall_s": owall, "cpu_s": ocpu, "failed": orep.failed,
                       "same_rows": _same_rows(rep.rows, orep.rows)}
     return out
