@@ -1,10 +1,11 @@
 """Compiled execution path, part 3: a batch of cases of one patch structure, one array program.
 
-``run_batch(patches)`` runs patches of identical structure (the same components, types, wiring
-and gains, the same ``run:`` section apart from ``step``) together: every signal is a numpy
+``run_batch(patches)`` runs patches of identical structure (the same components, types and
+wiring, the same ``run:`` section apart from ``step``) together: every signal is a numpy
 array with one entry per case, every state and lamp a 2-D array (n, case). The cases may
-differ in anything that is a parameter of the generated program: pot settings, ICs, source
-frequencies and amplitudes, limiter levels, open-loop gains, repop ``vary`` values. Each case
+differ in anything that is a parameter of the generated program: pot settings, input gains,
+ICs, source frequencies and amplitudes, limiter levels, open-loop gains, repop ``vary``
+values (a time scale, a mode or a function generator's breakpoints is structure). Each case
 gets the result its own single run would give: its own RK4 step (cases whose steps differ take
 zero-length steps at the start of each record interval, which change nothing), its own lamps,
 its own active sets in the algebraic loops, and with ``method: adaptive`` its own step sizes.
@@ -433,10 +434,10 @@ def _first_difference(g1, g2):
     for b1, b2 in zip(g1.prog.blocks, g2.prog.blocks):
         e1, e2 = g1.out_exprs.get(id(b1)), g2.out_exprs.get(id(b2))
         if e1 != e2:
-            return f"component {b1.name} (a setting that is structure, such as a gain)"
+            return f"component {b1.name} (a setting that is structure, such as a time scale)"
     if g1.arrays != g2.arrays:
         return "function generator breakpoints"
-    return "settings that are structure (gains, time scales, modes)"
+    return "settings that are structure (time scales, modes)"
 
 
 __all__ = ["BatchProgram", "BatchLoop", "run_batch", "load_batch"]
