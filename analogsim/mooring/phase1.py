@@ -146,11 +146,11 @@ class StaticStudyCase:
 def run_static_study(out_dir, jobs=1, segments=10, relax_mode=DEFAULT_RELAX, progress=True,
                      pages=None):
     """Every transcribed page on the machine: ``OUT/results.csv`` (resumable) and a folder per
-    page. The pages go in chunks (two a process), each designed together
+    page. The pages go in chunks (four a process), each designed together
     (:meth:`StaticStudyCase.batch`)."""
     from ..sweep import run_cases
     cases = [{"page": pg, "segments": segments} for pg in (pages or transcribed_pages())]
     return run_cases(cases, StaticStudyCase(out_dir, relax_mode), out_dir, jobs=jobs,
                      progress=progress, label="mooring study --phase static",
                      fingerprint=f"phase1 segments={segments} relax={relax_mode}",
-                     chunk_size=max(1, math.ceil(len(cases) / (2 * max(1, int(jobs))))))
+                     chunk_size=max(1, math.ceil(len(cases) / (4 * max(1, int(jobs))))))
