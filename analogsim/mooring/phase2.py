@@ -1190,7 +1190,7 @@ def write_xy_loops(mr: MachineRun, path, dpi=100, reuse=False):
         hc, vc = float(np.mean(h[last])), float(np.mean(v[last]))
         ax.set_xlim(hc - span, hc + span)
         ax.set_ylim(vc + span, vc - span)  # down downward
-        ax.set_title(label, fontsize=9, y=1.0)  # where matplotlib would put it, not searched for
+        ax.set_title(label, fontsize=9)
         for dot, (_, times) in zip(dots, mk):
             times = [tm for tm in times if tm >= t_last - 1e-9]
             dot.set_data(*_interp_at(mr.result, h, v, times))
@@ -1235,7 +1235,7 @@ def write_tension_chart(mr: MachineRun, path, dpi=100):
         ax.grid(True, color="#dddddd", lw=0.5)
         ax.set_title(f"{row['where']}: mean {row['mean_lb']:,.0f} lb, amplitude "
                      f"{row['amplitude_lb']:,.0f} lb (rest {row['rest_lb']:,.0f} lb)",
-                     fontsize=8, loc="left", y=1.0)
+                     fontsize=8, loc="left")
     if traces:
         ax.set_xlabel("time (s)", fontsize=8)
     fig.subplots_adjust(right=0.88, hspace=0.6, top=0.88)
