@@ -46,6 +46,15 @@ FUNCS = {
 #: binary operators: op -> (text, precedence level)
 _BIN = {"add": ("+", 5), "sub": ("-", 5), "mul": ("*", 6), "div": ("/", 6), "mod": ("%", 6),
         "lt": ("<", 4), "le": ("<=", 4), "gt": (">", 4), "ge": (">=", 4)}
+#: scalar min(a, b) and max(a, b) as the builtins choose (b only if b < a, resp. b > a: the
+#: first argument on a tie or a NaN), written as a conditional expression (no call)
+_MINMAX = {"min": "<", "max": ">"}
+
+
+def _minmax(n):
+    return n.op == "fn" and n.args[0] in _MINMAX and len(n.args) == 3
+
+
 _LEAVES = frozenset(("const", "param", "u", "x", "t", "array"))
 _ATOM, _UNARY = 9, 7
 
@@ -103,7 +112,7 @@ class Node:
     def __rtruediv__(self, o): return _bin("div", o, self)
     def __mod__(self, o): return _bin("mod", self, o)
     def __rmod__(self, o): return _bin("mod", o, self)
-    def __neg__(self): return Node("neg", (self,))
+    def __neg__(self): return _neg(self)
     def __lt__(self, o): return _bin("lt", self, o)
     def __le__(self, o): return _bin("le", self, o)
     def __gt__(self, o): return _bin("gt", self, o)
@@ -122,8 +131,51 @@ def node(value):
     raise TypeError(f"not an expression: {value!r}")
 
 
+def _is(n, value):
+    """n is the constant ``value`` (the sign of a zero counts)."""
+    return n.op == "const" and repr(n.args[0]) == repr(value)
+
+
+#: constant operands folded at construction (python floats: the IEEE operation the rendered
+#: code would do on the same two numbers)
+_FOLD = {"add": float.__add__, "sub": float.__sub__, "mul": float.__mul__}
+
+
 def _bin(op, a, b):
-    return Node(op, (node(a), node(b)))
+    """A binary node, with the folds that are exact for every operand (NaN, infinities and
+    signed zeros included, so a folded expression evaluates to the same bits): constant op
+    constant; x * 1, 1 * x, x / 1 -> x; x * -1, -1 * x, x / -1 -> -x; x - 0, x + (-0),
+    (-0) + x -> x; x + (-y), (-y) + x -> x - y; x - (-y) -> x + y (IEEE defines x - y as
+    x + (-y), and addition commutes). Nothing that would reorder an evaluation is done."""
+    a, b = node(a), node(b)
+    if op in _FOLD or op == "div":
+        if a.op == "const" and b.op == "const" and (op != "div" or b.args[0] != 0.0):
+            return const(_FOLD[op](a.args[0], b.args[0]) if op != "div"
+                         else a.args[0] / b.args[0])
+        if op in ("mul", "div") and (_is(b, 1.0) or _is(b, -1.0)):
+            return a if _is(b, 1.0) else _neg(a)
+        if op == "mul" and (_is(a, 1.0) or _is(a, -1.0)):
+            return b if _is(a, 1.0) else _neg(b)
+        if (op == "sub" and _is(b, 0.0)) or (op == "add" and _is(b, -0.0)):
+            return a
+        if op == "add" and _is(a, -0.0):
+            return b
+        if op == "add" and b.op == "neg":
+            return Node("sub", (a, b.args[0]))
+        if op == "add" and a.op == "neg":
+            return Node("sub", (b, a.args[0]))
+        if op == "sub" and b.op == "neg":
+            return Node("add", (a, b.args[0]))
+    return Node(op, (a, b))
+
+
+def _neg(a):
+    """-a; -(-x) -> x, -(constant) -> the constant negated (exact)."""
+    if a.op == "neg":
+        return a.args[0]
+    if a.op == "const":
+        return const(-a.args[0])
+    return Node("neg", (a,))
 
 
 def const(value):
@@ -195,7 +247,7 @@ class Renderer:
     ``name(leaf)`` gives the text of an input, state, parameter, time or array leaf (called once
     per distinct leaf). ``render(roots)`` -> (lines, expressions): ``lines`` assign the
     temporaries (``<prefix><n> = ...``: every node used more than once, and in the scalar
-    flavour every operand of a clip, which its text reads up to three times), in order;
+    flavour every operand of a clip, min or max, which its text reads more than once), in order;
     ``helpers`` collects the Python helpers the text calls (``_interp``)."""
 
     def __init__(self, scalar, name, prefix="_e"):
@@ -221,7 +273,7 @@ class Renderer:
             seen.add(n)
             stack.append((n, True))
             kids = n.children
-            if self.scalar and n.op == "clip":
+            if self.scalar and (n.op == "clip" or _minmax(n)):
                 for c in kids:
                     uses[c] = uses.get(c, 0) + 1  # its text reads each operand more than once
             for c in reversed(kids):
@@ -263,6 +315,9 @@ class Renderer:
         if op == "not":
             return (f"(not {self._sub(a[0], 5)})" if self.scalar
                     else f"(~{self._sub(a[0], _ATOM)})"), _ATOM
+        if self.scalar and _minmax(n):  # the builtin's choice, no call
+            x, y = (self._sub(c, 5) for c in a[1:])
+            return f"({y} if {y} {_MINMAX[a[0]]} {x} else {x})", _ATOM
         if op == "fn":
             spelled = FUNCS[a[0]][0 if self.scalar else 1]
             return f"{spelled}({', '.join(self._memo[c][0] for c in a[1:])})", _ATOM
