@@ -62,12 +62,19 @@ class _Recovery:
         return [(self.nstates - 1, 1.0 / self.t_wind)] if self.fx_recovery else []
 
     def emit_recovery_rate(self, ctx, ideal, w):
-        """dw/dt for an amplifier whose unlimited ideal output is ``ideal``."""
-        excess = ctx.fn("abs", ideal) - ctx.const(self.machine.v_ref)
-        m = ctx.fn("min", excess, ctx.const(self.w_max))
-        target = ctx.where(ideal > 0.0, m, -m)  # copysign: excess > 0 means ideal != 0
-        return ctx.where(excess > 0.0, (target - w) / ctx.const(self.t_wind),
-                         -w / ctx.const(self.t_rec))
+        """dw/dt for an amplifier whose unlimited ideal output is ``ideal``: w_target =
+        sign(ideal) min(|ideal| - v_ref, max_windup) while |ideal| > v_ref.
+
+        Written as nested where()s on ``ideal`` alone, so that the scalar code, whose where()
+        evaluates only the branch taken, costs two comparisons and -w/recovery_time while the
+        amplifier is within range (no abs(), no min(), nothing formed for the overload)."""
+        L, wm = self.machine.v_ref, self.w_max
+        tw = ctx.const(self.t_wind)
+        # min(ideal - L, wm) as the comparison of ideal with the folded L + wm
+        up = ctx.where(ideal > ctx.const(L + wm), ctx.const(wm), ideal - L)
+        down = ctx.where(ideal < ctx.const(-(L + wm)), ctx.const(-wm), ideal + L)
+        return ctx.where(ideal > L, (up - w) / tw,
+                         ctx.where(ideal < -L, (down - w) / tw, -w / ctx.const(self.t_rec)))
 
 
 def _connected_gain(comp):
@@ -189,10 +196,12 @@ class RealIntegrator(_Recovery, Integrator):
             return [dx]
         x0, x1 = ctx.x(0), ctx.x(1)
         L = ctx.const(self.machine.v_ref)
-        push = ((x0 >= L) & (dx > 0.0)) | ((x0 <= -L) & (dx < 0.0))
-        wm = ctx.const(self.w_max)
-        target = ctx.where(dx > 0.0, wm, -wm)  # sign(dx) w_max while pushing
-        dw = ctx.where(push, (target - x1) / ctx.const(self.t_wind), -x1 / ctx.const(self.t_rec))
+        wm, tw = ctx.const(self.w_max), ctx.const(self.t_wind)
+        # w_target = sign(dx) w_max while the capacitor is pushed past its swing; one where()
+        # per side, so that within the swing the scalar code tests x0 and takes -w/t_rec
+        dw = ctx.where((x0 >= L) & (dx > 0.0), (wm - x1) / tw,
+                       ctx.where((x0 <= -L) & (dx < 0.0), (-wm - x1) / tw,
+                                 -x1 / ctx.const(self.t_rec)))
         return [dx, dw]
 
     def emit_reset(self, ctx):
