@@ -318,6 +318,8 @@ class Renderer:
         if self.scalar and _minmax(n):  # the builtin's choice, no call
             x, y = (self._sub(c, 5) for c in a[1:])
             return f"({y} if {y} {_MINMAX[a[0]]} {x} else {x})", _ATOM
+        if op == "fn" and self.scalar and a[0] == "floor":  # a float, as np.floor (no call)
+            return f"({self._sub(a[1], 7)} // 1.0)", _ATOM
         if op == "fn":
             spelled = FUNCS[a[0]][0 if self.scalar else 1]
             return f"{spelled}({', '.join(self._memo[c][0] for c in a[1:])})", _ATOM

@@ -101,10 +101,11 @@ class BandNoise(_Curve):
             x = (idx % P * ka + kb) % P
             for c in kc[:self.MIX]:
                 x = (x * x % P * x + c) % P
-            total = ctx.const(0.0)
+            total = None  # sum of the (x + 1/2): integers below 2^28 and 2, exactly
             for c in kc[self.MIX:]:
                 x = (x * x % P * x + c) % P
-                total = total + (x + 0.5)
+                total = x if total is None else total + x
+            total = total + 0.5 * self.UNIFORMS
             return (total / P - 2.0) * ctx.const(self.ROOT3)
 
         return ctx.const(self.GAIN) * ((1.0 - f) * sample(i) + f * sample(i + 1.0))
