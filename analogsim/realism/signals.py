@@ -111,12 +111,51 @@ class BandNoise(_Curve):
         return ctx.const(self.GAIN) * ((1.0 - f) * sample(i) + f * sample(i + 1.0))
 
 
+def chebyshev_power(kind, n):
+    """Power-basis coefficients (lowest first) of the Chebyshev polynomial T_n (``kind`` "T")
+    or U_n ("U"): cos(n a) = T_n(cos a), sin((n + 1) a) = sin(a) U_n(cos a)."""
+    prev, cur = [1.0], ([0.0, 1.0] if kind == "T" else [0.0, 2.0])
+    if n == 0:
+        return prev
+    for _ in range(n - 1):  # p_{k+1} = 2 x p_k - p_{k-1}
+        nxt = [0.0] + [2.0 * v for v in cur]
+        for k, v in enumerate(prev):
+            nxt[k] -= v
+        prev, cur = cur, nxt
+    return cur
+
+
+def _power_sum(terms):
+    """sum_m w_m p_m(x) of (weight, power coefficients) pairs -> power coefficients."""
+    out = [0.0] * max(len(p) for _, p in terms)
+    for w, p in terms:
+        for k, v in enumerate(p):
+            out[k] += w * v
+    return out
+
+
+def _horner(ctx, q, coeffs, key):
+    """sum_k coeffs[k] q^k as nodes, nested (Horner); the coefficients are parameters
+    ``<key>0``, ``<key>1`` ..."""
+    value = None
+    for k in range(len(coeffs) - 1, -1, -1):
+        c = ctx.param(f"{key}{k}", coeffs[k])
+        value = c if value is None else c + q * value
+    return value
+
+
 class SmoothError(_Curve):
     """A static error e(s) for s in [-1, 1] (pot travel), |e| <= 1 with max |e| = 1.
 
     ``e(s) = sum_m c_m sin(m pi (s + 1) / 2)``, m = 1..M with seeded normal c_m, scaled so its
     largest magnitude over the travel is exactly 1. Zero at both ends of the winding (a pot is
     exact at its terminals): a bow plus ripple, as a wire-wound pot's linearity error is.
+
+    Evaluated as the same function in one sine and one cosine: with a = pi (s + 1) / 2 = pi/2 +
+    u, u = pi s / 2, sin(m a) = sin(a) U_{m-1}(cos a) and sin a = cos u, cos a = -sin u, so
+    ``e = cos(u) sum_m c_m U_{m-1}(-sin u)``, a polynomial in sin u (Horner) times cos u: two
+    calls for M harmonics, equal to the sum of sines to rounding (1e-12 of the peak is held by
+    the tests; it is some 1e-15).
     """
 
     HARMONICS = 3
@@ -131,15 +170,16 @@ class SmoothError(_Curve):
         self.c = c / peak
         self._c = [float(v) for v in self.c]
 
+    def poly(self):
+        """Power coefficients of sum_m c_m U_{m-1}(-x) (lowest first)."""
+        return _power_sum([(c * (-1.0) ** (m - 1), chebyshev_power("U", m - 1))
+                           for m, c in enumerate(self._c, 1)])
+
     def emit(self, ctx, s, key="err"):
-        """``e(s)`` as nodes; the coefficients are parameters ``<key>.c1`` ... of the generated
-        program."""
-        ph = ctx.const(math.pi) * (ctx.clip(s, -1.0, 1.0) + 1.0) / 2.0
-        total = None
-        for m, c in zip(range(1, self.HARMONICS + 1), self._c):
-            term = ctx.param(f"{key}.c{m}", c) * ctx.fn("sin", ctx.const(m) * ph)
-            total = term if total is None else total + term
-        return total
+        """``e(s)`` as nodes; the polynomial's coefficients are parameters ``<key>.u0`` ... of
+        the generated program."""
+        u = ctx.const(0.5 * math.pi) * ctx.clip(s, -1.0, 1.0)
+        return ctx.fn("cos", u) * _horner(ctx, ctx.fn("sin", u), self.poly(), f"{key}.u")
 
 
 class PeriodicError(_Curve):
@@ -147,6 +187,13 @@ class PeriodicError(_Curve):
 
     ``e = sum_m c_m sin(m theta + phi_m)``, m = 1..M, seeded, scaled to a largest magnitude of 1
     over a turn.
+
+    Evaluated as the same function from sin(theta) and cos(theta), which the resolver forms for
+    its pots anyway (the nodes are shared): with a_m = c_m cos(phi_m), b_m = c_m sin(phi_m),
+    ``e = sum_m a_m sin(m theta) + b_m cos(m theta) = sin(theta) A(cos theta) + B(cos theta)``,
+    A = sum a_m U_{m-1}, B = sum b_m T_m, polynomials (Horner): no call of its own. Equal to
+    the sum of sines to rounding for |theta| up to 1000 rad (1e-12 of the peak is held by the
+    tests); beyond, the sum of sines' own rounding of m theta + phi_m is the larger error.
     """
 
     HARMONICS = 3
@@ -164,12 +211,16 @@ class PeriodicError(_Curve):
         self.c = c / peak
         self._c = [float(v) for v in self.c]
 
+    def polys(self):
+        """Power coefficients (lowest first) of A and B."""
+        pairs = list(enumerate(zip(self._c, self._phi), 1))
+        a = _power_sum([(c * math.cos(p), chebyshev_power("U", m - 1)) for m, (c, p) in pairs])
+        b = _power_sum([(c * math.sin(p), chebyshev_power("T", m)) for m, (c, p) in pairs])
+        return a, b
+
     def emit(self, ctx, th, key="err"):
-        """``e(theta)`` as nodes; the coefficients and phases are parameters ``<key>.c1``,
-        ``<key>.phi1`` ... of the generated program."""
-        total = None
-        for m, c, p in zip(range(1, self.HARMONICS + 1), self._c, self._phi):
-            arg = ctx.const(m) * th + ctx.param(f"{key}.phi{m}", p)
-            term = ctx.param(f"{key}.c{m}", c) * ctx.fn("sin", arg)
-            total = term if total is None else total + term
-        return total
+        """``e(theta)`` as nodes; the polynomials' coefficients are parameters ``<key>.a0``,
+        ``<key>.b0`` ... of the generated program."""
+        a, b = self.polys()
+        q = ctx.fn("cos", th)
+        return ctx.fn("sin", th) * _horner(ctx, q, a, f"{key}.a") + _horner(ctx, q, b, f"{key}.b")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from analogsim.realism.signals import BandNoise, PeriodicError, SmoothError, draw_uniform
+from analogsim.realism.signals import BandNoise, PeriodicError, SmoothError, draw_uniform, rng_for
 
 
 def test_band_noise_is_repeatable_and_order_independent():
@@ -51,3 +51,39 @@ def test_uniform_draws():
     assert max(map(abs, vals)) <= 0.01
     assert np.std(vals) == pytest.approx(0.01 / np.sqrt(3), rel=0.1)
     assert draw_uniform(1, "e", "A1", 0.0) == 0.0
+
+
+# -- the error curves are evaluated in a Chebyshev/Horner form of the same sums of sines ---------
+def _sum_of_sines(c, m):
+    """The defining form, as the curves were first written: sum_m c_m sin(m arg + phi_m)."""
+    return lambda arg, phi=np.zeros(len(c)): np.sum(
+        c[:, None] * np.sin(m[:, None] * np.asarray(arg, dtype=float)[None] + phi[:, None]),
+        axis=0)
+
+
+def test_smooth_error_is_its_sum_of_sines():
+    # e(s) = sum c_m sin(m pi (s + 1) / 2), peak 1 on the grid: held to 1e-12 of the peak
+    for k in range(20):
+        e = SmoothError(k, "multiplier_static_error", "SM1", k % 2)
+        c = rng_for(k, "multiplier_static_error", "SM1", k % 2).standard_normal(e.HARMONICS)
+        f = _sum_of_sines(c, e.m)
+        ph = lambda s: np.pi * (np.clip(s, -1.0, 1.0) + 1.0) / 2.0  # noqa: E731
+        peak = np.max(np.abs(f(ph(e.GRID))))
+        s = np.linspace(-1.5, 1.5, 6001)  # past the ends: clamped as the shaft is
+        np.testing.assert_allclose(e(s), f(ph(s)) / peak, rtol=0, atol=1e-12)
+        assert abs(e(0.37) - f(ph(np.array([0.37])))[0] / peak) < 1e-12  # scalar flavour
+
+
+def test_periodic_error_is_its_sum_of_sines():
+    # e = sum c_m sin(m theta + phi_m), peak 1 over a turn: held to 1e-12 of the peak for
+    # |theta| <= 1000 rad (a resolver turned continuously for a long run)
+    for k in range(20):
+        e = PeriodicError(k, "resolver_static_error", "R01", k % 3, ("sin", "cos")[k % 2])
+        rng = rng_for(k, "resolver_static_error", "R01", k % 3, ("sin", "cos")[k % 2])
+        c = rng.standard_normal(e.HARMONICS)
+        phi = rng.uniform(0.0, 2.0 * np.pi, e.HARMONICS)
+        f = lambda th: _sum_of_sines(c, e.m)(th, phi)  # noqa: E731
+        peak = np.max(np.abs(f(e.GRID)))
+        th = np.linspace(-1000.0, 1000.0, 40001)
+        np.testing.assert_allclose(e(th), f(th) / peak, rtol=0, atol=1e-12)
+        assert abs(e(2.5) - f(np.array([2.5]))[0] / peak) < 1e-12  # scalar flavour
