@@ -273,7 +273,7 @@ class Renderer:
             seen.add(n)
             stack.append((n, True))
             kids = n.children
-            if self.scalar and (n.op == "clip" or _minmax(n)):
+            if self.scalar and (n.op == "clip" or _minmax(n) or _inline_interp(n)):
                 for c in kids:
                     uses[c] = uses.get(c, 0) + 1  # its text reads each operand more than once
             for c in reversed(kids):
@@ -332,10 +332,40 @@ class Renderer:
             if self.scalar:
                 return f"({y} if {c} > {y} else ({x} if {c} < {x} else {c}))", _ATOM
             return f"_np.minimum(_np.maximum({c}, {x}), {y})", _ATOM
+        if self.scalar and _inline_interp(n):
+            return _interp_text(self._sub(a[0], 5), a[1].args[0], a[2].args[0]), _ATOM
         if self.scalar:  # interp
             self.helpers.add("_interp")
             return f"_interp({c}, {x}, {y})", _ATOM
         return f"_np.interp({c}, {x}, {y})", _ATOM
+
+
+#: an interp of at most this many breakpoints is written out in the scalar flavour
+INLINE_INTERP = 33
+
+
+def _inline_interp(n):
+    return n.op == "interp" and len(n.args[1].args[0]) <= INLINE_INTERP
+
+
+def _interp_text(v, xp, fp):
+    """``_interp(v, xp, fp)`` written out: the clamped ends, then a binary search of the
+    segments of nonzero width as nested conditionals (the segment of the largest xp[j] <= v,
+    as bisect finds it), each segment its slope (the same division of constants) times
+    (v - xp[j]) plus fp[j]: the helper's arithmetic, so the same bits; NaN stays NaN."""
+    segs = [j for j in range(len(xp) - 1) if xp[j + 1] != xp[j]]
+
+    def tree(js):
+        if len(js) == 1:
+            j = js[0]
+            slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+            return f"{lit(slope)} * ({v} - {lit(xp[j])}) + {lit(fp[j])}"
+        mid = len(js) // 2
+        return f"({tree(js[mid:])} if {v} >= {lit(xp[js[mid]])} else {tree(js[:mid])})"
+
+    inner = tree(segs) if segs else v  # no segment: only a NaN gets there
+    return (f"({lit(fp[0])} if {v} <= {lit(xp[0])} else "
+            f"({lit(fp[-1])} if {v} >= {lit(xp[-1])} else {inner}))")
 
 
 # -- the component's own evaluation, from its nodes ----------------------------------------------

@@ -168,3 +168,21 @@ def test_scalar_and_batch_renderings_agree_and_bounds_hold(nodes, u0, u1, x0, t)
     numpy_sin = E.Evaluator([E.call("sin", n) for n in nodes])
     for s, v in zip(numpy_sin(t, [u0, u1], [x0]), numpy_sin(np.array([t]), [u0, u1], [x0])):
         assert s == float(np.ravel(v)[0])  # math.sin and np.sin on the same value
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-50.0, 50.0) | st.integers(-3, 3).map(float), min_size=1,
+                max_size=E.INLINE_INTERP + 4),
+       st.lists(st.floats(-20.0, 20.0), min_size=E.INLINE_INTERP + 4,
+                max_size=E.INLINE_INTERP + 4),
+       st.lists(st.floats(-60.0, 60.0) | st.just(math.nan), min_size=1, max_size=8))
+def test_scalar_interp_written_out_is_the_helper_bit_for_bit(xp, fp, values):
+    # a short table is written out as nested conditionals; ties, repeated breakpoints (steps),
+    # the clamped ends and NaN as the helper (np.interp) gives them
+    xp = sorted(xp)
+    fp = fp[:len(xp)]
+    ev = E.Evaluator([E.interp(U0 * 1.0, E.array(xp), E.array(fp))])
+    f = ev.function(True)
+    for v in values + xp:
+        got, want = f(0.0, [v], [], ev.P, ev.A[1])[0], E._interp(v, tuple(xp), tuple(fp))
+        assert got == want or (math.isnan(got) and math.isnan(want)), (v, got, want)
