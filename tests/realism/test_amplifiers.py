@@ -133,3 +133,26 @@ def test_recovery_states_are_not_mode_controlled_but_the_integrators_are():
     assert real.components["A01"].nstates == 1 and not real.components["A01"].mode_controlled
     assert real.components["I01"].mode_controlled
     assert real.components["I01"].state_limits == ((-100.0, 100.0),)
+
+
+def test_recovery_rate_is_its_formula_bit_for_bit():
+    # dw/dt = (sign(ideal) min(|ideal| - v_ref, w_max) - w) / windup while |ideal| > v_ref,
+    # else -w / recovery: the template's nested where()s give exactly these numbers, on the
+    # scalar and the batch flavour, at and around both rails and both windup limits
+    from analogsim.component import MachineContext
+    from analogsim.engine import expr as E
+    from analogsim.realism.amplifiers import RealInverter
+    rec = {"windup_time_s": 0.05, "recovery_time_s": 0.5, "max_windup_v": 5.0}
+    amp = RealInverter("A01", {}, MachineContext(), recovery=rec)
+    ideal, w = E.inp(0), E.state(0)
+    ev = E.Evaluator([amp.emit_recovery_rate(E.Context(), ideal, w)])
+    L = amp.machine.v_ref
+    edges = [L, L + 5.0, 0.0, 50.0]
+    vals = sorted({s * (e + d) for e in edges for d in (-1e-9, 0.0, 1e-9, 3.0) for s in (1, -1)})
+    for v in vals:
+        for wv in (-2.0, 0.0, 1.5):
+            excess = abs(v) - L
+            m = min(excess, 5.0)
+            want = ((m if v > 0 else -m) - wv) / 0.05 if excess > 0.0 else -wv / 0.5
+            assert ev(0.0, [v], [wv])[0] == want, (v, wv)
+            assert ev(0.0, [np.array([v])], [np.array([wv])])[0][0] == want, (v, wv)
