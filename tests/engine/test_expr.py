@@ -186,3 +186,36 @@ def test_scalar_interp_written_out_is_the_helper_bit_for_bit(xp, fp, values):
     for v in values + xp:
         got, want = f(0.0, [v], [], ev.P, ev.A[1])[0], E._interp(v, tuple(xp), tuple(fp))
         assert got == want or (math.isnan(got) and math.isnan(want)), (v, got, want)
+
+
+def test_folds_are_exact_for_every_operand():
+    # the folds made at construction give the bits of the operations they replace, signed
+    # zeros, infinities and NaN included; constant operands become one constant
+    assert U0 * 1.0 is U0 and 1.0 * U0 is U0 and U0 / 1.0 is U0 and U0 - 0.0 is U0
+    assert E.const(2.0) * 3.0 + 1.0 == E.const(7.0) and -E.const(2.0) == E.const(-2.0)
+    assert U0 + 0.0 != U0  # -0.0 + 0.0 is +0.0: not folded
+    specials = [0.0, -0.0, 1.5, -2.25, math.inf, -math.inf, math.nan, 1e308]
+    forms = [lambda a, b: a * 1.0, lambda a, b: -1.0 * a, lambda a, b: a / -1.0,
+             lambda a, b: a + -0.0, lambda a, b: -0.0 + a, lambda a, b: a - 0.0,
+             lambda a, b: a + -b, lambda a, b: -b + a, lambda a, b: a - -b,
+             lambda a, b: -(-a)]
+    for build in forms:
+        ev = E.Evaluator([build(U0, U1)])
+        for a in specials:
+            for b in specials:
+                got, want = ev(0.0, [a, b], [])[0], build(a, b)
+                assert (math.isnan(got) and math.isnan(want)) or \
+                    (got == want and math.copysign(1.0, got) == math.copysign(1.0, want)), \
+                    (a, b, got, want)
+
+
+def test_scalar_min_max_floor_are_the_builtins():
+    ev = E.Evaluator([E.call("min", U0, U1), E.call("max", U0, U1), E.call("floor", U0)])
+    for a in (0.0, -0.0, 1.5, -2.5, math.inf, -math.inf, math.nan):
+        for b in (0.0, -0.0, 1.5, -2.5, math.nan):
+            lo, hi, fl = ev(0.0, [a, b], [])
+            for got, want in ((lo, min(a, b)), (hi, max(a, b))):
+                assert (math.isnan(got) and math.isnan(want)) or (
+                    got == want and math.copysign(1.0, got) == math.copysign(1.0, want))
+            if math.isfinite(a):
+                assert fl == math.floor(a) and isinstance(fl, float)
