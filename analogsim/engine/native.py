@@ -35,10 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-try:
-    import numba
-except ImportError:  # pragma: no cover - where numba is missing
-    numba = None
+from ..jit import numba  # numba's start-up, shared with the mooring pre-run (None: not installed)
 
 #: the segment kernel, the same for every circuit: appended to each circuit's generated
 #: levels (numba compiles and caches the pair as one module)
