@@ -122,6 +122,9 @@ MAX_YAML_DEPTH = 64
 MAX_YAML_NODES = 1_000_000
 #: Characters of scalars a YAML input may expand to through its aliases.
 MAX_YAML_CHARS = 64 * 1024 * 1024
+#: Patch documents remembered as valid against the schema (one empty marker file each under
+#: ``<cache>/valid``, so a warm run skips jsonschema); past this many the folder is emptied.
+MAX_VALID_MARKERS = 4096
 #: Components a patch may have once its templates are expanded (refused before they are
 #: built). The largest machine described (five consoles) holds a few thousand.
 MAX_COMPONENTS = 20_000

@@ -24,13 +24,14 @@ from __future__ import annotations
 import os
 import re
 import stat
+from pathlib import Path
 
 import yaml
 
 from . import defaults
 from .errors import AnalogsimError, PatchError
 
-__all__ = ["LineDict", "LineList", "read_input", "read_yaml", "read_yaml_file", "line_at",
+__all__ = ["LineDict", "LineList", "cache_dir", "read_input", "read_yaml", "read_yaml_file", "line_at",
            "plain"]
 
 
@@ -52,6 +53,14 @@ class LineList(list):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self.item_lines = {}
+
+
+def cache_dir(name) -> Path:
+    """The folder ``name`` of analogsim's disk caches: under ``ANALOGSIM_CACHE``, default
+    ``~/.cache/analogsim`` (not created here)."""
+    root = os.environ.get("ANALOGSIM_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
+                                                             "analogsim")
+    return Path(root) / name
 
 
 # =============================================================================================

@@ -22,10 +22,13 @@ separate step, ``check_machine(patch)``.
 from __future__ import annotations
 
 import ast
+import contextlib
 import difflib
 import functools
+import hashlib
 import json
 import math
+import os
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -35,7 +38,8 @@ from . import defaults
 from .component import REGISTRY, Component, MachineContext, component_class
 from .errors import AnalogsimError, MachineError, PatchError
 # the guarded YAML layer: line-recording containers, limits (analogsim/fileio.py)
-from .fileio import LineDict, LineList, line_at, plain, read_input, read_yaml  # noqa: F401
+from .fileio import (LineDict, LineList, cache_dir, line_at, plain, read_input,  # noqa: F401
+                     read_yaml)
 from .machine import (DEFAULT_MACHINE, REFERENCE_NAME, InventoryRow, MachineDescription,
                       load_machine)
 
@@ -422,10 +426,44 @@ def _error_where(path):
     return None, (_path_text(path) or None)
 
 
+@functools.lru_cache(maxsize=1)
+def _schema_digest():
+    return hashlib.sha256(SCHEMA_PATH.read_bytes()).digest()
+
+
+def _valid_marker(doc):
+    """The marker file saying this document was found valid against this schema: named by a
+    hash of the schema file and of ``repr(doc)`` (exact: str keys, and each scalar's repr names
+    its value and type, so two documents of one repr validate alike)."""
+    key = hashlib.sha256(_schema_digest() + repr(doc).encode("utf-8", "surrogatepass"))
+    return cache_dir("valid") / key.hexdigest()
+
+
+def _remember_valid(marker):
+    """Leave the marker (best effort: a cache that cannot be written is only slower)."""
+    try:
+        folder = marker.parent
+        folder.mkdir(parents=True, exist_ok=True)
+        names = os.listdir(folder)
+        if len(names) >= defaults.MAX_VALID_MARKERS:  # bounded: start the folder afresh
+            for name in names:
+                with contextlib.suppress(OSError):
+                    os.unlink(folder / name)
+        marker.touch()
+    except OSError:
+        pass
+
+
 def validate_document(doc, file=None):
-    """Check a parsed document against the schema; raise PatchError for the earliest error."""
+    """Check a parsed document against the schema; raise PatchError for the earliest error.
+    A document found valid before (the same text of a study's case, a warm second run) is
+    known by its marker (``_valid_marker``) and not checked again."""
+    marker = _valid_marker(doc)
+    if marker.is_file():
+        return
     errors = list(_schema_validator().iter_errors(doc))
     if not errors:
+        _remember_valid(marker)
         return
     described = []
     for err in errors:

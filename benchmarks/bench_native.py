@@ -6,7 +6,7 @@
    native backend and on the numpy matrix form, and of the hand-written numpy RK4
    (``tools/phase2_numpy.py``), at 4, 10, 20 and 40 segments.
 2. Case A, 10 segments, 50 ft / 16 s, 12 periods as a whole process (a warm cache: the same
-   command run once before): ``analogsim mooring dynamic ... --periods 12`` against
+   command run once before, numba's machine code and Python's byte-code cached): ``analogsim mooring dynamic ... --periods 12`` against
    ``python tools/phase2_numpy.py --periods 12`` (which integrates 12 periods by its RK4 and 12
    by solve_ivp). Wall and CPU seconds of the child processes (CPU time travels better on a
    shared machine), best of ``--repeat``.
@@ -38,9 +38,20 @@ CASE_A = ["-m", "analogsim.cli", "mooring", "dynamic", "--case", "A", "--height"
 HAND = [str(ROOT / "tools" / "phase2_numpy.py"), "--periods", "12"]
 
 
+def child_env():
+    """The children's environment: this tree on the path, and Python's byte-code cache on (a
+    warm cache includes it, as an installed package has its .pyc files); where the caller turned
+    byte-code writing off (PYTHONDONTWRITEBYTECODE), the .pyc files go to a cache folder
+    (PYTHONPYCACHEPREFIX) instead of the tree."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    if env.pop("PYTHONDONTWRITEBYTECODE", None) and not env.get("PYTHONPYCACHEPREFIX"):
+        env["PYTHONPYCACHEPREFIX"] = str(native.cache_dir().parent / "pycache")
+    return env
+
+
 def child(argv):
     """(wall, CPU) seconds of one child process."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    env = child_env()
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, *argv], env=env, cwd=ROOT, check=True,

@@ -840,3 +840,44 @@ def test_random_expressions_never_escape(text):
         evaluate_expression("=" + text, {"x": 1.5, "n": 2})
     except ExprError:
         pass
+
+
+
+# -- the warm-run cache of valid documents ------------------------------------------------------
+def test_a_valid_document_is_remembered_and_an_invalid_one_never(tmp_path, monkeypatch):
+    """A valid document leaves one marker and a second load skips the schema check (the
+    validator is made to fail: the load still succeeds, the same patch); a document with a
+    schema error leaves none and is refused every time with the same message."""
+    import analogsim.patch as patch_mod
+
+    monkeypatch.setenv("ANALOGSIM_CACHE", str(tmp_path))
+    first = load_patch_text(BASE)
+    markers = list((tmp_path / "valid").iterdir())
+    assert len(markers) == 1 and markers[0].stat().st_size == 0
+
+    bad = BASE.replace("time_scale: 1", "time_scale: 1\ncolour: red")
+    messages = []
+    for _ in range(2):
+        with pytest.raises(PatchError) as exc:
+            load_patch_text(bad)
+        messages.append(str(exc.value))
+    assert messages[0] == messages[1] and "colour" in messages[0]
+    assert len(list((tmp_path / "valid").iterdir())) == 1
+
+    def no_check():
+        raise AssertionError("the schema was checked again")
+
+    monkeypatch.setattr(patch_mod, "_schema_validator", no_check)
+    again = load_patch_text(BASE)
+    assert again.parameters == first.parameters
+    assert [w.text for w in again.wires] == [w.text for w in first.wires]
+    with pytest.raises(AssertionError):                     # a new document is checked
+        load_patch_text(BASE.replace("omega: 1.0", "omega: 2.0"))
+
+
+def test_the_marker_folder_is_bounded(tmp_path, monkeypatch):
+    monkeypatch.setenv("ANALOGSIM_CACHE", str(tmp_path))
+    monkeypatch.setattr(defaults, "MAX_VALID_MARKERS", 2)
+    for omega in (1, 2, 3, 4, 5):
+        load_patch_text(BASE.replace("omega: 1.0", f"omega: 0.{omega}"))
+        assert len(list((tmp_path / "valid").iterdir())) <= 2

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import fileio
 from ..jit import numba  # numba's start-up, shared with the mooring pre-run (None: not installed)
 
 #: the segment kernel, the same for every circuit: appended to each circuit's generated
@@ -202,9 +203,7 @@ def available() -> bool:
 
 def cache_dir() -> Path:
     """Where the generated modules (and numba's machine code beside them) are kept."""
-    root = os.environ.get("ANALOGSIM_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
-                                                             "analogsim")
-    return Path(root) / "native"
+    return fileio.cache_dir("native")
 
 
 def _csr_of(mat):
