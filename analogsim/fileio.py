@@ -31,7 +31,7 @@ import yaml
 from . import defaults
 from .errors import AnalogsimError, PatchError
 
-__all__ = ["LineDict", "LineList", "cache_dir", "read_input", "read_yaml", "read_yaml_file", "line_at",
+__all__ = ["LineDict", "LineList", "cache_dir", "cache_get", "cache_put", "read_input", "read_yaml", "read_yaml_file", "line_at",
            "plain"]
 
 
@@ -61,6 +61,35 @@ def cache_dir(name) -> Path:
     root = os.environ.get("ANALOGSIM_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
                                                              "analogsim")
     return Path(root) / name
+
+
+def cache_get(name, key):
+    """The bytes kept under ``key`` in the cache folder ``name``, or None."""
+    try:
+        return (cache_dir(name) / key).read_bytes()
+    except OSError:
+        return None
+
+
+def cache_put(name, key, data, limit):
+    """Keep ``data`` (bytes) under ``key`` in the cache folder ``name``, written whole or not at
+    all (several processes may race here); a folder holding ``limit`` entries is emptied first,
+    so the cache stays bounded. Best effort: a cache that cannot be written is only slower."""
+    folder = cache_dir(name)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        names = os.listdir(folder)
+        if len(names) >= limit:
+            for old in names:
+                try:
+                    os.unlink(folder / old)
+                except OSError:
+                    pass
+        tmp = folder / f".{key}.{os.getpid()}.tmp"
+        tmp.write_bytes(data)
+        os.replace(tmp, folder / key)
+    except OSError:
+        pass
 
 
 # =============================================================================================

@@ -22,13 +22,11 @@ separate step, ``check_machine(patch)``.
 from __future__ import annotations
 
 import ast
-import contextlib
 import difflib
 import functools
 import hashlib
 import json
 import math
-import os
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -38,8 +36,8 @@ from . import defaults
 from .component import REGISTRY, Component, MachineContext, component_class
 from .errors import AnalogsimError, MachineError, PatchError
 # the guarded YAML layer: line-recording containers, limits (analogsim/fileio.py)
-from .fileio import (LineDict, LineList, cache_dir, line_at, plain, read_input,  # noqa: F401
-                     read_yaml)
+from .fileio import (LineDict, LineList, cache_get, cache_put, line_at, plain,  # noqa: F401
+                     read_input, read_yaml)
 from .machine import (DEFAULT_MACHINE, REFERENCE_NAME, InventoryRow, MachineDescription,
                       load_machine)
 
@@ -431,39 +429,23 @@ def _schema_digest():
     return hashlib.sha256(SCHEMA_PATH.read_bytes()).digest()
 
 
-def _valid_marker(doc):
-    """The marker file saying this document was found valid against this schema: named by a
-    hash of the schema file and of ``repr(doc)`` (exact: str keys, and each scalar's repr names
-    its value and type, so two documents of one repr validate alike)."""
-    key = hashlib.sha256(_schema_digest() + repr(doc).encode("utf-8", "surrogatepass"))
-    return cache_dir("valid") / key.hexdigest()
-
-
-def _remember_valid(marker):
-    """Leave the marker (best effort: a cache that cannot be written is only slower)."""
-    try:
-        folder = marker.parent
-        folder.mkdir(parents=True, exist_ok=True)
-        names = os.listdir(folder)
-        if len(names) >= defaults.MAX_VALID_MARKERS:  # bounded: start the folder afresh
-            for name in names:
-                with contextlib.suppress(OSError):
-                    os.unlink(folder / name)
-        marker.touch()
-    except OSError:
-        pass
+def _valid_key(doc):
+    """The name of the marker saying this document was found valid against this schema: a hash
+    of the schema file and of ``repr(doc)`` (exact: str keys, and each scalar's repr names its
+    value and type, so two documents of one repr validate alike)."""
+    return hashlib.sha256(_schema_digest() + repr(doc).encode("utf-8", "surrogatepass")).hexdigest()
 
 
 def validate_document(doc, file=None):
     """Check a parsed document against the schema; raise PatchError for the earliest error.
     A document found valid before (the same text of a study's case, a warm second run) is
-    known by its marker (``_valid_marker``) and not checked again."""
-    marker = _valid_marker(doc)
-    if marker.is_file():
+    known by its marker (``_valid_key``) and not checked again."""
+    key = _valid_key(doc)
+    if cache_get("valid", key) is not None:
         return
     errors = list(_schema_validator().iter_errors(doc))
     if not errors:
-        _remember_valid(marker)
+        cache_put("valid", key, b"", defaults.MAX_VALID_MARKERS)
         return
     described = []
     for err in errors:

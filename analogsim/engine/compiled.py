@@ -13,11 +13,15 @@ path equal to it on every example patch.
 from __future__ import annotations
 
 import functools
+import hashlib
+import importlib.util
+import marshal
 import math
+import types
 
 import numpy as np
 
-from .. import defaults
+from .. import defaults, fileio
 from . import newton
 from .codegen import CodeGen
 from .compiler import compile_patch, reset_error
@@ -56,8 +60,22 @@ def settings_fingerprint(patch):
 
 @functools.lru_cache(maxsize=16)  # a large patch's segment code is megabytes
 def _compiled(text, filename):
-    """Compiled generated source, shared by programs of the same structure (a study's cases)."""
-    return compile(text, filename, "exec")
+    """Compiled generated source, shared by programs of the same structure (a study's cases),
+    and kept on disk (``fileio.cache_put``) as marshalled code keyed by this Python's byte-code
+    magic, the file name and the source, so a warm run of the same structure loads it."""
+    key = hashlib.sha256(b"\0".join((importlib.util.MAGIC_NUMBER, filename.encode("utf-8"),
+                                      text.encode("utf-8", "surrogatepass")))).hexdigest()
+    data = fileio.cache_get("code", key)
+    if data is not None:
+        try:
+            code = marshal.loads(data)
+        except (EOFError, ValueError, TypeError):  # not marshalled by this Python: compile
+            code = None
+        if isinstance(code, types.CodeType):
+            return code
+    code = compile(text, filename, "exec")
+    fileio.cache_put("code", key, marshal.dumps(code), defaults.MAX_CODE_FILES)
+    return code
 
 
 class _LazyNamespace(dict):
