@@ -126,9 +126,9 @@ MAX_YAML_CHARS = 64 * 1024 * 1024
 #: ``<cache>/valid``, so a warm run skips jsonschema); past this many the folder is emptied.
 MAX_VALID_MARKERS = 4096
 #: Compiled generated programs kept on disk (``<cache>/code``, marshalled code objects keyed by
-#: their source, so a warm run does not compile a large patch's program again); past this
-#: many the folder is emptied.
-MAX_CODE_FILES = 256
+#: their source, so a warm run does not compile a large patch's program again; a few
+#: megabytes each for the largest patches); past this many the folder is emptied.
+MAX_CODE_FILES = 64
 #: Components a patch may have once its templates are expanded (refused before they are
 #: built). The largest machine described (five consoles) holds a few thousand.
 MAX_COMPONENTS = 20_000
