@@ -31,8 +31,8 @@ import yaml
 from . import defaults
 from .errors import AnalogsimError, PatchError
 
-__all__ = ["LineDict", "LineList", "cache_dir", "cache_get", "cache_put", "read_input", "read_yaml", "read_yaml_file", "line_at",
-           "plain"]
+__all__ = ["LineDict", "LineList", "cache_dir", "cache_get", "cache_put", "read_input",
+           "read_yaml", "read_yaml_file", "line_at", "plain"]
 
 
 class LineDict(dict):
