@@ -9,8 +9,8 @@
    command run once before; numba's machine code, the compiled program, the valid-document
    marker and Python's byte-code cached): ``analogsim mooring dynamic ... --periods 12``
    against ``python tools/phase2_numpy.py --periods 12`` (which integrates 12 periods by its
-   RK4 and 12 by solve_ivp). Wall and CPU seconds of the child processes (CPU time travels better on a
-   shared machine), best of ``--repeat``.
+   RK4 and 12 by solve_ivp). Wall and CPU seconds of the child processes (CPU time travels
+   better on a shared machine), best of ``--repeat``.
 3. MoorDyn per simulated second (``benchmarks/bench_moordyn.py``; skipped with a message where
    the ``moordyn`` package is not installed) against the native machine's OPERATE.
 """
