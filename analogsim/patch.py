@@ -24,6 +24,7 @@ from __future__ import annotations
 import ast
 import difflib
 import functools
+import hashlib
 import json
 import math
 import re
@@ -35,7 +36,8 @@ from . import defaults
 from .component import REGISTRY, Component, MachineContext, component_class
 from .errors import AnalogsimError, MachineError, PatchError
 # the guarded YAML layer: line-recording containers, limits (analogsim/fileio.py)
-from .fileio import LineDict, LineList, line_at, plain, read_input, read_yaml  # noqa: F401
+from .fileio import (LineDict, LineList, cache_get, cache_put, line_at, plain,  # noqa: F401
+                     read_input, read_yaml)
 from .machine import (DEFAULT_MACHINE, REFERENCE_NAME, InventoryRow, MachineDescription,
                       load_machine)
 
@@ -422,10 +424,28 @@ def _error_where(path):
     return None, (_path_text(path) or None)
 
 
+@functools.lru_cache(maxsize=1)
+def _schema_digest():
+    return hashlib.sha256(SCHEMA_PATH.read_bytes()).digest()
+
+
+def _valid_key(doc):
+    """The name of the marker saying this document was found valid against this schema: a hash
+    of the schema file and of ``repr(doc)`` (exact: str keys, and each scalar's repr names its
+    value and type, so two documents of one repr validate alike)."""
+    return hashlib.sha256(_schema_digest() + repr(doc).encode("utf-8", "surrogatepass")).hexdigest()
+
+
 def validate_document(doc, file=None):
-    """Check a parsed document against the schema; raise PatchError for the earliest error."""
+    """Check a parsed document against the schema; raise PatchError for the earliest error.
+    A document found valid before (the same text of a study's case, a warm second run) is
+    known by its marker (``_valid_key``) and not checked again."""
+    key = _valid_key(doc)
+    if cache_get("valid", key) is not None:
+        return
     errors = list(_schema_validator().iter_errors(doc))
     if not errors:
+        cache_put("valid", key, b"", defaults.MAX_VALID_MARKERS)
         return
     described = []
     for err in errors:
