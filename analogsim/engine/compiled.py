@@ -100,7 +100,8 @@ class _LazyNamespace(dict):
 
 
 def _namespace(gen, loops):
-    ns = {"abs": abs, "min": min, "max": max,  # builtins found at once (no __missing__)
+    ns = {"abs": abs, "min": min, "max": max, "range": range, "len": len, "float": float,
+          "zip": zip, "tuple": tuple,  # builtins the generated code uses, found at once
           "_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan, "_lstep": lamp_step,
           "_interp": _interp, "_fbo": _fbo, "_fbd": _fbd, "_fbr": _fbr, "_N": gen.N}
     ns.update(newton.SCALAR)
