@@ -97,55 +97,28 @@ def _finite(values):
     return all(math.isfinite(v) for v in values)
 
 
-def _lu(a):
-    """LU with partial pivoting of a small dense matrix (lists); None if singular."""
-    n = len(a)
-    a = [row[:] for row in a]
-    piv = list(range(n))
-    for k in range(n):
-        p = max(range(k, n), key=lambda i: abs(a[i][k]))
-        if a[p][k] == 0.0 or a[p][k] != a[p][k]:
-            return None
-        if p != k:
-            a[k], a[p] = a[p], a[k]
-            piv[k], piv[p] = piv[p], piv[k]
-        akk = a[k][k]
-        for i in range(k + 1, n):
-            f = a[i][k] / akk
-            if f:
-                a[i][k] = f
-                ri, rk = a[i], a[k]
-                for j in range(k + 1, n):
-                    ri[j] -= f * rk[j]
-            else:
-                a[i][k] = 0.0
-    return a, piv
+@functools.lru_cache(maxsize=None)
+def _lapack():
+    """LAPACK's LU (getrf) and its solve (getrs), imported on the first loop of three or more
+    unknowns (scipy kept out of the start-up)."""
+    from scipy.linalg.lapack import dgetrf, dgetrs
+    return dgetrf, dgetrs
 
 
 def _factor(a):
-    return _lu(a) or ("lstsq", np.array(a))
+    """LU with partial pivoting (LAPACK getrf) of a small dense matrix (lists); a singular one
+    (a zero or NaN pivot) kept whole for least squares."""
+    lu, piv, info = _lapack()[0](np.array(a), overwrite_a=True)
+    if info != 0 or not np.isfinite(lu.diagonal()).all():
+        return ("lstsq", np.array(a))
+    return lu, piv
 
 
 def _lsolve(fact, b):
-    """The solution of the factored system (``_factor``) for right-hand side b."""
-    if fact[0] == "lstsq":
+    """The solution of the factored system (``_factor``) for right-hand side b (a list)."""
+    if type(fact[0]) is str:
         return np.linalg.lstsq(fact[1], np.array(b), rcond=None)[0].tolist()
-    a, piv = fact
-    n = len(a)
-    y = [b[p] for p in piv]
-    for i in range(n):
-        ai = a[i]
-        s = y[i]
-        for j in range(i):
-            s -= ai[j] * y[j]
-        y[i] = s
-    for i in range(n - 1, -1, -1):
-        ai = a[i]
-        s = y[i]
-        for j in range(i + 1, n):
-            s -= ai[j] * y[j]
-        y[i] = s / ai[i]
-    return y
+    return _lapack()[1](fact[0], fact[1], b)[0].tolist()
 
 
 def _lsq2(J, r0, r1):
