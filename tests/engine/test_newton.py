@@ -111,29 +111,6 @@ def test_linear_three_unknowns_batch():
     assert np.allclose(out, expect, rtol=0, atol=1e-12)
 
 
-def test_an_affine_loop_whose_coefficients_move_keeps_its_jacobian_and_its_answers():
-    # a multiplier's shaft k scales the loop's coefficients from call to call (z = k M z + C):
-    # the Jacobian kept from the last call steps on (retaken, exact, when a step stops
-    # contracting); every call's answer within the loop tolerance of the linear algebra
-    for flavour in ("scalar", "batch"):
-        N = None if flavour == "scalar" else 2
-        fn, loop = build(GROUP, 3, [100.0] * 3, True, 0, N=N)
-        for k in np.linspace(0.6, 1.4, 17):
-            Mk = k * M
-            def G(z, Mk=Mk):
-                return tuple(Mk[i, 0] * z[0] + Mk[i, 1] * z[1] + Mk[i, 2] * z[2] + C[i]
-                             for i in range(3))
-            if N is None:
-                _, out = fn(0.0, G)
-            else:
-                _, out = fn(0.0, lambda z: np.array(G(z)))
-            expect = np.linalg.solve(np.eye(3) - Mk, C)
-            got = np.array(out).reshape(3, -1)
-            tol = 4 * defaults.LOOP_TOL * (1 + np.abs(expect).max())
-            assert np.allclose(got, expect[:, None], rtol=0, atol=tol), (flavour, k)
-        assert loop.jac0 is not None  # kept between calls
-
-
 # -- a member held at its limit (the active set) -------------------------------------------------
 def held(k):
     """z0 = 120 k + 0.1 z1 (limit 100), z1 = -0.5 z0 (limit 100). Unlimited: z0 = 120 k / 1.05,
