@@ -9,9 +9,7 @@ outputs z with z = G(z):
   finite-difference Jacobian kept between calls and taken afresh when a step stops contracting
   (|residual| not below a quarter of the last); a loop that enters every member through
   ``linear_inputs`` is affine in its unknowns: its Jacobian is taken with unit steps (exact)
-  and kept the same way (a multiplier's shaft moves its coefficients: the kept one steps on
-  until it stops contracting); three or more unknowns are factored by LAPACK (getrf), one
-  or two in closed form;
+  and fresh at every call (a multiplier's shaft may move its coefficients);
 * **the active set**: members whose answer lies beyond their limit are held at the limit, as
   a real amplifier saturates, and the rest re-solved (at most n + 2 solves);
 * **the first solve** starts out of RESET: each unknown at what it asks for with the others
@@ -312,10 +310,12 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
         o.append(f"        {gv} = {G}({zt})")
     if batch:
         o.append("    _a = _np.ones(_N, dtype=bool)")
-    # every loop keeps its Jacobian between calls, an affine one too (its coefficients move
-    # with a multiplier's shaft: the kept one is refreshed, exact, when a step stops contracting)
-    o += ["    " + ln for ln in _newton(batch, n, G, gall, zt, linear, f"_LL.{jac}",
-                                       f"_LL.{jac}", ())]
+    # an affine loop whose coefficients may move (a multiplier's shaft) takes a fresh exact
+    # Jacobian at every call, the cut form (constant coefficients) and others the kept one
+    fresh = linear and full is None
+    o += ["    " + ln for ln in _newton(batch, n, G, gall, zt, linear,
+                                       "None" if fresh else f"_LL.{jac}",
+                                       None if fresh else f"_LL.{jac}", ())]
     if full is not None:
         solver_, perm = full
         over = [f"abs(g{i}) > {L}" for i, L in lim] + [
