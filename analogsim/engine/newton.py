@@ -9,7 +9,9 @@ outputs z with z = G(z):
   finite-difference Jacobian kept between calls and taken afresh when a step stops contracting
   (|residual| not below a quarter of the last); a loop that enters every member through
   ``linear_inputs`` is affine in its unknowns: its Jacobian is taken with unit steps (exact)
-  and fresh at every call (a multiplier's shaft may move its coefficients);
+  and fresh at every call (a multiplier's shaft may move its coefficients; one exact step
+  makes the answer the same whatever the history, on every path); three or more unknowns are
+  factored by LAPACK (getrf/getrs), one or two in closed form;
 * **the active set**: members whose answer lies beyond their limit are held at the limit, as
   a real amplifier saturates, and the rest re-solved (at most n + 2 solves);
 * **the first solve** starts out of RESET: each unknown at what it asks for with the others
