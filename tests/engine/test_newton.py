@@ -111,6 +111,21 @@ def test_linear_three_unknowns_batch():
     assert np.allclose(out, expect, rtol=0, atol=1e-12)
 
 
+def test_the_factored_step_of_three_or_more_unknowns():
+    # LAPACK's LU of a regular matrix solves as the linear algebra does; a singular one
+    # (a zero pivot) or one with a NaN pivot falls back to least squares, as before
+    from analogsim.engine.newton import _factor, _lsolve
+    a = [[4.0, 1.0, 0.0, 2.0], [1.0, 3.0, 1.0, 0.0], [0.0, 1.0, 5.0, 1.0], [2.0, 0.0, 1.0, 6.0]]
+    b = [1.0, -2.0, 3.0, 0.5]
+    assert np.allclose(_lsolve(_factor(a), b), np.linalg.solve(a, b), rtol=1e-14, atol=0)
+    sing = [[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]]
+    f = _factor(sing)
+    assert f[0] == "lstsq"
+    assert np.allclose(_lsolve(f, [1.0, 2.0, 1.0]),
+                       np.linalg.lstsq(np.array(sing), [1.0, 2.0, 1.0], rcond=None)[0])
+    assert _factor([[math.nan, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])[0] == "lstsq"
+
+
 # -- a member held at its limit (the active set) -------------------------------------------------
 def held(k):
     """z0 = 120 k + 0.1 z1 (limit 100), z1 = -0.5 z0 (limit 100). Unlimited: z0 = 120 k / 1.05,
