@@ -54,6 +54,43 @@ def settings_fingerprint(patch):
                  for name, c in patch.components.items())
 
 
+def _node_key(program):
+    """The expression nodes the generated text is made of, block by block, in the order
+    ``CodeGen`` renders them (outputs of every block, then each stateful block's rates and
+    RESET values), with what else of a component shapes the text: equal keys, equal text.
+    A parameter node's key leaves out its value, so settings alone never change the key."""
+    from .codegen import has_template
+    key = []
+    for b in program.blocks:
+        c = b.comp
+        key.append((b.name, "o", c.expressions("o") if has_template(c, "emit", "output")
+                    else None))
+    for b in program.stateful:
+        c = b.comp
+        reset = c.mode_controlled or getattr(c, "settles_in_reset", False)
+        key.append((b.name, "d", c.expressions("d") if has_template(c, "emit_deriv", "deriv")
+                    else None, tuple(getattr(c, "state_limits", ()) or ()), reset))
+        if reset:
+            key.append((b.name, "r", c.expressions("r")
+                        if has_template(c, "emit_reset", "reset_state") else None))
+    return tuple(key)
+
+
+def _param_values(node_key):
+    """(component, parameter) -> value of every parameter leaf of ``_node_key`` nodes, the
+    first seen where a key repeats (as ``CodeGen`` numbers them)."""
+    from .expr import leaves
+    vals = {}
+    for entry in node_key:
+        name, nodes = entry[0], entry[2]
+        if nodes is None:
+            continue
+        for leaf in leaves(nodes):
+            if leaf.op == "param":
+                vals.setdefault((name, leaf.args[0]), leaf.args[1])
+    return vals
+
+
 @functools.lru_cache(maxsize=16)  # a large patch's segment code is megabytes
 def _compiled(text, filename):
     """Compiled generated source, shared by programs of the same structure (a study's cases)."""
@@ -162,6 +199,14 @@ class FastProgram:
         if fp == getattr(self, "_fingerprint", None):
             return
         self._fingerprint = fp
+        nodes = _node_key(self.program)
+        if self._key is not None and nodes == self._nodes:
+            # the same nodes (a parameter's node leaves its value out of its key): the same
+            # text, only new parameter values, read off the nodes' parameter leaves
+            vals = _param_values(nodes)
+            self.P = [vals[k] for k in self.gen.param_keys]
+            return
+        self._nodes = nodes
         gen = CodeGen(self.program, scalar=True)
         key = gen.structure_key()
         if key != self._key:
@@ -197,7 +242,8 @@ class FastProgram:
                 return None
         if getattr(self, "_vector_fp", None) != self._fingerprint:
             from .vector import VectorPath
-            self._vector = VectorPath.build(self)
+            # the last matrix form lends its structure where the new numbers keep it
+            self._vector = VectorPath.build(self, like=getattr(self, "_vector", None))
             self.vector_why = "" if self._vector is not None else VectorPath.last_why
             self._vector_fp = self._fingerprint
         return self._vector

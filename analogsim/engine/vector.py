@@ -67,14 +67,22 @@ class VectorPath:
         self.why = ""
 
     @classmethod
-    def build(cls, fast):
+    def build(cls, fast, like=None):
+        """The matrix form of ``fast``'s current settings. ``like``: the matrix form built
+        before from the same generated program (``fast.gen``), whose structure (layout, probe
+        of every component whose settings are unchanged, levels and their code) is reused
+        where the new numbers leave it as it was: the result equals a fresh build exactly."""
         self = cls()
-        out = self._build(fast)
+        if like is not None and getattr(like, "_gen", None) is not fast.gen:
+            like = None
+        out = self._build(fast, like)
         VectorPath.last_why = self.why
         return out
 
-    def _build(self, fast):
-        prog, gen = fast.program, fast.gen
+    def _layout(self, fast):
+        """What of the matrix form the generated program fixes: the affine blocks, the z
+        layout, and where each probed coefficient of a block adds into A, B, D, Dy."""
+        prog = fast.program
         blocks = prog.blocks
         aff = {id(b): declares_affine(b.comp) for b in blocks}
         for b in blocks:
@@ -87,14 +95,14 @@ class VectorPath:
                 self.why = f"algebraic loop with a nonlinear member ({', '.join(g.names)})"
                 return None
         ns = prog.nstate
-        nslot = prog.nslot
         # -- z layout: 1, states, nonlinear outputs --------------------------------------------
         nl_blocks = [b for b in blocks if not aff[id(b)]]
         zslot = {}
         for b in nl_blocks:
             for s in b.out_slots:
                 zslot[int(s)] = 1 + ns + len(zslot)
-        clip = {int(s): float(v) for b in blocks for s, v in zip(b.out_slots.tolist(), b.limits.tolist())}
+        clip = {int(s): float(v) for b in blocks
+                for s, v in zip(b.out_slots.tolist(), b.limits.tolist())}
         # a nonlinear output that limits has two entries: clipped (what others read, as the
         # scalar program clips it) and raw (for its lamp and peak)
         zraw = {}
@@ -105,37 +113,36 @@ class VectorPath:
         aff_slots = [int(s) for b in blocks if aff[id(b)] for s in b.out_slots]
         ai = {s: k for k, s in enumerate(aff_slots)}
         na = len(aff_slots)
-        A = np.zeros((na, na))
-        B = np.zeros((na, nz))
-        D = np.zeros((ns, nz))
-        Dy = np.zeros((ns, na))
-        def rows_of(b, fn, nout, Zrows, Yrows, first):
-            """Add an affine map of block b (outputs or rates) into Zrows (on z) and Yrows (on
-            the affine signals) from row ``first`` on."""
-            base, U, X = _probe(fn, len(b.in_slots), b.nx, nout)
+        # the four matrices as one flat buffer: A (na, na), B (na, nz), D (ns, nz), Dy (ns, na)
+        shapes = ((na, na), (na, nz), (ns, nz), (ns, na))
+        offs = np.cumsum([0] + [r * c for r, c in shapes])
+        A_, B_, D_, Dy_ = range(4)
+
+        def targets(b, nout, Zm, Ym, first):
+            """Flat buffer index of every entry of the block's probe (base, X, U row by row;
+            -1: not added, a grounded input), in the order the probe's numbers add."""
+            idx = []
             for o in range(nout):
                 r = first[o]
-                Zrows[r, 0] += base[o]
-                for j in range(b.nx):
-                    Zrows[r, 1 + b.x0 + j] += X[o, j]
-                for i, q in enumerate(b.in_slots.tolist()):
-                    if q == 0 or U[o, i] == 0.0:
-                        continue
-                    if q in ai:
-                        Yrows[r, ai[q]] += U[o, i]
-                    else:
-                        Zrows[r, zslot[q]] += U[o, i]
+                cz = offs[Zm] + r * shapes[Zm][1]
+                cy = offs[Ym] + r * shapes[Ym][1]
+                idx.append(cz)
+                idx += [cz + 1 + b.x0 + j for j in range(b.nx)]
+                for q in b.in_slots.tolist():
+                    idx.append(-1 if q == 0 else cy + ai[q] if q in ai else cz + zslot[q])
+            return np.array(idx, dtype=np.intp)
 
-        gates = []  # rates switched on and off by a logic level (electronic mode control)
+        probes, gates = [], []  # rates switched on and off by a logic level (electronic mode control)
         for b in blocks:
             if not aff[id(b)]:
                 continue
             comp = b.comp
-            rows_of(b, lambda u, x: comp.output(0.0, u, x), len(b.out_slots), B, A,
-                    [ai[int(s)] for s in b.out_slots])
+            nout = len(b.out_slots)
+            probes.append((b, "o", (lambda u, x, comp=comp: comp.output(0.0, u, x)), nout,
+                           targets(b, nout, B_, A_, [ai[int(s)] for s in b.out_slots])))
             if b.nx:
                 gate = getattr(comp, "rate_gate", None)
-                fn = (lambda u, x: comp.deriv(0.0, u, x))
+                fn = (lambda u, x, comp=comp: comp.deriv(0.0, u, x))
                 if gate is not None:  # probed at an operating level, gated in ``rates``
                     port, fh, fl = gate
                     gi = comp.index[port]
@@ -146,19 +153,59 @@ class VectorPath:
                         u[gi] = level
                         return comp.deriv(0.0, u, x)
                     gates.append((slice(b.x0, b.x0 + b.nx), int(b.in_slots[gi]), fh, fl))
-                rows_of(b, fn, b.nx, D, Dy, list(range(b.x0, b.x0 + b.nx)))
+                probes.append((b, "d", fn, b.nx,
+                               targets(b, b.nx, D_, Dy_, list(range(b.x0, b.x0 + b.nx)))))
+        # y = A y + B z is eliminated in the compiled order, group by group (their rows)
+        grows = []
+        for g in prog.groups:
+            rows = [ai[int(s)] for b in g.blocks if aff[id(b)] for s in b.out_slots]
+            if rows:
+                grows.append((g.loop, rows))
+        self._lay = dict(aff=aff, nl_blocks=nl_blocks, zslot=zslot, clip=clip, zraw=zraw, nz=nz,
+                         ai=ai, na=na, shapes=shapes, offs=offs, probes=probes, gates=gates,
+                         grows=grows)
+        return self._lay
+
+    def _build(self, fast, like=None):
+        prog, gen = fast.program, fast.gen
+        blocks = prog.blocks
+        lay = like._lay if like is not None else self._layout(fast)
+        if lay is None:
+            return None
+        self._lay, self._gen = lay, gen
+        aff, nl_blocks, zslot, clip, zraw, nz, ai, na = (
+            lay[k] for k in ("aff", "nl_blocks", "zslot", "clip", "zraw", "nz", "ai", "na"))
+        ns = prog.nstate
+        nslot = prog.nslot
+        # -- the affine maps, probed (a component whose settings are unchanged: as before) ----
+        entry = {e[0]: e for e in fast._fingerprint}
+        old = like._probed if like is not None else {}
+        self._probed, vals, idx = {}, [], []
+        for b, kind, fn, nout, tgt in lay["probes"]:
+            key = (b.name, kind)
+            got = old.get(key)
+            if got is None or got[0] != entry[b.name]:
+                base, U, X = _probe(fn, len(b.in_slots), b.nx, nout)
+                got = (entry[b.name], np.hstack([base[:, None], X, U]).ravel())
+            self._probed[key] = got
+            vals.append(got[1])
+            idx.append(tgt)
+        vals, idx = np.concatenate(vals), np.concatenate(idx)
+        keep = idx >= 0
+        buf = np.zeros(int(lay["offs"][-1]))
+        np.add.at(buf, idx[keep], vals[keep])  # in order, as one += per coefficient
+        A, B, D, Dy = (buf[lay["offs"][k]:lay["offs"][k + 1]].reshape(lay["shapes"][k])
+                       for k in range(4))
+        gates = lay["gates"]
         # y = A y + B z, eliminated in the compiled order: a plain block from the rows before
         # it, an algebraic loop by one small dense solve (a big LAPACK solve of I - A would
         # cost more than the whole patch, A being nearly triangular)
         Y = np.zeros((na, nz))
-        for g in prog.groups:
-            rows = [ai[int(s)] for b in g.blocks if aff[id(b)] for s in b.out_slots]
-            if not rows:
-                continue
+        for loop, rows in lay["grows"]:
             Ar = A[rows]
             cols = np.flatnonzero(Ar.any(axis=0))
             rhs = B[rows] + Ar[:, cols] @ Y[cols]  # the members' own rows of Y are still zero
-            if g.loop:
+            if loop:
                 try:
                     rhs = np.linalg.solve(np.eye(len(rows)) - A[np.ix_(rows, rows)], rhs)
                 except np.linalg.LinAlgError:
@@ -220,71 +267,81 @@ class VectorPath:
                 if q and port in b.comp.feedthrough:
                     idx |= {k for k in np.flatnonzero(S[q]) if k > ns}
             dep[id(b)] = idx
-        owner = {zslot[int(s)]: b for b in nl_blocks for s in b.out_slots}
-        level = {}
+        self._dep = dep
+        if like is not None and like._dep == dep:  # the same levels: their code as it was
+            self.level_helpers, self.level_code = like.level_helpers, like.level_code
+            self.source = like.source
+            self._levels_raw = like._levels_raw
+            self.levels = [(fn, np.ascontiguousarray(S[code[0]]) if code[0] else None, zi)
+                           for (fn, zi), code in zip(like._levels_raw, like.level_code)]
+        else:
+            owner = {zslot[int(s)]: b for b in nl_blocks for s in b.out_slots}
+            level = {}
 
-        # the level of a nonlinear block: one more than the deepest it reads. A cycle can only
-        # come from a component whose declared feedthrough leaves out a port its output reads
-        # at once (so the compiler saw no loop): not taken in matrix form
-        import networkx as nx
-        g = nx.DiGraph()
-        g.add_nodes_from(id(b) for b in nl_blocks)
-        g.add_edges_from((id(owner[k]), id(b)) for b in nl_blocks for k in dep[id(b)])
-        if not nx.is_directed_acyclic_graph(g):
-            cyc = {u for u, _ in nx.find_cycle(g)}
-            names = sorted(b.name for b in nl_blocks if id(b) in cyc)
-            self.why = f"nonlinear components read each other at once ({', '.join(names)})"
-            return None
-        for v in nx.topological_sort(g):
-            level[v] = 1 + max((level[u] for u in g.predecessors(v)), default=-1)
-        nlev = 1 + max(level.values(), default=-1)
-        self.levels = []
-        self.level_helpers = set()  # Python helpers the levels' text calls (native: none)
-        self.level_code = []  # per level: (input slots, parameters, lines, output expressions)
-        src = []
-        for k in range(nlev):
-            members = [b for b in nl_blocks if level[id(b)] == k]
-            ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})
-            lines, outs, used = [], [], set()
-            for b in members:
-                bl, exprs = gen.out_exprs[id(b)]
-                lines += bl
-                outs += list(exprs)
-                used |= gen.params_used.get(id(b), set())
-                self.level_helpers |= gen.helpers.get(id(b), set())
-            used = sorted(used)
-            f = [f"def _lv{k}(_t, _v, P, X):"]
-            xs = sorted({b.x0 + j for b in members for j in range(b.nx)})
-            if xs:  # a relay's position, read by its contact
-                f.append("    " + "".join(f"x{j}, " for j in xs) + "= " +
-                         "".join(f"X[{j}], " for j in xs))
-            if used:
-                f.append("    " + "".join(f"p{i}, " for i in used) + "= " +
-                         "".join(f"P[{i}], " for i in used))
-            if ins:
-                f.append("    " + "".join(f"s{q}, " for q in ins) + "= _v")
-            f += ["    " + ln for ln in lines]
-            slots = [int(s_) for b in members for s_ in b.out_slots]
-            ret, raws, rdefs = [], [], []
-            for i, (s_, e) in enumerate(zip(slots, outs)):
-                if s_ in zraw:
-                    L = lit(clip[s_])
-                    rdefs.append(f"_r{i} = {e}")
-                    f.append(f"    _r{i} = {e}")
-                    ret.append(f"({L} if _r{i} > {L} else (-{L} if _r{i} < -{L} else _r{i}))")
-                    raws.append(f"_r{i}")
-                else:
-                    ret.append(e)
-            f.append("    return (" + "".join(f"{e}, " for e in ret + raws) + ")")
-            self.level_code.append((ins, used, lines + rdefs, ret + raws))
-            src += f
-            rows = np.ascontiguousarray(S[ins]) if ins else None
-            zi = np.array([zslot[s_] for s_ in slots] + [zraw[s_] for s_ in slots if s_ in zraw],
-                          dtype=np.intp)
-            self.levels.append((f"_lv{k}", rows, zi))
-        ns_ = dict(fast.ns)
-        exec(compile("\n".join(src), "<analogsim vector levels>", "exec"), ns_)  # noqa: S102
-        self.levels = [(ns_[name], rows, zi) for name, rows, zi in self.levels]
+            # the level of a nonlinear block: one more than the deepest it reads. A cycle can only
+            # come from a component whose declared feedthrough leaves out a port its output reads
+            # at once (so the compiler saw no loop): not taken in matrix form
+            import networkx as nx
+            g = nx.DiGraph()
+            g.add_nodes_from(id(b) for b in nl_blocks)
+            g.add_edges_from((id(owner[k]), id(b)) for b in nl_blocks for k in dep[id(b)])
+            if not nx.is_directed_acyclic_graph(g):
+                cyc = {u for u, _ in nx.find_cycle(g)}
+                names = sorted(b.name for b in nl_blocks if id(b) in cyc)
+                self.why = f"nonlinear components read each other at once ({', '.join(names)})"
+                return None
+            for v in nx.topological_sort(g):
+                level[v] = 1 + max((level[u] for u in g.predecessors(v)), default=-1)
+            nlev = 1 + max(level.values(), default=-1)
+            self.levels = []
+            self.level_helpers = set()  # Python helpers the levels' text calls (native: none)
+            self.level_code = []  # per level: (input slots, parameters, lines, output expressions)
+            src = []
+            for k in range(nlev):
+                members = [b for b in nl_blocks if level[id(b)] == k]
+                ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})
+                lines, outs, used = [], [], set()
+                for b in members:
+                    bl, exprs = gen.out_exprs[id(b)]
+                    lines += bl
+                    outs += list(exprs)
+                    used |= gen.params_used.get(id(b), set())
+                    self.level_helpers |= gen.helpers.get(id(b), set())
+                used = sorted(used)
+                f = [f"def _lv{k}(_t, _v, P, X):"]
+                xs = sorted({b.x0 + j for b in members for j in range(b.nx)})
+                if xs:  # a relay's position, read by its contact
+                    f.append("    " + "".join(f"x{j}, " for j in xs) + "= " +
+                             "".join(f"X[{j}], " for j in xs))
+                if used:
+                    f.append("    " + "".join(f"p{i}, " for i in used) + "= " +
+                             "".join(f"P[{i}], " for i in used))
+                if ins:
+                    f.append("    " + "".join(f"s{q}, " for q in ins) + "= _v")
+                f += ["    " + ln for ln in lines]
+                slots = [int(s_) for b in members for s_ in b.out_slots]
+                ret, raws, rdefs = [], [], []
+                for i, (s_, e) in enumerate(zip(slots, outs)):
+                    if s_ in zraw:
+                        L = lit(clip[s_])
+                        rdefs.append(f"_r{i} = {e}")
+                        f.append(f"    _r{i} = {e}")
+                        ret.append(f"({L} if _r{i} > {L} else (-{L} if _r{i} < -{L} else _r{i}))")
+                        raws.append(f"_r{i}")
+                    else:
+                        ret.append(e)
+                f.append("    return (" + "".join(f"{e}, " for e in ret + raws) + ")")
+                self.level_code.append((ins, used, lines + rdefs, ret + raws))
+                src += f
+                rows = np.ascontiguousarray(S[ins]) if ins else None
+                zi = np.array([zslot[s_] for s_ in slots] + [zraw[s_] for s_ in slots if s_ in zraw],
+                              dtype=np.intp)
+                self.levels.append((f"_lv{k}", rows, zi))
+            ns_ = dict(fast.ns)
+            exec(compile("\n".join(src), "<analogsim vector levels>", "exec"), ns_)  # noqa: S102
+            self.levels = [(ns_[name], rows, zi) for name, rows, zi in self.levels]
+            self._levels_raw = [(fn, zi) for fn, _, zi in self.levels]
+            self.source = "\n".join(src)
         # the lamps of limiting nonlinear outputs are kept here (first time at any stage, time
         # over at step points); they never hand over, since nothing linear changes form
         self.nlk = np.array([k for k, (s_, _) in enumerate(gen.lim) if s_ in zraw], dtype=np.intp)
@@ -293,7 +350,6 @@ class VectorPath:
         self.nl_mask[self.nlk] = True
         self.thr_lamp = self.thr.copy()  # handover threshold, NL outputs at their lamp's
         self.thr_lamp[self.nlk] = self.nl_thr
-        self.source = "\n".join(src)
         self._contiguous()
         self._gates = [(sl, np.ascontiguousarray(self.S[q]), fh, fl)
                        for sl, q, fh, fl in self._gate_slots]

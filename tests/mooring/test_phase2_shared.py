@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from analogsim import sweep
@@ -73,3 +74,37 @@ def test_shared_program_rows_equal_one_patch_per_case(monkeypatch):
     for a, b in zip(shared, single):
         assert {k: v for k, v in a.items() if k not in TIMING} == \
             {k: v for k, v in b.items() if k not in TIMING}
+
+
+def _dense(m):
+    return m.toarray() if hasattr(m, "toarray") else np.asarray(m)
+
+
+def test_new_settings_refill_the_program_and_matrix_form_exactly_as_built_afresh():
+    """Three waves' values set in turn on one compiled Figure 29 program: its parameters are
+    those a fresh code generation gives, with the same generated text (one structure for the
+    family), and its matrix form, refilled from the last one, equals a matrix form built
+    afresh from the same settings in every number (exactly)."""
+    from analogsim.engine.codegen import CodeGen
+    from analogsim.engine.vector import VectorPath
+    waves, heights = _seeded_waves(3)
+    shared = SharedPrograms()
+    texts = set()
+    for dsg in (_design(v, heights) for v in waves):
+        patch, fast = shared.program(dsg, phase2.patch_document(dsg))
+        fast._build()
+        fresh_gen = CodeGen(fast.program, scalar=True)
+        assert fast.P == list(fresh_gen.param_values)
+        assert fresh_gen.structure_key() == fast.gen.structure_key()
+        texts.add(fast.gen.source)
+        vec, fresh = fast.vector(), VectorPath.build(fast)
+        for name in ("S", "Srec", "Dz", "Lz", "M", "thr", "thr_lamp", "scale", "watch_x",
+                     "x_lo", "x_hi", "hold_mask", "nlk", "nl_thr"):
+            a, b = _dense(getattr(vec, name)), _dense(getattr(fresh, name))
+            assert a.dtype == b.dtype and np.array_equal(a, b), name
+        assert len(vec.levels) == len(fresh.levels)
+        for (_, ra, za), (_, rb, zb) in zip(vec.levels, fresh.levels):
+            assert za == zb and (ra is None) == (rb is None)
+            assert ra is None or np.array_equal(_dense(ra), _dense(rb))
+        assert vec.source == fresh.source
+    assert len(texts) == 1
