@@ -446,6 +446,26 @@ def run_case(values, heights=None, shared=True):
             "machine_s": round(t3 - t2, 3), "cpu_s": round(time.process_time() - c0, 3)}
 
 
+_BLAS_LIMITED = False
+
+
+def _one_blas_thread():
+    """One BLAS thread in this process (once): a case's matrices are small (a few hundred
+    rows), where a threaded BLAS spends more CPU waking its threads than multiplying, and the
+    study's processes (``--jobs``) already fill the cores. Uses ``threadpoolctl`` (the
+    standard tool for it) where installed; else BLAS keeps its threads."""
+    global _BLAS_LIMITED
+    if _BLAS_LIMITED:
+        return
+    _BLAS_LIMITED = True
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return
+    import scipy.linalg  # noqa: F401  (its BLAS too: numba's linear algebra loads it)
+    threadpool_limits(1, user_api="blas")
+
+
 class MultiplicityCase:
     """``sweep.run_cases`` case function of a multiplicity study: the case's values, completed
     by the study's ``set:`` values and :data:`DEFAULTS`; picklable (module-level class)."""
@@ -459,6 +479,7 @@ class MultiplicityCase:
         self.shared = bool(shared)
 
     def __call__(self, params):
+        _one_blas_thread()
         return run_case(case_values(params, self.fixed), self.heights, self.shared)
 
     @property
