@@ -142,6 +142,21 @@ def _rk4(t0, Y0, dt, nsteps, record_every, P, H, ratio, sense, ramp, a, b, c, m0
     return rec
 
 
+def _rates(ts, S, P, H, ratio, sense, ramp, a, b, c, m00, m01, m11, sp, cp, kN, kT, Vc, qx0,
+           qy0, drag, node1, s1, k1, sn1, cs1):
+    """d/dt of one run's state at each of the times ``ts``: rows of S (nt, ns) -> (nt, ns)."""
+    nt, ns = S.shape
+    M = m00.shape[0]
+    out = np.empty((nt, ns))
+    X = np.empty(M + 2)
+    Yn = np.empty(M + 2)
+    for k in range(nt):
+        cw, sw, rr = _buoy(ts[k], P, ramp)
+        _deriv(cw, sw, rr, S[k], out[k], H, ratio, sense, a, b, c, m00, m01, m11, sp, cp, kN,
+               kT, Vc, qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Yn)
+    return out
+
+
 # The stage functions inlined into the loop and numpy's division semantics (no zero checks:
 # every divisor is a period, a ratio or a segment length, never 0): twice as fast, and the
 # same arithmetic (no fastmath: every result bit for bit as before).
@@ -149,23 +164,44 @@ if njit is not None:
     _buoy = njit(cache=True, nogil=True, error_model="numpy", inline="always")(_buoy)
     _deriv = njit(cache=True, nogil=True, error_model="numpy", inline="always")(_deriv)
     _rk4 = njit(cache=True, nogil=True, error_model="numpy")(_rk4)
+    _rates = njit(cache=True, nogil=True, error_model="numpy")(_rates)
+
+
+def _model_args(cm):
+    """The case model's numbers as ``_rk4`` and ``_rates`` take them (after the heights)."""
+    f = cm.fast()
+    ex = cm.excitation
+    col = lambda v: np.ascontiguousarray(np.asarray(v, float).reshape(-1))  # noqa: E731
+    return (float(ex.ratio), float(ex.sense), float(ex.ramp_periods or 0.0),
+            col(f["a"]), col(f["b"]), col(f["c"]), col(f["m00"]), col(f["m01"]),
+            col(f["m11"]), col(f["sp"]), col(f["cp"]), col(f["kN"]), col(f["kT"]),
+            col(f["Vc"]), col(f["qx0"]), col(f["qy0"]), bool(cm.drag),
+            bool(cm.node1_higher_order), f["s1"], f["kap1"], f["sin1"], f["cos1"])
 
 
 def rk4(cm, t0, y0, dt, nsteps, record_every=1):
     """:func:`dynamics.rk4` (same arguments and result) on the compiled loop. The excitation's
     period is one number; its height one number or one per batch column."""
-    f = cm.fast()
     ex = cm.excitation
     y = np.array(y0, float)
     one = y.ndim == 1
     Y0 = np.ascontiguousarray(y[:, None] if one else y)
     H = np.broadcast_to(np.asarray(ex.height, float), (Y0.shape[1],)).copy()
-    col = lambda v: np.ascontiguousarray(np.asarray(v, float).reshape(-1))  # noqa: E731
     rec = _rk4(float(t0), Y0, float(dt), int(nsteps), int(record_every), float(ex.period), H,
-               float(ex.ratio), float(ex.sense), float(ex.ramp_periods or 0.0),
-               col(f["a"]), col(f["b"]), col(f["c"]), col(f["m00"]), col(f["m01"]),
-               col(f["m11"]), col(f["sp"]), col(f["cp"]), col(f["kN"]), col(f["kT"]),
-               col(f["Vc"]), col(f["qx0"]), col(f["qy0"]), bool(cm.drag),
-               bool(cm.node1_higher_order), f["s1"], f["kap1"], f["sin1"], f["cos1"])
+               *_model_args(cm))
     ts = float(t0) + dt * np.arange(0, nsteps + 1, record_every)
     return ts, (rec[:, :, 0] if one else rec)
+
+
+def rates(cm, ts, states):
+    """``dynamics.rhs_fast`` of one run (one height) at each time of ``ts``: states (nt, 4M)
+    -> (nt, 4M), on the compiled stage function where numba is installed (the same
+    equations, equal within rounding), else ``rhs_fast`` time by time."""
+    from . import dynamics as dyn
+    ts = np.ascontiguousarray(np.asarray(ts, float))
+    S = np.ascontiguousarray(np.asarray(states, float))
+    ex = cm.excitation
+    if not available() or np.ndim(ex.period) or np.size(ex.height) != 1:
+        return np.array([dyn.rhs_fast(t, s, cm) for t, s in zip(ts, S)])
+    return _rates(ts, S, float(ex.period), float(np.asarray(ex.height, float).reshape(-1)[0]),
+                  *_model_args(cm))

@@ -224,7 +224,8 @@ def prerun_peaks(cm: dyn.CaseModel, run: dyn.PeriodicRun | None = None, b: int =
     X, Y = run.x[:, :, 0], run.y[:, :, 0]
     xd, yd = run.xd[:, :, 0], run.yd[:, :, 0]
     st = np.concatenate([X[:, 1:-1], Y[:, 1:-1], xd, yd], axis=1)      # (nt, 4M)
-    acc = np.array([dyn.rhs_fast(t, s, cm) for t, s in zip(run.t, st)])
+    from . import native
+    acc = native.rates(cm, run.t, st)                                  # (nt, 4M)
     xdd, ydd = acc[:, 2 * M:3 * M], acc[:, 3 * M:]
     sp, cp = np.sin(cm.phi), np.cos(cm.phi)
     yr = yd - cm.Vc

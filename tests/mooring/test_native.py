@@ -48,3 +48,18 @@ def test_prerun_equals_the_numpy_prerun(monkeypatch, case, seg, H, P):
         assert _rel(got[k], ref[k]) < REL, k
     assert abs(got["disp"] - ref["disp"]) < REL * ref["disp"]
     assert got["run"].periods == ref["run"].periods
+
+
+@pytest.mark.parametrize("case,seg,higher", [("A", 10, False), ("C", 4, True)])
+def test_rates_equal_rhs_fast_time_by_time(case, seg, higher):
+    """The pre-run's accelerations at its record times (``native.rates``, the peaks' "acc"):
+    random states at 300 times over a ramped period, equal to ``rhs_fast`` within rounding."""
+    cm = dyn.build_case_model(case, seg, height=15.0, period=8.0, node1_higher_order=higher,
+                              ramp_periods=2.0)
+    rng = np.random.default_rng(3)
+    ts = np.linspace(0.0, 24.0, 300)
+    S = rng.normal(scale=2.0, size=(300, cm.nstate))
+    got = native.rates(cm, ts, S)
+    ref = np.array([dyn.rhs_fast(t, s, cm) for t, s in zip(ts, S)])
+    assert got.shape == ref.shape == (300, cm.nstate)
+    assert _rel(got, ref) < 1e-12
