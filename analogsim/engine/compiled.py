@@ -19,10 +19,10 @@ import numpy as np
 
 from .. import defaults
 from . import newton
-from .codegen import CodeGen
+from .codegen import CodeGen, has_template
 from .compiler import compile_patch, reset_error
 from .driver import METHODS, Driver, lamp_step
-from .expr import _interp
+from .expr import _interp, leaves
 from .runner import Program
 from .stepgen import kernel_source
 
@@ -59,7 +59,6 @@ def _node_key(program):
     ``CodeGen`` renders them (outputs of every block, then each stateful block's rates and
     RESET values), with what else of a component shapes the text: equal keys, equal text.
     A parameter node's key leaves out its value, so settings alone never change the key."""
-    from .codegen import has_template
     key = []
     for b in program.blocks:
         c = b.comp
@@ -79,7 +78,6 @@ def _node_key(program):
 def _param_values(node_key):
     """(component, parameter) -> value of every parameter leaf of ``_node_key`` nodes, the
     first seen where a key repeats (as ``CodeGen`` numbers them)."""
-    from .expr import leaves
     vals = {}
     for entry in node_key:
         name, nodes = entry[0], entry[2]

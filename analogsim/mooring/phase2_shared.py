@@ -9,8 +9,11 @@ patch document are evaluated with the expressions the loader evaluates (``=name`
 columns, ``{...}`` names: :func:`document_values`) and set on the loaded components
 (``Component.set_param``, checked as the loader checks a value), on the run section and on the
 recorders (:func:`apply_document`). The compiled program (``engine.compiled.FastProgram``)
-then rebuilds only what the new values change: the parameter vector, the matrix form, and new
-code only where a gain (which the generated code holds as structure) differs.
+then changes only numbers: every setting, input gains included, is a parameter of the
+generated code, so the whole study is one structure; the new parameter values are read off the
+components' expression nodes (no code generated or compiled again), and the matrix form is
+refilled from the last one (``VectorPath.build(..., like=...)``: the components whose settings
+are unchanged are not probed again, the layout and the levels' code are kept).
 
 The result is the run of the case's own patch: ``tests/mooring/test_phase2_shared.py`` compares
 every component setting with a freshly loaded patch, and the multiplicity rows with the
