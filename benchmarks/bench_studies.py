@@ -102,9 +102,10 @@ def multiplicity_sample(combos, seed=0):
 TIMING_COLUMNS = ("static_s", "prerun_s", "machine_s", "cpu_s")
 
 
-def rows_differing(csv_a, csv_b, skip=TIMING_COLUMNS):
+def rows_differing(csv_a, csv_b, skip=TIMING_COLUMNS + ("index",)):
     """Rows of two multiplicity results.csv files that differ in a column other than the
-    timings, as (case id, {column: (a, b)}); a case in only one file counts as differing."""
+    timings and the position in the sample (``index``), as (case id, {column: (a, b)}); a case
+    in only one file counts as differing."""
     import csv
 
     def read(path):
@@ -166,7 +167,7 @@ def report(r, jobs):
         cx = r["cpu_extrapolated_s"]
         print(f"    CPU {r['cpu_per_case']:.2f} s per case of the sample (failed ones included): "
               f"{r['total']} cases on {jobs} free cores ~ {cx:.0f} s = {cx / 3600:.2f} h "
-              f"({r['total'] / cx:.2f} cases/s)")
+              + (f"({r['total'] / cx:.2f} cases/s)" if cx else "(no case ran)"))
 
 
 def report_against(out, against):
