@@ -183,10 +183,10 @@ class VectorPath:
         self._probed, vals, idx = {}, [], []
         for b, kind, fn, nout, tgt in lay["probes"]:
             key = (b.name, kind)
-            got = old.get(key)
-            if got is None or got[0] != entry[b.name]:
+            got, fp = old.get(key), entry.get(b.name)  # fp None: a block of no component
+            if got is None or fp is None or got[0] != fp:
                 base, U, X = _probe(fn, len(b.in_slots), b.nx, nout)
-                got = (entry[b.name], np.hstack([base[:, None], X, U]).ravel())
+                got = (fp, np.hstack([base[:, None], X, U]).ravel())
             self._probed[key] = got
             vals.append(got[1])
             idx.append(tgt)
