@@ -20,6 +20,11 @@ within its swing. Where that fails (or a value is not finite) ``rates`` says so 
 scalar program (``FastProgram``) evaluates that stage, limiting exactly as the reference does.
 Within limits the two agree to rounding (matrix products sum in another order).
 
+New settings of the same generated program (a study's cases, rep-op) refill the matrices:
+``VectorPath.build(fast, like=last)`` keeps the last form's layout, the probe of every component
+whose settings are unchanged, and its levels with their code where the new numbers leave the
+levels as they were; the result equals a fresh build exactly.
+
 ``VectorPath.build(fast)`` returns None (with ``why``) when a patch does not qualify: a
 stateful component whose rates are not affine (a realistic servo), or an algebraic loop with a
 nonlinear member (division, square roots: the scalar program solves those by Newton).
