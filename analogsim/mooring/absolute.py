@@ -169,7 +169,8 @@ def design(case, height, period, segments=4, *, design_height=None, ic="prerun",
     peaks = p2.prerun_peaks(cm)
     # accelerations: the pre-run's peaks, and the cup pots s_a / (J s_T) <= 10 (gain 10 x pot 1)
     sa_lim = 10.0 * float(min(np.min(cm.J), np.min(cm.I))) * s_T
-    sa_max = min(LIM / float(np.max(peaks["acc"])), sa_lim)
+    acc = float(np.max(peaks["acc"]))  # 0 at rest (no wave): only the cup pots bound it
+    sa_max = min(LIM / acc, sa_lim) if acc > 0 else sa_lim
     s_a = p2.nice_floor(sa_max)
     s_v = d2.scales.s_v
     # the velocity integrators' pots s_v / (beta s_a) <= 10: the machine runs slower if needed
