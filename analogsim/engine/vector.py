@@ -147,8 +147,10 @@ class VectorPath:
                            targets(b, nout, B_, A_, [ai[int(s)] for s in b.out_slots])))
             if b.nx:
                 gate = getattr(comp, "rate_gate", None)
-                fn = (lambda u, x, comp=comp: comp.deriv(0.0, u, x))
-                if gate is not None:  # probed at an operating level, gated in ``rates``
+                if gate is None:
+                    def fn(u, x, comp=comp):
+                        return comp.deriv(0.0, u, x)
+                else:  # probed at an operating level, gated in ``rates``
                     port, fh, fl = gate
                     gi = comp.index[port]
                     level = 1.0 if fh else -1.0
