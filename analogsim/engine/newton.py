@@ -99,28 +99,25 @@ def _finite(values):
     return all(math.isfinite(v) for v in values)
 
 
-@functools.lru_cache(maxsize=None)
-def _lapack():
-    """LAPACK's LU (getrf) and its solve (getrs), imported on the first loop of three or more
-    unknowns (scipy kept out of the start-up)."""
-    from scipy.linalg.lapack import dgetrf, dgetrs
-    return dgetrf, dgetrs
-
-
 def _factor(a):
-    """LU with partial pivoting (LAPACK getrf) of a small dense matrix (lists); a singular one
-    (a zero or NaN pivot) kept whole for least squares."""
-    lu, piv, info = _lapack()[0](np.array(a), overwrite_a=True)
-    if info != 0 or not np.isfinite(lu.diagonal()).all():
-        return ("lstsq", np.array(a))
-    return lu, piv
+    """A small dense matrix (lists) ready for LAPACK's LU solve (numpy's gesv: getrf and
+    getrs); a singular one (a zero pivot, or an entry not finite) kept whole for least
+    squares. numpy's own LAPACK: scipy.linalg stays out of the start-up."""
+    m = np.array(a, dtype=float)
+    if not np.isfinite(m).all():
+        return ("lstsq", m)
+    try:
+        np.linalg.inv(m)  # raises on a zero pivot of the LU
+    except np.linalg.LinAlgError:
+        return ("lstsq", m)
+    return ("lu", m)
 
 
 def _lsolve(fact, b):
     """The solution of the factored system (``_factor``) for right-hand side b (a list)."""
-    if type(fact[0]) is str:
+    if fact[0] == "lstsq":
         return np.linalg.lstsq(fact[1], np.array(b), rcond=None)[0].tolist()
-    return _lapack()[1](fact[0], fact[1], b)[0].tolist()
+    return np.linalg.solve(fact[1], np.array(b, dtype=float)).tolist()
 
 
 def _lsq2(J, r0, r1):
