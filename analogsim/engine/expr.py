@@ -27,36 +27,85 @@ from __future__ import annotations
 import bisect
 import functools
 import math
+import operator
 
 import numpy as np
 
 UNBOUNDED = (-math.inf, math.inf)
-
-#: functions a template may call: name -> (scalar spelling, batch spelling)
-FUNCS = {
-    "abs": ("abs", "_np.abs"), "sin": ("_m.sin", "_np.sin"), "cos": ("_m.cos", "_np.cos"),
-    "tan": ("_m.tan", "_np.tan"), "atan2": ("_m.atan2", "_np.arctan2"),
-    "hypot": ("_m.hypot", "_np.hypot"), "sqrt": ("_m.sqrt", "_np.sqrt"),
-    "exp": ("_m.exp", "_np.exp"), "log": ("_m.log", "_np.log"), "tanh": ("_m.tanh", "_np.tanh"),
-    "atan": ("_m.atan", "_np.arctan"), "asin": ("_m.asin", "_np.arcsin"),
-    "acos": ("_m.acos", "_np.arccos"), "floor": ("_m.floor", "_np.floor"),
-    "min": ("min", "_np.minimum"), "max": ("max", "_np.maximum"),
-}
-
-#: binary operators: op -> (text, precedence level)
-_BIN = {"add": ("+", 5), "sub": ("-", 5), "mul": ("*", 6), "div": ("/", 6), "mod": ("%", 6),
-        "lt": ("<", 4), "le": ("<=", 4), "gt": (">", 4), "ge": (">=", 4)}
-#: scalar min(a, b) and max(a, b) as the builtins choose (b only if b < a, resp. b > a: the
-#: first argument on a tie or a NaN), written as a conditional expression (no call)
-_MINMAX = {"min": "<", "max": ">"}
-
-
-def _minmax(n):
-    return n.op == "fn" and n.args[0] in _MINMAX and len(n.args) == 3
-
-
 _LEAVES = frozenset(("const", "param", "u", "x", "t", "array"))
 _ATOM, _UNARY = 9, 7
+
+
+def _corners(f, a, b):
+    """Bounds of f, monotone in each argument, on the intervals a and b (inf * 0: unbounded)."""
+    c = (f(a[0], b[0]), f(a[0], b[1]), f(a[1], b[0]), f(a[1], b[1]))
+    return UNBOUNDED if any(v != v for v in c) else (min(c), max(c))
+
+
+def _logic(*iv):
+    return (0.0, 1.0)
+
+
+def _abs(a):
+    lo, hi = abs(a[0]), abs(a[1])
+    return (0.0 if a[0] <= 0.0 <= a[1] else min(lo, hi), max(lo, hi))
+
+
+def _clip(v, lo, hi):
+    iv = (min(max(v[0], lo[0]), hi[0]), min(max(v[1], lo[1]), hi[1]))
+    if lo[1] > hi[0]:  # lo may exceed hi: the scalar text may then give lo
+        iv = (min(iv[0], lo[0]), max(iv[1], lo[1]))
+    return iv
+
+
+#: functions a template may call: name -> (scalar spelling, batch spelling, interval rule on the
+#: arguments' (lo, hi); None: unbounded)
+FUNCS = {
+    "abs": ("abs", "_np.abs", _abs), "sin": ("_m.sin", "_np.sin", lambda a: (-1.0, 1.0)),
+    "cos": ("_m.cos", "_np.cos", lambda a: (-1.0, 1.0)), "tan": ("_m.tan", "_np.tan", None),
+    "atan2": ("_m.atan2", "_np.arctan2", lambda a, b: (-math.pi, math.pi)),
+    "hypot": ("_m.hypot", "_np.hypot",
+              lambda *iv: (0.0, math.hypot(*(max(abs(lo), abs(hi)) for lo, hi in iv)))),
+    "sqrt": ("_m.sqrt", "_np.sqrt", None), "exp": ("_m.exp", "_np.exp", None),
+    "log": ("_m.log", "_np.log", None), "tanh": ("_m.tanh", "_np.tanh", lambda a: (-1.0, 1.0)),
+    "atan": ("_m.atan", "_np.arctan", None), "asin": ("_m.asin", "_np.arcsin", None),
+    "acos": ("_m.acos", "_np.arccos", None),
+    "floor": ("_m.floor", "_np.floor", lambda a: (float(math.floor(a[0])), float(math.floor(a[1])))
+              if all(map(math.isfinite, a)) else UNBOUNDED),
+    "min": ("min", "_np.minimum", lambda *iv: (min(v[0] for v in iv), min(v[1] for v in iv))),
+    "max": ("max", "_np.maximum", lambda *iv: (max(v[0] for v in iv), max(v[1] for v in iv))),
+}
+
+#: the other operations: op -> (scalar text, batch text (None: the scalar one), precedence level
+#: of the text, interval rule on the operands' (lo, hi)). In a text ``{i}`` is operand i and
+#: ``{i:L}`` operand i, in parentheses unless its own level is L or more.
+OPS = {
+    "add": ("{0:5} + {1:6}", None, 5, lambda a, b: (a[0] + b[0], a[1] + b[1])),
+    "sub": ("{0:5} - {1:6}", None, 5, lambda a, b: (a[0] - b[1], a[1] - b[0])),
+    "mul": ("{0:6} * {1:7}", None, 6, lambda a, b: _corners(operator.mul, a, b)),
+    # a divisor that keeps its sign: monotone in each argument
+    "div": ("{0:6} / {1:7}", None, 6, lambda a, b: _corners(operator.truediv, a, b)
+            if b[0] > 0.0 or b[1] < 0.0 else UNBOUNDED),
+    "mod": ("{0:6} % {1:7}", None, 6, lambda a, b: (0.0, b[1]) if b[0] == b[1] > 0.0
+            else UNBOUNDED),
+    "lt": ("{0:5} < {1:5}", None, 4, _logic), "le": ("{0:5} <= {1:5}", None, 4, _logic),
+    "gt": ("{0:5} > {1:5}", None, 4, _logic), "ge": ("{0:5} >= {1:5}", None, 4, _logic),
+    "and": ("({0:5} and {1:5})", "({0:9} & {1:9})", _ATOM, _logic),
+    "or": ("({0:5} or {1:5})", "({0:9} | {1:9})", _ATOM, _logic),
+    "not": ("(not {0:5})", "(~{0:9})", _ATOM, _logic),
+    "neg": ("-{0:8}", None, _UNARY, lambda a: (-a[1], -a[0])),
+    "where": ("({1} if {0:5} else {2})", "_np.where({0}, {1}, {2})", _ATOM,
+              lambda c, a, b: (min(a[0], b[0]), max(a[1], b[1]))),
+    "clip": ("({2} if {0} > {2} else ({1} if {0} < {1} else {0}))",  # np.clip: NaN stays NaN
+             "_np.minimum(_np.maximum({0}, {1}), {2})", _ATOM, _clip),
+    # unbounded: its rounding may leave the breakpoints' range
+    "interp": ("_interp({0}, {1}, {2})", "_np.interp({0}, {1}, {2})", _ATOM, None),
+}
+#: scalar texts of functions written without a call: min(a, b) and max(a, b) as the builtins
+#: choose (b only if b < a, resp. b > a: the first argument on a tie or a NaN); floor as np.floor
+#: (a float)
+_INLINE_FN = {("min", 2): "({1:5} if {1:5} < {0:5} else {0:5})",
+              ("max", 2): "({1:5} if {1:5} > {0:5} else {0:5})", ("floor", 1): "({0:7} // 1.0)"}
 
 
 def lit(value):
@@ -70,7 +119,8 @@ def lit(value):
 
 
 class Node:
-    """One expression node (see the module notes); build with the functions below."""
+    """One expression node (see the module notes); build with the functions below. The python
+    operators build nodes (numbers become constants)."""
 
     __slots__ = ("op", "args", "children", "_key", "_hash")
 
@@ -101,25 +151,19 @@ class Node:
     def __repr__(self):
         return Renderer(True, lambda leaf: f"{leaf.op}{leaf.args[:1]}").render([self])[1][0]
 
-    # arithmetic: python numbers become constants
-    def __add__(self, o): return _bin("add", self, o)
-    def __radd__(self, o): return _bin("add", o, self)
-    def __sub__(self, o): return _bin("sub", self, o)
-    def __rsub__(self, o): return _bin("sub", o, self)
-    def __mul__(self, o): return _bin("mul", self, o)
-    def __rmul__(self, o): return _bin("mul", o, self)
-    def __truediv__(self, o): return _bin("div", self, o)
-    def __rtruediv__(self, o): return _bin("div", o, self)
-    def __mod__(self, o): return _bin("mod", self, o)
-    def __rmod__(self, o): return _bin("mod", o, self)
-    def __neg__(self): return _neg(self)
-    def __lt__(self, o): return _bin("lt", self, o)
-    def __le__(self, o): return _bin("le", self, o)
-    def __gt__(self, o): return _bin("gt", self, o)
-    def __ge__(self, o): return _bin("ge", self, o)
-    def __and__(self, o): return _bin("and", self, o)
-    def __or__(self, o): return _bin("or", self, o)
-    def __invert__(self): return Node("not", (self,))
+    def __neg__(self):
+        return _neg(self)
+
+    def __invert__(self):
+        return Node("not", (self,))
+
+
+for _py, _op in (("add", "add"), ("sub", "sub"), ("mul", "mul"), ("truediv", "div"),
+                 ("mod", "mod"), ("lt", ""), ("le", ""), ("gt", ""), ("ge", ""), ("and", ""),
+                 ("or", "")):
+    setattr(Node, f"__{_py}__", lambda self, o, op=_op or _py: _bin(op, self, o))
+    if _op:  # the reflected form of an arithmetic operator
+        setattr(Node, f"__r{_py}__", lambda self, o, op=_op: _bin(op, o, self))
 
 
 def node(value):
@@ -138,7 +182,7 @@ def _is(n, value):
 
 #: constant operands folded at construction (python floats: the IEEE operation the rendered
 #: code would do on the same two numbers)
-_FOLD = {"add": float.__add__, "sub": float.__sub__, "mul": float.__mul__}
+_FOLD = {"add": operator.add, "sub": operator.sub, "mul": operator.mul, "div": operator.truediv}
 
 
 def _bin(op, a, b):
@@ -148,10 +192,9 @@ def _bin(op, a, b):
     (-0) + x -> x; x + (-y), (-y) + x -> x - y; x - (-y) -> x + y (IEEE defines x - y as
     x + (-y), and addition commutes). Nothing that would reorder an evaluation is done."""
     a, b = node(a), node(b)
-    if op in _FOLD or op == "div":
+    if op in _FOLD:
         if a.op == "const" and b.op == "const" and (op != "div" or b.args[0] != 0.0):
-            return const(_FOLD[op](a.args[0], b.args[0]) if op != "div"
-                         else a.args[0] / b.args[0])
+            return const(_FOLD[op](a.args[0], b.args[0]))
         if op in ("mul", "div") and (_is(b, 1.0) or _is(b, -1.0)):
             return a if _is(b, 1.0) else _neg(a)
         if op == "mul" and (_is(a, 1.0) or _is(a, -1.0)):
@@ -225,22 +268,55 @@ def interp(v, xp, fp):
     return Node("interp", (node(v), xp, fp))
 
 
-def leaves(nodes):
-    """Every distinct leaf the nodes read, in first-seen order (depth first)."""
-    out, seen, stack = [], set(), list(reversed(list(nodes)))
+def _walk(roots, skip=(), rereads=None):
+    """(order, uses) of the DAG below ``roots``: every node once, children first and left to
+    right (depth first), none below a node of ``skip``; the parents of every node, one more for
+    each operand of a node whose text reads it more than once (``rereads(node)``)."""
+    uses, seen, order = {}, set(), []
+    stack = [(r, False) for r in reversed(roots)]
     while stack:
-        n = stack.pop()
-        if n in seen:
+        n, done = stack.pop()
+        if done:
+            order.append(n)
+            continue
+        uses[n] = uses.get(n, 0) + 1
+        if n in seen or n in skip:
             continue
         seen.add(n)
-        if n.op in _LEAVES:
-            out.append(n)
-        else:
-            stack.extend(reversed(n.children))
-    return out
+        stack.append((n, True))
+        if rereads is not None and rereads(n):
+            for c in n.children:
+                uses[c] = uses.get(c, 0) + 1
+        stack.extend((c, False) for c in reversed(n.children))
+    return order, uses
+
+
+def leaves(nodes):
+    """Every distinct leaf the nodes read, in first-seen order (depth first)."""
+    return [n for n in _walk(list(nodes))[0] if n.op in _LEAVES]
 
 
 # -- source text --------------------------------------------------------------------------------
+class _Text:
+    """A node's text and its precedence level; formatted with a level L (``{i:L}`` in a text of
+    ``OPS``) it is put in parentheses when its own level is below L."""
+
+    __slots__ = ("text", "level")
+
+    def __init__(self, text, level=_ATOM):
+        self.text, self.level = text, level
+
+    def __format__(self, spec):
+        return self.text if not spec or self.level >= int(spec) else f"({self.text})"
+
+
+def _rereads(n):
+    """The scalar text of n reads each operand more than once (clip, min, max, a written-out
+    interp)."""
+    return (n.op == "clip" or _inline_interp(n) or
+            (n.op == "fn" and n.args[0] in ("min", "max") and len(n.args) == 3))
+
+
 class Renderer:
     """Source text of nodes, scalar (math, plain floats) or batch (numpy) flavour.
 
@@ -260,84 +336,38 @@ class Renderer:
 
     def render(self, roots):
         roots = [node(r) for r in roots]
-        uses, seen, order = {}, set(), []
-        stack = [(r, False) for r in reversed(roots)]
-        while stack:  # count the parents of every node (a DAG: expand each once)
-            n, done = stack.pop()
-            if done:
-                order.append(n)
-                continue
-            uses[n] = uses.get(n, 0) + 1
-            if n in seen or n in self._memo:
-                continue
-            seen.add(n)
-            stack.append((n, True))
-            kids = n.children
-            if self.scalar and (n.op == "clip" or _minmax(n) or _inline_interp(n)):
-                for c in kids:
-                    uses[c] = uses.get(c, 0) + 1  # its text reads each operand more than once
-            for c in reversed(kids):
-                stack.append((c, False))
+        order, uses = _walk(roots, self._memo, _rereads if self.scalar else None)
         lines = []
         for n in order:  # children before parents
             text = self._text(n)
             if n.op not in _LEAVES and uses[n] > 1:
                 tname = f"{self.prefix}{self._ntemp}"
                 self._ntemp += 1
-                lines.append(f"{tname} = {text[0]}")
-                text = (tname, _ATOM)
+                lines.append(f"{tname} = {text.text}")
+                text = _Text(tname)
             self._memo[n] = text
-        return lines, [self._memo[r][0] for r in roots]
-
-    def _sub(self, n, min_level):
-        text, level = self._memo[n]
-        return text if level >= min_level else f"({text})"
+        return lines, [self._memo[r].text for r in roots]
 
     def _text(self, n):
         op, a = n.op, n.args
         if op == "const":
             t = lit(a[0])
-            return t, (_UNARY if t.startswith("-") else _ATOM)
+            return _Text(t, _UNARY if t.startswith("-") else _ATOM)
         if op in _LEAVES:
-            return self.name(n), _ATOM
-        if op in ("and", "or"):
-            if self.scalar:
-                word = " and " if op == "and" else " or "
-                return f"({self._sub(a[0], 5)}{word}{self._sub(a[1], 5)})", _ATOM
-            word = " & " if op == "and" else " | "
-            return f"({self._sub(a[0], _ATOM)}{word}{self._sub(a[1], _ATOM)})", _ATOM
-        if op in _BIN:
-            sym, level = _BIN[op]
-            left = level + 1 if level == 4 else level
-            return f"{self._sub(a[0], left)} {sym} {self._sub(a[1], level + 1)}", level
-        if op == "neg":
-            return f"-{self._sub(a[0], _UNARY + 1)}", _UNARY
-        if op == "not":
-            return (f"(not {self._sub(a[0], 5)})" if self.scalar
-                    else f"(~{self._sub(a[0], _ATOM)})"), _ATOM
-        if self.scalar and _minmax(n):  # the builtin's choice, no call
-            x, y = (self._sub(c, 5) for c in a[1:])
-            return f"({y} if {y} {_MINMAX[a[0]]} {x} else {x})", _ATOM
-        if op == "fn" and self.scalar and a[0] == "floor":  # a float, as np.floor (no call)
-            return f"({self._sub(a[1], 7)} // 1.0)", _ATOM
+            return _Text(self.name(n))
+        kids = [self._memo[c] for c in n.children]
         if op == "fn":
-            spelled = FUNCS[a[0]][0 if self.scalar else 1]
-            return f"{spelled}({', '.join(self._memo[c][0] for c in a[1:])})", _ATOM
-        c, x, y = (self._memo[v][0] for v in a)
-        if op == "where":
-            if self.scalar:
-                return f"({x} if {self._sub(a[0], 5)} else {y})", _ATOM
-            return f"_np.where({c}, {x}, {y})", _ATOM
-        if op == "clip":  # c: value, x: lo, y: hi
-            if self.scalar:
-                return f"({y} if {c} > {y} else ({x} if {c} < {x} else {c}))", _ATOM
-            return f"_np.minimum(_np.maximum({c}, {x}), {y})", _ATOM
+            inline = self.scalar and _INLINE_FN.get((a[0], len(kids)))
+            if not inline:
+                spelled = FUNCS[a[0]][0 if self.scalar else 1]
+                return _Text(f"{spelled}({', '.join(k.text for k in kids)})")
+            return _Text(inline.format(*kids))
         if self.scalar and _inline_interp(n):
-            return _interp_text(self._sub(a[0], 5), a[1].args[0], a[2].args[0]), _ATOM
-        if self.scalar:  # interp
+            return _Text(_interp_text(format(kids[0], "5"), a[1].args[0], a[2].args[0]))
+        if self.scalar and op == "interp":
             self.helpers.add("_interp")
-            return f"_interp({c}, {x}, {y})", _ATOM
-        return f"_np.interp({c}, {x}, {y})", _ATOM
+        text, batch, level, _ = OPS[op]
+        return _Text((text if self.scalar or batch is None else batch).format(*kids), level)
 
 
 #: an interp of at most this many breakpoints is written out in the scalar flavour
@@ -452,107 +482,27 @@ class Evaluator:
 
 
 # -- interval bounds ----------------------------------------------------------------------------
-def _mul(a, b):
-    c = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
-    if any(v != v for v in c):  # inf * 0
-        return UNBOUNDED
-    return (min(c), max(c))
-
-
-def _union(a, b):
-    return (min(a[0], b[0]), max(a[1], b[1]))
-
-
-def _bound(op, a, b):
-    if op == "add":
-        return (a[0] + b[0], a[1] + b[1])
-    if op == "sub":
-        return (a[0] - b[1], a[1] - b[0])
-    if op == "mul":
-        return _mul(a, b)
-    if op == "div":
-        if b[0] > 0.0 or b[1] < 0.0:  # the divisor keeps its sign: monotone in each argument
-            return _div(a, b)
-        return UNBOUNDED
-    if op == "mod":
-        return (0.0, b[1]) if b[0] == b[1] and b[0] > 0.0 else UNBOUNDED
-    if op in ("lt", "le", "gt", "ge", "and", "or", "not"):
-        return (0.0, 1.0)
-    return UNBOUNDED
-
-
-def _div(a, b):
-    c = (a[0] / b[0], a[0] / b[1], a[1] / b[0], a[1] / b[1])
-    if any(v != v for v in c):
-        return UNBOUNDED
-    return (min(c), max(c))
-
-
-def _fn_bound(name, iv):
-    if name in ("sin", "cos", "tanh"):
-        return (-1.0, 1.0)
-    if name in ("atan2",):
-        return (-math.pi, math.pi)
-    if name == "abs":
-        lo, hi = iv[0]
-        m = max(abs(lo), abs(hi))
-        return (0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi)), m)
-    if name == "min":
-        return (min(iv[0][0], iv[1][0]), min(iv[0][1], iv[1][1]))
-    if name == "max":
-        return (max(iv[0][0], iv[1][0]), max(iv[0][1], iv[1][1]))
-    if name == "hypot":
-        m = [max(abs(lo), abs(hi)) for lo, hi in iv]
-        return (0.0, math.hypot(*m))
-    if name == "floor" and all(map(math.isfinite, iv[0])):
-        return (float(math.floor(iv[0][0])), float(math.floor(iv[0][1])))
-    return UNBOUNDED
-
-
 def bounds(nodes, leaf_bounds=lambda leaf: None):
     """(lo, hi) of every node, from ``leaf_bounds(leaf)`` of its inputs, states and time
-    (None: unbounded; a parameter's declared bounds and a constant's value are its own)."""
+    (None: unbounded; a parameter's declared bounds and a constant's value are its own), by the
+    interval rules of ``OPS`` and ``FUNCS``."""
+    nodes = [node(n) for n in nodes]
     memo = {}
-
-    def bd(n):
-        got = memo.get(n)
-        if got is not None:
-            return got
-        op, a = n.op, n.args
-        if op == "const":
-            iv = (a[0], a[0])
-        elif op == "param":
-            iv = leaf_bounds(n) or (a[2], a[3])
-        elif op in _LEAVES:
-            iv = leaf_bounds(n) or UNBOUNDED
-        elif op in _BIN or op in ("and", "or"):
-            iv = _bound(op, bd(a[0]), bd(a[1]))
-        elif op == "neg":
-            lo, hi = bd(a[0])
-            iv = (-hi, -lo)
-        elif op == "not":
-            iv = (0.0, 1.0)
-        elif op == "fn":
-            iv = _fn_bound(a[0], [bd(c) for c in a[1:]])
-        elif op == "where":
-            iv = _union(bd(a[1]), bd(a[2]))
-        elif op == "clip":
-            v, lo, hi = bd(a[0]), bd(a[1]), bd(a[2])
-            iv = (min(max(v[0], lo[0]), hi[0]), min(max(v[1], lo[1]), hi[1]))
-            if lo[1] > hi[0]:  # lo may exceed hi: the scalar text may then give lo
-                iv = _union(iv, lo)
-        else:  # interp: unbounded (its rounding may leave the breakpoints' range)
-            iv = UNBOUNDED
-        if iv[0] != iv[0] or iv[1] != iv[1]:
-            iv = UNBOUNDED
-        memo[n] = iv
-        return iv
-
     with np.errstate(all="ignore"):
         try:
-            return [bd(node(n)) for n in nodes]
+            for n in _walk(nodes)[0]:
+                op, a = n.op, n.args
+                if op == "const":
+                    iv = (a[0], a[0])
+                elif op in _LEAVES:
+                    iv = leaf_bounds(n) or ((a[2], a[3]) if op == "param" else UNBOUNDED)
+                else:
+                    rule = FUNCS[a[0]][2] if op == "fn" else OPS[op][3]
+                    iv = rule(*(memo[c] for c in n.children)) if rule else UNBOUNDED
+                memo[n] = UNBOUNDED if iv[0] != iv[0] or iv[1] != iv[1] else iv
         except (OverflowError, ValueError, ZeroDivisionError):
             return [UNBOUNDED] * len(nodes)
+    return [memo[n] for n in nodes]
 
 
 # -- what a template sees ------------------------------------------------------------------------
@@ -586,15 +536,13 @@ class Context:
                              f"not", component=comp.name) from None
         return inp(i, port) if self.wired(port) else ZERO
 
-    def x(self, j):
-        return state(j)
-
     def param(self, key, value, bounds=None):
         if bounds is None:
             spec = getattr(self.component, "PARAMS", {}).get(key)
             bounds = (getattr(spec, "lo", None), getattr(spec, "hi", None))
         return param(key, value, *bounds)
 
+    x = staticmethod(state)
     const = staticmethod(const)
     array = staticmethod(array)
     fn = staticmethod(call)
