@@ -40,39 +40,45 @@ from .expr import UNBOUNDED, Renderer, bounds, lit  # noqa: F401  (lit: stepgen,
 from . import newton
 
 
-def _defining_class(comp, name):
-    for cls in type(comp).__mro__:
-        if name in cls.__dict__:
-            return cls
-    return None
-
-
 def has_template(comp, template, method):
     """True when ``comp.<template>`` describes ``comp.<method>``: the template is defined no
     higher in the class tree than the method (a subclass that overrides ``output`` without
     its own ``emit`` falls back to calling ``output``), and a method patched on the instance
     has a template patched with it."""
     from ..component import Component
-    if template in comp.__dict__:
-        return True
-    if method in comp.__dict__:
-        return False
-    ct, cm = _defining_class(comp, template), _defining_class(comp, method)
-    if ct is None or ct is Component:
-        return False
+    if template in comp.__dict__ or method in comp.__dict__:
+        return template in comp.__dict__
     mro = type(comp).__mro__  # a mixin's template describes the methods below it
-    return cm is None or mro.index(ct) <= mro.index(cm)
+
+    def depth(name):  # where in the class tree name is defined
+        return next((i for i, cls in enumerate(mro) if name in cls.__dict__), len(mro))
+
+    ct = depth(template)
+    return ct < len(mro) and mro[ct] is not Component and ct <= depth(method)
 
 
 def declares_affine(comp):
     """The component's ``affine`` flag applies to its own ``output`` (and ``deriv``): declared
     no higher in the class tree than the methods it describes (a subclass that overrides
     ``output`` without declaring again is not taken as affine)."""
-    if not getattr(comp, "affine", False):
-        return False
-    if not has_template(comp, "affine", "output"):
-        return False
-    return comp.nstates == 0 or has_template(comp, "affine", "deriv")
+    return bool(getattr(comp, "affine", False) and has_template(comp, "affine", "output") and
+                (comp.nstates == 0 or has_template(comp, "affine", "deriv")))
+
+
+def _tuple(names):
+    return "(" + "".join(f"{n}, " for n in names) + ")"
+
+
+def _zdef(name, unknowns, body, ret):
+    """``def <name>(_z)``: the unknowns ``s<slot>`` unpacked from _z, ``body``, then ``ret``."""
+    return ([f"def {name}(_z):", "    " + "".join(f"s{s}, " for s in unknowns) + "= _z"] +
+            ["    " + ln for ln in body + ret])
+
+
+#: a block's expressions of each kind: kind -> (template, the method it describes, the helper
+#: that calls the method where there is no template)
+_KINDS = {"o": ("emit", "output", "_fbo"), "d": ("emit_deriv", "deriv", "_fbd"),
+          "r": ("emit_reset", "reset_state", "_fbr")}
 
 
 class CodeGen:
@@ -142,20 +148,15 @@ class CodeGen:
 
     # -- layout --------------------------------------------------------------------------------
     def _layout(self):
-        prog = self.prog
-        self.nslot = prog.nslot
-        self.nstate = prog.nstate
-        self.bindex = {id(b): i for i, b in enumerate(prog.blocks)}
-        self.lim = []  # (slot, limit * OVERLOAD_FRACTION, clip limit) in lamp order (driver.Lamps)
         from .. import defaults
-        for b in prog.blocks:
-            for slot, lim in zip(b.out_slots, b.limits):
-                if np.isfinite(lim):
-                    self.lim.append((int(slot), float(lim) * defaults.OVERLOAD_FRACTION))
-        self.slim = []  # (state index, lo, hi) in lamp state order
-        for b in prog.blocks:
-            for j, (lo, hi) in enumerate(getattr(b.comp, "state_limits", ()) or ()):
-                self.slim.append((b.x0 + j, float(lo), float(hi)))
+        prog = self.prog
+        self.nslot, self.nstate = prog.nslot, prog.nstate
+        self.bindex = {id(b): i for i, b in enumerate(prog.blocks)}
+        # (slot, limit * OVERLOAD_FRACTION) of every limited output in lamp order (driver.Lamps)
+        self.lim = [(int(slot), float(lim) * defaults.OVERLOAD_FRACTION) for b in prog.blocks
+                    for slot, lim in zip(b.out_slots, b.limits) if np.isfinite(lim)]
+        self.slim = [(b.x0 + j, float(lo), float(hi)) for b in prog.blocks  # lamp state order
+                     for j, (lo, hi) in enumerate(getattr(b.comp, "state_limits", ()) or ())]
         self.state_lo = [-math.inf] * self.nstate
         self.state_hi = [math.inf] * self.nstate
         for j, lo, hi in self.slim:
@@ -164,41 +165,28 @@ class CodeGen:
         self.mode = [False] * self.nstate
         for b in prog.stateful:
             if b.comp.mode_controlled:
-                for j in range(b.x0, b.x0 + b.nx):
-                    self.mode[j] = True
+                self.mode[b.xs] = [True] * b.nx
 
     # -- emission ------------------------------------------------------------------------------
-    def _u_list(self, b):
-        return "(" + "".join(("0.0" if int(s) == 0 else f"s{int(s)}") + ", "
-                             for s in b.in_slots) + ")"
-
-    def _x_list(self, b):
-        return "(" + "".join(f"x{j}, " for j in range(b.x0, b.x0 + b.nx)) + ")"
-
-    def _fallback(self, b, fname, kind):
-        bi = self.bindex[id(b)]
-        cname = f"_C{bi}"
-        self.fallback[cname] = b.comp
-        var = f"_f{bi}{kind}"
-        line = f"{var} = {fname}({cname}, _t, {self._u_list(b)}, {self._x_list(b)})"
-        n = len(b.out_slots) if kind == "o" else b.nx
-        if kind == "o":
-            self.helpers[id(b)] = {fname}
-        return [line], [f"{var}[{k}]" for k in range(n)]
-
     def _emit(self, b, kind):
         """(lines, expressions) of a block's outputs ("o"), derivatives ("d"), resets ("r"):
         its nodes rendered, or a call of its own method when it has no template."""
-        method = {"o": "emit", "d": "emit_deriv", "r": "emit_reset"}[kind]
-        plain = {"o": "output", "d": "deriv", "r": "reset_state"}[kind]
-        nodes = b.comp.expressions(kind) if has_template(b.comp, method, plain) else None
+        template, method, helper = _KINDS[kind]
         n = len(b.out_slots) if kind == "o" else b.nx
+        bi = self.bindex[id(b)]
+        nodes = b.comp.expressions(kind) if has_template(b.comp, template, method) else None
         if nodes is None:
-            return self._fallback(b, {"o": "_fbo", "d": "_fbd", "r": "_fbr"}[kind], kind)
+            self.fallback[f"_C{bi}"] = b.comp
+            if kind == "o":
+                self.helpers[id(b)] = {helper}
+            u = _tuple("0.0" if int(s) == 0 else f"s{int(s)}" for s in b.in_slots)
+            x = _tuple(f"x{j}" for j in range(b.x0, b.x0 + b.nx))
+            var = f"_f{bi}{kind}"
+            return [f"{var} = {helper}(_C{bi}, _t, {u}, {x})"], [f"{var}[{k}]" for k in range(n)]
         if len(nodes) != n:
-            raise PatchError(f"{method} gave {len(nodes)} expressions for {n} "
+            raise PatchError(f"{template} gave {len(nodes)} expressions for {n} "
                              f"{'outputs' if kind == 'o' else 'states'}", component=b.name)
-        r = Renderer(self.scalar, self._names(b), f"_e{self.bindex[id(b)]}{kind}")
+        r = Renderer(self.scalar, self._names(b), f"_e{bi}{kind}")
         lines, exprs = r.render(nodes)
         if kind == "o":
             self.out_nodes[id(b)] = nodes
@@ -220,29 +208,34 @@ class CodeGen:
         (``env``: bounds of the signals and states so far, extended here)."""
         lines, exprs = self.out_exprs[id(b)]
         out = list(lines)
+
+        def leaf(n):
+            if n.op == "u":
+                return env.get(f"s{int(b.in_slots[n.args[0]])}")
+            return env.get(f"x{b.x0 + n.args[0]}") if n.op == "x" else None
+
         nodes = self.out_nodes.get(id(b))
-        if nodes is None:
-            ivs = [UNBOUNDED] * len(exprs)
-        else:
-            def leaf(n):
-                if n.op == "u":
-                    return env.get(f"s{int(b.in_slots[n.args[0]])}")
-                return env.get(f"x{b.x0 + n.args[0]}") if n.op == "x" else None
-            ivs = bounds(nodes, leaf)
-        single = len(b.out_slots) == 1
-        for slot, lim, e, iv in zip(b.out_slots, b.limits, exprs, ivs):
-            slot = int(slot)
-            if np.isfinite(lim):
-                out.append(f"r{slot} = {e}")
-                if -lim <= iv[0] and iv[1] <= lim:
-                    out.append(f"s{slot} = r{slot}")
-                    env[f"s{slot}"] = iv
-                else:
-                    out.append(self._clip_line(slot, lim, single))
-                    env[f"s{slot}"] = (max(iv[0], -lim), min(iv[1], lim))
-            else:
+        ivs = [UNBOUNDED] * len(exprs) if nodes is None else bounds(nodes, leaf)
+        for slot, lim, e, iv in zip(map(int, b.out_slots), b.limits, exprs, ivs):
+            if not np.isfinite(lim):
                 out.append(f"s{slot} = {e}")
-                env[f"s{slot}"] = iv
+            elif -lim <= iv[0] and iv[1] <= lim:
+                out += [f"r{slot} = {e}", f"s{slot} = r{slot}"]
+            else:
+                out += [f"r{slot} = {e}", self._clip_line(slot, lim, len(b.out_slots) == 1)]
+                iv = (max(iv[0], -lim), min(iv[1], lim))
+            env[f"s{slot}"] = iv
+        return out
+
+    def _members(self, blocks, solved=()):
+        """The statements of a loop's members: each output into ``_g<slot>``, or ``s<slot>``
+        for the slots ``solved``."""
+        out = []
+        for b in blocks:
+            lines, exprs = self.out_exprs[id(b)]
+            out += lines
+            out += [f"{'s' if int(s) in solved else '_g'}{int(s)} = {e}"
+                    for s, e in zip(b.out_slots, exprs)]
         return out
 
     def _emit_all(self):
@@ -250,78 +243,59 @@ class CodeGen:
         self.out_exprs, self.out_nodes = {}, {}
         for b in prog.blocks:
             self.out_exprs[id(b)] = self._emit(b, "o")
-        body, gdefs = [], []
-        bodyc = []  # the same, for states known to lie within their limits (a step's stages)
-        env, envc = {"s0": (0.0, 0.0)}, {"s0": (0.0, 0.0)}
-        for j in self.limited_state:
-            envc[f"x{j}"] = (self.state_lo[j], self.state_hi[j])
+        # bodyc: the same, for states known to lie within their limits (a step's stages)
+        self.body, self.bodyc, self.gdefs = [], [], []
+        env = {"s0": (0.0, 0.0)}
+        envc = dict(env, **{f"x{j}": (self.state_lo[j], self.state_hi[j])
+                            for j in self.limited_state})
         for gi, g in enumerate(prog.groups):
             if not g.loop:
-                b = g.blocks[0]
-                body += self._block_lines(b, env)
-                bodyc += self._block_lines(b, envc)
+                self.body += self._block_lines(g.blocks[0], env)
+                self.bodyc += self._block_lines(g.blocks[0], envc)
                 continue
-            # an algebraic loop. Its unknowns are the member outputs that members read (the
-            # others follow from these): G(z) -> raw outputs, unknowns first, then the rest.
-            slots, limits, linear, nvar = newton.shape(g)
-            all_lim = dict(zip(slots, limits))
-            unknowns, npass = slots[:nvar], len(slots) - nvar
-            self.loops.append((gi, g, slots, limits, linear, nvar))
-            n = len(slots)
-            gl = [f"def _G{gi}(_z):", "    " + "".join(f"s{s}, " for s in unknowns) + "= _z"]
-            for b in g.blocks:
-                lines, exprs = self.out_exprs[id(b)]
-                gl += ["    " + ln for ln in lines]
-                for slot, e in zip(b.out_slots, exprs):
-                    gl.append(f"    _g{int(slot)} = {e}")
-            outs = [f"_g{s}" for s in slots]
-            if self.scalar:
-                gl.append("    return (" + "".join(o + ", " for o in outs) + ")")
-            else:
-                gl.append(f"    _go = _np.empty(({n}, _N))")
-                gl += [f"    _go[{k}] = {o}" for k, o in enumerate(outs)]
-                gl.append("    return _go")
-            gdefs += gl
-            gdefs += newton.solver(gi, nvar, limits, linear, npass, batch=not self.scalar)
-            solver = f"_S{gi}(_t)"
-            inline = []
-            # cut only loops of affine members (constant coefficients): there Newton with the
-            # kept exact Jacobian lands on the answer to rounding whichever unknowns it
-            # iterates on; other loops keep the reference's unknowns and iterates
-            torn = (self._torn_loop(gi, g, slots, all_lim, linear, nvar)
-                    if self.scalar and all(declares_affine(b.comp) for b in g.blocks) else None)
-            if torn is not None:
-                tdefs, slots, limits, self.torn[gi], inline = torn
-                gdefs += tdefs
-                solver = f"_U{gi}(_t)"
-            line = ("(" + "".join(f"r{s}, " for s in slots) + "), (" +
-                    "".join(f"s{s}, " for s in slots) + f") = {solver}")
-            if inline:
-                line = inline + ["if not _ok:", "    " + line]
-            else:
-                line = [line]
-            body += line
-            bodyc += line
-            for s_, lim in zip(slots, limits):
-                env[f"s{s_}"] = envc[f"s{s_}"] = (-lim, lim)
-        self.body, self.bodyc = body, bodyc
-        self.gdefs = gdefs
+            slots, limits, lines = self._loop(gi, g)
+            self.body += lines
+            self.bodyc += lines
+            for s, lim in zip(slots, limits):
+                env[f"s{s}"] = envc[f"s{s}"] = (-lim, lim)
         # derivatives and RESET values
-        dlines, dexpr = [], ["0.0"] * self.nstate
-        rlines, rexpr = [], [f"x{j}" for j in range(self.nstate)]
+        self.dlines, self.dexpr = [], ["0.0"] * self.nstate
+        self.rlines, self.rexpr = [], [f"x{j}" for j in range(self.nstate)]
+        into = {"d": (self.dlines, self.dexpr), "r": (self.rlines, self.rexpr)}
         for b in prog.stateful:
-            lines, exprs = self._emit(b, "d")
-            dlines += lines
-            for j, e in enumerate(exprs):
-                dexpr[b.x0 + j] = e
-            if b.comp.mode_controlled or getattr(b.comp, "settles_in_reset", False):
-                lines, exprs = self._emit(b, "r")
-                rlines += lines
-                for j, e in enumerate(exprs):
-                    rexpr[b.x0 + j] = e
-        self.dlines, self.dexpr = dlines, dexpr
-        self.rlines, self.rexpr = rlines, rexpr
+            resets = b.comp.mode_controlled or getattr(b.comp, "settles_in_reset", False)
+            for kind in "dr" if resets else "d":
+                lines, exprs = self._emit(b, kind)
+                into[kind][0].extend(lines)
+                into[kind][1][b.xs] = exprs
         self.lim_slots = [s for s, _ in self.lim]
+
+    def _loop(self, gi, g):
+        """An algebraic loop. Its unknowns are the member outputs that members read (the others
+        follow from these): ``_G<gi>(z)`` -> raw outputs, unknowns first, then the rest, and
+        ``_S<gi>`` its solver (``newton``). Returns (slots, limits, statements) of the loop in
+        the evaluation."""
+        slots, limits, linear, nvar = newton.shape(g)
+        self.loops.append((gi, g, slots, limits, linear, nvar))
+        outs = [f"_g{s}" for s in slots]
+        ret = (["return " + _tuple(outs)] if self.scalar else
+               [f"_go = _np.empty(({len(slots)}, _N))"] +
+               [f"_go[{k}] = {o}" for k, o in enumerate(outs)] + ["return _go"])
+        self.gdefs += _zdef(f"_G{gi}", slots[:nvar], self._members(g.blocks), ret)
+        self.gdefs += newton.solver(gi, nvar, limits, linear, len(slots) - nvar,
+                                    batch=not self.scalar)
+        solver, inline = f"_S{gi}(_t)", []
+        # cut only loops of affine members (constant coefficients): there Newton with the
+        # kept exact Jacobian lands on the answer to rounding whichever unknowns it
+        # iterates on; other loops keep the reference's unknowns and iterates
+        torn = (self._torn_loop(gi, g, slots, dict(zip(slots, limits)), linear, nvar)
+                if self.scalar and all(declares_affine(b.comp) for b in g.blocks) else None)
+        if torn is not None:
+            tdefs, slots, limits, self.torn[gi], inline = torn
+            self.gdefs += tdefs
+            solver = f"_U{gi}(_t)"
+        line = f"{_tuple(f'r{s}' for s in slots)}, {_tuple(f's{s}' for s in slots)} = {solver}"
+        return slots, limits, (inline + ["if not _ok:", "    " + line] if inline else [line])
 
     def _torn_loop(self, gi, g, slots, all_lim, linear, nread):
         """The loop cut where fewest unknowns remain (``compiler.tear``): ``_T<gi>(z)`` computes
@@ -338,23 +312,12 @@ class CodeGen:
         unknowns = [int(s) for i in torn for s in g.blocks[i].out_slots if int(s) in read]
         if len(unknowns) >= nread:
             return None
-        tb, others = [], []  # the cut loop's straight-line body, from s<unknowns>
-        for i in rest + torn:
-            b = g.blocks[i]
-            lines, exprs = self.out_exprs[id(b)]
-            tb += lines
-            for slot, e in zip(b.out_slots, exprs):
-                slot = int(slot)
-                if slot in unknowns:
-                    tb.append(f"_g{slot} = {e}")
-                else:
-                    tb.append(f"s{slot} = {e}")
-                    others.append(slot)
+        blocks = [g.blocks[i] for i in rest + torn]
+        others = [int(s) for b in blocks for s in b.out_slots if int(s) not in unknowns]
+        tb = self._members(blocks, set(others))  # the cut loop's straight-line body
         order = unknowns + others
-        gl = [f"def _T{gi}(_z):", "    " + "".join(f"s{s}, " for s in unknowns) + "= _z"]
-        gl += ["    " + ln for ln in tb]
-        gl.append("    return (" + "".join(f"_g{s}, " for s in unknowns) +
-                  "".join(f"s{s}, " for s in others) + ")")
+        gl = _zdef(f"_T{gi}", unknowns, tb,
+                   ["return " + _tuple([f"_g{s}" for s in unknowns] + [f"s{s}" for s in others])])
         limits = [all_lim[s] for s in order]
         n = len(unknowns)
         perm = [slots.index(s) for s in order]
@@ -364,30 +327,23 @@ class CodeGen:
         return gl + solver, order, limits, n, inline
 
     # -- text helpers --------------------------------------------------------------------------
-    @staticmethod
-    def _tuple(names):
-        return "(" + "".join(f"{n}, " for n in names) + ")"
-
     def _prologue(self, name, args):
         out = [f"def {name}({args}):"]
         if self.param_keys:
             out.append("    " + "".join(f"p{i}, " for i in range(len(self.param_keys))) + "= P")
-        out += ["    " + ln for ln in self.gdefs]
-        return out
+        return out + ["    " + ln for ln in self.gdefs]
 
     def _signals(self):
-        return self._tuple(["0.0"] + [f"s{i}" for i in range(1, self.nslot)])
+        return _tuple(["0.0"] + [f"s{i}" for i in range(1, self.nslot)])
 
     def _raws(self):
-        return self._tuple([f"r{s}" for s in self.lim_slots])
+        return _tuple([f"r{s}" for s in self.lim_slots])
 
     def _derivs(self, hold, target):
         """Lines computing the derivative of every state into ``target.format(j)``."""
         out = list(self.dlines) if not (hold and all(self.mode)) else []
-        for j in range(self.nstate):
-            e = "0.0" if (hold and self.mode[j]) else self.dexpr[j]
-            out.append(f"{target.format(j)} = {e}")
-        return out
+        return out + [f"{target.format(j)} = {'0.0' if hold and self.mode[j] else e}"
+                      for j, e in enumerate(self.dexpr)]
 
     # -- the evaluation functions ----------------------------------------------------------
     def _functions(self):
@@ -395,21 +351,14 @@ class CodeGen:
         scalar flavour unpacks the state tuple, the batch flavour the rows of the (n, N) state
         array."""
         ns = self.nstate
-        unpack = "".join(f"x{j}, " for j in range(ns)) + "= X"
+        unpack = ["".join(f"x{j}, " for j in range(ns)) + "= X"] if ns else []
+        resets = self.rlines + [f"n{j} = {e}" for j, e in enumerate(self.rexpr)]
         src = {}
-        for name, extra in (("evaluate", None), ("evald", "d"), ("reset", "r")):
-            f = self._prologue(name, "_t, X, P")
-            if ns:
-                f.append("    " + unpack)
-            f += ["    " + ln for ln in self.body]
+        for name, tail, new in (("evaluate", [], None), ("evald", self._derivs(False, "d{}"), "d"),
+                                ("reset", resets, "n")):
             ret = f"{self._signals()}, {self._raws()}"
-            if extra == "d":
-                f += ["    " + ln for ln in self._derivs(False, "d{}")]
-                ret += ", " + self._tuple(f"d{j}" for j in range(ns))
-            elif extra == "r":
-                f += ["    " + ln for ln in self.rlines]
-                f += [f"    n{j} = {self.rexpr[j]}" for j in range(ns)]
-                ret += ", " + self._tuple(f"n{j}" for j in range(ns))
-            f.append(f"    return {ret}")
-            src[name] = "\n".join(f) + "\n"
+            if new:
+                ret += ", " + _tuple(f"{new}{j}" for j in range(ns))
+            lines = ["    " + ln for ln in unpack + self.body + tail + [f"return {ret}"]]
+            src[name] = "\n".join(self._prologue(name, "_t, X, P") + lines) + "\n"
         return src
