@@ -50,10 +50,6 @@ class Group:
         return [b.name for b in self.blocks]
 
 
-def _edge_ports(comp, port):
-    return port in comp.feedthrough
-
-
 def compile_patch(patch):
     """Turn a loaded (validated) patch into a Program ready to run."""
     from ..budget import check_bounds
@@ -62,12 +58,9 @@ def compile_patch(patch):
 
     comps = patch.components
     # -- signal slots: 0 is ground, then every output port of every component --------------
-    slot_of = {}
-    names = ["GND"]
-    for comp in comps.values():
-        for port in comp.outputs:
-            slot_of[(comp.name, port)] = len(names)
-            names.append(f"{comp.name}.{port}")
+    outputs = [(comp.name, port) for comp in comps.values() for port in comp.outputs]
+    slot_of = {key: slot for slot, key in enumerate(outputs, 1)}
+    names = ["GND"] + [f"{name}.{port}" for name, port in outputs]
 
     driven = {}
     for w in patch.wires:
@@ -108,13 +101,10 @@ def compile_patch(patch):
     for comp in comps.values():
         comp.loads = {}  # compiled afresh: a patch checked, then run, is not loaded twice
     for w in patch.wires:
-        dst = comps[w.dst]
-        gain = 1.0
-        gains = dst.params.get("gains") if isinstance(dst.params.get("gains"), dict) else None
-        if gains:
-            gain = float(gains.get(w.dst_port, 1.0))
-        src = comps[w.src]
-        src.loads[w.src_port] = src.loads.get(w.src_port, 0.0) + gain
+        gains = comps[w.dst].params.get("gains")
+        gain = float(gains.get(w.dst_port, 1.0)) if isinstance(gains, dict) else 1.0
+        loads = comps[w.src].loads
+        loads[w.src_port] = loads.get(w.src_port, 0.0) + gain
     for comp in comps.values():
         comp.invalidate()  # a loaded output's arithmetic depends on its loads (realism)
 
@@ -122,7 +112,7 @@ def compile_patch(patch):
     graph = nx.DiGraph()
     graph.add_nodes_from(comps)
     for w in patch.wires:
-        if _edge_ports(comps[w.dst], w.dst_port):
+        if w.dst_port in comps[w.dst].feedthrough:
             graph.add_edge(w.src, w.dst, port=w.dst_port)
     cond = nx.condensation(graph)
     groups = []
@@ -156,32 +146,23 @@ def tear(group):
     owner = {int(s): i for i, b in enumerate(blocks) for s in b.out_slots}
     g = nx.DiGraph()
     g.add_nodes_from(range(len(blocks)))
-    for j, b in enumerate(blocks):
-        for s in b.in_slots:
-            i = owner.get(int(s))
-            if i is not None:
-                g.add_edge(i, j)
+    g.add_edges_from((owner[int(s)], j) for j, b in enumerate(blocks) for s in b.in_slots
+                     if int(s) in owner)
 
-    def acyclic(cut):
-        return nx.is_directed_acyclic_graph(g.subgraph([v for v in g if v not in cut]))
+    def uncut(cut):
+        return g.subgraph([v for v in g if v not in cut])
 
     n = len(blocks)
-    torn = None
-    if n <= TEAR_EXHAUSTIVE:
-        for k in range(1, n + 1):
-            torn = next((set(c) for c in itertools.combinations(range(n), k) if acyclic(set(c))),
-                        None)
-            if torn is not None:
-                break
+    if n <= TEAR_EXHAUSTIVE:  # every member cut leaves no cycle: one is found
+        torn = next(set(c) for k in range(1, n + 1) for c in itertools.combinations(range(n), k)
+                    if nx.is_directed_acyclic_graph(uncut(c)))
     else:
         torn = set()
-        while not acyclic(torn):
-            h = g.subgraph([v for v in g if v not in torn])
+        while not nx.is_directed_acyclic_graph(h := uncut(torn)):
             cyc = [v for comp in nx.strongly_connected_components(h)
                    if len(comp) > 1 or h.has_edge(*(next(iter(comp)),) * 2) for v in comp]
             torn.add(max(cyc, key=lambda v: (h.in_degree(v) * h.out_degree(v), -v)))
-    rest = list(nx.lexicographical_topological_sort(g.subgraph([v for v in g if v not in torn])))
-    return sorted(torn), rest
+    return sorted(torn), list(nx.lexicographical_topological_sort(uncut(torn)))
 
 
 def describe_loops(program):

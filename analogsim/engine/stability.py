@@ -24,6 +24,7 @@ the machine would have shown it. A high-gain member is any component with an
 """
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,25 +90,15 @@ def _loop_findings(group, t, x, s):
         return np.array(out)
 
     z0 = s[slots].copy()
-    f0 = f(z0)
-    n = len(z0)
-    jac = np.empty((n, n))
-    for j in range(n):
-        d = FD_STEP * max(1.0, abs(z0[j]))
-        zp = z0.copy()
-        zp[j] += d
-        jac[:, j] = (f(zp) - f0) / d
+    f0, steps = f(z0), FD_STEP * np.maximum(1.0, np.abs(z0))
+    jac = np.column_stack([(f(z0 + d * e) - f0) / d for d, e in zip(steps, np.eye(len(z0)))])
     out = []
     for h, (b, port) in enumerate(owner):
         if not _high_gain(b):
             continue
-        others = [i for i in range(n) if i != h]
-        dF = jac[h, h]
-        if others:
-            j_oo = jac[np.ix_(others, others)]
-            j_oh = jac[others, h]
-            j_ho = jac[h, others]
-            dF += float(j_ho @ np.linalg.solve(np.eye(len(others)) - j_oo, j_oh))
+        o = [i for i in range(len(z0)) if i != h]  # the others: dF/dy_h as the module notes
+        dF = jac[h, h] + (float(jac[h, o] @ np.linalg.solve(np.eye(len(o)) - jac[np.ix_(o, o)],
+                                                             jac[o, h])) if o else 0.0)
         rd = 1.0 - dF
         if np.isfinite(rd) and rd < 0:
             out.append(Regeneration(b.name, port, float(rd), tuple(group.names)))
@@ -117,13 +108,9 @@ def _loop_findings(group, t, x, s):
 def attach(program):
     """The compile hook: analyse ``program`` and keep the findings on its patch
     (``patch.regenerative``); returns the program."""
-    patch = getattr(program, "patch", None)
     findings = analyse(program)
-    if patch is not None:
-        try:
-            patch.regenerative = findings
-        except AttributeError:
-            pass
+    with contextlib.suppress(AttributeError):  # a patch that keeps no findings
+        program.patch.regenerative = findings
     return program
 
 
@@ -139,12 +126,11 @@ def mark(result):
     t = np.asarray(result.t, dtype=float)
     duration = float(t[-1] - t[0]) if len(t) else 0.0
     v_ref = float(getattr(result, "v_ref", None) or 100.0)
+    peaks = getattr(result, "peaks", None)
     for r in found:
-        if f"{r.component}.{r.port}" in lit:
-            continue
-        result.overloads.append(Overload(r.component, r.port, 0.0, duration, float("inf")))
-        peaks = getattr(result, "peaks", None)
-        if isinstance(peaks, dict):
-            peaks[f"{r.component}.{r.port}"] = max(peaks.get(f"{r.component}.{r.port}", 0.0),
-                                                   v_ref)
+        key = f"{r.component}.{r.port}"
+        if key not in lit:
+            result.overloads.append(Overload(r.component, r.port, 0.0, duration, float("inf")))
+            if isinstance(peaks, dict):
+                peaks[key] = max(peaks.get(key, 0.0), v_ref)
     return result
