@@ -81,6 +81,14 @@ _KINDS = {"o": ("emit", "output", "_fbo"), "d": ("emit_deriv", "deriv", "_fbd"),
           "r": ("emit_reset", "reset_state", "_fbr")}
 
 
+#: the clip of a limited output to its limit L: (scalar, the block's only output) -> statement
+#: (the scalar one of a single output is runner._eval_block's scalar path: NaN -> -L)
+_CLIPS = {(True, True): "s{s} = r{s} if -{L} <= r{s} <= {L} else ({L} if r{s} > 0 else -{L})",
+          (True, False): "s{s} = {L} if r{s} > {L} else (-{L} if r{s} < -{L} else r{s})",
+          (False, True): "s{s} = _np.fmin(_np.fmax(r{s}, -{L}), {L})",
+          (False, False): "s{s} = _np.minimum(_np.maximum(r{s}, -{L}), {L})"}
+
+
 class CodeGen:
     """Source of the array program of one compiled Program (one case), scalar or batch."""
 
@@ -193,16 +201,6 @@ class CodeGen:
             self.helpers[id(b)] = r.helpers
         return lines, exprs
 
-    def _clip_line(self, slot, lim, single):
-        r, L = f"r{slot}", lit(lim)
-        if self.scalar:
-            if single:  # runner._eval_block's scalar path (NaN -> -lim)
-                return f"s{slot} = {r} if -{L} <= {r} <= {L} else ({L} if {r} > 0 else -{L})"
-            return f"s{slot} = {L} if {r} > {L} else (-{L} if {r} < -{L} else {r})"
-        if single:
-            return f"s{slot} = _np.fmin(_np.fmax({r}, -{L}), {L})"
-        return f"s{slot} = _np.minimum(_np.maximum({r}, -{L}), {L})"
-
     def _block_lines(self, b, env):
         """A plain block's statements; a limit its output provably never reaches is left out
         (``env``: bounds of the signals and states so far, extended here)."""
@@ -222,7 +220,8 @@ class CodeGen:
             elif -lim <= iv[0] and iv[1] <= lim:
                 out += [f"r{slot} = {e}", f"s{slot} = r{slot}"]
             else:
-                out += [f"r{slot} = {e}", self._clip_line(slot, lim, len(b.out_slots) == 1)]
+                clip = _CLIPS[self.scalar, len(b.out_slots) == 1].format(s=slot, L=lit(lim))
+                out += [f"r{slot} = {e}", clip]
                 iv = (max(iv[0], -lim), min(iv[1], lim))
             env[f"s{slot}"] = iv
         return out
@@ -268,7 +267,6 @@ class CodeGen:
                 lines, exprs = self._emit(b, kind)
                 into[kind][0].extend(lines)
                 into[kind][1][b.xs] = exprs
-        self.lim_slots = [s for s, _ in self.lim]
 
     def _loop(self, gi, g):
         """An algebraic loop. Its unknowns are the member outputs that members read (the others
@@ -337,7 +335,7 @@ class CodeGen:
         return _tuple(["0.0"] + [f"s{i}" for i in range(1, self.nslot)])
 
     def _raws(self):
-        return _tuple([f"r{s}" for s in self.lim_slots])
+        return _tuple([f"r{s}" for s, _ in self.lim])
 
     def _derivs(self, hold, target):
         """Lines computing the derivative of every state into ``target.format(j)``."""

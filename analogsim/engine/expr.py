@@ -423,10 +423,7 @@ def _function(text):
 
 def per_state(values, x):
     """Stack one value per state, each broadcast to the shape of the matching ``x[j]``."""
-    out = []
-    for j, value in enumerate(values):
-        shape = np.broadcast_shapes(np.shape(value), np.shape(x[j]))
-        out.append(np.broadcast_to(np.asarray(value, dtype=float), shape))
+    out = [np.broadcast_arrays(value, x[j])[0] for j, value in enumerate(values)]
     return np.array(out, dtype=float).reshape((len(out),) + (out[0].shape if out else ()))
 
 
@@ -449,24 +446,20 @@ class Evaluator:
         self.nodes = list(nodes)
         self.stacked = stacked
         self._fn = [None, None]  # batch, scalar
-        params, arrays = {}, {}
-        for leaf in leaves(self.nodes):
-            if leaf.op == "param":
-                params[leaf] = len(params)
-            elif leaf.op == "array":
-                arrays[leaf] = len(arrays)
+        found = leaves(self.nodes)
+        params = [leaf for leaf in found if leaf.op == "param"]
+        arrays = [leaf for leaf in found if leaf.op == "array"]
         self.P = tuple(leaf.args[1] for leaf in params)
         self.A = (tuple(np.array(leaf.args[0]) for leaf in arrays),
                   tuple(leaf.args[0] for leaf in arrays))
-        self._names = {"u": lambda n: f"u[{n.args[0]}]", "x": lambda n: f"x[{n.args[0]}]",
-                       "t": lambda n: "t", "param": lambda n: f"P[{params[n]}]",
-                       "array": lambda n: f"A[{arrays[n]}]"}
+        self._names = {**{leaf: f"P[{i}]" for i, leaf in enumerate(params)},
+                       **{leaf: f"A[{i}]" for i, leaf in enumerate(arrays)}, TIME: "t"}
 
     def function(self, scalar):
         """The rendered function ``(t, u, x, P, A) -> [values]`` of one flavour."""
         fn = self._fn[scalar]
         if fn is None:
-            r = Renderer(scalar, lambda n: self._names[n.op](n))
+            r = Renderer(scalar, lambda n: self._names.get(n) or f"{n.op}[{n.args[0]}]")
             lines, exprs = r.render(self.nodes)
             text = "\n    ".join(["def _f(t, u, x, P, A):"] + lines +
                                   ["return [" + ", ".join(exprs) + "]"]) + "\n"
