@@ -179,16 +179,15 @@ def loop_error(group, t, residual):
 def reset_error(program):
     """RESET did not settle: name a comparator whose relay throw changes its own switching
     function at once (a loop through the relay: it buzzes), else the IC networks."""
+    comps = program.patch.components
+    relay = [name for name, comp in comps.items() if getattr(comp, "relay_states", ())]
     graph = program.graph.copy()
-    for b in program.blocks:
-        if getattr(b.comp, "relay_states", ()):
-            for w in program.patch.wires:
-                if w.dst == b.name and w.dst_port not in b.comp.feedthrough:
-                    graph.add_edge(w.src, w.dst)
+    graph.add_edges_from((w.src, w.dst) for name in relay for w in program.patch.wires
+                         if w.dst == name and w.dst_port not in comps[name].feedthrough)
     for members in nx.strongly_connected_components(graph):
-        relays = [n for n in members if getattr(program.patch.components[n], "relay_states", ())]
+        relays = [n for n in members if n in relay]
         if relays and len(members) > 1:
-            names = [n for n in program.patch.components if n in members]
+            names = [n for n in comps if n in members]
             return LoopError(f"RESET: the relay of {relays[0]} does not settle: its throw changes "
                              f"its own switching function at once (an algebraic loop through "
                              f"the relay); members: {', '.join(names)}", component=relays[0])
