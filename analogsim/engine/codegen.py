@@ -305,8 +305,7 @@ class CodeGen:
         Returns (source lines, slots in ``_U``'s output order, their limits, unknowns)."""
         from .compiler import tear
         torn, rest = tear(g)
-        member = set(slots)
-        read = {int(s) for b in g.blocks for s in b.in_slots if int(s) in member}
+        read = set(slots[:nread])  # newton.shape: the outputs members read come first
         unknowns = [int(s) for i in torn for s in g.blocks[i].out_slots if int(s) in read]
         if len(unknowns) >= nread:
             return None
