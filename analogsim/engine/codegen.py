@@ -31,8 +31,6 @@ limited output, ``p<i>`` parameters, ``_e<block><kind><n>`` a block's temporarie
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..errors import PatchError
@@ -165,15 +163,13 @@ class CodeGen:
                     for slot, lim in zip(b.out_slots, b.limits) if np.isfinite(lim)]
         self.slim = [(b.x0 + j, float(lo), float(hi)) for b in prog.blocks  # lamp state order
                      for j, (lo, hi) in enumerate(getattr(b.comp, "state_limits", ()) or ())]
-        self.state_lo = [-math.inf] * self.nstate
-        self.state_hi = [math.inf] * self.nstate
-        for j, lo, hi in self.slim:
-            self.state_lo[j], self.state_hi[j] = lo, hi
-        self.limited_state = {j for j, _, _ in self.slim}
-        self.mode = [False] * self.nstate
-        for b in prog.stateful:
-            if b.comp.mode_controlled:
-                self.mode[b.xs] = [True] * b.nx
+        bound = {j: (lo, hi) for j, lo, hi in self.slim}
+        self.limited_state = set(bound)
+        self.state_lo = [bound.get(j, UNBOUNDED)[0] for j in range(self.nstate)]
+        self.state_hi = [bound.get(j, UNBOUNDED)[1] for j in range(self.nstate)]
+        held = {j for b in prog.stateful if b.comp.mode_controlled
+                for j in range(b.x0, b.x0 + b.nx)}
+        self.mode = [j in held for j in range(self.nstate)]
 
     # -- emission ------------------------------------------------------------------------------
     def _emit(self, b, kind):
