@@ -1,19 +1,16 @@
 """Compiled execution path, part 1: a compiled Program becomes the source of one array program.
 
 The reference path (``runner.Program``) calls every component's ``output`` in the compiled order
-at every evaluation. Here the same order is written out once as Python source: each component's
-expression nodes (``emit``/``emit_deriv``/``emit_reset``, see ``analogsim/component.py`` and
-``engine/expr.py``) are rendered, and this module pastes them, with limiting and the
-algebraic-loop solvers, into three evaluation functions (no run loop: steps, events, lamps and
-records are the driver's, ``engine/driver.py``):
+at every evaluation. Here that order is written out once as Python source: each component's
+expression nodes (``engine/expr.py``) rendered, with limiting and the algebraic-loop solvers,
+into three evaluation functions (steps, events, lamps and records are the driver's):
 
 * ``evaluate(_t, X, P)`` -> (signals, raw limited outputs); ``evald`` adds the derivatives;
   ``reset`` gives the RESET state.
 
-The text is rendered from the nodes (data), compiled once with ``compile`` and run with
-``exec`` in a private namespace: no user text is ever executed, and no generated text is read
-back: which limits can never act is decided on the nodes (``expr.bounds``), the functions are
-kept by name (``functions``).
+The text, rendered from the nodes, is compiled once and run in a private namespace: no user
+text is ever executed, and no generated text is read back: which limits can never act is
+decided on the nodes (``expr.bounds``), the functions are kept by name (``functions``).
 
 Two flavours: **scalar** (one case; every signal a plain float in a local variable, math module)
 and **batch** (N cases; every signal a numpy array of shape (N,), states and lamps 2-D
