@@ -43,13 +43,12 @@ def has_template(comp, template, method):
     from ..component import Component
     if template in comp.__dict__ or method in comp.__dict__:
         return template in comp.__dict__
-    mro = type(comp).__mro__  # a mixin's template describes the methods below it
-
-    def depth(name):  # where in the class tree name is defined
-        return next((i for i, cls in enumerate(mro) if name in cls.__dict__), len(mro))
-
-    ct = depth(template)
-    return ct < len(mro) and mro[ct] is not Component and ct <= depth(method)
+    for cls in type(comp).__mro__:  # a mixin's template describes the methods below it
+        if template in cls.__dict__:
+            return cls is not Component
+        if method in cls.__dict__:
+            return False
+    return False
 
 
 def declares_affine(comp):

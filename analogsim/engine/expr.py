@@ -268,26 +268,21 @@ def interp(v, xp, fp):
     return Node("interp", (node(v), xp, fp))
 
 
-def _walk(roots, skip=(), rereads=None):
+def _walk(roots, skip=()):
     """(order, uses) of the DAG below ``roots``: every node once, children first and left to
-    right (depth first), none below a node of ``skip``; the parents of every node, one more for
-    each operand of a node whose text reads it more than once (``rereads(node)``)."""
-    uses, seen, order = {}, set(), []
-    stack = [(r, False) for r in reversed(roots)]
+    right (depth first), none below a node of ``skip``; the number of parents of every node."""
+    uses, order, stack = {}, [], [(r, False) for r in reversed(roots)]
     while stack:
         n, done = stack.pop()
         if done:
             order.append(n)
             continue
-        uses[n] = uses.get(n, 0) + 1
-        if n in seen or n in skip:
-            continue
-        seen.add(n)
-        stack.append((n, True))
-        if rereads is not None and rereads(n):
-            for c in n.children:
-                uses[c] = uses.get(c, 0) + 1
-        stack.extend((c, False) for c in reversed(n.children))
+        seen = uses.get(n, 0)
+        uses[n] = seen + 1
+        if not seen and not (skip and n in skip):
+            stack.append((n, True))
+            for c in reversed(n.children):
+                stack.append((c, False))
     return order, uses
 
 
@@ -336,7 +331,11 @@ class Renderer:
 
     def render(self, roots):
         roots = [node(r) for r in roots]
-        order, uses = _walk(roots, self._memo, _rereads if self.scalar else None)
+        order, uses = _walk(roots, self._memo)
+        for n in order if self.scalar else ():
+            if _rereads(n):  # its text reads each operand more than once
+                for c in n.children:
+                    uses[c] += 1
         lines = []
         for n in order:  # children before parents
             text = self._text(n)
@@ -355,7 +354,7 @@ class Renderer:
             return _Text(t, _UNARY if t.startswith("-") else _ATOM)
         if op in _LEAVES:
             return _Text(self.name(n))
-        kids = [self._memo[c] for c in n.children]
+        kids = list(map(self._memo.__getitem__, n.children))
         if op == "fn":
             inline = self.scalar and _INLINE_FN.get((a[0], len(kids)))
             if not inline:
@@ -479,23 +478,27 @@ def bounds(nodes, leaf_bounds=lambda leaf: None):
     """(lo, hi) of every node, from ``leaf_bounds(leaf)`` of its inputs, states and time
     (None: unbounded; a parameter's declared bounds and a constant's value are its own), by the
     interval rules of ``OPS`` and ``FUNCS``."""
-    nodes = [node(n) for n in nodes]
     memo = {}
+
+    def bd(n):
+        iv = memo.get(n)
+        if iv is None:
+            op, a = n.op, n.args
+            if op == "const":
+                iv = (a[0], a[0])
+            elif op in _LEAVES:
+                iv = leaf_bounds(n) or ((a[2], a[3]) if op == "param" else UNBOUNDED)
+            else:
+                rule = FUNCS[a[0]][2] if op == "fn" else OPS[op][3]
+                iv = rule(*map(bd, n.children)) if rule else UNBOUNDED
+            iv = memo[n] = UNBOUNDED if iv[0] != iv[0] or iv[1] != iv[1] else iv
+        return iv
+
     with np.errstate(all="ignore"):
         try:
-            for n in _walk(nodes)[0]:
-                op, a = n.op, n.args
-                if op == "const":
-                    iv = (a[0], a[0])
-                elif op in _LEAVES:
-                    iv = leaf_bounds(n) or ((a[2], a[3]) if op == "param" else UNBOUNDED)
-                else:
-                    rule = FUNCS[a[0]][2] if op == "fn" else OPS[op][3]
-                    iv = rule(*(memo[c] for c in n.children)) if rule else UNBOUNDED
-                memo[n] = UNBOUNDED if iv[0] != iv[0] or iv[1] != iv[1] else iv
+            return [bd(node(n)) for n in nodes]
         except (OverflowError, ValueError, ZeroDivisionError):
             return [UNBOUNDED] * len(nodes)
-    return [memo[n] for n in nodes]
 
 
 # -- what a template sees ------------------------------------------------------------------------
