@@ -357,10 +357,9 @@ class Renderer:
         kids = list(map(self._memo.__getitem__, n.children))
         if op == "fn":
             inline = self.scalar and _INLINE_FN.get((a[0], len(kids)))
-            if not inline:
-                spelled = FUNCS[a[0]][0 if self.scalar else 1]
-                return _Text(f"{spelled}({', '.join(k.text for k in kids)})")
-            return _Text(inline.format(*kids))
+            spelled = FUNCS[a[0]][0 if self.scalar else 1]
+            return _Text(inline.format(*kids) if inline else
+                         f"{spelled}({', '.join(k.text for k in kids)})")
         if self.scalar and _inline_interp(n):
             return _Text(_interp_text(format(kids[0], "5"), a[1].args[0], a[2].args[0]))
         if self.scalar and op == "interp":
