@@ -7,180 +7,156 @@ on small arrays, and their overhead (tens of microseconds) is the whole cost. He
 evaluation is written out as one numba function per circuit structure, and the RK4 segment
 (stages, steps, the record grid, the lamps of limiting nonlinear outputs, the within-limits
 watch that hands over to the scalar program) runs natively around it: one call per segment.
+The method is the driver's tableau (``driver.RK4``), passed in as arrays: RK4 exists once.
 
-Interface (so the backend can be re-pointed at another program representation): ``build(vec)``
-takes the evaluation as data - the levels' input slots, parameter indices, statement lines and
-output expressions (``VectorPath.level_code``, rendered from the components' nodes), the
-level slices of ``z`` and the matrices - and returns a :class:`NativeSegment` whose
-``segment(t0, grid, m, x, P, LS, rec, hold)`` is ``VectorPath.segment``'s, or None (``why``
-says why: numba not installed, a template needing a Python helper).
+Interface: ``build(vec)`` takes the evaluation as data - the levels' code
+(``VectorPath.level_code``, rendered from the components' nodes, written out by
+``vector.level_text``), their slices of ``z`` and the matrices - and returns a
+:class:`NativeSegment` whose ``segment(t0, grid, m, x, P, LS, rec, hold)`` runs whole record
+intervals (the driver's ``interval_kernel`` protocol), or None (``last_why`` says why: numba
+not installed, a template needing a Python helper, a cache that cannot be written).
 
 What is structure and what is data: the generated text holds only the levels' expressions (the
-component types and their wiring, gains written into the templates); every matrix (pot
-settings, gains of the affine part, the eliminated loops), the parameters ``P`` (pot settings,
-source amplitudes, ICs) and the thresholds are arrays passed in. The text is written once to
-``<cache>/native/<hash of the text>.py`` (``ANALOGSIM_CACHE``, default ``~/.cache/analogsim``)
-and compiled with ``@njit(cache=True)``, so numba keeps the machine code beside it: a second
-run of the same circuit structure, in any process, pays no compile time.
+component types and their wiring); every matrix (pot settings, gains of the affine part, the
+eliminated loops), the parameters ``P`` (pot settings, source amplitudes, ICs), the thresholds
+and the tableau are arrays passed in. The text is kept as ``<cache>/native/circuit_<hash of
+the text>.py`` (``ANALOGSIM_CACHE``, default ``~/.cache/analogsim``; rewritten only when it
+differs, so that numba's machine code beside it stays valid) and compiled with
+``@njit(cache=True)``: a second run of the same circuit structure, in any process, pays no
+compile time.
 """
 from __future__ import annotations
 
 import hashlib
 import importlib.util
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from .. import fileio
+from .. import defaults, fileio
 from ..jit import numba  # numba's start-up, shared with the mooring pre-run (None: not installed)
+from .driver import RK4, lamp_step
+from .vector import level_text
 
 #: the segment kernel, the same for every circuit: appended to each circuit's generated
-#: levels (numba compiles and caches the pair as one module)
+#: levels (numba compiles and caches the pair as one module). ``Sc``: the signal rows S as
+#: CSR (the levels read their inputs from it, the records are its product); ``LA``: the lamp
+#: record, rows peak (in threshold units), first time, time over, previous |raw| (volts) of
+#: every limited output (only the nonlinear ones, ``nlk``, change here but the peak).
 _KERNEL = '''
 @njit(cache=True, nogil=True)
-def _rates(tt, xx, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, d, a, PK, peak,
-           nlk, nl_mask, FI):
+def _rates(t, xx, z, P, Sc, Mc, r, mask, d, a, LA, peak, nlk, nl_mask):
     """The rates into d, |limited outputs| (in threshold units) into a; -> ok (False: a
     linear output near its limit or a NaN: hand over)."""
-    for j in range(ns):
-        z[1 + j] = xx[j]
-    _levels(tt, z, P, lp, li, ld, lv)
-    _csr(Mp, Mi, Md, z, r, 0)
-    for j in range(ns):
-        d[j] = r[j] * mask[j] if use_mask else r[j]
+    ns = xx.shape[0]
+    z[1:1 + ns] = xx
+    _levels(t, z, P, Sc)
+    _csr(Mc, z, r)
     allin = True
+    for j in range(ns):
+        d[j] = r[j] * mask[j]
     for k in range(a.shape[0]):
         v = abs(r[ns + k])
         a[k] = v
-        if peak and (v != v or v > PK[k]):
-            PK[k] = v
-        if not v <= 1.0:
-            allin = False
+        if peak and (v != v or v > LA[0, k]):
+            LA[0, k] = v
+        allin = allin and v <= 1.0
     if allin:
         return True
     for k in range(a.shape[0]):
-        if not a[k] <= 1.0 and not nl_mask[k]:
+        if not a[k] <= 1.0 and (not nl_mask[k] or a[k] != a[k]):
             return False
-    for i in range(nlk.shape[0]):
-        if a[nlk[i]] != a[nlk[i]]:
-            return False
-    for i in range(nlk.shape[0]):
-        if not a[nlk[i]] <= 1.0 and FI[i] != FI[i]:
-            FI[i] = tt
+    for k in nlk:
+        if not a[k] <= 1.0 and LA[1, k] != LA[1, k]:
+            LA[1, k] = t
     return True
 
 
 @njit(cache=True, nogil=True)
-def segment(t0, grid, m, x0, P, lp, li, ld, lv, Mp, Mi, Md, Sp, Si, Sd, nz, nrec, PK, FI, OV,
-            PV, nlk, nl_thr, nl_mask, wx, lo, hi, mask, use_mask, last):
-    """RK4 over the record grid, m steps per interval, while within limits (VectorPath.segment).
-    -> (t, x, done, records (done, nslot - 1)); the lamps PK, FI, OV, PV and the last |raw|
-    in place."""
-    ns = x0.shape[0]
-    nlim = PK.shape[0]
+def segment(t0, grid, m, x0, P, Sc, Mc, nz, LA, nlk, scale, nl_mask, wx, lo, hi, mask, last,
+            TA, TB, TC):
+    """The tableau's steps over the record grid, m per interval, while within limits.
+    -> (t, x, done, records (done, nslot): t, then every signal from slot 1); the lamps LA
+    and the last |raw| in place."""
+    ns, nst = x0.shape[0], TB.shape[0]
     z = np.zeros(nz)
     z[0] = 1.0
-    r = np.empty(ns + nlim)
-    x = x0.copy()
-    ks = np.empty((4, ns))
-    xt = np.empty(ns)
-    xn = np.empty(ns)
-    xs = np.empty(ns)
-    rec = np.empty((grid.shape[0], nrec))
-    sv = np.empty((4, max(nlim, 1)))
-    nn = nlk.shape[0]
-    lamps = nn > 0
-    t = t0
-    ok = _rates(t, x, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, ks[0], last, PK,
-                False, nlk, nl_mask, FI)
+    r = np.empty(ns + LA.shape[1])
+    x, xs, xt = x0.copy(), x0.copy(), np.empty(ns)
+    ks = np.empty((nst, ns))
+    sv = np.empty_like(LA)
+    rec = np.empty((grid.shape[0], Sc[0].shape[0] - 1))
+    t = tp = t0
+    good = _rates(t, x, z, P, Sc, Mc, r, mask, ks[0], last, LA, False, nlk, nl_mask) and \\
+        _inside(x, wx, lo, hi)
     done = 0
-    if ok and _inside(x, wx, lo, hi):
-        tp = t0
-        for g in range(grid.shape[0]):
-            tg = grid[g]
-            hs = (tg - tp) / m
-            hh = hs / 2
-            h6 = hs / 6
-            ts = t
-            for j in range(ns):
-                xs[j] = x[j]
-            for k in range(nlim):
-                sv[0, k] = PK[k]
-            for i in range(nn):
-                sv[1, i] = FI[i]
-                sv[2, i] = OV[i]
-                sv[3, i] = PV[i]
-            good = True
-            for _ in range(m):
-                for k in range(nlim):
-                    if last[k] != last[k] or last[k] > PK[k]:
-                        PK[k] = last[k]
-                for st in range(1, 4):          # RK4 stages 2-4: x + a h k, at t + c h
-                    f = hh if st < 3 else hs
-                    for j in range(ns):
-                        xt[j] = x[j] + f * ks[st - 1, j]
-                    if not (ok and _inside(xt, wx, lo, hi)):
+    while good and done < grid.shape[0]:
+        tg = grid[done]
+        hs = (tg - tp) / m
+        xs[:] = x
+        sv[:, :] = LA
+        for _ in range(m):
+            for k in range(last.shape[0]):  # the first stage's lamp: the step point's values
+                if last[k] != last[k] or last[k] > LA[0, k]:
+                    LA[0, k] = last[k]
+            for i in range(1, nst + 1):     # the stages, then the new state (i == nst)
+                w = TA[i] if i < nst else TB
+                xt[:] = x
+                for q in range(i):
+                    if w[q] != 0.0:
+                        c = hs * w[q]
+                        for j in range(ns):
+                            xt[j] += c * ks[q, j]
+                if i < nst:
+                    good = _inside(xt, wx, lo, hi) and _rates(
+                        t + TC[i] * hs, xt, z, P, Sc, Mc, r, mask, ks[i], last, LA, True, nlk,
+                        nl_mask)
+                    if not good:
                         break
-                    ok = _rates(t + f, xt, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask,
-                                use_mask, ns, ks[st], last, PK, True, nlk, nl_mask, FI)
-                else:
-                    st = 4
-                if st < 4 or not ok:
-                    good = False
-                    break
-                for j in range(ns):
-                    xn[j] = x[j] + h6 * (ks[0, j] + 2 * ks[1, j] + 2 * ks[2, j] + ks[3, j])
-                t1 = t + hs
-                ok = _rates(t1, xn, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns,
-                            ks[0], last, PK, False, nlk, nl_mask, FI)
-                if lamps:
-                    for i in range(nn):
-                        an = last[nlk[i]] * nl_thr[i]
-                        if an > nl_thr[i] or PV[i] > nl_thr[i]:
-                            OV[i], FI[i] = _lstep(an, PV[i], nl_thr[i], t, t1, OV[i], FI[i])
-                        PV[i] = an
-                t = t1
-                for j in range(ns):
-                    x[j] = xn[j]
-                if not (ok and _inside(x, wx, lo, hi)):
-                    good = False
-                    break
             if not good:
-                t = ts
-                for j in range(ns):
-                    x[j] = xs[j]
-                for k in range(nlim):
-                    PK[k] = sv[0, k]
-                for i in range(nn):
-                    FI[i] = sv[1, i]
-                    OV[i] = sv[2, i]
-                    PV[i] = sv[3, i]
                 break
-            t = tg
-            _csr(Sp, Si, Sd, z, rec[done], 0)
-            tp = tg
-            done += 1
+            t1 = t + hs
+            good = _rates(t1, xt, z, P, Sc, Mc, r, mask, ks[0], last, LA, False, nlk,
+                          nl_mask) and _inside(xt, wx, lo, hi)
+            if not good:
+                break
+            for k in nlk:
+                an = last[k] * scale[k]
+                if an > scale[k] or LA[3, k] > scale[k]:
+                    LA[2, k], LA[1, k] = _lstep(an, LA[3, k], scale[k], t, t1, LA[2, k],
+                                                LA[1, k])
+                LA[3, k] = an
+            t = t1
+            x[:] = xt
+        if not good:                        # the interval from its start on the driver's path
+            t = tp
+            x[:] = xs
+            LA[:, :] = sv
+            break
+        t = tp = tg
+        _csr(Sc, z, rec[done])
+        rec[done, 0] = tg
+        done += 1
     if done < grid.shape[0]:
-        _rates(t, x, z, P, lp, li, ld, lv, Mp, Mi, Md, r, mask, use_mask, ns, ks[0], last, PK,
-               False, nlk, nl_mask, FI)
+        _rates(t, x, z, P, Sc, Mc, r, mask, ks[0], last, LA, False, nlk, nl_mask)
     return t, x, done, rec[:done]
 '''
 
 
-def _csr(ptr, idx, dat, z, out, n0):
-    """out[n0 + r] = row r of the CSR matrix (ptr, idx, dat) applied to z."""
-    for r in range(ptr.shape[0] - 1):
+def _csr(c, z, out):
+    """out[r] = row r of the CSR matrix c = (ptr, idx, dat) applied to z (as many rows as
+    out holds)."""
+    ptr, idx, dat = c
+    for r in range(out.shape[0]):
         acc = 0.0
         for q in range(ptr[r], ptr[r + 1]):
             acc += dat[q] * z[idx[q]]
-        out[n0 + r] = acc
+        out[r] = acc
 
 
 def _inside(xx, wx, lo, hi):
-    """Every watched state strictly within its swing (VectorPath.segment's ``inside``)."""
+    """Every watched state strictly within its swing (``VectorPath.rates``' watch)."""
     for q in range(wx.shape[0]):
         v = xx[wx[q]]
         if not (v > lo[q] and v < hi[q]):
@@ -188,11 +164,19 @@ def _inside(xx, wx, lo, hi):
     return True
 
 
+def _tableau(tab):
+    """(TA, TB, TC): a tableau's coefficients (square, zero above the diagonal), weights and
+    nodes as the kernel's arrays."""
+    TA = np.zeros((len(tab.c), len(tab.c)))
+    for i, row in enumerate(tab.a):
+        TA[i, :len(row)] = row
+    return TA, np.array(tab.b, dtype=float), np.array(tab.c, dtype=float)
+
+
+_TABLEAU = _tableau(RK4)
+_lstep = lamp_step  # the driver's lamp step, compiled
 if numba is not None:
-    from .driver import lamp_step as _lstep  # the driver's lamp step, compiled
-    _csr = numba.njit(cache=True, nogil=True)(_csr)
-    _inside = numba.njit(cache=True, nogil=True)(_inside)
-    _lstep = numba.njit(cache=True, nogil=True)(_lstep)
+    _csr, _inside, _lstep = (numba.njit(cache=True, nogil=True)(f) for f in (_csr, _inside, _lstep))
 
 
 def available() -> bool:
@@ -218,49 +202,29 @@ def _csr_of(mat):
     return np.cumsum(ptr), cols.astype(np.int64), np.ascontiguousarray(mat[rows, cols])
 
 
-def _level_text(level_code, slices):
-    """The circuit's ``_levels(_t, z, P, lp, li, ld, lv)``: each level reads its input slots
-    (rows lv[k]..lv[k+1] of the CSR matrix lp/li/ld applied to z), runs its templates' lines
-    and stores its outputs (clipped, then raw) into its slice of z."""
-    out = ["@njit(cache=True, nogil=True)",
-           "def _levels(_t, z, P, lp, li, ld, lv):"]
-    params = sorted({i for _, used, _, _ in level_code for i in used})
-    out += [f"    p{i} = P[{i}]" for i in params]
-    for k, ((ins, _, lines, exprs), sl) in enumerate(zip(level_code, slices)):
-        for j, q in enumerate(ins):
-            out += [f"    s{q} = 0.0",
-                    f"    for _q in range(lp[lv[{k}] + {j}], lp[lv[{k}] + {j + 1}]):",
-                    f"        s{q} += ld[_q] * z[li[_q]]"]
-        out += ["    " + ln for ln in lines]
-        out += [f"    z[{sl.start + i}] = {e}" for i, e in enumerate(exprs)]
-    out.append("    return 0")
-    return "\n".join(out) + "\n"
+def _read(k, ins):
+    """Level k's inputs s<q>: row q of the CSR signal rows Sc = (sp, si, sd) applied to z."""
+    return [ln for q in ins for ln in (f"s{q} = 0.0", f"for _q in range(sp[{q}], sp[{q + 1}]):",
+                                       f"    s{q} += sd[_q] * z[si[_q]]")]
 
 
 _MODULES = {}
 
 
 def _module(text):
-    """The generated module for this text: written once under cache_dir(), imported once."""
+    """The generated module for this text, kept under cache_dir() and imported once."""
     key = hashlib.sha256(text.encode()).hexdigest()[:20]
-    mod = _MODULES.get(key)
-    if mod is not None:
-        return mod
-    folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"circuit_{key}.py"
-    if not path.is_file() or path.read_text() != text:
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)  # whole or not at all (several processes may race here)
-    name = f"_analogsim_native_{key}"
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    _MODULES[key] = mod
-    return mod
+    if key not in _MODULES:
+        name = f"circuit_{key}.py"
+        if fileio.cache_get("native", name) != text.encode():
+            fileio.cache_put("native", name, text.encode(), defaults.MAX_CODE_FILES)
+        spec = importlib.util.spec_from_file_location(f"_analogsim_native_{key}",
+                                                      cache_dir() / name)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = mod
+        spec.loader.exec_module(mod)  # OSError: the cache could not be written
+        _MODULES[key] = mod
+    return _MODULES[key]
 
 
 HEADER = ("import math as _m\nimport numpy as np\nfrom numba import njit\n"
@@ -269,51 +233,36 @@ HEADER = ("import math as _m\nimport numpy as np\nfrom numba import njit\n"
 
 
 class NativeSegment:
-    """``VectorPath.segment`` in one native call (see the module notes)."""
+    """Whole record intervals of the matrix form in one native call (see the module notes)."""
 
     def __init__(self, vec, mod):
         self.vec = vec
         self.kernel = mod.segment
         self.path = Path(mod.__file__)          # the generated module (numba's cache beside it)
         self.broken = ""                        # why numba could not compile it, once tried
-        rows = [np.zeros((0, vec.nz)) if r is None else r for _, r, _ in vec.levels]
-        counts = np.cumsum([0] + [r.shape[0] for r in rows])
-        stacked = np.vstack([r.toarray() if hasattr(r, "toarray") else np.asarray(r)
-                             for r in rows]) if rows else np.zeros((0, vec.nz))
-        self.lv = counts.astype(np.int64)
-        self.L = _csr_of(stacked)
-        self.Mc = _csr_of(vec.M)
-        self.Sc = _csr_of(vec.Srec)
-        self.nrec = vec.Srec.shape[0]
-        self.mask = np.ascontiguousarray(vec.hold_mask, float)
-        self.nl_mask = np.ascontiguousarray(vec.nl_mask, np.bool_)
-        self.nlk = np.ascontiguousarray(vec.nlk, np.int64)
-        self.wx = np.ascontiguousarray(vec.watch_x, np.int64)
+        self.args = [_csr_of(vec.S), _csr_of(vec.M), vec.nz]
+        self.limits = [np.ascontiguousarray(vec.nlk, np.int64), np.asarray(vec.scale, float),
+                       np.ascontiguousarray(vec.nl_mask, np.bool_),
+                       np.ascontiguousarray(vec.watch_x, np.int64), np.asarray(vec.x_lo, float),
+                       np.asarray(vec.x_hi, float)]
+        self.masks = (np.ones(vec.ns), np.ascontiguousarray(vec.hold_mask, float))
 
     def segment(self, t0, grid, m, x, P, LS, rec, hold):
-        v = self.vec
-        scale = v.scale
-        PK = np.array(LS[0], dtype=float) / scale
-        FI = np.array(LS[1], dtype=float)[v.nlk]
-        OV = np.array(LS[2], dtype=float)[v.nlk]
-        PV = np.array(LS[3], dtype=float)[v.nlk]
+        scale = self.vec.scale
+        LA = np.array(LS[:4], dtype=float).reshape(4, len(scale))
+        LA[0] /= scale
         last = np.zeros(len(scale))
-        g = np.asarray(grid, dtype=float)
         try:
             t, xo, done, recs = self.kernel(
-                float(t0), g, int(m), np.array(x, dtype=float), np.asarray(P, dtype=float),
-                *self.L, self.lv, *self.Mc, *self.Sc, v.nz, self.nrec, PK, FI, OV, PV,
-                self.nlk, np.asarray(v.nl_thr, float), self.nl_mask, self.wx,
-                np.asarray(v.x_lo, float), np.asarray(v.x_hi, float), self.mask, bool(hold),
-                last)
+                float(t0), np.asarray(grid, dtype=float), int(m), np.array(x, dtype=float),
+                np.asarray(P, dtype=float), *self.args, LA, *self.limits,
+                self.masks[bool(hold)], last, *_TABLEAU)
         except numba.core.errors.NumbaError as exc:  # a template numba cannot compile:
             self.broken = str(exc).strip().splitlines()[0]  # the driver's own path runs
             return float(t0), list(x), 0
-        tg = g[:done].tolist()
-        rec.extend((a,) + tuple(row) for a, row in zip(tg, recs.tolist()))
-        LS[0][:] = np.maximum(PK * scale, np.asarray(LS[0], dtype=float)).tolist()
-        for i, k in enumerate(v.nlk):
-            LS[1][k], LS[2][k] = float(FI[i]), float(OV[i])
+        rec.extend(map(tuple, recs.tolist()))
+        LS[0][:] = np.maximum(LA[0] * scale, np.asarray(LS[0], dtype=float)).tolist()
+        LS[1][:], LS[2][:] = LA[1].tolist(), LA[2].tolist()
         LS[3][:] = (last * scale).tolist()
         return float(t), xo.tolist(), int(done)
 
@@ -331,7 +280,9 @@ def build(vec):
     if vec.level_helpers:
         last_why = f"a template uses {', '.join(sorted(vec.level_helpers))}, a Python helper"
         return None
-    text = HEADER + _level_text(vec.level_code, [sl for _, _, sl in vec.levels]) + _KERNEL
+    text = HEADER + "@njit(cache=True, nogil=True)\n" + level_text(
+        vec.level_code, [sl for _, _, sl in vec.levels],
+        "def _levels(_t, z, P, Sc):\n    sp, si, sd = Sc", _read) + _KERNEL
     try:
         mod = _module(text)
     except OSError as exc:

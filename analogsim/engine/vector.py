@@ -9,10 +9,15 @@ patch is one row of a matrix ``S`` applied to the vector
 
     z = [1, x (states), outputs of the nonlinear components (multipliers, squarers, sources)]
 
-The nonlinear components are evaluated in levels (a level reads only signals of earlier
-levels), each level by its components' own scalar templates on the values ``S[inputs] @ z``.
-Then the limited outputs are ``Lz @ z``, the rates ``Dz @ z``: ``rates`` gives the driver
-(``engine/driver.py``) what the scalar program's ``evald`` gives, in two matrix products.
+The affine rows are read off the components' expression nodes (``_affine``: a node built of
+sums, differences, negations and products or quotients by settings has its constant part and
+its coefficient on each input and state, computed from the parameter leaves' values). The
+nonlinear components are evaluated in levels (a level reads only signals of earlier levels:
+the nodes say which inputs each output reads), each level by its components' own scalar
+templates on the values ``S[inputs] @ z``, written as one function (``level_text``; the
+native backend writes the same levels for numba). Then the limited outputs are ``Lz @ z``, the
+rates ``Dz @ z``: ``rates`` gives the driver (``engine/driver.py``) what the scalar program's
+``evald`` gives, in two matrix products.
 
 The matrices know nothing of limits, so an evaluation holds only while nothing is near one:
 every amplifier lies within its reference (and lamp threshold) and every integrator strictly
@@ -21,9 +26,9 @@ scalar program (``FastProgram``) evaluates that stage, limiting exactly as the r
 Within limits the two agree to rounding (matrix products sum in another order).
 
 New settings of the same generated program (a study's cases, rep-op) refill the matrices:
-``VectorPath.build(fast, like=last)`` keeps the last form's layout, the probe of every component
-whose settings are unchanged, and its levels with their code where the new numbers leave the
-levels as they were; the result equals a fresh build exactly.
+``VectorPath.build(fast, like=last)`` keeps the last form's layout and its levels with their
+code (structure: they depend on the generated program alone) and reads the numbers off the
+nodes again; the result equals a fresh build exactly.
 
 ``VectorPath.build(fast)`` returns None (with ``why``) when a patch does not qualify: a
 stateful component whose rates are not affine (a realistic servo), or an algebraic loop with a
@@ -37,6 +42,8 @@ import numpy as np
 
 from .. import defaults
 from .codegen import declares_affine, lit
+from .expr import Evaluator, leaves, state
+
 
 def _sparse_if_large(m):
     if m.size < defaults.VECTOR_SPARSE_MIN:
@@ -45,21 +52,61 @@ def _sparse_if_large(m):
     return sparse.csr_matrix(m)
 
 
-def _probe(fn, nin, nx, nout):
-    """Coefficients of an affine map fn(u, x): (base (nout,), U (nout, nin), X (nout, nx))."""
-    u0, x0 = np.zeros(nin), np.zeros(nx)
-    base = np.asarray(fn(u0, x0), dtype=float).reshape(nout)
-    U = np.zeros((nout, nin))
-    X = np.zeros((nout, nx))
-    for i in range(nin):
-        u = u0.copy()
-        u[i] = 1.0
-        U[:, i] = np.asarray(fn(u, x0), dtype=float).reshape(nout) - base
-    for j in range(nx):
-        x = x0.copy()
-        x[j] = 1.0
-        X[:, j] = np.asarray(fn(u0, x), dtype=float).reshape(nout) - base
-    return base, U, X
+def _affine(nodes, nin, nx, fixed):
+    """The affine map of ``nodes`` read off the nodes: one row per node, its constant part,
+    its coefficients on the states, then on the inputs, flat; None where a node is not affine
+    (a product of two signals, a function of one, time). ``fixed``: input index -> the value
+    it takes (a mode-control level). Sums and scalings are taken term by term (the component's
+    own operations on a unit vector, less the terms that are exactly zero); a subexpression of
+    constants, parameters and fixed inputs is evaluated as the component's evaluation does."""
+    memo = {}
+
+    def lin(n):  # -> the row [constant, states, inputs] or None
+        if n in memo:
+            return memo[n]
+        op, a = n.op, n.args
+        v = np.zeros(1 + nx + nin)
+        if op in ("const", "param"):
+            v[0] = a[0] if op == "const" else a[1]
+        elif op == "u" and a[0] not in fixed:
+            v[1 + nx + a[0]] = 1.0
+        elif op == "x":
+            v[1 + a[0]] = 1.0
+        elif op in ("add", "sub", "neg", "mul", "div"):
+            p = [lin(c) for c in n.children]
+            if any(w is None for w in p):
+                v = None
+            elif op == "neg":
+                v = -p[0]
+            elif op in ("add", "sub"):
+                v = p[0] + p[1] if op == "add" else p[0] - p[1]
+            elif not p[1][1:].any():  # times or over a constant
+                v = p[0] * p[1][0] if op == "mul" else p[0] / p[1][0]
+            else:  # a constant times a signal, or not affine
+                v = p[0][0] * p[1] if op == "mul" and not p[0][1:].any() else None
+        elif all(f.op in ("const", "param", "array") or (f.op == "u" and f.args[0] in fixed)
+                 for f in leaves([n])):  # no signal in it: its value, as the component's
+            v[0] = Evaluator([n])(0.0, [fixed.get(i, 0.0) for i in range(nin)], [])[0]
+        else:
+            v = None
+        memo[n] = v
+        return v
+
+    rows = [lin(n) for n in nodes]
+    return None if any(r is None for r in rows) else np.concatenate(rows)
+
+
+def level_text(level_code, slices, head, read):
+    """The nonlinear levels as one function ``head``: each level reads its input slots
+    (``read(k, ins)``: the lines that set s<q>), runs its templates' lines and stores its
+    outputs (clipped, then raw) into its slice of z (``VectorPath.levels``). The numpy matrix
+    form and the native backend (``engine/native.py``) each write it with their own read."""
+    params = sorted({i for _, used, _, _ in level_code for i in used})
+    out = [head] + [f"    p{i} = P[{i}]" for i in params]
+    for k, ((ins, _, lines, exprs), sl) in enumerate(zip(level_code, slices)):
+        out += ["    " + ln for ln in read(k, ins) + lines]
+        out += [f"    z[{sl.start + i}] = {e}" for i, e in enumerate(exprs)]
+    return "\n".join(out + ["    return 0"]) + "\n"
 
 
 class VectorPath:
@@ -74,335 +121,222 @@ class VectorPath:
     @classmethod
     def build(cls, fast, like=None):
         """The matrix form of ``fast``'s current settings. ``like``: the matrix form built
-        before from the same generated program (``fast.gen``), whose structure (layout, probe
-        of every component whose settings are unchanged, levels and their code) is reused
-        where the new numbers leave it as it was: the result equals a fresh build exactly."""
+        before from the same generated program (``fast.gen``), whose structure (``_layout``)
+        is reused: the result equals a fresh build exactly."""
         self = cls()
-        if like is not None and getattr(like, "_gen", None) is not fast.gen:
-            like = None
-        out = self._build(fast, like)
+        if like is not None and getattr(like, "_gen", None) is fast.gen:
+            vars(self).update(like._structure, _structure=like._structure)
+            out = self._fill(fast)
+        else:
+            out = self._fill(fast) if self._layout(fast) else None
         VectorPath.last_why = self.why
         return out
 
     def _layout(self, fast):
-        """What of the matrix form the generated program fixes: the affine blocks, the z
-        layout, and where each probed coefficient of a block adds into A, B, D, Dy."""
-        prog = fast.program
+        """What of the matrix form the generated program fixes: the affine blocks, the levels
+        of the nonlinear ones and their code, the z layout (each level's outputs one slice),
+        where each coefficient of a block adds into W, the thresholds. -> True, or False
+        (``why``)."""
+        prog, gen = fast.program, fast.gen
         blocks = prog.blocks
         aff = {id(b): declares_affine(b.comp) for b in blocks}
         for b in blocks:
             relay = set(getattr(b.comp, "relay_states", ()) or ()) == set(range(b.nx))
             if b.nx and not aff[id(b)] and not relay:  # a relay's position has no rate
                 self.why = f"{b.name}: its rates are not affine"
-                return None
+                return False
         for g in prog.groups:
             if g.loop and not all(aff[id(b)] for b in g.blocks):
                 self.why = f"algebraic loop with a nonlinear member ({', '.join(g.names)})"
-                return None
-        ns = prog.nstate
-        # -- z layout: 1, states, nonlinear outputs --------------------------------------------
-        nl_blocks = [b for b in blocks if not aff[id(b)]]
-        zslot = {}
-        for b in nl_blocks:
-            for s in b.out_slots:
-                zslot[int(s)] = 1 + ns + len(zslot)
+                return False
+        ns = self.ns = prog.nstate
+        self.nslot = prog.nslot
         clip = {int(s): float(v) for b in blocks
                 for s, v in zip(b.out_slots.tolist(), b.limits.tolist())}
-        # a nonlinear output that limits has two entries: clipped (what others read, as the
-        # scalar program clips it) and raw (for its lamp and peak)
-        zraw = {}
-        for s in zslot:
-            if math.isfinite(clip[s]):
-                zraw[s] = 1 + ns + len(zslot) + len(zraw)
-        nz = 1 + ns + len(zslot) + len(zraw)
-        aff_slots = [int(s) for b in blocks if aff[id(b)] for s in b.out_slots]
-        ai = {s: k for k, s in enumerate(aff_slots)}
-        na = len(aff_slots)
-        # the four matrices as one flat buffer: A (na, na), B (na, nz), D (ns, nz), Dy (ns, na)
-        shapes = ((na, na), (na, nz), (ns, nz), (ns, na))
-        offs = np.cumsum([0] + [r * c for r, c in shapes])
-        A_, B_, D_, Dy_ = range(4)
-
-        def targets(b, nout, Zm, Ym, first):
-            """Flat buffer index of every entry of the block's probe (base, X, U row by row;
-            -1: not added, a grounded input), in the order the probe's numbers add."""
-            idx = []
-            for o in range(nout):
-                r = first[o]
-                cz = offs[Zm] + r * shapes[Zm][1]
-                cy = offs[Ym] + r * shapes[Ym][1]
-                idx.append(cz)
-                idx += [cz + 1 + b.x0 + j for j in range(b.nx)]
-                for q in b.in_slots.tolist():
-                    idx.append(-1 if q == 0 else cy + ai[q] if q in ai else cz + zslot[q])
-            return np.array(idx, dtype=np.intp)
-
-        probes, gates = [], []  # rates switched on and off by a logic level (electronic mode control)
+        # -- levels, in the compiled order: a signal's depth is that of the deepest nonlinear
+        # output its nodes read at once (-1: none), a nonlinear block's level one more than its
+        # feedthrough inputs' depth. A slot read before it is computed (outside its own loop)
+        # can only come from a component whose declared feedthrough leaves out a port its
+        # output reads at once (so the compiler saw no loop): not taken in matrix form
+        depth, levels = {0: -1}, []
+        for g in prog.groups:
+            own = {int(s) for b in g.blocks for s in b.out_slots}
+            reads = [int(b.in_slots[i]) for b in g.blocks for i in (
+                [f.args[0] for f in leaves(b.comp.expressions("o") or ()) if f.op == "u"]
+                if aff[id(b)] else [b.comp.index[p] for p in b.comp.feedthrough])]
+            late = [prog.slot_names[q] for q in reads if q not in depth and q not in own]
+            if late:
+                self.why = f"nonlinear components read each other at once ({', '.join(late)})"
+                return False
+            d = max((depth.get(q, -1) for q in reads), default=-1)
+            if not aff[id(g.blocks[0])]:
+                d += 1
+                while len(levels) <= d:
+                    levels.append([])
+                levels[d].append(g.blocks[0])
+            depth.update(dict.fromkeys(own, d))
+        # -- z layout: 1, states, each level's nonlinear outputs: clipped (what others read,
+        # as the scalar program clips them), then raw where they limit (for lamp and peak)
+        zslot, zraw, self._slices, self.level_code, self.level_helpers = {}, {}, [], [], set()
+        for members in levels:
+            start = 1 + ns + len(zslot) + len(zraw)
+            slots = [int(s) for b in members for s in b.out_slots]
+            zslot.update((s, start + i) for i, s in enumerate(slots))
+            raws = [s for s in slots if math.isfinite(clip[s])]
+            zraw.update((s, start + len(slots) + i) for i, s in enumerate(raws))
+            self._slices.append(slice(start, start + len(slots) + len(raws)))
+            xs = sorted({b.x0 + j for b in members for j in range(b.nx)})
+            lines = [f"x{j} = z[{1 + j}]" for j in xs]  # a relay's position, read by its contact
+            outs, used = [], set()
+            for b in members:
+                bl, exprs = gen.out_exprs[id(b)]
+                lines += bl
+                outs += list(exprs)
+                used |= gen.params_used.get(id(b), set())
+                self.level_helpers |= gen.helpers.get(id(b), set())
+            for i, s in enumerate(raws):
+                k, L = slots.index(s), lit(clip[s])
+                lines.append(f"_r{i} = {outs[k]}")
+                outs[k] = f"({L} if _r{i} > {L} else (-{L} if _r{i} < -{L} else _r{i}))"
+                outs.append(f"_r{i}")
+            ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})
+            self.level_code.append((ins, sorted(used), lines, outs))
+        self.nz = nz = 1 + ns + len(zslot) + len(zraw)
+        self.source = level_text(self.level_code, self._slices, "def _levels(_t, z, P, R):",
+                                 lambda k, ins: ["".join(f"s{q}, " for q in ins) +
+                                                 f"= (R[{k}] @ z).tolist()"] if ins else [])
+        names = dict(fast.ns)
+        exec(compile(self.source, "<analogsim vector levels>", "exec"), names)  # noqa: S102
+        self._levels = names["_levels"] if levels else None
+        # -- the coefficients add into W = [[B, A], [D, Dy]] (rows: affine outputs, then
+        # rates; columns: z, then affine outputs): y = A y + B z, dx/dt = D z + Dy y
+        ai = {int(s): k for k, s in enumerate(s for b in blocks if aff[id(b)]
+                                              for s in b.out_slots)}
+        na = len(ai)
+        self._maps, self._gate_slots = [], []  # rates switched by a logic level (mode control)
         for b in blocks:
             if not aff[id(b)]:
                 continue
-            comp = b.comp
-            nout = len(b.out_slots)
-            probes.append((b, "o", (lambda u, x, comp=comp: comp.output(0.0, u, x)), nout,
-                           targets(b, nout, B_, A_, [ai[int(s)] for s in b.out_slots])))
+            cols = np.array([0] + [1 + b.x0 + j for j in range(b.nx)] + [  # -1: grounded
+                -1 if q == 0 else nz + ai[q] if q in ai else zslot[q] for q in b.in_slots.tolist()])
+
+            def place(rows, cols=cols):  # -> (rows, columns, kept) of every coefficient
+                keep = np.tile(cols >= 0, len(rows))
+                return np.repeat(rows, len(cols))[keep], np.tile(cols, len(rows))[keep], keep
+            self._maps.append((b, "o", {}, place([ai[int(s)] for s in b.out_slots])))
             if b.nx:
-                gate = getattr(comp, "rate_gate", None)
-                if gate is None:
-                    def fn(u, x, comp=comp):
-                        return comp.deriv(0.0, u, x)
-                else:  # probed at an operating level, gated in ``rates``
+                gate, fixed = getattr(b.comp, "rate_gate", None), {}
+                if gate is not None:  # read off at an operating level, gated in ``rates``
                     port, fh, fl = gate
-                    gi = comp.index[port]
-                    level = 1.0 if fh else -1.0
-
-                    def fn(u, x, comp=comp, gi=gi, level=level):
-                        u = np.array(u, dtype=float)
-                        u[gi] = level
-                        return comp.deriv(0.0, u, x)
-                    gates.append((slice(b.x0, b.x0 + b.nx), int(b.in_slots[gi]), fh, fl))
-                probes.append((b, "d", fn, b.nx,
-                               targets(b, b.nx, D_, Dy_, list(range(b.x0, b.x0 + b.nx)))))
+                    gi = b.comp.index[port]
+                    fixed = {gi: 1.0 if fh else -1.0}
+                    self._gate_slots.append((b.xs, int(b.in_slots[gi]), fh, fl))
+                self._maps.append((b, "d", fixed, place(range(na + b.x0, na + b.x0 + b.nx))))
+        self._known = {}  # (block, kind) -> (settings, coefficients) last read off
         # y = A y + B z is eliminated in the compiled order, group by group (their rows)
-        grows = []
-        for g in prog.groups:
-            rows = [ai[int(s)] for b in g.blocks if aff[id(b)] for s in b.out_slots]
-            if rows:
-                grows.append((g.loop, rows))
-        self._lay = dict(aff=aff, nl_blocks=nl_blocks, zslot=zslot, clip=clip, zraw=zraw, nz=nz,
-                         ai=ai, na=na, shapes=shapes, offs=offs, probes=probes, gates=gates,
-                         grows=grows)
-        return self._lay
-
-    def _build(self, fast, like=None):
-        prog, gen = fast.program, fast.gen
-        blocks = prog.blocks
-        lay = like._lay if like is not None else self._layout(fast)
-        if lay is None:
-            return None
-        self._lay, self._gen = lay, gen
-        aff, nl_blocks, zslot, clip, zraw, nz, ai, na = (
-            lay[k] for k in ("aff", "nl_blocks", "zslot", "clip", "zraw", "nz", "ai", "na"))
-        ns = prog.nstate
-        nslot = prog.nslot
-        # -- the affine maps, probed (a component whose settings are unchanged: as before) ----
-        entry = {e[0]: e for e in fast._fingerprint}
-        old = like._probed if like is not None else {}
-        self._probed, vals, idx = {}, [], []
-        for b, kind, fn, nout, tgt in lay["probes"]:
-            key = (b.name, kind)
-            got, fp = old.get(key), entry.get(b.name)  # fp None: a block of no component
-            if got is None or fp is None or got[0] != fp:
-                base, U, X = _probe(fn, len(b.in_slots), b.nx, nout)
-                got = (fp, np.hstack([base[:, None], X, U]).ravel())
-            self._probed[key] = got
-            vals.append(got[1])
-            idx.append(tgt)
-        vals, idx = np.concatenate(vals), np.concatenate(idx)
-        keep = idx >= 0
-        buf = np.zeros(int(lay["offs"][-1]))
-        np.add.at(buf, idx[keep], vals[keep])  # in order, as one += per coefficient
-        A, B, D, Dy = (buf[lay["offs"][k]:lay["offs"][k + 1]].reshape(lay["shapes"][k])
-                       for k in range(4))
-        gates = lay["gates"]
-        # y = A y + B z, eliminated in the compiled order: a plain block from the rows before
-        # it, an algebraic loop by one small dense solve (a big LAPACK solve of I - A would
-        # cost more than the whole patch, A being nearly triangular)
-        Y = np.zeros((na, nz))
-        for loop, rows in lay["grows"]:
-            Ar = A[rows]
-            cols = np.flatnonzero(Ar.any(axis=0))
-            rhs = B[rows] + Ar[:, cols] @ Y[cols]  # the members' own rows of Y are still zero
-            if loop:
-                try:
-                    rhs = np.linalg.solve(np.eye(len(rows)) - A[np.ix_(rows, rows)], rhs)
-                except np.linalg.LinAlgError:
-                    self.why = "a linear algebraic loop is singular"
-                    return None
-            elif A[rows][:, rows].any():
-                rhs = np.linalg.solve(np.eye(len(rows)) - A[np.ix_(rows, rows)], rhs)
-            Y[rows] = rhs
-        if not np.all(np.isfinite(Y)):
-            self.why = "a linear algebraic loop is singular"
-            return None
-        S = np.zeros((nslot, nz))
-        for s, k in ai.items():
-            S[s] = Y[k]
-        for s, k in zslot.items():
-            S[s, k] = 1.0
-        self.S = S
-        self.Srec = np.ascontiguousarray(S[1:])
-        self._gate_slots = gates
-        self.Dz = D + Dy @ Y
-        # -- limited outputs and their thresholds (lamp threshold and clip limit) -------------
-        lim_slots = [s for s, _ in gen.lim]
-        Lz = S[lim_slots].copy() if lim_slots else np.zeros((0, nz))
-        for k, s in enumerate(lim_slots):
-            if s in zraw:
-                Lz[k] = 0.0
-                Lz[k, zraw[s]] = 1.0
-        self.Lz = np.ascontiguousarray(Lz)
+        self._grows = [(g.loop, rows) for g in prog.groups for rows in
+                       [[ai[int(s)] for b in g.blocks if aff[id(b)] for s in b.out_slots]] if rows]
+        # -- limited outputs (a limiting nonlinear one: its raw entry in z; its lamp is kept
+        # here, first time at any stage, time over at step points: it never hands over, since
+        # nothing linear changes form) and their thresholds (lamp threshold and clip limit)
+        self._ai, self._zslot, self._lim_rows = ai, zslot, [
+            (s, zraw.get(s)) for s, _ in gen.lim]
+        self.nlk = np.array([k for k, (s, _) in enumerate(gen.lim) if s in zraw], dtype=np.intp)
+        self.nl_thr = np.array([gen.lim[k][1] for k in self.nlk])
+        self.nl_mask = np.isin(np.arange(len(gen.lim)), self.nlk)
         thr = [min(t_, clip[s]) for s, t_ in gen.lim]
-        # a limited state whose own output is limited alike is watched through that output,
-        # strictly inside (at the limit the scalar program would clamp its rate)
-        covered = set()
-        lim_pos = {s: k for k, (s, _) in enumerate(gen.lim)}
+        # a limited state whose own output is limited alike (the output node is the state)
+        # is watched through that output, strictly inside (at the limit the scalar program
+        # would clamp its rate)
+        covered, lim_pos = set(), {s: k for k, (s, _) in enumerate(gen.lim)}
         for b in blocks:
             for j, port in enumerate(getattr(b.comp, "state_outputs", ()) or ()):
-                xj = b.x0 + j
-                s = int(b.out_slots[b.comp.outputs.index(port)])
+                o = b.comp.outputs.index(port)
+                xj, k = b.x0 + j, lim_pos.get(int(b.out_slots[o]))
                 lo_, hi_ = gen.state_lo[xj], gen.state_hi[xj]
-                unit = np.zeros(nz)
-                unit[1 + xj] = 1.0
-                if s in lim_pos and -lo_ == hi_ and np.array_equal(S[s], unit) and \
-                        thr[lim_pos[s]] >= hi_:
-                    thr[lim_pos[s]] = math.nextafter(hi_, 0.0)
+                if k is not None and -lo_ == hi_ and thr[k] >= hi_ and aff[id(b)] and \
+                        (b.comp.expressions("o") or ())[o:o + 1] == (state(j),):
+                    thr[k] = math.nextafter(hi_, 0.0)
                     covered.add(xj)
         self.thr = np.array(thr)
         self.watch_x = np.array([j for j in range(ns) if j not in covered], dtype=np.intp)
         self.x_lo = np.array(gen.state_lo)[self.watch_x]
         self.x_hi = np.array(gen.state_hi)[self.watch_x]
-        # rates and limited outputs from one product
-        self.M = np.ascontiguousarray(np.vstack([self.Dz, self.Lz]))
-        self.hold_mask = np.array([0.0 if m else 1.0 for m in gen.mode])
-        self.nz, self.ns, self.nslot = nz, ns, nslot
-        # -- nonlinear levels ------------------------------------------------------------------
-        dep = {}  # nonlinear block -> z indices of nonlinear outputs it reads
-        for b in nl_blocks:
-            idx = set()
-            for port, q in zip(b.comp.inputs, b.in_slots):
-                q = int(q)
-                if q and port in b.comp.feedthrough:
-                    idx |= {k for k in np.flatnonzero(S[q]) if k > ns}
-            dep[id(b)] = idx
-        self._dep = dep
-        if like is not None and like._dep == dep:  # the same levels: their code as it was
-            self.level_helpers, self.level_code = like.level_helpers, like.level_code
-            self.source = like.source
-            self._levels_raw = like._levels_raw
-            self.levels = [(fn, np.ascontiguousarray(S[code[0]]) if code[0] else None, zi)
-                           for (fn, zi), code in zip(like._levels_raw, like.level_code)]
-        else:
-            owner = {zslot[int(s)]: b for b in nl_blocks for s in b.out_slots}
-            level = {}
-
-            # the level of a nonlinear block: one more than the deepest it reads. A cycle can only
-            # come from a component whose declared feedthrough leaves out a port its output reads
-            # at once (so the compiler saw no loop): not taken in matrix form
-            import networkx as nx
-            g = nx.DiGraph()
-            g.add_nodes_from(id(b) for b in nl_blocks)
-            g.add_edges_from((id(owner[k]), id(b)) for b in nl_blocks for k in dep[id(b)])
-            if not nx.is_directed_acyclic_graph(g):
-                cyc = {u for u, _ in nx.find_cycle(g)}
-                names = sorted(b.name for b in nl_blocks if id(b) in cyc)
-                self.why = f"nonlinear components read each other at once ({', '.join(names)})"
-                return None
-            for v in nx.topological_sort(g):
-                level[v] = 1 + max((level[u] for u in g.predecessors(v)), default=-1)
-            nlev = 1 + max(level.values(), default=-1)
-            self.levels = []
-            self.level_helpers = set()  # Python helpers the levels' text calls (native: none)
-            self.level_code = []  # per level: (input slots, parameters, lines, output expressions)
-            src = []
-            for k in range(nlev):
-                members = [b for b in nl_blocks if level[id(b)] == k]
-                ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})
-                lines, outs, used = [], [], set()
-                for b in members:
-                    bl, exprs = gen.out_exprs[id(b)]
-                    lines += bl
-                    outs += list(exprs)
-                    used |= gen.params_used.get(id(b), set())
-                    self.level_helpers |= gen.helpers.get(id(b), set())
-                used = sorted(used)
-                f = [f"def _lv{k}(_t, _v, P, X):"]
-                xs = sorted({b.x0 + j for b in members for j in range(b.nx)})
-                if xs:  # a relay's position, read by its contact
-                    f.append("    " + "".join(f"x{j}, " for j in xs) + "= " +
-                             "".join(f"X[{j}], " for j in xs))
-                if used:
-                    f.append("    " + "".join(f"p{i}, " for i in used) + "= " +
-                             "".join(f"P[{i}], " for i in used))
-                if ins:
-                    f.append("    " + "".join(f"s{q}, " for q in ins) + "= _v")
-                f += ["    " + ln for ln in lines]
-                slots = [int(s_) for b in members for s_ in b.out_slots]
-                ret, raws, rdefs = [], [], []
-                for i, (s_, e) in enumerate(zip(slots, outs)):
-                    if s_ in zraw:
-                        L = lit(clip[s_])
-                        rdefs.append(f"_r{i} = {e}")
-                        f.append(f"    _r{i} = {e}")
-                        ret.append(f"({L} if _r{i} > {L} else (-{L} if _r{i} < -{L} else _r{i}))")
-                        raws.append(f"_r{i}")
-                    else:
-                        ret.append(e)
-                f.append("    return (" + "".join(f"{e}, " for e in ret + raws) + ")")
-                self.level_code.append((ins, used, lines + rdefs, ret + raws))
-                src += f
-                rows = np.ascontiguousarray(S[ins]) if ins else None
-                zi = np.array([zslot[s_] for s_ in slots] + [zraw[s_] for s_ in slots if s_ in zraw],
-                              dtype=np.intp)
-                self.levels.append((f"_lv{k}", rows, zi))
-            ns_ = dict(fast.ns)
-            exec(compile("\n".join(src), "<analogsim vector levels>", "exec"), ns_)  # noqa: S102
-            self.levels = [(ns_[name], rows, zi) for name, rows, zi in self.levels]
-            self._levels_raw = [(fn, zi) for fn, _, zi in self.levels]
-            self.source = "\n".join(src)
-        # the lamps of limiting nonlinear outputs are kept here (first time at any stage, time
-        # over at step points); they never hand over, since nothing linear changes form
-        self.nlk = np.array([k for k, (s_, _) in enumerate(gen.lim) if s_ in zraw], dtype=np.intp)
-        self.nl_thr = np.array([gen.lim[k][1] for k in self.nlk])
-        self.nl_mask = np.zeros(len(gen.lim), dtype=bool)
-        self.nl_mask[self.nlk] = True
-        self.thr_lamp = self.thr.copy()  # handover threshold, NL outputs at their lamp's
-        self.thr_lamp[self.nlk] = self.nl_thr
-        self._contiguous()
-        self._gates = [(sl, np.ascontiguousarray(self.S[q]), fh, fl)
-                       for sl, q, fh, fl in self._gate_slots]
-        # limited outputs in units of their thresholds: one max() tells whether all are inside
-        self.scale = np.where(self.thr_lamp > 0, self.thr_lamp, 1.0)
-        ns_ = self.ns
-        self.M = np.ascontiguousarray(np.vstack([self.M[:ns_], self.M[ns_:] / self.scale[:, None]]))
-        # a large patch couples each signal to few others: sparse products for large matrices
-        # (scipy's product costs some microseconds more per call, so not for small ones)
-        self.M, self.Srec = _sparse_if_large(self.M), _sparse_if_large(self.Srec)
-        lo, hi = np.asarray(self.x_lo, float), np.asarray(self.x_hi, float)
+        lo, hi = self.x_lo, self.x_hi
         self._xbox = float(hi[0]) if len(hi) and np.all(hi == hi[0]) and np.all(lo == -hi[0]) \
             else None
-        self._z = np.zeros(self.nz)
-        self._z[0] = 1.0
-        self.levels = [(fn, None if rows is None else _sparse_if_large(rows), sl)
-                       for fn, rows, sl in self.levels]
-        return self
+        self.thr_lamp = self.thr.copy()  # handover threshold, NL outputs at their lamp's
+        self.thr_lamp[self.nlk] = self.nl_thr
+        # the limited outputs in units of their thresholds: one max() tells whether all are in
+        self.scale = np.where(self.thr_lamp > 0, self.thr_lamp, 1.0)
+        self.hold_mask = np.array([0.0 if m else 1.0 for m in gen.mode])
+        self._gen = gen
+        self._structure = dict(vars(self))
+        return True
 
-    def _contiguous(self):
-        """Renumber z so that each level's outputs (clipped, then raw) are one slice: a level's
-        answer is then stored by slice assignment."""
-        order = list(range(1 + self.ns))
-        for _, _, zi in self.levels:
-            order += [int(k) for k in zi]
-        seen = set(order)
-        order += [k for k in range(self.nz) if k not in seen]
-        new = np.empty(self.nz, dtype=np.intp)
-        new[np.array(order)] = np.arange(self.nz)
-        inv = np.array(order)
-        for name in ("S", "Srec", "Dz", "Lz", "M"):
-            setattr(self, name, np.ascontiguousarray(getattr(self, name)[:, inv]))
-        levels = []
-        for fn, rows, zi in self.levels:
-            k = new[zi]
-            assert np.array_equal(k, np.arange(k[0], k[0] + len(k)))
-            levels.append((fn, None if rows is None else np.ascontiguousarray(rows[:, inv]),
-                           slice(int(k[0]), int(k[0]) + len(k))))
-        self.levels = levels
+    def _fill(self, fast):
+        """The numbers: the coefficients read off the nodes (a component whose settings are
+        unchanged: as before), the affine part eliminated, the matrices."""
+        ns, nz, ai, na = self.ns, self.nz, self._ai, len(self._ai)
+        W, fps = np.zeros((na + ns, nz + na)), {e[0]: e for e in fast._fingerprint}
+        for b, kind, fixed, (rows, cols, keep) in self._maps:
+            fp = fps.get(b.name)  # None: a block of no component
+            got = self._known.get((b.name, kind), (None, None))
+            if got[0] is None or got[0] != fp:
+                nodes = b.comp.expressions(kind)
+                row = None if nodes is None else _affine(nodes, len(b.in_slots), b.nx, fixed)
+                if row is None:
+                    self.why = f"{b.name}: its {'output' if kind == 'o' else 'rates'} not affine"
+                    return None
+                got = self._known[b.name, kind] = (fp, row[keep])
+            np.add.at(W, (rows, cols), got[1])  # in order, one += per coefficient
+        B, A, D, Dy = W[:na, :nz], W[:na, nz:], W[na:, :nz], W[na:, nz:]
+        # y = A y + B z, eliminated in the compiled order: a plain block from the rows before
+        # it, an algebraic loop by one small dense solve (a big LAPACK solve of I - A would
+        # cost more than the whole patch, A being nearly triangular)
+        Y = np.zeros((na, nz))
+        for loop, rows in self._grows:
+            Ar = A[rows]
+            cols = np.flatnonzero(Ar.any(axis=0))
+            rhs = B[rows] + Ar[:, cols] @ Y[cols]  # the members' own rows of Y are still zero
+            if loop or Ar[:, rows].any():
+                try:
+                    rhs = np.linalg.solve(np.eye(len(rows)) - A[np.ix_(rows, rows)], rhs)
+                except np.linalg.LinAlgError:
+                    rhs = np.full_like(rhs, np.nan)
+            Y[rows] = rhs
+        if not np.all(np.isfinite(Y)):
+            self.why = "a linear algebraic loop is singular"
+            return None
+        S = np.zeros((self.nslot, nz))
+        for s, k in ai.items():
+            S[s] = Y[k]
+        for s, k in self._zslot.items():
+            S[s, k] = 1.0
+        self.S, self.Srec, self.Dz = S, np.ascontiguousarray(S[1:]), D + Dy @ Y
+        self.Lz = np.zeros((len(self._lim_rows), nz))
+        for k, (s, raw) in enumerate(self._lim_rows):
+            self.Lz[k] = S[s] if raw is None else np.eye(1, nz, raw)[0]
+        # rates and limited outputs from one product; a large patch couples each signal to
+        # few others: sparse products for large matrices (scipy's product costs some
+        # microseconds more per call, so not for small ones)
+        self.M = _sparse_if_large(np.vstack([self.Dz, self.Lz / self.scale[:, None]]))
+        self.Srec = _sparse_if_large(self.Srec)
+        self.levels = [(k, _sparse_if_large(np.ascontiguousarray(S[ins])) if ins else None, sl)
+                       for k, ((ins, _, _, _), sl) in enumerate(zip(self.level_code,
+                                                                     self._slices))]
+        self._rows = [r for _, r, _ in self.levels]
+        self._gates = [(sl, np.ascontiguousarray(S[q]), fh, fl)
+                       for sl, q, fh, fl in self._gate_slots]
+        self._z = np.eye(1, nz)[0]
+        return self
 
     # -- one evaluation ------------------------------------------------------------------------
     def _eval(self, t, x, z, P):
         """Fill z at (t, x); -> M @ z: the rates, then the limited outputs."""
         z[1:1 + self.ns] = x
-        for fn, rows, zi in self.levels:
-            z[zi] = fn(t, (rows @ z).tolist() if rows is not None else (), P, x)
+        if self._levels is not None:
+            self._levels(t, z, P, self._rows)
         return self.M @ z
 
     def rates(self, t, x, P):
