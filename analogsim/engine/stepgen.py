@@ -71,13 +71,10 @@ def _clamp_derivs(gen, stage, hold, push):
 
 def _multiples(tab):
     """The distinct nonzero numbers of the tableau (nodes, coefficients, weights) -> the name
-    of h times each (``_multiples_of_h``): h * w is formed once per step, not per state."""
+    of h times each: h * w is formed once per step (these lines), not per state."""
     ws = {w for row in tab.a for w in row} | set(tab.b) | set(tab.c) | set(tab.e or ())
-    return {w: f"_h{k}" for k, w in enumerate(sorted(w for w in ws if w))}
-
-
-def _multiples_of_h(tab):
-    return [f"{name} = h * {lit(w)}" for w, name in _multiples(tab).items()]
+    hw = {w: f"_h{k}" for k, w in enumerate(sorted(w for w in ws if w))}
+    return hw, [f"{name} = h * {lit(w)}" for w, name in hw.items()]
 
 
 def _weighted(j, weights, base, hw):
@@ -89,7 +86,7 @@ def _step_body(gen, tab, hold, new="n", fresh=True):
     """One step of ``tab`` from (t, b<j>) with the raw outputs r<slot> and the rates k0_<j>
     there, stage lamps included: -> the new state in <new><j> (clamped). ``fresh``: set x<j>
     to b<j> first (else they hold it already)."""
-    ns, hw = gen.nstate, _multiples(tab)
+    ns, hw = gen.nstate, _multiples(tab)[0]
     body = [f"x{j} = b{j}" for j in range(ns)] if fresh else []
     body += ["_t = t"] + _stage_lamps(gen) + _clamp_derivs(gen, 0, hold, True)
     for i in range(1, len(tab.c)):
@@ -120,14 +117,12 @@ def step_source(gen, tab, hold):
     body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
     body += _load([f"b{j}" for j in range(ns)], "X")
     body += _load([f"r{s}" for s, _ in gen.lim], "R0")
-    body += _load([f"k0_{j}" for j in range(ns)], "K0") + _multiples_of_h(tab)
+    hw, hlines = _multiples(tab)
+    body += _load([f"k0_{j}" for j in range(ns)], "K0") + hlines
     body += _step_body(gen, tab, hold) + _lamp_lists(gen, store=True)
-    new = "(" + "".join(f"n{j}, " for j in range(ns)) + ")"
-    if tab.e is None:
-        body.append(f"return {new}, None")
-    else:
-        errs = [_weighted(j, tab.e, "0.0", _multiples(tab)) for j in range(ns)]
-        body.append(f"return {new}, (" + "".join(f"{e}, " for e in errs) + ")")
+    err = "None" if tab.e is None else gen._tuple(_weighted(j, tab.e, "0.0", hw)
+                                                  for j in range(ns))
+    body.append(f"return {gen._tuple(f'n{j}' for j in range(ns))}, {err}")
     return f + ["    " + ln for ln in body]
 
 
@@ -151,21 +146,6 @@ def _point_lamps(gen, t0, first):
     return out
 
 
-def _point(gen, hold, t0, t1, lamp):
-    """The step-point evaluation at t1 (states x<j>), its finiteness, the lamp step from t0
-    (``lamp``: a name) and the return line."""
-    ns, nl = gen.nstate, len(gen.lim)
-    body = _point_eval(gen, hold, t1)
-    if nl:  # the previous raw value kept with its sign (driver.Lamps keeps |raw|)
-        pv = [f"pv{k}" for k in range(nl)]
-        body += [f"if {lamp}:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
-        body += ["    " + ln for ln in _load(pv, "_PV") + _point_lamps(gen, t0, "_FI[{}]")]
-        body += ["    " + ln for ln in _store([f"r{s}" for s, _ in gen.lim], "_PV")]
-    d = "(" + "".join(f"d{j}, " for j in range(ns)) + ")"
-    body.append(f"return {gen._signals()}, {gen._raws()}, {d}, _c - _c == 0.0")
-    return body
-
-
 def intervals_source(gen, tab, hold):
     """``kint_<tab.name>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done):
     whole record intervals of ``m`` fixed steps each, as the driver's fixed-step path takes
@@ -173,23 +153,22 @@ def intervals_source(gen, tab, hold):
     records, to the bit), with no call per step. One row (t, every signal from slot 1) is
     appended per interval. A state or signal that is not finite ends it at the start of that
     interval (the driver retakes it and names the component)."""
-    ns, nl = gen.nstate, len(gen.lim)
-    bs = [f"b{j}" for j in range(ns)]
-    raws = [f"r{s}" for s, _ in gen.lim]
-    tup = lambda names: "(" + "".join(f"{n}, " for n in names) + ")"  # noqa: E731
-    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
-    body += _load([f"pv{k}" for k in range(nl)], "_PV") + _load(bs, "X")
-    body += [f"x{j} = b{j}" for j in range(ns)] + _point_eval(gen, hold, "t", "k0_{}")
+    ns, nl, tup = gen.nstate, len(gen.lim), gen._tuple
+    bs, pv, raws = [f"b{j}" for j in range(ns)], [f"pv{k}" for k in range(nl)], \
+        [f"r{s}" for s, _ in gen.lim]
+    save = _lamp_lists(gen, store=True) + _store(pv, "_PV")
+    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen) + _load(pv, "_PV")
+    body += _load(bs, "X") + [f"x{j} = b{j}" for j in range(ns)]
+    body += _point_eval(gen, hold, "t", "k0_{}")
     body += ["tp = t", "_k = 0", "_steps = range(m)", "for tg in grid:", "    h = (tg - tp) / m"]
-    body += ["    " + ln for ln in _multiples_of_h(tab)]
+    body += ["    " + ln for ln in _multiples(tab)[1]]
     body += ["    a" + "".join(f", a{j}" for j in range(ns)) + " = t" +
              "".join(f", b{j}" for j in range(ns)), "    for _i in _steps:"]
     # x<j> hold b<j> at every step's start, the step writes its new state there and the step
     # point's rates are the next step's k0
     loop = _step_body(gen, tab, hold, new="x", fresh=False)
     loop += _point_eval(gen, hold, "t + h", "k0_{}")
-    loop += ["if _c - _c != 0.0:"] + ["    " + ln for ln in _lamp_lists(gen, store=True)]
-    loop += ["    " + ln for ln in _store([f"pv{k}" for k in range(nl)], "_PV")]
+    loop += ["if _c - _c != 0.0:"] + ["    " + ln for ln in save]
     loop += ["    return a, " + tup(f"a{j}" for j in range(ns)) + ", _k"]
     loop += _point_lamps(gen, "t", "fi{}") + [f"pv{k} = {r}" for k, r in enumerate(raws)]
     loop += ["t += h"] + [f"b{j} = x{j}" for j in range(ns)]
@@ -197,22 +176,27 @@ def intervals_source(gen, tab, hold):
     # the record at tg: the last step point's signals, re-evaluated there when the steps'
     # sum of h missed tg by a rounding (the raw values and rates stay the step point's)
     rec = ["if t != tg:", "    _R = " + tup(raws), "    _t = tg"]
-    rec += ["    " + ln for ln in gen.bodyc]
-    rec += ["    " + ln for ln in _load(raws, "_R")]
+    rec += ["    " + ln for ln in gen.bodyc + _load(raws, "_R")]
     rec += ["t = tp = tg", "rows.append((t, " + "".join(f"s{i}, " for i in range(1, gen.nslot))
             + "))", "_k += 1"]
-    body += ["    " + ln for ln in rec]
-    body += _lamp_lists(gen, store=True) + _store([f"pv{k}" for k in range(nl)], "_PV")
-    body.append(f"return t, {tup(bs)}, _k")
+    body += ["    " + ln for ln in rec] + save + [f"return t, {tup(bs)}, _k"]
     f = gen._prologue(f"kint_{tab.name}_{hold}", "P, L, t, grid, m, X, rows")
     return f + ["    " + ln for ln in body]
 
 
 def post_source(gen, hold):
-    """``kpost_<hold>``: the step-point evaluation, its finiteness and (``lamp``) lamp step."""
-    f = gen._prologue(f"kpost_{hold}", "t0, t1, X, P, L, lamp")
-    body = _load([f"x{j}" for j in range(gen.nstate)], "X")
-    return f + ["    " + ln for ln in body + _point(gen, hold, "t0", "t1", "lamp")]
+    """``kpost_<hold>``: the step-point evaluation at t1 (states X), its finiteness and, with
+    ``lamp``, the lamp step from t0 (the previous raw value kept with its sign: driver.Lamps
+    keeps |raw|)."""
+    ns, nl = gen.nstate, len(gen.lim)
+    body = _load([f"x{j}" for j in range(ns)], "X") + _point_eval(gen, hold, "t1")
+    if nl:
+        body += ["if lamp:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
+        body += ["    " + ln for ln in _load([f"pv{k}" for k in range(nl)], "_PV") +
+                 _point_lamps(gen, "t0", "_FI[{}]") + _store([f"r{s}" for s, _ in gen.lim], "_PV")]
+    body.append(f"return {gen._signals()}, {gen._raws()}, "
+                f"{gen._tuple(f'd{j}' for j in range(ns))}, _c - _c == 0.0")
+    return gen._prologue(f"kpost_{hold}", "t0, t1, X, P, L, lamp") + ["    " + ln for ln in body]
 
 
 def kernel_source(gen, tableaux):
