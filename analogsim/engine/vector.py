@@ -41,7 +41,7 @@ import math
 import numpy as np
 
 from .. import defaults
-from .codegen import declares_affine, lit
+from .codegen import declares_affine
 from .expr import Evaluator, leaves, state
 
 
@@ -194,11 +194,10 @@ class VectorPath:
                 outs += list(exprs)
                 used |= gen.params_used.get(id(b), set())
                 self.level_helpers |= gen.helpers.get(id(b), set())
-            for i, s in enumerate(raws):
-                k, L = slots.index(s), lit(clip[s])
-                lines.append(f"_r{i} = {outs[k]}")
-                outs[k] = f"({L} if _r{i} > {L} else (-{L} if _r{i} < -{L} else _r{i}))"
-                outs.append(f"_r{i}")
+            for s in raws:  # raw r<s>, clipped s<s> as the scalar program clips them
+                lines += [f"r{s} = {outs[slots.index(s)]}", gen._clip_line(s, clip[s], False)]
+                outs[slots.index(s)] = f"s{s}"
+            outs += [f"r{s}" for s in raws]
             ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})
             self.level_code.append((ins, sorted(used), lines, outs))
         self.nz = nz = 1 + ns + len(zslot) + len(zraw)
