@@ -28,7 +28,7 @@ Within limits the two agree to rounding (matrix products sum in another order).
 New settings of the same generated program (a study's cases, rep-op) refill the matrices:
 ``VectorPath.build(fast, like=last)`` keeps the last form's layout and its levels with their
 code (structure: they depend on the generated program alone) and reads the numbers off the
-nodes again; the result equals a fresh build exactly.
+nodes of every component whose settings changed; the result equals a fresh build exactly.
 
 ``VectorPath.build(fast)`` returns None (with ``why``) when a patch does not qualify: a
 stateful component whose rates are not affine (a realistic servo), or an algebraic loop with a
