@@ -190,16 +190,11 @@ def cache_dir() -> Path:
 
 
 def _csr_of(mat):
-    """(indptr, indices, data) of a dense or scipy sparse matrix, row by row."""
-    if hasattr(mat, "tocsr"):
-        c = mat.tocsr()
-        return (np.ascontiguousarray(c.indptr, np.int64), np.ascontiguousarray(c.indices, np.int64),
-                np.ascontiguousarray(c.data, float))
-    mat = np.asarray(mat, float)
+    """(indptr, indices, data) of the nonzeros of a dense or scipy sparse matrix, row by row."""
+    mat = mat.toarray() if hasattr(mat, "toarray") else np.asarray(mat, float)
     rows, cols = np.nonzero(mat)
-    ptr = np.zeros(mat.shape[0] + 1, np.int64)
-    np.add.at(ptr, rows + 1, 1)
-    return np.cumsum(ptr), cols.astype(np.int64), np.ascontiguousarray(mat[rows, cols])
+    ptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=mat.shape[0]))])
+    return ptr.astype(np.int64), cols.astype(np.int64), np.ascontiguousarray(mat[rows, cols])
 
 
 def _read(k, ins):
