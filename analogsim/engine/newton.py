@@ -79,6 +79,49 @@ class Loop:
         self.jac = {}
         self.jac0 = self.jt = None
 
+    def jacobian(self, G, z, r, f, step, own):
+        """The factored Jacobian of z - G(z) (``_factor``), n >= 3 unknowns, by differences:
+        h = max(1, |z_j|) ``step`` (1: exact for an affine loop), the entries the scalar
+        text writes for n <= 2. ``own``: z are the group's own unknowns, so columns that no
+        member reads together share one evaluation of G (``_colours``); f: the held targets."""
+        n = len(z)
+        rows, colours = (self._colours() if own and hasattr(self.group, "blocks") else
+                         ([range(n)] * n, [[j] for j in range(n)]))
+        J = [[0.0] * n for _ in range(n)]
+        for c in colours:
+            zp, hs = list(z), {}
+            for j in c:
+                hs[j] = max(1.0, abs(z[j])) * step
+                zp[j] = z[j] + hs[j]
+            q = G(tuple(zp))
+            for j in c:
+                for i in rows[j]:
+                    t = q[i] if f is None or f[i] is None else f[i]
+                    J[i][j] = (zp[i] - t - r[i]) / hs[j]
+        return _factor(J, probe=False)
+
+    def _colours(self):
+        """(rows[j]: the unknowns whose residual moves with unknown j, colours: groups of
+        unknowns with disjoint rows), from which members read which (``shape``)."""
+        if getattr(self, "_rc", None) is None:
+            slots, _, _, n = shape(self.group)
+            at = {s: i for i, s in enumerate(slots[:n])}
+            rows = [{j} for j in range(n)]
+            for b in self.group.blocks:
+                for s in b.in_slots:
+                    if int(s) in at:
+                        rows[at[int(s)]].update(at[int(o)] for o in b.out_slots if int(o) in at)
+            colours, used = [], []
+            for j in range(n):
+                k = next((k for k, u in enumerate(used) if not u & rows[j]), len(colours))
+                if k == len(colours):
+                    colours.append([])
+                    used.append(set())
+                colours[k].append(j)
+                used[k] |= rows[j]
+            self._rc = ([sorted(rw) for rw in rows], colours)
+        return self._rc
+
     def clear(self):
         """Jacobians taken afresh (a rep-op cycle changed the settings)."""
         self.jac.clear()
@@ -99,15 +142,17 @@ def _finite(values):
     return all(math.isfinite(v) for v in values)
 
 
-def _factor(a):
+def _factor(a, probe=True):
     """A small dense matrix (lists) ready for LAPACK's LU solve (numpy's gesv: getrf and
     getrs); a singular one (a zero pivot, or an entry not finite) kept whole for least
-    squares. numpy's own LAPACK: scipy.linalg stays out of the start-up."""
+    squares. numpy's own LAPACK: scipy.linalg stays out of the start-up. ``probe=False``:
+    a zero pivot is found by the solve itself (``_lsolve``), one LU fewer."""
     m = np.array(a, dtype=float)
     if not np.isfinite(m).all():
         return ("lstsq", m)
     try:
-        np.linalg.inv(m)  # raises on a zero pivot of the LU
+        if probe:
+            np.linalg.inv(m)  # raises on a zero pivot of the LU
     except np.linalg.LinAlgError:
         return ("lstsq", m)
     return ("lu", m)
@@ -115,9 +160,12 @@ def _factor(a):
 
 def _lsolve(fact, b):
     """The solution of the factored system (``_factor``) for right-hand side b (a list)."""
-    if fact[0] == "lstsq":
-        return np.linalg.lstsq(fact[1], np.array(b), rcond=None)[0].tolist()
-    return np.linalg.solve(fact[1], np.array(b, dtype=float)).tolist()
+    if fact[0] == "lu":
+        try:
+            return np.linalg.solve(fact[1], np.array(b, dtype=float)).tolist()
+        except np.linalg.LinAlgError:
+            pass
+    return np.linalg.lstsq(fact[1], np.array(b, dtype=float), rcond=None)[0].tolist()
 
 
 def _lsq2(J, r0, r1):
@@ -160,7 +208,7 @@ def _clip(v, L, batch=False):
     return f"({L} if {v} > {L} else (-{L} if {v} < -{L} else {v}))"
 
 
-def _newton(batch, n, G, gall, zt, linear, get, put, held):
+def _newton(batch, n, G, gall, zt, linear, get, put, held, own=True):
     """Newton from z (with g = G(z) known) to o, the members' own outputs at the answer, and
     g there. ``held``: the unknowns that may be held at their limit (f: the value held, None
     or NaN while free); ``get``/``put``: where the kept Jacobian is read and stored ("None"
@@ -203,7 +251,7 @@ def _newton(batch, n, G, gall, zt, linear, get, put, held):
     o = [f"r{i} = z{i} - {target(i, 'g')}" for i in R]
     o += ["_rm = " + _maxabs("r{}", R), f"_J = {get}", "_fresh = False"]
     o += [f"for _it in range({defaults.LOOP_MAX_ITER}):", "    if _J is None:"]
-    for j in R:
+    for j in R if n <= 2 else ():
         o.append(f"        _h = max(1.0, abs(z{j})){fd}")
         args = _tuple(f"z{i} + _h" if i == j else f"z{i}" for i in R)
         o.append(f"        {_tuple(f'q{i}' for i in R)} = {G}({args})[:{n}]")
@@ -214,9 +262,10 @@ def _newton(batch, n, G, gall, zt, linear, get, put, held):
         o.append("        _J = c0_0")
     elif n == 2:
         o.append("        _J = (c0_0, c0_1, c1_0, c1_1, c0_0 * c1_1 - c0_1 * c1_0)")
-    else:
-        rows = ", ".join("[" + ", ".join(f"c{i}_{j}" for j in R) + "]" for i in R)
-        o.append(f"        _J = _factor([{rows}])")
+    else:  # the same entries, written once (Loop.jacobian)
+        f = _tuple(f"f{i}" if i in held else "None" for i in R) if held else "None"
+        o.append(f"        _J = _LL.jacobian({G}, {zt}, {_tuple(f'r{i}' for i in R)}, {f}, "
+                 f"{lit(1.0 if linear else defaults.LOOP_FD_STEP)}, {own})")
     o.append("        _fresh = True")
     o += [f"        {put} = _J"] if put else []
     if n == 1:
@@ -314,7 +363,7 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
     fresh = linear and full is None
     o += ["    " + ln for ln in _newton(batch, n, G, gall, zt, linear,
                                        "None" if fresh else f"_LL.{jac}",
-                                       None if fresh else f"_LL.{jac}", ())]
+                                       None if fresh else f"_LL.{jac}", (), z == "z")]
     if full is not None:
         solver_, perm = full
         over = [f"abs(g{i}) > {L}" for i, L in lim] + [
