@@ -372,12 +372,19 @@ def _relax_rows(reqs, n, mode):
     ady, av, as_ = (np.stack([np.broadcast_to(np.asarray(sc[k], float), (n,)) for sc in scl])
                     for k in range(3))
     tol = np.array([np.nan if r["tol_volts"] is None else float(r["tol_volts"]) for r in reqs])
+    from . import phase1_native  # numba's start-up only where a design runs
+    if phase1_native.available():
+        sign = np.broadcast_to(np.asarray(coef.qx_lower_sign, float).reshape(-1), (B,))
+        return _relax_results(*phase1_native.relax_rows(dict(
+            node=mode == "node", dh=dh, w=coef.w, w_obj=coef.w_obj, U=coef.U, L=coef.L,
+            d_b=coef.d_b, sign=sign, t1=t1, m=m, gamma=gamma, h=h, t_max=t_max, record=record,
+            q=q, dref=dref, s_ref=s_ref, stop_rel=stop_rel, use_stop=use_stop,
+            use_settle=use_settle, ady=ady, av=av, as_=as_, tol=tol)), n)
     dy = np.zeros((B, n))
     u = np.zeros((B, n))
     sl = dh.copy()
     zero = np.zeros((B, 1))
     # the peaks of every quantity, side by side in one array (one update a stage)
-    widths = [n] * 7 + [n + 1] + [1] * 4 + [n]
     peak = [None]
 
     def free_y(D):
@@ -444,13 +451,17 @@ def _relax_rows(reqs, n, mode):
                 settle = np.where(inside & np.isnan(settle), t, settle)
                 settle = np.where(check & ~inside, np.nan, settle)
                 live &= ~(inside & (~record | (t > 1.3 * settle + 10 * h)))
-    y_out = free_y(dy)
-    cuts = np.cumsum(widths)[:-1]
-    peaks = dict(zip(_PEAK_KEYS, np.split(peak[0], cuts, axis=-1)))
+    return _relax_results(t, settle, steps, diverged, slack, free_y(dy), peak[0], n)
+
+
+def _relax_results(t, settle, steps, diverged, slack, y_out, peak, n):
+    """One result dict per run from the rows' arrays (peak: the quantities side by side)."""
+    cuts = np.cumsum([n] * 7 + [n + 1] + [1] * 4 + [n])[:-1]
+    peaks = dict(zip(_PEAK_KEYS, np.split(peak, cuts, axis=-1)))
     return [dict(t=float(t[b]), peaks={k: v[b] for k, v in peaks.items()},
                  settle=None if np.isnan(settle[b]) else float(settle[b]), y=y_out[b],
                  diverged=bool(diverged[b]), slack=bool(slack[b]), steps=int(steps[b]))
-            for b in range(B)]
+            for b in range(len(t))]
 
 
 def forces_lagged_s(coef, t1, y, s_state, lagged):
