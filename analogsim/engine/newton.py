@@ -7,27 +7,25 @@ outputs z with z = G(z):
 * **unknowns**: the member outputs that members read (``shape``); the others follow from them;
 * **Newton** on the unlimited loop (a limit would zero the Jacobian and stall it), the
   finite-difference Jacobian kept between calls and taken afresh when a step stops contracting
-  (|residual| not below a quarter of the last); a loop that enters every member through
-  ``linear_inputs`` is affine in its unknowns: its Jacobian is taken with unit steps (exact)
-  and fresh at every call (a multiplier's shaft may move its coefficients; one exact step
-  makes the answer the same whatever the history, on every path); three or more unknowns are
-  factored by LAPACK (getrf/getrs), one or two in closed form;
-* **the active set**: members whose answer lies beyond their limit are held at the limit, as
-  a real amplifier saturates, and the rest re-solved (at most n + 2 solves);
+  (|residual| not below a quarter of the last); a loop entering every member through
+  ``linear_inputs`` is affine: unit steps (exact), fresh at every call (a multiplier's shaft
+  may move its coefficients; one exact step makes the answer history-free on every path);
+  three or more unknowns: columns no member reads together share an evaluation of G
+  (``Loop.jacobian``) and LAPACK solves (gesv); one or two in closed form;
+* **the active set**: members beyond their limit held there, as a real amplifier saturates,
+  and the rest re-solved (at most n + 2 solves);
 * **the first solve** starts out of RESET: each unknown at what it asks for with the others
   at 0 V, clipped (defaults.py, loops): the branch the machine settles on;
 * **the cut form** (``full=``): Newton on the torn members of an affine loop only
   (``compiler.tear``), handing over to the full solver when a member lies beyond its limit;
 * **failure**: one line naming the members (``compiler.loop_error``).
 
-``solver`` writes this as source in two flavours from the one description: **scalar** (one
-case, plain floats, straight-line over the unknowns: the reference path and the generated
-scalar program) and **batch** (N cases, every value an array (n, N), one numpy operation a step
-for all unknowns: each case with its own active set and convergence, converged cases frozen).
-``Loop`` is a loop's state between evaluations (last answer, kept Jacobians) and holds the
-active set, compiled once per loop shape. Every path runs the code written here: the reference
-(``runner.Program``, through ``build``) with G calling the components' ``output``, the
-generated programs (``codegen``) with G generated from the templates.
+``solver`` writes this as source in two flavours: **scalar** (plain floats, straight-line over
+the unknowns) and **batch** (N cases, every value an array (n, N): each case with its own
+active set and convergence, converged cases frozen). ``Loop`` is a loop's state between
+evaluations and holds the active set, compiled once per loop shape. Every path runs this code:
+the reference (``runner.Program``, through ``build``) with G calling the components'
+``output``, the generated programs (``codegen``) with G generated from the templates.
 """
 from __future__ import annotations
 
@@ -77,49 +75,45 @@ class Loop:
         self.Lp = np.array(limits[n:], dtype=float).reshape(-1, 1)
         self.started = False
         self.jac = {}
-        self.jac0 = self.jt = None
+        self.jac0 = self.jt = self._rc = None
 
     def jacobian(self, G, z, r, f, step, own):
-        """The factored Jacobian of z - G(z) (``_factor``), n >= 3 unknowns, by differences:
-        h = max(1, |z_j|) ``step`` (1: exact for an affine loop), the entries the scalar
-        text writes for n <= 2. ``own``: z are the group's own unknowns, so columns that no
-        member reads together share one evaluation of G (``_colours``); f: the held targets."""
+        """The factored Jacobian of z - G(z) of n >= 3 unknowns (f: the held targets), the
+        entries the scalar text writes for n <= 2: steps max(1, |z_j|) ``step``; ``own``: z
+        are the group's own unknowns (``_colours``), else one evaluation of G a column."""
         n = len(z)
-        rows, colours = (self._colours() if own and hasattr(self.group, "blocks") else
-                         ([range(n)] * n, [[j] for j in range(n)]))
+        rows, colours = self._colours(n, own and hasattr(self.group, "blocks"))
         J = [[0.0] * n for _ in range(n)]
         for c in colours:
-            zp, hs = list(z), {}
-            for j in c:
-                hs[j] = max(1.0, abs(z[j])) * step
-                zp[j] = z[j] + hs[j]
+            h = {j: max(1.0, abs(z[j])) * step for j in c}
+            zp = [v + h[j] if j in h else v for j, v in enumerate(z)]
             q = G(tuple(zp))
             for j in c:
                 for i in rows[j]:
-                    t = q[i] if f is None or f[i] is None else f[i]
-                    J[i][j] = (zp[i] - t - r[i]) / hs[j]
+                    J[i][j] = (zp[i] - (q[i] if f is None or f[i] is None else f[i]) - r[i]) / h[j]
         return _factor(J, probe=False)
 
-    def _colours(self):
-        """(rows[j]: the unknowns whose residual moves with unknown j, colours: groups of
-        unknowns with disjoint rows), from which members read which (``shape``)."""
-        if getattr(self, "_rc", None) is None:
+    def _colours(self, n, own):
+        """(rows[j]: the unknowns whose residual moves with unknown j, colours: unknowns of
+        disjoint rows, perturbed together), from which members read which (``shape``)."""
+        if not own:
+            return [range(n)] * n, [[j] for j in range(n)]
+        if self._rc is None:
             slots, _, _, n = shape(self.group)
             at = {s: i for i, s in enumerate(slots[:n])}
             rows = [{j} for j in range(n)]
             for b in self.group.blocks:
-                for s in b.in_slots:
-                    if int(s) in at:
-                        rows[at[int(s)]].update(at[int(o)] for o in b.out_slots if int(o) in at)
-            colours, used = [], []
+                outs = {at[int(o)] for o in b.out_slots if int(o) in at}
+                for s in (int(s) for s in b.in_slots if int(s) in at):
+                    rows[at[s]] |= outs
+            colours = []  # greedy: each unknown joins the first colour its rows miss
             for j in range(n):
-                k = next((k for k, u in enumerate(used) if not u & rows[j]), len(colours))
-                if k == len(colours):
-                    colours.append([])
-                    used.append(set())
-                colours[k].append(j)
-                used[k] |= rows[j]
-            self._rc = ([sorted(rw) for rw in rows], colours)
+                c = next((c for c in colours if not c[1] & rows[j]), None)
+                if c is None:
+                    colours.append(c := ([], set()))
+                c[0].append(j)
+                c[1].update(rows[j])
+            self._rc = ([sorted(rw) for rw in rows], [c for c, _ in colours])
         return self._rc
 
     def clear(self):
@@ -148,14 +142,12 @@ def _factor(a, probe=True):
     squares. numpy's own LAPACK: scipy.linalg stays out of the start-up. ``probe=False``:
     a zero pivot is found by the solve itself (``_lsolve``), one LU fewer."""
     m = np.array(a, dtype=float)
-    if not np.isfinite(m).all():
-        return ("lstsq", m)
     try:
-        if probe:
+        if probe and np.isfinite(m).all():
             np.linalg.inv(m)  # raises on a zero pivot of the LU
     except np.linalg.LinAlgError:
         return ("lstsq", m)
-    return ("lu", m)
+    return ("lu", m) if np.isfinite(m).all() else ("lstsq", m)
 
 
 def _lsolve(fact, b):
@@ -166,11 +158,6 @@ def _lsolve(fact, b):
         except np.linalg.LinAlgError:
             pass
     return np.linalg.lstsq(fact[1], np.array(b, dtype=float), rcond=None)[0].tolist()
-
-
-def _lsq2(J, r0, r1):
-    a = np.array([[J[0], J[1]], [J[2], J[3]]])
-    return np.linalg.lstsq(a, -np.array([r0, r1]), rcond=None)[0].tolist()
 
 
 def _bsolve(J, r):
@@ -187,7 +174,7 @@ def _bsolve(J, r):
 
 
 #: the names the generated solvers call, by flavour
-SCALAR = {"_finite": _finite, "_factor": _factor, "_lsolve": _lsolve, "_lsq2": _lsq2}
+SCALAR = {"_finite": _finite, "_factor": _factor, "_lsolve": _lsolve}
 BATCH = {"_bsolve": _bsolve}
 
 
@@ -275,7 +262,7 @@ def _newton(batch, n, G, gall, zt, linear, get, put, held, own=True):
               "        d0 = (-r0 * _J[3] + _J[1] * r1) / _J[4]",
               "        d1 = (-r1 * _J[0] + _J[2] * r0) / _J[4]",
               "    else:",
-              "        d0, d1 = _lsq2(_J, r0, r1)"]
+              "        d0, d1 = _lsolve(('lstsq', [_J[:2], _J[2:4]]), [-r0, -r1])"]
     else:
         o.append(f"    {_tuple(f'd{i}' for i in R)} = _lsolve(_J, [" +
                  ", ".join(f"-r{i}" for i in R) + "])")
