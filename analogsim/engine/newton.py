@@ -82,22 +82,25 @@ class Loop:
         entries the scalar text writes for n <= 2: steps max(1, |z_j|) ``step``; ``own``: z
         are the group's own unknowns (``_colours``), else one evaluation of G a column."""
         n = len(z)
-        rows, colours = self._colours(n, own and hasattr(self.group, "blocks"))
-        J = [[0.0] * n for _ in range(n)]
-        for c in colours:
-            h = {j: max(1.0, abs(z[j])) * step for j in c}
-            zp = [v + h[j] if j in h else v for j, v in enumerate(z)]
-            q = G(tuple(zp))
+        J, h = [[0.0] * n for _ in range(n)], [0.0] * n
+        for c, entries in self._colours(n, own and hasattr(self.group, "blocks")):
+            zp = list(z)
             for j in c:
-                for i in rows[j]:
-                    J[i][j] = (zp[i] - (q[i] if f is None or f[i] is None else f[i]) - r[i]) / h[j]
+                h[j] = max(1.0, abs(z[j])) * step
+                zp[j] = z[j] + h[j]
+            q = G(tuple(zp))
+            if f is not None:
+                q = [q[i] if f[i] is None else f[i] for i in range(n)]
+            for i, j in entries:
+                J[i][j] = (zp[i] - q[i] - r[i]) / h[j]
         return _factor(J, probe=False)
 
     def _colours(self, n, own):
-        """(rows[j]: the unknowns whose residual moves with unknown j, colours: unknowns of
-        disjoint rows, perturbed together), from which members read which (``shape``)."""
+        """[(unknowns perturbed together, the entries (i, j) their evaluation gives)]: a
+        colour's unknowns move disjoint rows (the residuals of the members that read them,
+        ``shape``'s unknowns); not ``own``: every column alone, every entry."""
         if not own:
-            return [range(n)] * n, [[j] for j in range(n)]
+            return [([j], [(i, j) for i in range(n)]) for j in range(n)]
         if self._rc is None:
             slots, _, _, n = shape(self.group)
             at = {s: i for i, s in enumerate(slots[:n])}
@@ -106,14 +109,13 @@ class Loop:
                 outs = {at[int(o)] for o in b.out_slots if int(o) in at}
                 for s in (int(s) for s in b.in_slots if int(s) in at):
                     rows[at[s]] |= outs
-            colours = []  # greedy: each unknown joins the first colour its rows miss
+            colour = []  # greedy: the lowest colour of no earlier unknown sharing a row
             for j in range(n):
-                c = next((c for c in colours if not c[1] & rows[j]), None)
-                if c is None:
-                    colours.append(c := ([], set()))
-                c[0].append(j)
-                c[1].update(rows[j])
-            self._rc = ([sorted(rw) for rw in rows], [c for c, _ in colours])
+                colour.append(min(set(range(n)) - {colour[k] for k in range(j)
+                                                   if rows[k] & rows[j]}))
+            self._rc = [([j for j in range(n) if colour[j] == c],
+                         [(i, j) for j in range(n) if colour[j] == c for i in sorted(rows[j])])
+                        for c in sorted(set(colour))]
         return self._rc
 
     def clear(self):
