@@ -37,6 +37,7 @@ import numpy as np
 from .. import defaults
 from ..errors import LoopError
 from .compiler import loop_error
+from .expr import lit
 
 
 def shape(group):
@@ -204,7 +205,6 @@ def _newton(batch, n, G, gall, zt, linear, get, put, held, own=True):
     and None: taken fresh at every call). ``linear``: unit steps (exact for an affine loop).
     Batch flavour: z, g, ... are arrays (n, N); cases not in ``_a`` are frozen, each
     converges on its own."""
-    from .codegen import lit
     R = range(n)
     tol = lit(defaults.LOOP_TOL)
     fd = "" if linear else f" * {lit(defaults.LOOP_FD_STEP)}"
@@ -327,7 +327,6 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
     ``full=(solver, perm)``: the cut form (scalar flavour): its unknowns are ``Loop.zt``, its
     Jacobian ``Loop.jt`` (kept: the loop is affine); any member beyond its limit hands the
     evaluation to the full solver, whose outputs are taken in the order perm."""
-    from .codegen import lit
     name = name or f"_S{gi}"
     G = G or f"_G{gi}"
     R = range(n)
@@ -374,7 +373,6 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
 
 def _tail(batch, n, limits, lim, gall, z):
     """Every output clipped at its limit, the answer kept, (raw, limited) returned."""
-    from .codegen import lit
     if batch:
         o = [f"    o = {_clip('o', '_Lo', True)}", "    _LL.z = o"]
         if len(limits) == n:
@@ -391,7 +389,6 @@ def _tail(batch, n, limits, lim, gall, z):
 @functools.lru_cache(maxsize=256)
 def _held(n, limits, linear, batch):
     """The code of ``Loop.held(t, G, o, g)``: the active set from the first solve's answer."""
-    from .codegen import lit
     zt = _tuple(f"z{i}" for i in range(n))
     gall = [f"g{i}" for i in range(n)] + [f"w{i}" for i in range(len(limits) - n)]
     lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
@@ -427,7 +424,6 @@ def inline(gi, u, others, tb, limits):
     no kept slope yet, the residual is not within the loop tolerance (in volts: a small step is
     not enough where a high-gain member multiplies what is left), or a member lies beyond its
     limit."""
-    from .codegen import lit
     tol = lit(defaults.LOOP_TOL)
     within = [f"-{lit(v)} <= {e} <= {lit(v)}"
               for e, v in zip([f"_g{u}"] + [f"s{o}" for o in others], limits)

@@ -49,7 +49,7 @@ The circuit (per node n: integrator pair; per segment n: geometry and tension; s
   ``A(10N+1) = V_N - G_N``.
 
 The work is split along its concerns: ``phase1_relax`` (the model, the design and its
-relaxation), ``phase1_circuit`` (the patch), ``phase1_printout`` (the run, the typewriter and
+relaxation, whose RK4 ``phase1_native`` compiles), ``phase1_circuit`` (the patch), ``phase1_printout`` (the run, the typewriter and
 its reduction, the reference pages) and ``phase1_plots`` (the records). This module re-exports
 their names (the public API: ``phase1.design``, ``phase1.patch_text``, ``phase1.run_case``, ...)
 and holds the whole static study.
