@@ -17,7 +17,8 @@ from analogsim.mooring import phase1 as p1
 from analogsim.mooring import phase1_native, phase1_relax
 from analogsim.mooring import statics as st
 
-pytestmark = pytest.mark.skipif(not phase1_native.available(), reason="numba not installed")
+pytestmark = [pytest.mark.slow,  # three pages' designs, their runs twice (about a minute)
+              pytest.mark.skipif(not phase1_native.available(), reason="numba not installed")]
 
 
 @pytest.fixture(scope="module")
