@@ -213,6 +213,11 @@ if njit is not None:
     _relax = njit(cache=True, nogil=True, error_model="numpy")(_relax)
 
 
+#: the arrays of ``_relax`` after the coupling flag, in its order
+_ARGS = ("dh", "w", "w_obj", "U", "L", "d_b", "sign", "t1", "m", "gamma", "h", "t_max", "record",
+         "q", "dref", "s_ref", "stop_rel", "use_stop", "use_settle", "ady", "av", "as_", "tol")
+
+
 def relax_rows(rows):
     """The compiled relaxation of ``phase1_relax._relax_rows``: ``rows`` the arrays it builds
     (dict, one row a run), -> (t, settle, steps, diverged, slack, y, peaks (B, 9N + 5))."""
@@ -224,6 +229,3 @@ def relax_rows(rows):
     _relax(bool(rows["node"]), *(f64[k] for k in _ARGS), pk, t, settle, steps, flags, y)
     return t, settle, steps, flags[:, 0], flags[:, 1], y, pk
 
-
-_ARGS = ("dh", "w", "w_obj", "U", "L", "d_b", "sign", "t1", "m", "gamma", "h", "t_max", "record",
-         "q", "dref", "s_ref", "stop_rel", "use_stop", "use_settle", "ady", "av", "as_", "tol")

@@ -36,10 +36,10 @@ def asked():
     try:
         cases = [p1.page_case(p1.load_page(pg), 10) for pg in (3, 36)]
         p1.design_many(cases, p1.constants())
-        case = p1.page_case(p1.load_page(38), 4)
-        coef4, t14 = p1.four_segment_coefficients(
-            case, p1.constants(), p1.design_estimate(dataclasses.replace(case, segments=10), p1.constants()))
-        p1.design(case, p1.constants(), segments=4, coef=coef4, t1=t14)
+        case, consts = p1.page_case(p1.load_page(38), 4), p1.constants()
+        sol = p1.design_estimate(dataclasses.replace(case, segments=10), consts)
+        coef4, t14 = p1.four_segment_coefficients(case, consts, sol)
+        p1.design(case, consts, segments=4, coef=coef4, t1=t14)
     finally:
         phase1_relax._relax_rows = rows
     return calls
