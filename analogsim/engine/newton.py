@@ -7,27 +7,25 @@ outputs z with z = G(z):
 * **unknowns**: the member outputs that members read (``shape``); the others follow from them;
 * **Newton** on the unlimited loop (a limit would zero the Jacobian and stall it), the
   finite-difference Jacobian kept between calls and taken afresh when a step stops contracting
-  (|residual| not below a quarter of the last); a loop that enters every member through
-  ``linear_inputs`` is affine in its unknowns: its Jacobian is taken with unit steps (exact)
-  and fresh at every call (a multiplier's shaft may move its coefficients; one exact step
-  makes the answer the same whatever the history, on every path); three or more unknowns are
-  factored by LAPACK (getrf/getrs), one or two in closed form;
-* **the active set**: members whose answer lies beyond their limit are held at the limit, as
-  a real amplifier saturates, and the rest re-solved (at most n + 2 solves);
+  (|residual| not below a quarter of the last); a loop entering every member through
+  ``linear_inputs`` is affine: unit steps (exact), fresh at every call (a multiplier's shaft
+  may move its coefficients; one exact step makes the answer history-free on every path);
+  three or more unknowns: columns no member reads together share an evaluation of G
+  (``Loop.jacobian``) and LAPACK solves (gesv); one or two in closed form;
+* **the active set**: members beyond their limit held there, as a real amplifier saturates,
+  and the rest re-solved (at most n + 2 solves);
 * **the first solve** starts out of RESET: each unknown at what it asks for with the others
   at 0 V, clipped (defaults.py, loops): the branch the machine settles on;
 * **the cut form** (``full=``): Newton on the torn members of an affine loop only
   (``compiler.tear``), handing over to the full solver when a member lies beyond its limit;
 * **failure**: one line naming the members (``compiler.loop_error``).
 
-``solver`` writes this as source in two flavours from the one description: **scalar** (one
-case, plain floats, straight-line over the unknowns: the reference path and the generated
-scalar program) and **batch** (N cases, every value an array (n, N), one numpy operation a step
-for all unknowns: each case with its own active set and convergence, converged cases frozen).
-``Loop`` is a loop's state between evaluations (last answer, kept Jacobians) and holds the
-active set, compiled once per loop shape. Every path runs the code written here: the reference
-(``runner.Program``, through ``build``) with G calling the components' ``output``, the
-generated programs (``codegen``) with G generated from the templates.
+``solver`` writes this as source in two flavours: **scalar** (plain floats, straight-line over
+the unknowns) and **batch** (N cases, every value an array (n, N): each case with its own
+active set and convergence, converged cases frozen). ``Loop`` is a loop's state between
+evaluations and holds the active set, compiled once per loop shape. Every path runs this code:
+the reference (``runner.Program``, through ``build``) with G calling the components'
+``output``, the generated programs (``codegen``) with G generated from the templates.
 """
 from __future__ import annotations
 
@@ -39,6 +37,7 @@ import numpy as np
 from .. import defaults
 from ..errors import LoopError
 from .compiler import loop_error
+from .expr import lit
 
 
 def shape(group):
@@ -77,7 +76,48 @@ class Loop:
         self.Lp = np.array(limits[n:], dtype=float).reshape(-1, 1)
         self.started = False
         self.jac = {}
-        self.jac0 = self.jt = None
+        self.jac0 = self.jt = self._rc = None
+
+    def jacobian(self, G, z, r, f, step, own):
+        """The factored Jacobian of z - G(z) of n >= 3 unknowns (f: the held targets), the
+        entries the scalar text writes for n <= 2: steps max(1, |z_j|) ``step``; ``own``: z
+        are the group's own unknowns (``_colours``), else one evaluation of G a column."""
+        n = len(z)
+        J, h = [[0.0] * n for _ in range(n)], [0.0] * n
+        for c, entries in self._colours(n, own and hasattr(self.group, "blocks")):
+            zp = list(z)
+            for j in c:
+                h[j] = max(1.0, abs(z[j])) * step
+                zp[j] = z[j] + h[j]
+            q = G(tuple(zp))
+            if f is not None:
+                q = [q[i] if f[i] is None else f[i] for i in range(n)]
+            for i, j in entries:
+                J[i][j] = (zp[i] - q[i] - r[i]) / h[j]
+        return _factor(J, probe=False)
+
+    def _colours(self, n, own):
+        """[(unknowns perturbed together, the entries (i, j) their evaluation gives)]: a
+        colour's unknowns move disjoint rows (the residuals of the members that read them,
+        ``shape``'s unknowns); not ``own``: every column alone, every entry."""
+        if not own:
+            return [([j], [(i, j) for i in range(n)]) for j in range(n)]
+        if self._rc is None:
+            slots, _, _, n = shape(self.group)
+            at = {s: i for i, s in enumerate(slots[:n])}
+            rows = [{j} for j in range(n)]
+            for b in self.group.blocks:
+                outs = {at[int(o)] for o in b.out_slots if int(o) in at}
+                for s in (int(s) for s in b.in_slots if int(s) in at):
+                    rows[at[s]] |= outs
+            colour = []  # greedy: the lowest colour of no earlier unknown sharing a row
+            for j in range(n):
+                colour.append(min(set(range(n)) - {colour[k] for k in range(j)
+                                                   if rows[k] & rows[j]}))
+            self._rc = [([j for j in range(n) if colour[j] == c],
+                         [(i, j) for j in range(n) if colour[j] == c for i in sorted(rows[j])])
+                        for c in sorted(set(colour))]
+        return self._rc
 
     def clear(self):
         """Jacobians taken afresh (a rep-op cycle changed the settings)."""
@@ -99,30 +139,28 @@ def _finite(values):
     return all(math.isfinite(v) for v in values)
 
 
-def _factor(a):
+def _factor(a, probe=True):
     """A small dense matrix (lists) ready for LAPACK's LU solve (numpy's gesv: getrf and
     getrs); a singular one (a zero pivot, or an entry not finite) kept whole for least
-    squares. numpy's own LAPACK: scipy.linalg stays out of the start-up."""
+    squares. numpy's own LAPACK: scipy.linalg stays out of the start-up. ``probe=False``:
+    a zero pivot is found by the solve itself (``_lsolve``), one LU fewer."""
     m = np.array(a, dtype=float)
-    if not np.isfinite(m).all():
-        return ("lstsq", m)
     try:
-        np.linalg.inv(m)  # raises on a zero pivot of the LU
+        if probe and np.isfinite(m).all():
+            np.linalg.inv(m)  # raises on a zero pivot of the LU
     except np.linalg.LinAlgError:
         return ("lstsq", m)
-    return ("lu", m)
+    return ("lu", m) if np.isfinite(m).all() else ("lstsq", m)
 
 
 def _lsolve(fact, b):
     """The solution of the factored system (``_factor``) for right-hand side b (a list)."""
-    if fact[0] == "lstsq":
-        return np.linalg.lstsq(fact[1], np.array(b), rcond=None)[0].tolist()
-    return np.linalg.solve(fact[1], np.array(b, dtype=float)).tolist()
-
-
-def _lsq2(J, r0, r1):
-    a = np.array([[J[0], J[1]], [J[2], J[3]]])
-    return np.linalg.lstsq(a, -np.array([r0, r1]), rcond=None)[0].tolist()
+    if fact[0] == "lu":
+        try:
+            return np.linalg.solve(fact[1], np.array(b, dtype=float)).tolist()
+        except np.linalg.LinAlgError:
+            pass
+    return np.linalg.lstsq(fact[1], np.array(b, dtype=float), rcond=None)[0].tolist()
 
 
 def _bsolve(J, r):
@@ -139,7 +177,7 @@ def _bsolve(J, r):
 
 
 #: the names the generated solvers call, by flavour
-SCALAR = {"_finite": _finite, "_factor": _factor, "_lsolve": _lsolve, "_lsq2": _lsq2}
+SCALAR = {"_finite": _finite, "_factor": _factor, "_lsolve": _lsolve}
 BATCH = {"_bsolve": _bsolve}
 
 
@@ -160,14 +198,13 @@ def _clip(v, L, batch=False):
     return f"({L} if {v} > {L} else (-{L} if {v} < -{L} else {v}))"
 
 
-def _newton(batch, n, G, gall, zt, linear, get, put, held):
+def _newton(batch, n, G, gall, zt, linear, get, put, held, own=True):
     """Newton from z (with g = G(z) known) to o, the members' own outputs at the answer, and
     g there. ``held``: the unknowns that may be held at their limit (f: the value held, None
     or NaN while free); ``get``/``put``: where the kept Jacobian is read and stored ("None"
     and None: taken fresh at every call). ``linear``: unit steps (exact for an affine loop).
     Batch flavour: z, g, ... are arrays (n, N); cases not in ``_a`` are frozen, each
     converges on its own."""
-    from .codegen import lit
     R = range(n)
     tol = lit(defaults.LOOP_TOL)
     fd = "" if linear else f" * {lit(defaults.LOOP_FD_STEP)}"
@@ -203,7 +240,7 @@ def _newton(batch, n, G, gall, zt, linear, get, put, held):
     o = [f"r{i} = z{i} - {target(i, 'g')}" for i in R]
     o += ["_rm = " + _maxabs("r{}", R), f"_J = {get}", "_fresh = False"]
     o += [f"for _it in range({defaults.LOOP_MAX_ITER}):", "    if _J is None:"]
-    for j in R:
+    for j in R if n <= 2 else ():
         o.append(f"        _h = max(1.0, abs(z{j})){fd}")
         args = _tuple(f"z{i} + _h" if i == j else f"z{i}" for i in R)
         o.append(f"        {_tuple(f'q{i}' for i in R)} = {G}({args})[:{n}]")
@@ -214,9 +251,10 @@ def _newton(batch, n, G, gall, zt, linear, get, put, held):
         o.append("        _J = c0_0")
     elif n == 2:
         o.append("        _J = (c0_0, c0_1, c1_0, c1_1, c0_0 * c1_1 - c0_1 * c1_0)")
-    else:
-        rows = ", ".join("[" + ", ".join(f"c{i}_{j}" for j in R) + "]" for i in R)
-        o.append(f"        _J = _factor([{rows}])")
+    else:  # the same entries, written once (Loop.jacobian)
+        f = _tuple(f"f{i}" if i in held else "None" for i in R) if held else "None"
+        o.append(f"        _J = _LL.jacobian({G}, {zt}, {_tuple(f'r{i}' for i in R)}, {f}, "
+                 f"{lit(1.0 if linear else defaults.LOOP_FD_STEP)}, {own})")
     o.append("        _fresh = True")
     o += [f"        {put} = _J"] if put else []
     if n == 1:
@@ -226,7 +264,7 @@ def _newton(batch, n, G, gall, zt, linear, get, put, held):
               "        d0 = (-r0 * _J[3] + _J[1] * r1) / _J[4]",
               "        d1 = (-r1 * _J[0] + _J[2] * r0) / _J[4]",
               "    else:",
-              "        d0, d1 = _lsq2(_J, r0, r1)"]
+              "        d0, d1 = _lsolve(('lstsq', [_J[:2], _J[2:4]]), [-r0, -r1])"]
     else:
         o.append(f"    {_tuple(f'd{i}' for i in R)} = _lsolve(_J, [" +
                  ", ".join(f"-r{i}" for i in R) + "])")
@@ -289,7 +327,6 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
     ``full=(solver, perm)``: the cut form (scalar flavour): its unknowns are ``Loop.zt``, its
     Jacobian ``Loop.jt`` (kept: the loop is affine); any member beyond its limit hands the
     evaluation to the full solver, whose outputs are taken in the order perm."""
-    from .codegen import lit
     name = name or f"_S{gi}"
     G = G or f"_G{gi}"
     R = range(n)
@@ -314,7 +351,7 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
     fresh = linear and full is None
     o += ["    " + ln for ln in _newton(batch, n, G, gall, zt, linear,
                                        "None" if fresh else f"_LL.{jac}",
-                                       None if fresh else f"_LL.{jac}", ())]
+                                       None if fresh else f"_LL.{jac}", (), z == "z")]
     if full is not None:
         solver_, perm = full
         over = [f"abs(g{i}) > {L}" for i, L in lim] + [
@@ -336,7 +373,6 @@ def solver(gi, n, limits, linear, npass, batch=False, name=None, G=None, sig="_t
 
 def _tail(batch, n, limits, lim, gall, z):
     """Every output clipped at its limit, the answer kept, (raw, limited) returned."""
-    from .codegen import lit
     if batch:
         o = [f"    o = {_clip('o', '_Lo', True)}", "    _LL.z = o"]
         if len(limits) == n:
@@ -353,7 +389,6 @@ def _tail(batch, n, limits, lim, gall, z):
 @functools.lru_cache(maxsize=256)
 def _held(n, limits, linear, batch):
     """The code of ``Loop.held(t, G, o, g)``: the active set from the first solve's answer."""
-    from .codegen import lit
     zt = _tuple(f"z{i}" for i in range(n))
     gall = [f"g{i}" for i in range(n)] + [f"w{i}" for i in range(len(limits) - n)]
     lim = [(i, lit(v)) for i, v in enumerate(limits[:n]) if math.isfinite(v)]
@@ -389,7 +424,6 @@ def inline(gi, u, others, tb, limits):
     no kept slope yet, the residual is not within the loop tolerance (in volts: a small step is
     not enough where a high-gain member multiplies what is left), or a member lies beyond its
     limit."""
-    from .codegen import lit
     tol = lit(defaults.LOOP_TOL)
     within = [f"-{lit(v)} <= {e} <= {lit(v)}"
               for e, v in zip([f"_g{u}"] + [f"s{o}" for o in others], limits)
