@@ -1177,11 +1177,12 @@ def _xy_sheet(rows, cols, panels, cache=None):
     return sheet
 
 
-def write_xy_loops(mr: MachineRun, path, dpi=100, reuse=False):
+def write_xy_loops(mr: MachineRun, path, dpi=100, reuse=False, stamp=None):
     """The X-Y record as the report drew it: one panel per node, in feet, downstream to the
     right and down downward (up upward), equal scales, the last wave period bold over the
     whole record, the phase marks of the last period. ``reuse``: draw on this process's
-    sheet of the same layout, if a study has built one (see ``_XY_SHEETS``)."""
+    sheet of the same layout, if a study has built one (see ``_XY_SHEETS``); ``stamp``: a
+    sentence drawn in red across the top (:func:`stamp_slack`)."""
     from ..recorders import save_figure
     from ..recorders.xyplotter import _grid_shape, _interp_at, phase_mark_times
     loops = xy_loops(mr)
@@ -1206,7 +1207,7 @@ def write_xy_loops(mr: MachineRun, path, dpi=100, reuse=False):
         for dot, (_, times) in zip(dots, mk):
             times = [tm for tm in times if tm >= t_last - 1e-9]
             dot.set_data(*_interp_at(mr.result, h, v, times))
-    return save_figure(fig, Path(path), dpi=dpi)
+    return _save_stamped(fig, Path(path), dpi, stamp)
 
 
 def tension_traces(mr: MachineRun):
@@ -1223,42 +1224,73 @@ def tension_traces(mr: MachineRun):
     return out
 
 
-def write_tension_chart(mr: MachineRun, path, dpi=100):
-    """The strip chart of the tensions at top, middle and bottom in lb (total tension: rest
-    plus perturbation), the last two wave periods, each with its mean as a dashed line."""
-    from matplotlib.figure import Figure
+#: The strip-chart figures a study has built in this process, by number of channels
+#: (``write_tension_chart(..., reuse=True)``), as ``_XY_SHEETS``: building the figure, its axes
+#: and ticks again for every run costs a third of drawing it; a reused chart is redrawn with the
+#: run's traces, means, limits (autoscaled again) and titles and draws the same pixels as a new
+#: one (``tests/mooring/test_phase2_plots.py``).
+_STRIP_SHEETS = {}
 
-    from ..recorders import save_figure
-    d = mr.design
-    traces = tension_traces(mr)
-    fig = Figure(figsize=(11.0, 2.2 * len(traces) + 0.8), facecolor="white")
-    fig.suptitle(f"Case {d.case}: tension at top, middle and bottom (lb), H {d.height:g} ft, "
-                 f"T {d.period:g} s", fontsize=11, fontweight="bold")
-    t_end = float(traces[0][1][-1]) if traces else 0.0
-    for k, (row, t, lb) in enumerate(traces):
-        ax = fig.add_subplot(len(traces), 1, k + 1)
-        keep = t >= t_end - 2 * d.period - 1e-9
-        ax.plot(t[keep], lb[keep], color="#1b3f8f", lw=0.9)
-        ax.axhline(row["mean_lb"], color="#c0392b", lw=0.8, ls="--")
-        ax.text(1.0, row["mean_lb"], f" mean {row['mean_lb']:,.0f} lb", transform=ax.get_yaxis_transform(),
-                va="center", ha="left", fontsize=8, color="#c0392b")
-        ax.set_ylabel(f"{row['where']}\nT{row['segment']} (lb)", fontsize=8)
+
+def _strip_sheet(rows, cache=None):
+    """(figure, suptitle, [(axes, trace, mean line, mean label)]) of a strip chart of ``rows``
+    channels; from ``cache`` (a dict) when it holds one, else built (and put there)."""
+    from matplotlib.figure import Figure
+    if cache is not None and rows in cache:
+        return cache[rows]
+    fig = Figure(figsize=(11.0, 2.2 * rows + 0.8), facecolor="white")
+    title = fig.suptitle("", fontsize=11, fontweight="bold")
+    axes = []
+    for k in range(rows):
+        ax = fig.add_subplot(rows, 1, k + 1)
+        trace, = ax.plot([], [], color="#1b3f8f", lw=0.9)
+        mean = ax.axhline(0.0, color="#c0392b", lw=0.8, ls="--")
+        label = ax.text(1.0, 0.0, "", transform=ax.get_yaxis_transform(), va="center",
+                        ha="left", fontsize=8, color="#c0392b")
         ax.tick_params(labelsize=7)
         ax.grid(True, color="#dddddd", lw=0.5)
+        axes.append((ax, trace, mean, label))
+    if rows:
+        ax.set_xlabel("time (s)", fontsize=8)
+    fig.subplots_adjust(right=0.88, hspace=0.6, top=0.88)
+    sheet = (fig, title, axes)
+    if cache is not None:
+        cache[rows] = sheet
+    return sheet
+
+
+def write_tension_chart(mr: MachineRun, path, dpi=100, reuse=False, stamp=None):
+    """The strip chart of the tensions at top, middle and bottom in lb (total tension: rest
+    plus perturbation), the last two wave periods, each with its mean as a dashed line.
+    ``reuse``: draw on this process's chart of as many channels, if a study has built one
+    (see ``_STRIP_SHEETS``); ``stamp``: as :func:`write_xy_loops`."""
+    d = mr.design
+    traces = tension_traces(mr)
+    fig, title, axes = _strip_sheet(len(traces), _STRIP_SHEETS if reuse else None)
+    title.set_text(f"Case {d.case}: tension at top, middle and bottom (lb), H {d.height:g} ft, "
+                   f"T {d.period:g} s")
+    t_end = float(traces[0][1][-1]) if traces else 0.0
+    for (row, t, lb), (ax, trace, mean, label) in zip(traces, axes):
+        keep = t >= t_end - 2 * d.period - 1e-9
+        trace.set_data(t[keep], lb[keep])
+        mean.set_ydata([row["mean_lb"], row["mean_lb"]])
+        label.set_position((1.0, row["mean_lb"]))
+        label.set_text(f" mean {row['mean_lb']:,.0f} lb")
+        ax.set_ylabel(f"{row['where']}\nT{row['segment']} (lb)", fontsize=8)
         ax.set_title(f"{row['where']}: mean {row['mean_lb']:,.0f} lb, amplitude "
                      f"{row['amplitude_lb']:,.0f} lb (rest {row['rest_lb']:,.0f} lb)",
                      fontsize=8, loc="left")
-    if traces:
-        ax.set_xlabel("time (s)", fontsize=8)
-    fig.subplots_adjust(right=0.88, hspace=0.6, top=0.88)
-    return save_figure(fig, Path(path), dpi=dpi)
+        ax.relim()
+        ax.autoscale_view()
+    return _save_stamped(fig, Path(path), dpi, stamp)
 
 
 def write_outputs(mr: MachineRun, folder, plots=True, reuse=False) -> list:
     """motions.csv, tensions.csv, tables.txt, xy.png (the node loops in feet, downstream to
     the right), stripchart.png (the tensions in lb with their means) and the patch, each
-    written whole. ``reuse``: the X-Y sheet drawn on the process's sheet of its layout (a
-    study's runs, see :func:`write_xy_loops`)."""
+    written whole; the plots of a slack run stamped with ``dynamics.slack_text``. ``reuse``:
+    the plots drawn on the process's figures of their layout (a study's runs, see
+    :func:`write_xy_loops`)."""
     from ..recorders import atomic_write
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -1271,12 +1303,30 @@ def write_outputs(mr: MachineRun, folder, plots=True, reuse=False) -> list:
             fh.write(text)
         written.append(folder / name)
     if plots:
-        written.append(write_xy_loops(mr, folder / "xy.png", reuse=reuse))
-        written.append(write_tension_chart(mr, folder / "stripchart.png"))
-        if mr.slack:
-            for png in written[-2:]:
-                stamp_slack(png, dyn.slack_text(mr.slack))
+        stamp = dyn.slack_text(mr.slack) if mr.slack else None
+        written.append(write_xy_loops(mr, folder / "xy.png", reuse=reuse, stamp=stamp))
+        written.append(write_tension_chart(mr, folder / "stripchart.png", reuse=reuse,
+                                           stamp=stamp))
     return written
+
+
+def _stamp_text(fig, text, w):
+    """The red sentence of a slack run across the top of ``fig`` (``w`` pixels wide)."""
+    return fig.text(0.5, 0.995, text, color="red", fontsize=max(7, int(w / 230)), ha="center",
+                    va="top", wrap=True, bbox=dict(facecolor="white", edgecolor="red"))
+
+
+def _save_stamped(fig, path, dpi, stamp=None):
+    """Save ``fig`` (``recorders.save_figure``), with ``stamp`` (a sentence, or None) drawn
+    over it as :func:`stamp_slack` draws it on the written plot: the same pixels, one
+    rendering. The stamp is taken off again (the figure may be a study's reused one)."""
+    from ..recorders import save_figure
+    mark = None if stamp is None else _stamp_text(fig, stamp, round(fig.get_figwidth() * dpi))
+    try:
+        return save_figure(fig, path, dpi=dpi)
+    finally:
+        if mark is not None:
+            mark.remove()
 
 
 def stamp_slack(path, text):
@@ -1291,8 +1341,7 @@ def stamp_slack(path, text):
     ax = fig.add_axes([0, 0, 1, 1])
     ax.imshow(img)
     ax.set_axis_off()
-    fig.text(0.5, 0.995, text, color="red", fontsize=max(7, int(w / 230)), ha="center", va="top",
-             wrap=True, bbox=dict(facecolor="white", edgecolor="red"))
+    _stamp_text(fig, text, w)
     with atomic_write(path, binary=True) as fh:
         fig.savefig(fh, format="png", dpi=100)
 

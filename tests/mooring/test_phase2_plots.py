@@ -35,3 +35,35 @@ def test_study_case_reuses_its_sheet(runs, tmp_path, monkeypatch):
         p2.write_outputs(mr, tmp_path / f"run{k}", reuse=True)
         assert (tmp_path / f"run{k}" / "xy.png").stat().st_size > 10000
     assert len(p2._XY_SHEETS) == 1
+
+
+def test_reused_strip_chart_draws_the_pixels_of_a_new_one(runs, tmp_path, monkeypatch):
+    monkeypatch.setattr(p2, "_STRIP_SHEETS", {})
+    first, other = runs
+    p2.write_tension_chart(first, tmp_path / "new.png")
+    p2.write_tension_chart(other, tmp_path / "other.png", reuse=True)
+    p2.write_tension_chart(first, tmp_path / "reused.png", reuse=True)
+    assert len(p2._STRIP_SHEETS) == 1
+    new, reused = (mpimg.imread(tmp_path / f"{n}.png") for n in ("new", "reused"))
+    assert new.shape == reused.shape
+    assert np.array_equal(new, reused)
+    assert not np.array_equal(new, mpimg.imread(tmp_path / "other.png"))
+
+
+def test_stamp_drawn_with_the_plot_is_the_stamp_on_the_written_plot(runs, tmp_path):
+    """A slack run's plots are stamped as they are drawn (one rendering): the same pixels as
+    the written plot stamped afterwards (``stamp_slack``), and the reused sheet keeps no
+    stamp."""
+    text = "SLACK ROPE: segment 4; the perturbation result is not valid there"
+    mr = runs[0]
+    for name, write in (("xy", p2.write_xy_loops), ("strip", p2.write_tension_chart)):
+        write(mr, tmp_path / f"{name}_after.png")
+        p2.stamp_slack(tmp_path / f"{name}_after.png", text)
+        write(mr, tmp_path / f"{name}_with.png", reuse=True, stamp=text)
+        write(mr, tmp_path / f"{name}_plain.png", reuse=True)
+        after, with_, plain = (mpimg.imread(tmp_path / f"{name}_{k}.png")
+                               for k in ("after", "with", "plain"))
+        assert np.array_equal(after, with_)
+        assert not np.array_equal(with_, plain)
+        write(mr, tmp_path / f"{name}_new.png")
+        assert np.array_equal(plain, mpimg.imread(tmp_path / f"{name}_new.png"))
