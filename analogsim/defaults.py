@@ -155,6 +155,9 @@ MIN_ATOL = 1.0e-12
 BYTES_PER_RECORDED_VALUE = 48
 #: Parallel workers per core at most (``--jobs``).
 JOBS_PER_CORE = 4
+#: zlib level of the Phase II plots (xy.png, stripchart.png: two a study run): level 1
+#: writes the same pixels as Pillow's default 6 in 0.6 of its time, in 15-20 % more bytes.
+PLOT_PNG_LEVEL = 1
 #: Events (comparator relays, engine/driver.py): a relay's throw is located in time within
 #: this many machine seconds (times max(1, |t|)), in every method.
 EVENT_TIME_TOL = 1.0e-10

@@ -1320,10 +1320,11 @@ def _save_stamped(fig, path, dpi, stamp=None):
     """Save ``fig`` (``recorders.save_figure``), with ``stamp`` (a sentence, or None) drawn
     over it as :func:`stamp_slack` draws it on the written plot: the same pixels, one
     rendering. The stamp is taken off again (the figure may be a study's reused one)."""
+    from .. import defaults
     from ..recorders import save_figure
     mark = None if stamp is None else _stamp_text(fig, stamp, round(fig.get_figwidth() * dpi))
     try:
-        return save_figure(fig, path, dpi=dpi)
+        return save_figure(fig, path, dpi=dpi, png_level=defaults.PLOT_PNG_LEVEL)
     finally:
         if mark is not None:
             mark.remove()

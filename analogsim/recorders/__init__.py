@@ -280,16 +280,24 @@ def n_cycles(result):
 
 
 # -- writing files whole or not at all ----------------------------------------------------------
-def save_figure(fig, path, fmt=None, dpi=None):
-    """Render a matplotlib Figure with the Agg canvas and write it atomically."""
+def save_figure(fig, path, fmt=None, dpi=None, png_level=None):
+    """Render a matplotlib Figure with the Agg canvas and write it atomically.
+
+    A figure drawn again (a study's reused sheet) keeps its canvas, so its renderer and the
+    text metrics matplotlib caches per renderer are reused. ``png_level``: the zlib level of a
+    PNG (0-9; None: Pillow's default, 6); a lower level writes the same pixels faster, in
+    more bytes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     path = Path(path)
     fmt = fmt or (path.suffix.lstrip(".").lower() or "png")
-    FigureCanvasAgg(fig)
+    if not isinstance(fig.canvas, FigureCanvasAgg):
+        FigureCanvasAgg(fig)
+    extra = {"pil_kwargs": {"compress_level": int(png_level)}} \
+        if png_level is not None and fmt == "png" else {}
     try:
         with atomic_write(path, binary=True) as fh:
-            fig.savefig(fh, format=fmt, dpi=dpi)
+            fig.savefig(fh, format=fmt, dpi=dpi, **extra)
     except ValueError:
         # a label matplotlib reads as mathtext and cannot parse ("x_$$"): draw every text
         # as written instead
@@ -297,7 +305,7 @@ def save_figure(fig, path, fmt=None, dpi=None):
         for text in fig.findobj(Text):
             text.set_parse_math(False)
         with atomic_write(path, binary=True) as fh:
-            fig.savefig(fh, format=fmt, dpi=dpi)
+            fig.savefig(fh, format=fmt, dpi=dpi, **extra)
     return path
 
 
