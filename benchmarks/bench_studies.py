@@ -15,10 +15,12 @@
 * **dynamic**: the Table 9 cases at the report's waves (``phase2.study_cases``: 12 cases x 11
   waves = 132 runs; the report counts 120); a sample spread over the cases runs through
   ``sweep.run_cases`` with ``phase2.StudyCase``, plots included (``--no-plots``: without),
-  extrapolated the same way; then the same runs the old way: each X-Y sheet built anew
-  (``StudyCase.reuse_sheets = False``) and the compiled code cache emptied before each run
+  extrapolated the same way; then the same runs the old way: each plot's figure built anew
+  (``StudyCase.reuse_sheets = False``), each case's patch loaded and compiled
+  (``StudyCase.share_programs = False``) with the compiled code cache emptied before each run
   (the native modules stay cached on disk, so the old way's native compile of a structure per
-  wave is not counted: the ratio understates the gain).
+  wave is not counted: the ratio understates the gain). Both ways write the PNGs at
+  ``defaults.PLOT_PNG_LEVEL`` and stamp a slack run's plots as they are drawn.
 * **multiplicity**: ``patches/studies/multiplicity.yaml`` (3^9 = 19,683 cases). The sample is
   whole static combinations (all nine waves of each, drawn by a seeded generator from the
   2,187), so that it shares rest states and pre-runs as the full study does; cases per second
@@ -79,9 +81,11 @@ def _forget_compiled():
 
 class _Afresh:
     """Mixin of a study's case function: its cases one at a time, the compiled code cache
-    emptied before each, the X-Y sheets built anew (the studies before issue 11)."""
+    emptied before each, the plots' figures built anew, each case's own patch loaded and
+    compiled (the studies before issue 11)."""
     batch = None
     reuse_sheets = False
+    share_programs = False
 
     def __call__(self, p):
         _forget_compiled()

@@ -283,16 +283,18 @@ def n_cycles(result):
 def save_figure(fig, path, fmt=None, dpi=None, png_level=None):
     """Render a matplotlib Figure with the Agg canvas and write it atomically.
 
-    A figure drawn again (a study's reused sheet) keeps its canvas, so its renderer and the
-    text metrics matplotlib caches per renderer are reused. ``png_level``: the zlib level of a
-    PNG (0-9; None: Pillow's default, 6); a lower level writes the same pixels faster, in
-    more bytes."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    The canvas is ``agg.canvas_class()`` (Agg with the text layouts cached, the same pixels).
+    A figure drawn again (a study's reused sheet) keeps its canvas, so its renderer, the text
+    metrics matplotlib caches per renderer and the layouts are reused. ``png_level``: the zlib
+    level of a PNG (0-9; None: Pillow's default, 6); a lower level writes the same pixels
+    faster, in more bytes."""
+    from .agg import canvas_class
 
     path = Path(path)
     fmt = fmt or (path.suffix.lstrip(".").lower() or "png")
-    if not isinstance(fig.canvas, FigureCanvasAgg):
-        FigureCanvasAgg(fig)
+    canvas = canvas_class()
+    if type(fig.canvas) is not canvas:
+        canvas(fig)
     extra = {"pil_kwargs": {"compress_level": int(png_level)}} \
         if png_level is not None and fmt == "png" else {}
     try:
