@@ -7,8 +7,10 @@ kerning: ``FT2Font._layout``), and every Text reads its font's line metrics from
 tables again. :class:`TextCacheRenderer` keeps both per renderer (one renderer per reused
 figure's canvas): the layout of a string in a font and the font's height metrics are pure
 functions of the string, the font properties and the dpi, so the cached values are the ones
-matplotlib computes and the pixels are the same (``tests/recorders/test_agg.py``). Glyphs are
-still rendered at each draw (their sub-pixel positions change with the ticks).
+matplotlib computes and the pixels are the same (``tests/recorders/test_agg.py``). The glyph
+bitmaps of unrotated antialiased text are kept too, by glyph and sub-pixel position (1/64 px):
+FreeType renders a glyph moved by whole pixels as the same bitmap, moved; rotated, slanted or
+unantialiased text is rendered as matplotlib renders it.
 
 Where this matplotlib's renderer lacks the hooks used here (``_layout``, ``_prepare_font``,
 ``_draw_text_glyphs_and_boxes``), :func:`canvas_class` gives the plain ``FigureCanvasAgg``.
@@ -17,8 +19,14 @@ from __future__ import annotations
 
 import functools
 
+import numpy as np
 from matplotlib.backends import backend_agg
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+from matplotlib.ft2font import RenderMode
+
+
+#: FreeType's identity transform (16.16 fixed point)
+_UNIT = np.array([[0x10000, 0], [0, 0x10000]])
 
 
 class TextCacheRenderer(RendererAgg):
@@ -29,6 +37,7 @@ class TextCacheRenderer(RendererAgg):
         super().__init__(width, height, dpi)
         self._layouts = {}
         self._heights = {}
+        self._glyphs = {}
 
     def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
         if ismath:
@@ -47,6 +56,30 @@ class TextCacheRenderer(RendererAgg):
         size = prop.get_size_in_points()
         self._draw_text_glyphs_and_boxes(
             gc, x, y, angle, ((ft, size, g, 0, 1, gx, gy) for ft, g, gx, gy in glyphs), [])
+
+    def _draw_text_glyphs_and_boxes(self, gc, x, y, angle, glyphs, boxes):
+        if boxes or angle or not gc.get_antialiased():
+            return super()._draw_text_glyphs_and_boxes(gc, x, y, angle, glyphs, boxes)
+        # an unrotated glyph at a pen position (26.6 fixed point) renders as the same glyph
+        # at the position's sub-pixel part, moved by whole pixels
+        flags = backend_agg.get_hinting_flag()
+        height = self.height
+        for font, size, glyph_index, slant, extend, dx, dy in glyphs:
+            if slant or extend != 1:
+                super()._draw_text_glyphs_and_boxes(
+                    gc, x, y, angle, [(font, size, glyph_index, slant, extend, dx, dy)], boxes)
+                continue
+            px, py = round(0x40 * (x + dx)), round(0x40 * (height - y + dy))
+            key = (font, size, glyph_index, px & 63, py & 63, flags)
+            got = self._glyphs.get(key)
+            if got is None:
+                font.set_size(size, self.dpi)
+                font._set_transform(_UNIT, [px & 63, py & 63])
+                bitmap = font._render_glyph(glyph_index, flags, RenderMode.NORMAL)
+                got = self._glyphs[key] = (np.array(bitmap.buffer), bitmap.left, bitmap.top)
+            buffer, left, top = got
+            self._renderer.draw_text_image(
+                buffer, left + (px >> 6), int(height) - (top + (py >> 6)) + buffer.shape[0], 0, gc)
 
     def _get_font_height_metrics(self, prop):
         """(min ascent, min descent, line gap) of ``prop``'s font at this dpi, from its OS/2 or
