@@ -130,7 +130,10 @@ def canvas_class():
     from matplotlib import text
     hooks = all(hasattr(RendererAgg, name) for name in
                 ("_prepare_font", "_draw_text_glyphs_and_boxes", "get_text_width_height_descent"))
-    layout = hasattr(backend_agg, "get_hinting_flag") and \
-        "_layout" in inspect.getsource(RendererAgg.draw_text)
-    heights = "_get_font_height_metrics" in inspect.getsource(text.Text._get_layout)
+    try:
+        layout = hasattr(backend_agg, "get_hinting_flag") and \
+            "_layout" in inspect.getsource(RendererAgg.draw_text)
+        heights = "_get_font_height_metrics" in inspect.getsource(text.Text._get_layout)
+    except (OSError, TypeError):          # matplotlib installed without its sources
+        return FigureCanvasAgg
     return TextCacheCanvas if hooks and layout and heights else FigureCanvasAgg
