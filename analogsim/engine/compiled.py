@@ -22,31 +22,47 @@ import types
 import numpy as np
 
 from .. import defaults, fileio
+from ..errors import PatchError
 from . import newton
 from .codegen import CodeGen, has_template
-from .compiler import compile_patch, reset_error
-from .driver import METHODS, Driver, lamp_step
+from .compiler import compile_patch
+from .driver import METHODS, lamp_step
 from .expr import _interp, leaves
-from .runner import Program
+from .runner import Backend
 from .stepgen import kernel_source
 
 # =============================================================================================
-# helpers seen by the generated code (scalar flavour)
+# helpers seen by the generated code
 # =============================================================================================
 def _floats(values):
     return [float(v) for v in np.asarray(values, dtype=float).reshape(-1)]
 
 
-def _fbo(comp, t, u, x):
-    return _floats(comp.output(t, np.array(u, dtype=float), np.array(x, dtype=float)))
+def _rows(vals, N):
+    """Values the generated code gives: an array (n,), or (n, N) for a batch of N cases."""
+    if N is None:
+        return np.array(vals, dtype=float)
+    out = np.empty((len(vals), N))
+    for i, v in enumerate(vals):
+        out[i] = v
+    return out
 
 
-def _fbd(comp, t, u, x):
-    return _floats(comp.deriv(t, np.array(u, dtype=float), np.array(x, dtype=float)))
-
-
-def _fbr(comp, t, u, x):
-    return _floats(comp.reset_state(t, np.array(u, dtype=float), np.array(x, dtype=float)))
+def _fallback(meth, N):
+    """The generated code's call of a component without a template (``_fbo``, ``_fbd``,
+    ``_fbr``): its own method, with the batch axis, or case by case where the cases' settings
+    differ (the namespace then holds the list of the cases' components)."""
+    def call(comp, t, u, x):
+        u, x = _rows(u, N), _rows(x, N)
+        if N is None:
+            return _floats(getattr(comp, meth)(t, u, x))
+        if isinstance(comp, list):
+            tt = np.broadcast_to(np.asarray(t, dtype=float), (N,))
+            return np.array([_floats(getattr(c, meth)(float(tt[k]), u[:, k], x[:, k]))
+                             for k, c in enumerate(comp)], dtype=float).T
+        return [np.broadcast_to(np.asarray(v, dtype=float), (N,))
+                for v in getattr(comp, meth)(t, u, x)]
+    return call
 
 
 # =============================================================================================
@@ -134,12 +150,14 @@ class _LazyNamespace(dict):
         return dict.__getitem__(self, key)
 
 
-def _namespace(gen, loops):
+def _namespace(gen, loops, N):
     ns = {"abs": abs, "min": min, "max": max, "range": range, "len": len, "float": float,
           "zip": zip, "tuple": tuple,  # builtins the generated code uses, found at once
           "_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan, "_lstep": lamp_step,
-          "_interp": _interp, "_fbo": _fbo, "_fbd": _fbd, "_fbr": _fbr, "_N": gen.N}
-    ns.update(newton.SCALAR)
+          "_interp": _interp, "_N": gen.N}
+    ns.update({f"_fb{k}": _fallback(m, N) for k, m in (("o", "output"), ("d", "deriv"),
+                                                       ("r", "reset_state"))})
+    ns.update(newton.SCALAR if N is None else newton.BATCH)
     ns.update(gen.arrays)
     ns.update(gen.fallback)
     ns.update(loops)
@@ -189,12 +207,16 @@ class _Kernel:
         return run
 
 
-class FastProgram:
-    """A patch compiled to one generated array program (one case); see the module notes."""
+class FastProgram(Backend):
+    """A patch compiled to one generated array program (one case, or a batch: ``N`` cases of
+    one structure, every signal a row of N, see ``batch.py``); see the module notes."""
 
     def __init__(self, patch, program=None):
-        self.patch = patch
-        self.program = program if program is not None else compile_patch(patch)
+        self._setup([patch], [program if program is not None else compile_patch(patch)])
+
+    def _setup(self, patches, programs, N=None, build=True):
+        self.patches, self.programs, self.N = patches, programs, N
+        self.patch, self.program = patches[0], programs[0]
         prog = self.program
         self.slot_names = prog.slot_names
         self.slot_index = prog.slot_index
@@ -202,39 +224,54 @@ class FastProgram:
         self.nstate = prog.nstate
         self.groups = prog.groups
         self.blocks = prog.blocks
+        self.stateful = prog.stateful
         self.v_ref = prog.v_ref
-        self._key = None
-        self._vec = None
-        self._build()
+        self._key = self._fps = self._vec = None
+        if build:
+            self._build()
 
     # -- code ----------------------------------------------------------------------------------
     def _build(self):
         """(Re)generate the source from the components' current settings; compile it again only
         when the structure changed (rep-op varying a gain), else just take the new P. Nothing
         to do when no setting changed since the last build."""
-        fp = settings_fingerprint(self.patch)
-        if fp == getattr(self, "_fingerprint", None):
+        fps = tuple(settings_fingerprint(p) for p in self.patches)
+        if fps == self._fps:
             return
-        self._fingerprint = fp
-        nodes = _node_key(self.program)
+        self._fps, self._fingerprint = fps, fps[0]
+        nodes = tuple(_node_key(p) for p in self.programs)
         if self._key is not None and nodes == self._nodes:
             # the same nodes (a parameter's node leaves its value out of its key): the same
             # text, only new parameter values, read off the nodes' parameter leaves
-            vals = _param_values(nodes)
-            self.P = [vals[k] for k in self.gen.param_keys]
+            vals = [_param_values(k) for k in nodes]
+            P = [[v[k] for k in self.gen.param_keys] for v in vals]
+        else:
+            self._nodes = nodes
+            gens = [CodeGen(p, scalar=self.N is None, nbatch=self.N or 1) for p in self.programs]
+            gen, key = gens[0], gens[0].structure_key()
+            for k, g in enumerate(gens[1:], 2):
+                if g.structure_key() != key:
+                    raise PatchError(f"batch case {k} ({self.patches[k - 1].file}) differs in "
+                                     f"structure from case 1: {_first_difference(gen, g)}",
+                                     file=self.patches[k - 1].file)
+            if key != self._key:
+                loops = {f"_L{gi}": newton.Loop(g, nvar, limits, linear, N=self.N,
+                                                cut=gen.torn.get(gi, 0))
+                         for gi, g, slots, limits, linear, nvar in gen.loops}
+                ns = _LazyNamespace(_namespace(gen, loops, self.N), gen.functions,
+                                    f"<analogsim compiled {self.patch.file}>")
+                self.ns, self.gen, self._key = ns, gen, key
+                self.loops = list(loops.values())
+                self._kern = None  # the scalar steps, compiled on first use (kernel())
+            P = [g.param_values for g in gens]
+        if self.N is None:
+            self.P = list(P[0])
             return
-        self._nodes = nodes
-        gen = CodeGen(self.program, scalar=True)
-        key = gen.structure_key()
-        if key != self._key:
-            loops = {f"_L{gi}": newton.Loop(g, nvar, limits, linear, cut=gen.torn.get(gi, 0))
-                     for gi, g, slots, limits, linear, nvar in gen.loops}
-            ns = _LazyNamespace(_namespace(gen, loops), gen.functions,
-                                f"<analogsim compiled {self.patch.file}>")
-            self.ns, self.gen, self._key = ns, gen, key
-            self.loops = list(loops.values())
-            self._kern = None  # the scalar steps, compiled on first use (kernel())
-        self.P = list(gen.param_values)
+        for name in self.gen.fallback:  # a batch calls a component without a template once
+            comps = [p.blocks[int(name[2:])].comp for p in self.programs]  # when all agree
+            same = all(type(c) is type(comps[0]) and c.params == comps[0].params for c in comps)
+            self.ns[name] = comps[0] if same else comps
+        self.P = np.ascontiguousarray(np.array(P, dtype=float).reshape(self.N, -1).T)
 
     @property
     def source(self):
@@ -266,29 +303,34 @@ class FastProgram:
         return self._vector
 
     # -- the backend protocol of the driver (engine/driver.py) -------------------------------
+    def _call(self, fn, t, x):
+        return self.ns[fn](t, x.tolist() if self.N is None else x, self.P)
+
     def rates(self, t, x):
         """(raw limited outputs, state derivatives) at (t, x): the matrix form while it is
-        valid there (every linear amplifier inside its limit), else the scalar program."""
+        valid there (every linear amplifier inside its limit), else the generated program."""
         vec = self._vec
         if vec is not None:
             got = vec.rates(t, x, self.P)
             if got is not None:
                 return got
-        _, raw, d = self.ns["evald"](t, x.tolist(), self.P)
-        return np.array(raw, dtype=float), np.array(d, dtype=float)
+        _, raw, d = self._call("evald", t, x)
+        return _rows(raw, self.N), _rows(d, self.N)
 
     def signals(self, t, x):
-        s, _ = self.ns["evaluate"](t, np.asarray(x, dtype=float).tolist(), self.P)
-        return np.array(s, dtype=float)
+        """Every signal (limited) at t, x: an array indexed by slot (like Program.s)."""
+        return _rows(self._call("evaluate", t, np.asarray(x, dtype=float))[0], self.N)
+
+    evaluate = signals
+
+    def deriv(self, t, x):
+        return _rows(self._call("evald", t, x)[2], self.N)
+
+    def _reset_pass(self, t, x):
+        return _rows(self._call("reset", t, x)[2], self.N)
 
     def begin_cycle(self, cycle):
-        vary = getattr(self.patch.run, "repop_vary", None) or {}
-        for key, values in vary.items():
-            cname, fld = key.split(".", 1)
-            self.patch.components[cname].set_param(fld, values[cycle % len(values)])
-        self._build()
-        for lp in self.loops:
-            lp.clear()
+        super().begin_cycle(cycle)
         self._vec = self.vector()
         if cycle == 0:
             self.native_ran = False  # Result.path says whether native intervals ran
@@ -312,28 +354,17 @@ class FastProgram:
 
     def kernel(self):
         """The generated scalar steps (stepgen), unless the matrix form evaluates."""
-        if self._vec is not None:
+        if self._vec is not None or self.N is not None:
             return None
         if self._kern is None:  # its source is written on first use too
             self.ns.add(kernel_source(self.gen, METHODS.values()))
             self._kern = _Kernel(self, self.gen)
         return self._kern
 
-    def _driver(self):
-        if getattr(self, "_drv", None) is None:
-            self._drv = Driver(self)
-        return self._drv
-
     #: the native backend (engine/native.py, numba) for the matrix form's segments: None =
     #: where numba is installed, False = never (the numpy matrix form runs them)
     use_native = None
     native_ran = False
-
-    def _native_ok(self):
-        if self.use_native is False:
-            return False
-        from . import native
-        return native.available()
 
     def native(self, vec):
         """The native segment of the matrix form ``vec`` (built once per matrix form), or
@@ -341,7 +372,7 @@ class FastProgram:
         if getattr(self, "_native_of", None) is not vec:
             from . import native
             self._native, self.native_why = None, "switched off"
-            if self._native_ok():
+            if self.use_native is not False and native.available():
                 self._native = native.build(vec)
                 self.native_why = native.last_why
             elif self.use_native is not False:
@@ -370,68 +401,16 @@ class FastProgram:
             return got
         return run
 
-    # -- evaluation ----------------------------------------------------------------------------
-    def evaluate(self, t, x):
-        """Every signal (limited) at t, x: an array indexed by slot (like Program.s)."""
-        return self.signals(t, x)
 
-    def deriv(self, t, x, hold=False):
-        _, _, d = self.ns["evald"](t, tuple(float(v) for v in x), self.P)
-        d = np.array(d, dtype=float)
-        if hold:
-            d[np.array(self.gen.mode, dtype=bool)] = 0.0
-        return d
-
-    def reset(self, t=0.0, x=None):
-        """RESET (IC) mode: the IC networks charge every integrator until nothing changes."""
-        x = [0.0] * self.nstate if x is None else [float(v) for v in x]
-        for b in self.program.stateful:
-            if not b.comp.mode_controlled and not any(x[b.xs]):
-                x[b.xs] = _floats(b.comp.initial_state())
-        fn = self.ns["reset"]
-        atol = defaults.IC_TOL * self.v_ref
-        for _ in range(defaults.IC_MAX_PASSES):
-            _, _, new = fn(t, tuple(x), self.P)
-            if all(abs(a - b) <= atol for a, b in zip(new, x)):
-                return np.array(new, dtype=float)
-            x = list(new)
-        raise reset_error(self.program)
-
-    def static_check(self, t=0.0):
-        x = self.reset(t)
-        s = self.evaluate(t, x)
-        return {name: float(s[i]) for i, name in enumerate(self.slot_names) if i}
-
-    # the step and rate choice are the reference path's, on the compiled evaluation
-    stateful = property(lambda self: self.program.stateful)
-    auto_step = Program.auto_step
-    jacobian = Program.jacobian
-    spectral_radius = Program.spectral_radius
-
-    def nan_error(self, t, x):
-        Program.nan_error(self, t, np.array(x, dtype=float))
-
-    # -- a whole run ---------------------------------------------------------------------------
-    def run(self, method=None, step=None, budget=None):
-        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result.
-        ``budget``: see ``Driver.run``."""
-        self._build()
-        return self._driver().run(method, step, budget)
-
-    # -- a run made period by period (the mooring commands) ---------------------------------
-    def start(self):
-        """RESET at t = 0 and its record: -> (x, lamps, rec) for :meth:`advance`."""
-        self._build()
-        return self._driver().start()
-
-    def advance(self, t, x, duration, LS, rec, h):
-        """OPERATE from (t, x) for ``duration`` machine seconds, RK4 step h, recording into
-        rec. -> (t, x); a NaN names the first component."""
-        return self._driver().advance(t, np.asarray(x, dtype=float), duration, LS, rec, h)
-
-    def finish(self, LS, rec):
-        """The Result of a run made with :meth:`start` and :meth:`advance`."""
-        return self._driver().finish(LS, rec)
+def _first_difference(g1, g2):
+    """Name the first component whose generated text differs between two cases."""
+    for b1, b2 in zip(g1.prog.blocks, g2.prog.blocks):
+        e1, e2 = g1.out_exprs.get(id(b1)), g2.out_exprs.get(id(b2))
+        if e1 != e2:
+            return f"component {b1.name} (a setting that is structure, such as a time scale)"
+    if g1.arrays != g2.arrays:
+        return "function generator breakpoints"
+    return "settings that are structure (time scales, modes)"
 
 
 def compile_fast(patch):

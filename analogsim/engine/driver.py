@@ -500,8 +500,10 @@ class Driver:
         return d
 
     def _corners(self, t, x, s):
-        """The side of every corner at a step point (0: on it), for the next step's check."""
+        """The side of every corner at a step point (0: on it), for the next step's check;
+        s: the signals there (None: evaluated here)."""
         if self.kinked:
+            s = self.be.signals(t, x) if s is None else s
             self.kink_sign = np.sign(self._kinks(t, np.asarray(x, dtype=float),
                                                  np.asarray(s, dtype=float)))
 
@@ -555,7 +557,7 @@ class Driver:
             self._throw(te, xa, due[:len(self.relay_idx)] > 0)
         xe = self._conv(xa)
         k0, s, _ = post(te, te, xe, hold, L)  # a lamp lit by the throw lights at te
-        self._corners(te, xe, self.be.signals(te, xe) if s is None else s)
+        self._corners(te, xe, s)
         return te, xe, k0, stop
 
     def _throw(self, t, x, due):
@@ -657,6 +659,9 @@ class Driver:
         return xa if self._as_array else tuple(xa.tolist())
 
     def _segment(self, step, post, L, t0, x, grid, hold, rec, method, h, interval):
+        """The one step loop over the record grid: fixed steps (a whole number per interval;
+        with a batch each case its own, cases with fewer idling at h = 0 at the start of each
+        interval) or adaptive ones, events located on the way."""
         run = self.patch.run
         tab = METHODS[method]
         adaptive = tab.e is not None
@@ -669,10 +674,13 @@ class Driver:
             steps = 0
         t, tp = t0, t0
         k0, s1, _ = post(t, t, x, hold, None)
-        self._corners(t, x, self.be.signals(t, x) if s1 is None else s1)
-        steps_per = max(1, int(math.ceil(interval / h - 1e-9))) if not adaptive else 0
+        self._corners(t, x, s1)
+        per = np.maximum(1, np.ceil(interval / np.asarray(h) - 1e-9)).astype(int)
+        ragged = per.ndim > 0 and bool(np.any(per != per.max()))  # batch cases' own steps
+        per = per if ragged else int(per.max())
         for tg in grid:
-            m = steps_per
+            m = per
+            top = int(per.max()) if ragged else m
             hs = (tg - tp) / m if not adaptive else 0.0
             i = 0
             while True:
@@ -689,13 +697,15 @@ class Driver:
                     hh = min(interval, hs * min(5.0, max(0.2, fac)))
                     if not (e <= 1.0 or hs <= 1e-12):
                         continue
+                    hk = hs
                 else:
-                    if i >= m:
+                    if i >= top:
                         break
                     if self.events:
                         snap = _snapshot(L)
-                    xn, _ = step(tab, t, x, hs, hold, k0, L)
-                t1 = t + hs
+                    hk = np.where(i >= top - m, hs, 0.0) if ragged else hs
+                    xn, _ = step(tab, t, x, hk, hold, k0, L)
+                t1 = t + hk
                 if self.events:
                     k1, s1, ok = post(t, t1, xn, hold, None)
                     if not ok:
@@ -713,6 +723,7 @@ class Driver:
                         if not adaptive:  # the rest of the interval in whole steps
                             rest = max(1, int(math.ceil((tg - t) / h - 1e-9)))
                             m, hs = i + 1 + rest, (tg - t) / rest
+                            top = m
                         i += 1
                         continue
                     if self.sliding.any():
@@ -720,43 +731,15 @@ class Driver:
                         self._slide(t1, xa)
                         xn = self._conv(xa)
                     k1, s1, _ = post(t, t1, xn, hold, L)
-                    self._corners(t1, xn, s1 if s1 is not None else self.be.signals(t1, xn))
+                    self._corners(t1, xn, s1)
                 else:
                     k1, s1, ok = post(t, t1, xn, hold, L)
                     if not ok:
                         self.be.nan_error(t1, xn)
                 t, x, k0 = t1, xn, k1
                 i += 1
-            rec(tg, x, s1 if t == tg and s1 is not None else None)
+            rec(tg, x, s1 if s1 is not None and t == tg else None)
             t = tp = tg
-        return t, x, False
-
-    # -- batch: fixed steps per case ---------------------------------------------------------
-    def batch_segment(self, t0, x, duration, hold, lamps, rec, h):
-        """RK4 over the record grid for N cases with their own steps h (N,): cases with fewer
-        steps per interval idle (h = 0) at the start of each interval."""
-        run = self.patch.run
-        interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
-        n_rec = max(1, int(round(duration / interval)))
-        grid = t0 + duration * np.arange(1, n_rec + 1) / n_rec
-        m = np.maximum(1, np.ceil(interval / h - 1e-9)).astype(int)
-        M = int(m.max())
-        uniform = bool(np.all(m == M))
-        t, tp = t0, t0
-        k0 = self._post(t, t, x, hold, None)[0]
-        for tg in grid:
-            hs = (tg - tp) / m
-            for k in range(M):
-                hk = float(hs[0]) if uniform else np.where(k >= M - m, hs, 0.0)
-                xn, _ = self._step(RK4, t, x, hk, hold, k0, lamps)
-                t1 = t + hk
-                k0, _, ok = self._post(t, t1, xn, hold, lamps)
-                if not ok:
-                    self.be.nan_error(t1, xn)
-                t, x = t1, xn
-            t = tg
-            rec(t, x)
-            tp = tg
         return t, x, False
 
     # -- a whole run -------------------------------------------------------------------------
@@ -765,113 +748,87 @@ class Driver:
         (a list of Results with a batch axis). ``budget``: an object whose ``check(t)`` the
         driver calls at every record (once per record interval; it may raise an
         AnalogsimError to end the run, a wall-clock budget for instance)."""
-        patch = self.patch
-        run = patch.run
-        method = integration_method(patch, method)
+        run = self.patch.run
+        method = integration_method(self.patch, method)
         if self.N is not None and method != "rk4":
             raise RunError("a batch runs method rk4 only; run adaptive cases one by one")
         h = (np.full(self.N, float(step)) if self.N is not None else float(step)) if step \
             else self.be.auto_step()
-        lamps = self.new_lamps()
-        times, samples, cycles = [], [], []
+        lamps = Lamps(self.program, self.N)
+        rows, cycles = [], []
         stopped_by = None
-        cycles_n = int(getattr(run, "repop_cycles", 1) or 1)
         t, x = 0.0, None
-        for cycle in range(cycles_n):
-            self.be.begin_cycle(cycle)
-            x = self.be.reset(t, x if cycle else None)
-            self._arm(x)
-
-            def rec(tt, xx, s=None, cycle=cycle):
-                if budget is not None:
-                    budget.check(tt)
-                times.append(tt)
-                samples.append(np.array(self.be.signals(tt, xx)) if s is None else
-                               (s if isinstance(s, tuple) else s.copy()))
-                cycles.append(cycle)
-
-            rec(t, x)
-            raw, _ = self._f(t, x, False)
-            lamps.stage(t, raw)
-            lamps.prev = None
-            lamps.step(t, t, raw)
-            stopped = False
+        for cycle in range(int(getattr(run, "repop_cycles", 1) or 1)):
+            rec = self._recorder(rows, cycles, cycle, budget)
+            x = self._begin(cycle, t, x, lamps, rec)
             for hold, dur in mode_segments(run):
                 if dur <= 0:
                     if hold:
                         rec(t, x)
                     continue
-                if self.N is not None:
-                    t, x, stopped = self.batch_segment(t, x, dur, hold, lamps, rec, h)
-                else:
-                    t, x, stopped = self.segment(t, x, dur, hold, lamps, rec, method, h)
+                t, x, stopped = self.segment(t, x, dur, hold, lamps, rec, method, h)
                 if stopped:
                     stopped_by = self.hold_on
                     rec(t, x)
                     break
         self.be.final_state = x
-        return self.results(times, samples, cycles, lamps, stopped_by)
+        return self.results(rows, cycles, lamps, stopped_by)
 
-    def _arm(self, x):
+    def _recorder(self, rows, cycles=None, cycle=0, budget=None):
+        """rec(t, x, s=None): one record row (t, then every signal by slot from slot 1)."""
+        def rec(t, x, s=None):
+            if budget is not None:
+                budget.check(t)
+            s = np.array(self.be.signals(t, x) if s is None else s, dtype=float)
+            s[0] = t
+            rows.append(s)
+            if cycles is not None:
+                cycles.append(cycle)
+        return rec
+
+    def _begin(self, cycle, t, x, lamps, rec):
+        """A cycle's start: its settings, RESET (from x after the first), the relays armed,
+        its first record, the lamps' first look. -> x."""
+        self.be.begin_cycle(cycle)
+        x = self.be.reset(t, x if cycle else None)
         n = len(self.relay_idx)
         self.sliding = np.zeros(n, dtype=bool)
         self.last_throw = np.full(n, -np.inf)
+        rec(t, x)
+        raw, _ = self._f(t, x, False)
+        lamps.stage(t, raw)
+        lamps.prev = None
+        lamps.step(t, t, raw)
+        return x
 
-    def new_lamps(self):
-        return Lamps(self.program, self.N)
-
-    def results(self, times, samples, cycles, lamps, stopped_by=None):
-        patch = self.patch
-        arr = np.array(samples)
-        tt = np.array(times, dtype=float)
+    def results(self, rows, cycles, lamps, stopped_by=None):
+        """One Result per case (the Result itself without a batch axis)."""
         names = self.program.slot_names
-        beta = float(getattr(patch, "beta", 1.0) or 1.0)
-        v_ref = self.be.v_ref
-        if self.N is None:
-            signals = {name: arr[:, i].copy() for i, name in enumerate(names) if i}
-            result = Result(t=tt, t_problem=tt / beta, signals=signals,
-                            overloads=lamps.report(), peaks=lamps.peaks(), patch=patch,
-                            cycle=np.array(cycles), stopped_by=stopped_by, v_ref=v_ref)
-            result.printouts = printouts(patch, result)
-            result.path = self.be.describe() if hasattr(self.be, "describe") else ""
-            return result
+        arr = np.array(rows).reshape(len(rows), len(names), -1)
+        tt = arr[:, 0, 0].copy()
         out = []
         for c, p in enumerate(self.be.patches):
             signals = {name: arr[:, i, c].copy() for i, name in enumerate(names) if i}
+            case = None if self.N is None else c
             r = Result(t=tt.copy(), t_problem=tt / float(getattr(p, "beta", 1.0) or 1.0),
-                       signals=signals, overloads=lamps.report(c), peaks=lamps.peaks(c),
-                       patch=p, cycle=np.array(cycles), stopped_by=None, v_ref=v_ref)
+                       signals=signals, overloads=lamps.report(case), peaks=lamps.peaks(case),
+                       patch=p, cycle=np.array(cycles), stopped_by=stopped_by,
+                       v_ref=self.be.v_ref, path=self.be.describe())
             r.printouts = printouts(p, r)
-            r.path = f"batch of {self.N} cases, one array program"
             out.append(r)
-        return out
+        return out if self.N is not None else out[0]
 
     # -- a run made period by period (the mooring commands) ----------------------------------
     def start(self):
         """RESET at t = 0 and its record: -> (x, lamps, rec) for :meth:`advance`. ``rec`` is a
         list of rows (t, then every signal by slot: column i is slot i)."""
-        self.be.begin_cycle(0)
-        x = self.be.reset(0.0, None)
-        self._arm(x)
-        lamps = self.new_lamps()
-        rec = []
-        self._row(rec, 0.0, x)
-        raw, _ = self._f(0.0, x, False)
-        lamps.stage(0.0, raw)
-        lamps.step(0.0, 0.0, raw)
-        return x, lamps, rec
-
-    def _row(self, rec, t, x, s=None):
-        s = np.array(self.be.signals(t, x) if s is None else s, dtype=float)
-        s[0] = t
-        rec.append(s)
+        lamps, rec = Lamps(self.program, self.N), []
+        return self._begin(0, 0.0, None, lamps, self._recorder(rec)), lamps, rec
 
     def advance(self, t, x, duration, lamps, rec, h):
         """OPERATE from (t, x) for ``duration`` machine seconds, RK4 step h. -> (t, x)."""
-        t, x, _ = self.segment(t, x, duration, False, lamps,
-                               lambda tt, xx, s=None: self._row(rec, tt, xx, s), "rk4", h)
+        t, x, _ = self.segment(t, x, duration, False, lamps, self._recorder(rec), "rk4", h)
         return t, x
 
     def finish(self, lamps, rec):
-        arr = np.array(rec)
-        return self.results(arr[:, 0], arr, [0] * len(rec), lamps)
+        return self.results(rec, [0] * len(rec), lamps)

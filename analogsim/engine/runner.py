@@ -1,4 +1,5 @@
-"""The reference backend: the compiled Program evaluated component by component.
+"""The reference backend: the compiled Program evaluated component by component, and what
+every backend shares (``Backend``).
 
 Every evaluation calls each component's ``output`` in the compiled order and solves each
 algebraic loop with the one loop solver (``engine/newton.py``, G calling the members'
@@ -14,14 +15,141 @@ from .. import defaults
 from ..errors import RunError
 from .compiler import reset_error
 from . import newton
-from .driver import Driver, Lamps, _radius, auto_step
+from .driver import Driver, Lamps, auto_step
 
 
-class Program:
+class Backend:
+    """What every backend shares around its evaluation (``signals``, ``deriv`` and one RESET
+    pass ``_reset_pass``): RESET, rep-op settings, the automatic step, naming a NaN, the run.
+    With a batch (``N`` cases, ``patches``/``programs`` one per case) states carry a trailing
+    axis: x has shape (n, N)."""
+
+    N = None  # cases of a batch (None: one case, no batch axis)
+    _drv = None
+
+    def _build(self):
+        """Take the components' current settings (the generated backends regenerate)."""
+
+    def reset(self, t=0.0, x=None):
+        """RESET (IC) mode: the IC networks charge every integrator until nothing changes
+        (every case of a batch on its own: a case keeps the pass it settled in)."""
+        n, N = self.nstate, self.N or 1
+        shape = (n,) if self.N is None else (n, N)
+        x = np.zeros((n, N)) if x is None else np.array(x, dtype=float).reshape(n, N)
+        for c, prog in enumerate(self.programs):
+            for b in prog.stateful:
+                if not b.comp.mode_controlled and not np.any(x[b.xs, c]):
+                    x[b.xs, c] = b.comp.initial_state()
+        atol = defaults.IC_TOL * self.v_ref
+        done = np.zeros(N, dtype=bool)
+        out = x.copy()
+        for _ in range(defaults.IC_MAX_PASSES):
+            new = np.asarray(self._reset_pass(t, x.reshape(shape)), dtype=float).reshape(n, N)
+            settled = (np.abs(new - x) <= atol).all(axis=0) & ~done
+            out[:, settled] = new[:, settled]
+            done |= settled
+            if done.all():
+                return out.reshape(shape)
+            x = np.where(done, out, new)
+        raise reset_error(self.program)
+
+    def static_check(self, t=0.0):
+        """Every output in RESET at t: the values an analog programmer computed by hand."""
+        s = self.signals(t, self.reset(t))
+        return {name: float(s[i]) for i, name in enumerate(self.slot_names) if i}
+
+    def begin_cycle(self, cycle):
+        """A rep-op cycle starts: its ``vary`` settings; loop Jacobians taken afresh."""
+        for p in self.patches:
+            for key, values in (getattr(p.run, "repop_vary", None) or {}).items():
+                cname, fld = key.split(".", 1)
+                p.components[cname].set_param(fld, values[cycle % len(values)])
+        self._build()
+        for lp in self.loops:
+            lp.clear()
+
+    def auto_step(self):
+        """The fixed RK4 step of every case (``driver.auto_step``): its own ``run.step``, else
+        from the circuit's Jacobian at its RESET state (finite differences); the components'
+        own rate hints when the Jacobian cannot be formed. An array of N with a batch."""
+        n, N = self.nstate, self.N or 1
+        given = [getattr(p.run, "step", None) for p in self.patches]
+        jac = np.zeros((n, n, N))
+        if n and not all(given):
+            x = self.reset(0.0)
+            try:
+                jac = self.jacobian(0.0, x).reshape(n, n, N)
+            except Exception:  # noqa: BLE001  (a loop that fails here fails again in run)
+                jac = None
+        steps = [float(given[c]) if given[c] else
+                 auto_step(prog.stateful, None if jac is None else jac[:, :, c])
+                 for c, prog in enumerate(self.programs)]
+        return steps[0] if self.N is None else np.array(steps)
+
+    def jacobian(self, t, x):
+        """d(dx/dt)/dx at (t, x), by finite differences: (n, n), or (n, n, N) with a batch."""
+        x = np.array(x, dtype=float)  # a copy: an evaluation may reuse the caller's buffer
+        f0 = np.array(self.deriv(t, x), dtype=float)
+        jac = np.empty((len(x),) + x.shape)
+        for j in range(len(x)):
+            d = defaults.LOOP_FD_STEP * np.maximum(1.0, np.abs(x[j])) * 100.0
+            d = np.where(x[j] > 0, -d, d)  # perturb away from the nearer limit
+            xp = x.copy()
+            xp[j] += d
+            jac[:, j] = (self.deriv(t, xp) - f0) / d
+        return jac
+
+    def nan_error(self, t, x):
+        """Name the first component (in evaluation order, of the first such case) whose
+        output or state is not finite."""
+        N = self.N or 1
+        x = np.asarray(x, dtype=float)
+        s = np.asarray(self.signals(t, x), dtype=float).reshape(self.nslot, N)
+        xs = x.reshape(self.nstate, N)
+        tt = np.broadcast_to(np.asarray(t, dtype=float), (N,))
+        case = "" if self.N is None else " (batch case {})"
+        for c in range(N):
+            for g in self.groups:
+                for b in g.blocks:
+                    if not (np.all(np.isfinite(s[b.out_slots, c])) and
+                            np.all(np.isfinite(xs[b.xs, c]))):
+                        raise RunError(f"signal became NaN or infinite at t={tt[c]:.6g} s"
+                                       + case.format(c + 1), component=b.name)
+        raise RunError(f"signal became NaN or infinite at t={float(np.max(tt)):.6g} s")
+
+    # -- a whole run, or one made period by period (the mooring commands) ------------------
+    def _driver(self):
+        if self._drv is None:
+            self._drv = Driver(self)
+        return self._drv
+
+    def run(self, method=None, step=None, budget=None):
+        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result
+        (one per case with a batch). ``budget``: see ``Driver.run``."""
+        self._build()
+        return self._driver().run(method, step, budget)
+
+    def start(self):
+        """RESET at t = 0 and its record: -> (x, lamps, rec) for :meth:`advance`."""
+        self._build()
+        return self._driver().start()
+
+    def advance(self, t, x, duration, lamps, rec, h):
+        """OPERATE from (t, x) for ``duration`` machine seconds, RK4 step h, recording into
+        rec. -> (t, x); a NaN names the first component."""
+        return self._driver().advance(t, np.asarray(x, dtype=float), duration, lamps, rec, h)
+
+    def finish(self, lamps, rec):
+        """The Result of a run made with :meth:`start` and :meth:`advance`."""
+        return self._driver().finish(lamps, rec)
+
+
+class Program(Backend):
     """A compiled patch: the evaluation order, loop groups, slots and state layout."""
 
     def __init__(self, patch, blocks, groups, slot_names, nstate, graph):
         self.patch = patch
+        self.patches, self.programs = [patch], [self]
         self.blocks = blocks
         self.groups = groups
         self.slot_names = slot_names
@@ -30,14 +158,9 @@ class Program:
         self.nslot = len(slot_names)
         self.slot_index = {n: i for i, n in enumerate(slot_names)}
         self.stateful = [b for b in blocks if b.nx]
-        self.mode_mask = np.zeros(nstate, dtype=bool)
-        for b in self.stateful:
-            if b.comp.mode_controlled:
-                self.mode_mask[b.xs] = True
         self._last_key = None
         self._loops = {}  # id(loop group) -> its solver (_loop_solver)
         for b in blocks:
-            b.xslice = b.xs
             b.single = len(b.out_slots) == 1
             b.slot = int(b.out_slots[0]) if b.single else -1
             b.lim = float(b.limits[0]) if b.single else 0.0
@@ -57,9 +180,16 @@ class Program:
             np.array([pos[v] for v in slots], dtype=int))
         return self._loops[id(g)]
 
+    @property
+    def loops(self):
+        return [lp[1] for lp in self._loops.values()]
+
+    def _build(self):
+        self._last_key = None  # new settings: the remembered evaluation is stale
+
     # -- one evaluation of every output -------------------------------------------------------
     def _eval_block(self, b, t, x, s, raw):
-        out = b.comp.output(t, s[b.in_slots], x[b.xslice])
+        out = b.comp.output(t, s[b.in_slots], x[b.xs])
         if b.single:
             v = float(out[0])
             slot = b.slot
@@ -88,112 +218,43 @@ class Program:
         self._last_key = key
         return s
 
+    signals = evaluate
+
     def _solve_loop(self, g, t, x, s, raw):
         """The loop's solver (engine/newton.py) with G calling the members' ``output``."""
         fn, _, unknowns, slots, order = self._loops.get(id(g)) or self._loop_solver(g)
 
         def G(z):
             s[unknowns] = z
-            vals = [np.asarray(b.comp.output(t, s[b.in_slots], x[b.xslice]),
+            vals = [np.asarray(b.comp.output(t, s[b.in_slots], x[b.xs]),
                                dtype=float).reshape(-1) for b in g.blocks]
             return tuple(np.concatenate(vals)[order].tolist())
 
         raw[slots], s[slots] = fn(t, G)
 
-    def deriv(self, t, x, hold=False):
-        """dx/dt (machine seconds) at t, x; HOLD freezes the mode-controlled states."""
+    def deriv(self, t, x):
+        """dx/dt (machine seconds) at t, x."""
         s = self.evaluate(t, x)
         dx = np.zeros(self.nstate)
         for b in self.stateful:
-            dx[b.xslice] = b.comp.deriv(t, s[b.in_slots], x[b.xslice])
-        if hold:
-            dx[self.mode_mask] = 0.0
+            dx[b.xs] = b.comp.deriv(t, s[b.in_slots], x[b.xs])
         return dx
 
-    def _clamp_deriv(self, x, dx, lamps):
-        idx = lamps.state_idx
-        if len(idx):
-            xi, di = x[idx], dx[idx]
-            stop = ((xi >= lamps.state_hi) & (di > 0)) | ((xi <= lamps.state_lo) & (di < 0))
-            if stop.any():
-                dx[idx[stop]] = 0.0
-        return dx
-
-    def _clamp_state(self, x, lamps):
-        idx = lamps.state_idx
-        if len(idx):
-            x[idx] = np.clip(x[idx], lamps.state_lo, lamps.state_hi)
-        return x
-
-    # -- RESET ----------------------------------------------------------------------------------
-    def reset(self, t=0.0, x=None):
-        """RESET (IC) mode: the IC networks charge every integrator until nothing changes."""
-        x = np.zeros(self.nstate) if x is None else x.copy()
+    def _reset_pass(self, t, x):
+        s = self.evaluate(t, x)
+        new = x.copy()
         for b in self.stateful:
-            if not b.comp.mode_controlled and not np.any(x[b.xs]):
-                x[b.xs] = b.comp.initial_state()
-        for _ in range(defaults.IC_MAX_PASSES):
-            s = self.evaluate(t, x)
-            new = x.copy()
-            for b in self.stateful:
-                # integrators take their IC; servos (which run in every mode) settle on their
-                # inputs as the real ones do while the machine sits in RESET
-                if b.comp.mode_controlled or getattr(b.comp, "settles_in_reset", False):
-                    new[b.xs] = b.comp.reset_state(t, s[b.in_slots], x[b.xs])
-            if np.allclose(new, x, rtol=0.0, atol=defaults.IC_TOL * self.v_ref):
-                self.evaluate(t, new)
-                return new
-            x = new
-        raise reset_error(self.program)
-
-    def static_check(self, t=0.0):
-        """Every output in RESET at t: the values an analog programmer computed by hand."""
-        self.reset(t)
-        return {name: float(self.s[i]) for i, name in enumerate(self.slot_names) if i}
-
-    # -- stepping ---------------------------------------------------------------------------------
-    def auto_step(self, x=None):
-        """The fixed RK4 step (``driver.auto_step``): from the circuit's Jacobian at its RESET
-        state (finite differences); the components' own rate hints when the Jacobian cannot
-        be formed."""
-        run = self.patch.run
-        if getattr(run, "step", None):
-            return float(run.step)
-        jac = np.zeros((0, 0))
-        if self.nstate:
-            x = self.reset(0.0) if x is None else x
-            try:
-                jac = self.jacobian(0.0, x)
-            except Exception:  # a loop that fails here fails again, with its message, in run
-                jac = None
-        return auto_step(self.stateful, jac)
-
-    def jacobian(self, t, x):
-        """d(dx/dt)/dx at (t, x), by finite differences."""
-        x = np.array(x, dtype=float)  # a copy: an evaluation may reuse the caller's buffer
-        f0 = np.array(self.deriv(t, x), dtype=float)
-        n = len(x)
-        jac = np.empty((n, n))
-        for j in range(n):
-            d = defaults.LOOP_FD_STEP * max(1.0, abs(x[j])) * 100.0
-            d = -d if x[j] > 0 else d  # perturb away from the nearer limit
-            xp = x.copy()
-            xp[j] += d
-            jac[:, j] = (self.deriv(t, xp) - f0) / d
-        return jac
-
-    def spectral_radius(self, t, x):
-        """Largest |eigenvalue| of d(dx/dt)/dx at (t, x), by finite differences."""
-        return _radius(self.jacobian(t, x))
+            # integrators take their IC; servos (which run in every mode) settle on their
+            # inputs as the real ones do while the machine sits in RESET
+            if b.comp.mode_controlled or getattr(b.comp, "settles_in_reset", False):
+                new[b.xs] = b.comp.reset_state(t, s[b.in_slots], x[b.xs])
+        return new
 
     # -- the backend protocol of the driver (engine/driver.py) -------------------------------
     def rates(self, t, x):
         """(raw values of the limited outputs, unclamped state derivatives) at (t, x)."""
         d = self.deriv(t, x)
         return self.raw[self._lamp_slots].copy(), d
-
-    def signals(self, t, x):
-        return self.evaluate(t, x)
 
     @property
     def program(self):
@@ -204,28 +265,3 @@ class Program:
 
     def describe(self):
         return "reference (component by component)"
-
-    def begin_cycle(self, cycle):
-        """A rep-op cycle starts: its ``vary`` settings; loop Jacobians taken afresh."""
-        for key, values in (getattr(self.patch.run, "repop_vary", None) or {}).items():
-            cname, field = key.split(".", 1)
-            self.patch.components[cname].set_param(field, values[cycle % len(values)])
-        for lp in self._loops.values():
-            lp[1].clear()
-        self._last_key = None
-
-    def nan_error(self, t, x):
-        """Name the first component (in evaluation order) whose output or state is not
-        finite."""
-        s = self.evaluate(t, x)
-        for g in self.groups:
-            for b in g.blocks:
-                if not (np.all(np.isfinite(s[b.out_slots])) and np.all(np.isfinite(x[b.xs]))):
-                    raise RunError(f"signal became NaN or infinite at t={t:.6g} s",
-                                   component=b.name)
-        raise RunError(f"signal became NaN or infinite at t={t:.6g} s")
-
-    def run(self, method=None, step=None, budget=None):
-        """RESET, then the mode sequence of the patch, for every rep-op cycle. -> Result.
-        ``budget``: see ``Driver.run``."""
-        return Driver(self).run(method, step, budget)
