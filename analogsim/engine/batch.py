@@ -10,11 +10,8 @@ gets the result its own single run would give: its own RK4 step (cases whose ste
 zero-length steps at the start of each record interval, which change nothing), its own lamps,
 its own active sets in the algebraic loops, and with ``method: adaptive`` its own step sizes.
 
+``BatchProgram`` is the generated program (``compiled.FastProgram``) with the batch axis;
 ``load_batch(path, overrides_list)`` loads one patch file once per set of ``--set`` overrides.
-
-A patch with ``hold_on`` or comparator relays (a case may stop or switch at its own instant),
-or run by the adaptive method, runs its cases one after the other through the single-case
-compiled path. Every run goes through the one driver (``engine/driver.py``).
 """
 from __future__ import annotations
 

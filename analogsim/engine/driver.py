@@ -23,12 +23,10 @@ and state. This module owns everything else, once:
 * ``hold_on``: the comparator's relay thrown to +1 at a located event puts the machine in HOLD;
 * overload lamps (:class:`Lamps`, optionally with a trailing batch axis), records, results.
 
-Backend protocol (x: states, shape (n,) or (n, N) with a batch axis):
-
-``nstate``, ``program`` (the compiled ``Program``: blocks, slots, patch), ``v_ref``,
-``reset(t, x) -> x``, ``rates(t, x) -> (raw, dx)`` (the raw values of the limited outputs in
-lamp order and the unclamped state derivatives), ``signals(t, x) -> s`` (every slot, limited),
-``auto_step() -> h``, ``nan_error(t, x)`` (raises, naming the first component).
+The backend protocol is ``runner.Backend`` (x: states, shape (n,) or (n, N) with a batch
+axis): ``reset``, ``rates(t, x) -> (raw, dx)`` (the raw values of the limited outputs in lamp
+order and the unclamped state derivatives), ``signals(t, x)`` (every slot, limited),
+``auto_step``, ``begin_cycle``, ``nan_error`` (raises, naming the first component).
 """
 from __future__ import annotations
 
@@ -222,9 +220,9 @@ class Lamps:
                 slo.append(lo)
                 shi.append(hi)
         self.state_idx = np.array(sidx, dtype=np.intp)
-        col = (lambda a: np.array(a, dtype=float)) if N is None else \
-            (lambda a: np.array(a, dtype=float).reshape(-1, 1))
-        self.limit, self.state_lo, self.state_hi = col(limit), col(slo), col(shi)
+        col = (-1,) if N is None else (-1, 1)  # limits as columns with a batch axis
+        self.limit, self.state_lo, self.state_hi = (np.array(a, dtype=float).reshape(col)
+                                                    for a in (limit, slo, shi))
         tail = () if N is None else (N,)
         n, m = len(self.slots), len(self.state_idx)
         self.peak = np.zeros((n,) + tail)
@@ -233,7 +231,6 @@ class Lamps:
         self.s_first = np.full((m,) + tail, np.nan)
         self.s_over = np.zeros((m,) + tail)
         self.prev = None
-        self.N = N
         self.lmin = float(np.min(self.limit)) if n else math.inf
         # every state limited alike (+-h): one reduction tells whether all lie strictly inside
         lo, hi = np.ravel(self.state_lo), np.ravel(self.state_hi)
@@ -275,11 +272,15 @@ class Lamps:
                 float(a[i]), float(b[i]), float(lim[i]), float(t0s[i]), float(t1s[i]),
                 float(self.time_over[i]), float(self.first[i]))
 
+    def _pushing(self, x, dx):
+        """The limited states at a limit whose rates push on beyond it."""
+        xi, di = x[self.state_idx], dx[self.state_idx]
+        return ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+
     def state_push(self, t, x, dx, h):
         if self.inside(x):
             return
-        xi, di = x[self.state_idx], dx[self.state_idx]
-        pushing = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+        pushing = self._pushing(x, dx)
         if pushing.any():
             self.s_first = np.where(pushing & np.isnan(self.s_first), t, self.s_first)
             self.s_over = self.s_over + np.where(pushing, h, 0.0)
@@ -290,36 +291,32 @@ class Lamps:
         return x
 
     def clamp_deriv(self, x, dx):
-        idx = self.state_idx
         if not self.inside(x):
-            xi, di = x[idx], dx[idx]
-            stop = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+            stop = self._pushing(x, dx)
             if stop.any():
-                dx[idx] = np.where(stop, 0.0, di)
+                dx[self.state_idx] = np.where(stop, 0.0, dx[self.state_idx])
         return dx
 
-    def arrays(self):
-        return [self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over]
-
-    def set_arrays(self, arrs):
-        (self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over) = arrs
-
     def lists(self):
-        """The record as lists (the generated scalar step's form, stepgen)."""
+        """The record as lists (the generated scalar step's form, stepgen; a snapshot)."""
         prev = self.prev if self.prev is not None else np.zeros(len(self.slots))
         return [a.tolist() for a in (self.peak, self.first, self.time_over, prev,
                                      self.s_first, self.s_over)]
 
     def absorb(self, L):
-        arrs = [np.array(v, dtype=float) for v in L]
-        arrs[3] = np.abs(arrs[3])  # the generated step keeps the previous raw's sign
-        self.set_arrays(arrs)
+        """The record from ``lists`` form (the generated step keeps the previous raw's sign)."""
+        (self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over) = \
+            [np.array(v, dtype=float) for v in L]
+        self.prev = np.abs(self.prev)
+
+    @staticmethod
+    def _case(a, c):
+        return a if c is None else a[:, c]
 
     def report(self, c=None):
         """The lit lamps (of batch case c), sorted by first time."""
-        pick = (lambda a: a) if c is None else (lambda a: a[:, c])
-        first, over, peak = pick(self.first), pick(self.time_over), pick(self.peak)
-        sf, so = pick(self.s_first), pick(self.s_over)
+        first, over, peak, sf, so = (self._case(a, c) for a in (
+            self.first, self.time_over, self.peak, self.s_first, self.s_over))
         hi = self.state_hi.reshape(-1)
         out = {}
         for i, (name, port) in enumerate(self.owner):
@@ -336,8 +333,7 @@ class Lamps:
         return sorted(out.values(), key=lambda o: (o.first_time, o.component))
 
     def peaks(self, c=None):
-        peak = self.peak if c is None else self.peak[:, c]
-        return {f"{n}.{p}": float(v) for (n, p), v in zip(self.owner, peak)}
+        return {f"{n}.{p}": float(v) for (n, p), v in zip(self.owner, self._case(self.peak, c))}
 
 
 def has_kinks(comp):
@@ -351,14 +347,12 @@ def has_events(program):
 
 
 def _snapshot(L):
-    if isinstance(L, Lamps):
-        return [a.copy() if a is not None else None for a in L.arrays()]
-    return [list(v) for v in L]
+    return L.lists() if isinstance(L, Lamps) else [list(v) for v in L]
 
 
 def _restore(L, snap):
     if isinstance(L, Lamps):
-        L.set_arrays(snap)
+        L.absorb(snap)
     else:
         for v, old in zip(L, snap):
             v[:] = old
@@ -375,7 +369,7 @@ class Driver:
         prog = backend.program
         self.program = prog
         self.patch = prog.patch
-        self.N = getattr(backend, "N", None)
+        self.N = backend.N
         self.mode_mask = np.zeros(prog.nstate, dtype=bool)
         self.relays = []  # (block, global state indices of its relays)
         for b in prog.blocks:
@@ -386,13 +380,9 @@ class Driver:
                 self.relays.append((b, np.array([b.x0 + j for j in rs], dtype=np.intp)))
         self.relay_idx = np.concatenate([r for _, r in self.relays]) if self.relays else \
             np.zeros(0, dtype=np.intp)
-        hold_on = getattr(self.patch.run, "hold_on", None)
-        self.hold_relay = None
-        if hold_on:
-            for b, idx in self.relays:
-                if b.name == hold_on:
-                    self.hold_relay = int(idx[0])
-        self.hold_on = hold_on
+        self.hold_on = getattr(self.patch.run, "hold_on", None)
+        self.hold_relay = next((int(idx[0]) for b, idx in self.relays if b.name == self.hold_on),
+                               None)
         # electronic mode control: integrators re-set from their IC network when the relay
         # driving their mc input is thrown into a RESET level: (block, relay k, levels)
         self.mode_resets = []
@@ -407,7 +397,7 @@ class Driver:
         self.kinked = [b for b in prog.blocks if has_kinks(b.comp)]
         self.events = bool(self.relays or self.kinked)
         self.limits = Lamps(prog, self.N)  # the limits the steps clamp to
-        self.signals_free = bool(getattr(backend, "signals_free", False))
+        self.signals_free = backend.signals_free
         if self.events and self.N is not None:
             raise RunError("a batch cannot locate comparator events case by case; run the "
                            "cases one by one")
@@ -475,15 +465,13 @@ class Driver:
         return float(np.sqrt(np.mean((err / scale) ** 2)))
 
     # -- events ----------------------------------------------------------------------------
-    def _switching(self, t, x, s):
-        """Each relay's switching function at (t, x), given the signals s there."""
-        out = [np.atleast_1d(np.asarray(b.comp.switching(t, s[b.in_slots], x[b.xs]),
-                                        dtype=float)) for b, _ in self.relays]
-        return np.concatenate(out)
-
-    def _kinks(self, t, x, s):
+    def _switching(self, t, x, s, kinks=False):
+        """Each relay's switching function (``kinks``: each corner's) at (t, x), given the
+        signals s there."""
         return np.concatenate([np.atleast_1d(np.asarray(
-            b.comp.kinks(t, s[b.in_slots], x[b.xs]), dtype=float)) for b in self.kinked])
+            b.comp.kinks(t, s[b.in_slots], x[b.xs]) if kinks else
+            b.comp.switching(t, s[b.in_slots], x[b.xs]), dtype=float))
+            for b in (self.kinked if kinks else [b for b, _ in self.relays])])
 
     def _pending(self, t, x, s):
         """Signed distance of each relay from switching: > 0 where its position disagrees
@@ -496,7 +484,7 @@ class Driver:
             d = np.where(x[self.relay_idx] > 0, -g, g)
             d[self.sliding] = -1.0
         if self.kinked:
-            d = np.concatenate([d, -self._kinks(t, x, s) * self.kink_sign])
+            d = np.concatenate([d, -self._switching(t, x, s, True) * self.kink_sign])
         return d
 
     def _corners(self, t, x, s):
@@ -504,8 +492,8 @@ class Driver:
         s: the signals there (None: evaluated here)."""
         if self.kinked:
             s = self.be.signals(t, x) if s is None else s
-            self.kink_sign = np.sign(self._kinks(t, np.asarray(x, dtype=float),
-                                                 np.asarray(s, dtype=float)))
+            self.kink_sign = np.sign(self._switching(t, np.asarray(x, dtype=float),
+                                                     np.asarray(s, dtype=float), True))
 
     def _locate(self, tab, step, t0, x0, h, hold, k0, dend):
         """The instant within (t0, t0 + h] where a relay's throw first falls due ->
@@ -620,11 +608,10 @@ class Driver:
         n_rec = max(1, int(round(duration / interval)))
         t0 = float(t0)  # plain floats: numpy scalars cost in the generated step
         grid = (t0 + duration * np.arange(1, n_rec + 1) / n_rec).tolist()
-        kern = self.be.kernel() if hasattr(self.be, "kernel") else None
+        kern = self.be.kernel()
         native = None
         if method == "rk4" and not self.events:  # no event can fall: whole intervals at once
-            native = self.be.interval_kernel(hold) if hasattr(self.be, "interval_kernel") \
-                else None  # natively while nothing is near a limit
+            native = self.be.interval_kernel(hold)  # natively while nothing is near a limit
             if native is None and kern is not None:  # generated scalar code (stepgen)
                 native = kern.intervals(RK4, hold)
         if native is not None:
@@ -633,12 +620,12 @@ class Driver:
             while grid:
                 rows, chunk = [], grid[:defaults.NATIVE_CHUNK]
                 t0, x, k = native(t0, chunk, m, x, L, rows)
-                lamps.absorb(L)
                 for row in rows:
                     rec(row[0], None, row)  # column 0 is slot 0's place: t
                 grid = grid[k:]
                 if k < len(chunk):
                     break
+            lamps.absorb(L)
             x = np.array(x, dtype=float)
             if not grid:
                 return t0, x, False

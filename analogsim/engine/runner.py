@@ -26,6 +26,14 @@ class Backend:
 
     N = None  # cases of a batch (None: one case, no batch axis)
     _drv = None
+    #: the signals at a step point come with its evaluation (the driver checks them all)
+    signals_free = False
+
+    def kernel(self):
+        """The generated scalar steps (``compiled._Kernel``), or None: the driver's own."""
+
+    def interval_kernel(self, hold):
+        """Whole record intervals in generated code (``Driver.segment``), or None."""
 
     def _build(self):
         """Take the components' current settings (the generated backends regenerate)."""
@@ -260,7 +268,6 @@ class Program(Backend):
     def program(self):
         return self
 
-    #: the signals at a step point come with its evaluation (the driver checks them all)
     signals_free = True
 
     def describe(self):
