@@ -742,11 +742,11 @@ class Driver:
         h = (np.full(self.N, float(step)) if self.N is not None else float(step)) if step \
             else self.be.auto_step()
         lamps = Lamps(self.program, self.N)
-        rows, cycles = [], []
+        rows, times, cycles = [], [], []
         stopped_by = None
         t, x = 0.0, None
         for cycle in range(int(getattr(run, "repop_cycles", 1) or 1)):
-            rec = self._recorder(rows, cycles, cycle, budget)
+            rec = self._recorder(rows, times, cycles, cycle, budget)
             x = self._begin(cycle, t, x, lamps, rec)
             for hold, dur in mode_segments(run):
                 if dur <= 0:
@@ -759,18 +759,23 @@ class Driver:
                     rec(t, x)
                     break
         self.be.final_state = x
-        return self.results(rows, cycles, lamps, stopped_by)
+        return self.results(rows, cycles, lamps, stopped_by, times)
 
-    def _recorder(self, rows, cycles=None, cycle=0, budget=None):
-        """rec(t, x, s=None): one record row (t, then every signal by slot from slot 1)."""
+    def _recorder(self, rows, times=None, cycles=None, cycle=0, budget=None):
+        """rec(t, x, s=None): one record row, every signal by slot (s: the signals at (t, x)
+        when known); t goes to ``times``, or without them to the row's column 0 (slot 0's
+        place, the ground's)."""
         def rec(t, x, s=None):
             if budget is not None:
                 budget.check(t)
-            s = np.array(self.be.signals(t, x) if s is None else s, dtype=float)
-            s[0] = t
-            rows.append(s)
-            if cycles is not None:
+            if times is None or not isinstance(s, (tuple, list)):  # an array: copied
+                s = np.array(self.be.signals(t, x) if s is None else s, dtype=float)
+            if times is None:
+                s[0] = t
+            else:
+                times.append(t)
                 cycles.append(cycle)
+            rows.append(s)
         return rec
 
     def _begin(self, cycle, t, x, lamps, rec):
@@ -788,11 +793,11 @@ class Driver:
         lamps.step(t, t, raw)
         return x
 
-    def results(self, rows, cycles, lamps, stopped_by=None):
+    def results(self, rows, cycles, lamps, stopped_by=None, times=None):
         """One Result per case (the Result itself without a batch axis)."""
         names = self.program.slot_names
         arr = np.array(rows).reshape(len(rows), len(names), -1)
-        tt = arr[:, 0, 0].copy()
+        tt = arr[:, 0, 0].copy() if times is None else np.array(times, dtype=float)
         out = []
         for c, p in enumerate(self.be.patches):
             signals = {name: arr[:, i, c].copy() for i, name in enumerate(names) if i}

@@ -46,19 +46,19 @@ class Backend:
         x = np.zeros((n, N)) if x is None else np.array(x, dtype=float).reshape(n, N)
         for c, prog in enumerate(self.programs):
             for b in prog.stateful:
-                if not b.comp.mode_controlled and not np.any(x[b.xs, c]):
+                if not b.comp.mode_controlled and not x[b.xs, c].any():
                     x[b.xs, c] = b.comp.initial_state()
         atol = defaults.IC_TOL * self.v_ref
-        done = np.zeros(N, dtype=bool)
-        out = x.copy()
+        cases, done = x.T.tolist(), [False] * N  # a case keeps the pass it settled in
         for _ in range(defaults.IC_MAX_PASSES):
-            new = np.asarray(self._reset_pass(t, x.reshape(shape)), dtype=float).reshape(n, N)
-            settled = (np.abs(new - x) <= atol).all(axis=0) & ~done
-            out[:, settled] = new[:, settled]
-            done |= settled
-            if done.all():
-                return out.reshape(shape)
-            x = np.where(done, out, new)
+            new = np.asarray(self._reset_pass(t, x.reshape(shape)), dtype=float)
+            for c, v in enumerate(new.reshape(n, N).T.tolist()):
+                if not done[c]:
+                    done[c] = all(abs(a - b) <= atol for a, b in zip(v, cases[c]))
+                    cases[c] = v
+            x = np.array(cases, dtype=float).reshape(N, n).T.copy()
+            if all(done):
+                return x.reshape(shape)
         raise reset_error(self.program)
 
     def static_check(self, t=0.0):
@@ -99,12 +99,12 @@ class Backend:
         x = np.array(x, dtype=float)  # a copy: an evaluation may reuse the caller's buffer
         f0 = np.array(self.deriv(t, x), dtype=float)
         jac = np.empty((len(x),) + x.shape)
+        d = defaults.LOOP_FD_STEP * np.maximum(1.0, np.abs(x)) * 100.0
+        d = np.where(x > 0, -d, d)  # perturb away from the nearer limit
         for j in range(len(x)):
-            d = defaults.LOOP_FD_STEP * np.maximum(1.0, np.abs(x[j])) * 100.0
-            d = np.where(x[j] > 0, -d, d)  # perturb away from the nearer limit
             xp = x.copy()
-            xp[j] += d
-            jac[:, j] = (self.deriv(t, xp) - f0) / d
+            xp[j] += d[j]
+            jac[:, j] = (self.deriv(t, xp) - f0) / d[j]
         return jac
 
     def nan_error(self, t, x):
