@@ -629,18 +629,18 @@ class Driver:
             x = np.array(x, dtype=float)
             if not grid:
                 return t0, x, False
-        if kern is None:
-            return self._segment(self._step, self._post, lamps, t0, np.asarray(x, float),
-                                 grid, hold, rec, method, h, interval)
-        L = lamps.lists()
-        step, post = kern.bind(METHODS[method], hold)
+        if kern is None:  # the numpy step on the backend's evaluation, lamps as arrays
+            step, post, L, x = self._step, self._post, lamps, np.asarray(x, dtype=float)
+        else:  # the generated scalar step (stepgen): states as tuples, lamps as lists
+            (step, post), L = kern.bind(METHODS[method], hold), lamps.lists()
+            x = tuple(float(v) for v in x)
         try:
-            t, x, stopped = self._segment(step, post, L, t0,
-                                          tuple(float(v) for v in x), grid, hold, rec,
-                                          method, h, interval)
+            t, x, stopped = self._segment(step, post, L, t0, x, grid, hold, rec, method, h,
+                                          interval)
         finally:
-            lamps.absorb(L)
-        return t, np.array(x, dtype=float), stopped
+            if L is not lamps:
+                lamps.absorb(L)
+        return t, np.asarray(x, dtype=float), stopped
 
     def _conv(self, xa):
         return xa if self._as_array else tuple(xa.tolist())
