@@ -168,18 +168,15 @@ class _Kernel:
 
     def __init__(self, fast, gen):
         self.fast = fast
-        ns = fast.ns
-        self.steps = {(tab.name, h): ns[f"kstep_{tab.name}_{h}"]
-                      for tab in METHODS.values() for h in (0, 1)}
-        self.posts = {h: ns[f"kpost_{h}"] for h in (0, 1)}
         n, m = len(gen.lim), len(gen.slim)
         self.scratch = [[0.0] * n, [math.nan] * n, [0.0] * n, [0.0] * n, [math.nan] * m,
                         [0.0] * m]
 
     def bind(self, tab, hold):
         """(step, post) for one segment of method ``tab`` in mode ``hold``, with the signatures
-        of ``Driver._step`` and ``Driver._post``."""
-        fn, pf = self.steps[tab.name, int(hold)], self.posts[int(hold)]
+        of ``Driver._step`` and ``Driver._post`` (each compiled on its first use)."""
+        ns, h = self.fast.ns, int(hold)
+        fn, pf = ns[f"kstep_{tab.name}_{h}"], ns[f"kpost_{h}"]
         P, scratch = self.fast.P, self.scratch
 
         def step(tab, t, x, h, hold, k0, L):

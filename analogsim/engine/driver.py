@@ -397,6 +397,8 @@ class Driver:
         self.kinked = [b for b in prog.blocks if has_kinks(b.comp)]
         self.events = bool(self.relays or self.kinked)
         self.limits = Lamps(prog, self.N)  # the limits the steps clamp to
+        if self.N is not None:  # HOLD's mask as a column: every case alike
+            self.mode_mask = self.mode_mask[:, None]
         self.signals_free = backend.signals_free
         if self.events and self.N is not None:
             raise RunError("a batch cannot locate comparator events case by case; run the "
@@ -408,8 +410,7 @@ class Driver:
         the lamps see the evaluation when given."""
         raw, dx = self.be.rates(t, x)
         if hold:
-            dx = np.where(self.mode_mask if self.N is None else self.mode_mask[:, None],
-                          0.0, dx)
+            dx = np.where(self.mode_mask, 0.0, dx)
         if lamps is not None:
             lamps.stage(t, raw)
         return raw, dx
@@ -571,9 +572,9 @@ class Driver:
         """A chattering relay held in its sliding mode: its position q in [-1, 1] (the output
         b + (a - b)(q + 1)/2, the duty-cycle average of a relay chattering fast) is set so that
         its switching function g stays on zero: dg/dt + g / tau = 0 (tau = RELAY_SLIDE_STEPS
-        steps), dg/dt taken along the
-        circuit's flow at q = +1 and q = -1 (g is affine in q when the circuit is). When the
-        average leaves [-1, 1] the relay leaves the sliding mode at that end."""
+        steps), dg/dt taken along the circuit's flow at q = +1 and q = -1 (g is affine in q
+        when the circuit is). When the average leaves [-1, 1] the relay leaves the sliding mode
+        at that end."""
         be = self.be
         dt = defaults.RELAY_SLIDE_PROBE
         for k in np.flatnonzero(self.sliding):
