@@ -51,14 +51,14 @@ class Backend:
         atol = defaults.IC_TOL * self.v_ref
         cases, done = x.T.tolist(), [False] * N  # a case keeps the pass it settled in
         for _ in range(defaults.IC_MAX_PASSES):
-            new = np.asarray(self._reset_pass(t, x.reshape(shape)), dtype=float)
+            new = self._reset_pass(t, x.reshape(shape))  # an array, (n,) or (n, N)
             for c, v in enumerate(new.reshape(n, N).T.tolist()):
                 if not done[c]:
                     done[c] = all(abs(a - b) <= atol for a, b in zip(v, cases[c]))
                     cases[c] = v
-            x = np.array(cases, dtype=float).reshape(N, n).T.copy()
+            x = np.array(cases, dtype=float).T  # (N, n) read as (n, N)
             if all(done):
-                return x.reshape(shape)
+                return np.ascontiguousarray(x).reshape(shape)
         raise reset_error(self.program)
 
     def static_check(self, t=0.0):
