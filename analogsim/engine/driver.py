@@ -23,12 +23,10 @@ and state. This module owns everything else, once:
 * ``hold_on``: the comparator's relay thrown to +1 at a located event puts the machine in HOLD;
 * overload lamps (:class:`Lamps`, optionally with a trailing batch axis), records, results.
 
-Backend protocol (x: states, shape (n,) or (n, N) with a batch axis):
-
-``nstate``, ``program`` (the compiled ``Program``: blocks, slots, patch), ``v_ref``,
-``reset(t, x) -> x``, ``rates(t, x) -> (raw, dx)`` (the raw values of the limited outputs in
-lamp order and the unclamped state derivatives), ``signals(t, x) -> s`` (every slot, limited),
-``auto_step() -> h``, ``nan_error(t, x)`` (raises, naming the first component).
+The backend protocol is ``runner.Backend`` (x: states, shape (n,) or (n, N) with a batch
+axis): ``reset``, ``rates(t, x) -> (raw, dx)`` (the raw values of the limited outputs in lamp
+order and the unclamped state derivatives), ``signals(t, x)`` (every slot, limited),
+``auto_step``, ``begin_cycle``, ``nan_error`` (raises, naming the first component).
 """
 from __future__ import annotations
 
@@ -222,9 +220,9 @@ class Lamps:
                 slo.append(lo)
                 shi.append(hi)
         self.state_idx = np.array(sidx, dtype=np.intp)
-        col = (lambda a: np.array(a, dtype=float)) if N is None else \
-            (lambda a: np.array(a, dtype=float).reshape(-1, 1))
-        self.limit, self.state_lo, self.state_hi = col(limit), col(slo), col(shi)
+        col = (-1,) if N is None else (-1, 1)  # limits as columns with a batch axis
+        self.limit, self.state_lo, self.state_hi = (np.array(a, dtype=float).reshape(col)
+                                                    for a in (limit, slo, shi))
         tail = () if N is None else (N,)
         n, m = len(self.slots), len(self.state_idx)
         self.peak = np.zeros((n,) + tail)
@@ -233,7 +231,6 @@ class Lamps:
         self.s_first = np.full((m,) + tail, np.nan)
         self.s_over = np.zeros((m,) + tail)
         self.prev = None
-        self.N = N
         self.lmin = float(np.min(self.limit)) if n else math.inf
         # every state limited alike (+-h): one reduction tells whether all lie strictly inside
         lo, hi = np.ravel(self.state_lo), np.ravel(self.state_hi)
@@ -275,11 +272,15 @@ class Lamps:
                 float(a[i]), float(b[i]), float(lim[i]), float(t0s[i]), float(t1s[i]),
                 float(self.time_over[i]), float(self.first[i]))
 
+    def _pushing(self, x, dx):
+        """The limited states at a limit whose rates push on beyond it."""
+        xi, di = x[self.state_idx], dx[self.state_idx]
+        return ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+
     def state_push(self, t, x, dx, h):
         if self.inside(x):
             return
-        xi, di = x[self.state_idx], dx[self.state_idx]
-        pushing = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+        pushing = self._pushing(x, dx)
         if pushing.any():
             self.s_first = np.where(pushing & np.isnan(self.s_first), t, self.s_first)
             self.s_over = self.s_over + np.where(pushing, h, 0.0)
@@ -290,36 +291,32 @@ class Lamps:
         return x
 
     def clamp_deriv(self, x, dx):
-        idx = self.state_idx
         if not self.inside(x):
-            xi, di = x[idx], dx[idx]
-            stop = ((xi >= self.state_hi) & (di > 0)) | ((xi <= self.state_lo) & (di < 0))
+            stop = self._pushing(x, dx)
             if stop.any():
-                dx[idx] = np.where(stop, 0.0, di)
+                dx[self.state_idx] = np.where(stop, 0.0, dx[self.state_idx])
         return dx
 
-    def arrays(self):
-        return [self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over]
-
-    def set_arrays(self, arrs):
-        (self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over) = arrs
-
     def lists(self):
-        """The record as lists (the generated scalar step's form, stepgen)."""
+        """The record as lists (the generated scalar step's form, stepgen; a snapshot)."""
         prev = self.prev if self.prev is not None else np.zeros(len(self.slots))
         return [a.tolist() for a in (self.peak, self.first, self.time_over, prev,
                                      self.s_first, self.s_over)]
 
     def absorb(self, L):
-        arrs = [np.array(v, dtype=float) for v in L]
-        arrs[3] = np.abs(arrs[3])  # the generated step keeps the previous raw's sign
-        self.set_arrays(arrs)
+        """The record from ``lists`` form (the generated step keeps the previous raw's sign)."""
+        (self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over) = \
+            [np.array(v, dtype=float) for v in L]
+        self.prev = np.abs(self.prev)
+
+    @staticmethod
+    def _case(a, c):
+        return a if c is None else a[:, c]
 
     def report(self, c=None):
         """The lit lamps (of batch case c), sorted by first time."""
-        pick = (lambda a: a) if c is None else (lambda a: a[:, c])
-        first, over, peak = pick(self.first), pick(self.time_over), pick(self.peak)
-        sf, so = pick(self.s_first), pick(self.s_over)
+        first, over, peak, sf, so = (self._case(a, c) for a in (
+            self.first, self.time_over, self.peak, self.s_first, self.s_over))
         hi = self.state_hi.reshape(-1)
         out = {}
         for i, (name, port) in enumerate(self.owner):
@@ -336,8 +333,7 @@ class Lamps:
         return sorted(out.values(), key=lambda o: (o.first_time, o.component))
 
     def peaks(self, c=None):
-        peak = self.peak if c is None else self.peak[:, c]
-        return {f"{n}.{p}": float(v) for (n, p), v in zip(self.owner, peak)}
+        return {f"{n}.{p}": float(v) for (n, p), v in zip(self.owner, self._case(self.peak, c))}
 
 
 def has_kinks(comp):
@@ -351,14 +347,12 @@ def has_events(program):
 
 
 def _snapshot(L):
-    if isinstance(L, Lamps):
-        return [a.copy() if a is not None else None for a in L.arrays()]
-    return [list(v) for v in L]
+    return L.lists() if isinstance(L, Lamps) else [list(v) for v in L]
 
 
 def _restore(L, snap):
     if isinstance(L, Lamps):
-        L.set_arrays(snap)
+        L.absorb(snap)
     else:
         for v, old in zip(L, snap):
             v[:] = old
@@ -375,7 +369,7 @@ class Driver:
         prog = backend.program
         self.program = prog
         self.patch = prog.patch
-        self.N = getattr(backend, "N", None)
+        self.N = backend.N
         self.mode_mask = np.zeros(prog.nstate, dtype=bool)
         self.relays = []  # (block, global state indices of its relays)
         for b in prog.blocks:
@@ -386,13 +380,9 @@ class Driver:
                 self.relays.append((b, np.array([b.x0 + j for j in rs], dtype=np.intp)))
         self.relay_idx = np.concatenate([r for _, r in self.relays]) if self.relays else \
             np.zeros(0, dtype=np.intp)
-        hold_on = getattr(self.patch.run, "hold_on", None)
-        self.hold_relay = None
-        if hold_on:
-            for b, idx in self.relays:
-                if b.name == hold_on:
-                    self.hold_relay = int(idx[0])
-        self.hold_on = hold_on
+        self.hold_on = getattr(self.patch.run, "hold_on", None)
+        self.hold_relay = next((int(idx[0]) for b, idx in self.relays if b.name == self.hold_on),
+                               None)
         # electronic mode control: integrators re-set from their IC network when the relay
         # driving their mc input is thrown into a RESET level: (block, relay k, levels)
         self.mode_resets = []
@@ -407,7 +397,9 @@ class Driver:
         self.kinked = [b for b in prog.blocks if has_kinks(b.comp)]
         self.events = bool(self.relays or self.kinked)
         self.limits = Lamps(prog, self.N)  # the limits the steps clamp to
-        self.signals_free = bool(getattr(backend, "signals_free", False))
+        if self.N is not None:  # HOLD's mask as a column: every case alike
+            self.mode_mask = self.mode_mask[:, None]
+        self.signals_free = backend.signals_free
         if self.events and self.N is not None:
             raise RunError("a batch cannot locate comparator events case by case; run the "
                            "cases one by one")
@@ -418,8 +410,7 @@ class Driver:
         the lamps see the evaluation when given."""
         raw, dx = self.be.rates(t, x)
         if hold:
-            dx = np.where(self.mode_mask if self.N is None else self.mode_mask[:, None],
-                          0.0, dx)
+            dx = np.where(self.mode_mask, 0.0, dx)
         if lamps is not None:
             lamps.stage(t, raw)
         return raw, dx
@@ -475,15 +466,13 @@ class Driver:
         return float(np.sqrt(np.mean((err / scale) ** 2)))
 
     # -- events ----------------------------------------------------------------------------
-    def _switching(self, t, x, s):
-        """Each relay's switching function at (t, x), given the signals s there."""
-        out = [np.atleast_1d(np.asarray(b.comp.switching(t, s[b.in_slots], x[b.xs]),
-                                        dtype=float)) for b, _ in self.relays]
-        return np.concatenate(out)
-
-    def _kinks(self, t, x, s):
+    def _switching(self, t, x, s, kinks=False):
+        """Each relay's switching function (``kinks``: each corner's) at (t, x), given the
+        signals s there."""
         return np.concatenate([np.atleast_1d(np.asarray(
-            b.comp.kinks(t, s[b.in_slots], x[b.xs]), dtype=float)) for b in self.kinked])
+            b.comp.kinks(t, s[b.in_slots], x[b.xs]) if kinks else
+            b.comp.switching(t, s[b.in_slots], x[b.xs]), dtype=float))
+            for b in (self.kinked if kinks else [b for b, _ in self.relays])])
 
     def _pending(self, t, x, s):
         """Signed distance of each relay from switching: > 0 where its position disagrees
@@ -496,14 +485,16 @@ class Driver:
             d = np.where(x[self.relay_idx] > 0, -g, g)
             d[self.sliding] = -1.0
         if self.kinked:
-            d = np.concatenate([d, -self._kinks(t, x, s) * self.kink_sign])
+            d = np.concatenate([d, -self._switching(t, x, s, True) * self.kink_sign])
         return d
 
     def _corners(self, t, x, s):
-        """The side of every corner at a step point (0: on it), for the next step's check."""
+        """The side of every corner at a step point (0: on it), for the next step's check;
+        s: the signals there (None: evaluated here)."""
         if self.kinked:
-            self.kink_sign = np.sign(self._kinks(t, np.asarray(x, dtype=float),
-                                                 np.asarray(s, dtype=float)))
+            s = self.be.signals(t, x) if s is None else s
+            self.kink_sign = np.sign(self._switching(t, np.asarray(x, dtype=float),
+                                                     np.asarray(s, dtype=float), True))
 
     def _locate(self, tab, step, t0, x0, h, hold, k0, dend):
         """The instant within (t0, t0 + h] where a relay's throw first falls due ->
@@ -555,7 +546,7 @@ class Driver:
             self._throw(te, xa, due[:len(self.relay_idx)] > 0)
         xe = self._conv(xa)
         k0, s, _ = post(te, te, xe, hold, L)  # a lamp lit by the throw lights at te
-        self._corners(te, xe, self.be.signals(te, xe) if s is None else s)
+        self._corners(te, xe, s)
         return te, xe, k0, stop
 
     def _throw(self, t, x, due):
@@ -581,9 +572,9 @@ class Driver:
         """A chattering relay held in its sliding mode: its position q in [-1, 1] (the output
         b + (a - b)(q + 1)/2, the duty-cycle average of a relay chattering fast) is set so that
         its switching function g stays on zero: dg/dt + g / tau = 0 (tau = RELAY_SLIDE_STEPS
-        steps), dg/dt taken along the
-        circuit's flow at q = +1 and q = -1 (g is affine in q when the circuit is). When the
-        average leaves [-1, 1] the relay leaves the sliding mode at that end."""
+        steps), dg/dt taken along the circuit's flow at q = +1 and q = -1 (g is affine in q
+        when the circuit is). When the average leaves [-1, 1] the relay leaves the sliding mode
+        at that end."""
         be = self.be
         dt = defaults.RELAY_SLIDE_PROBE
         for k in np.flatnonzero(self.sliding):
@@ -618,11 +609,10 @@ class Driver:
         n_rec = max(1, int(round(duration / interval)))
         t0 = float(t0)  # plain floats: numpy scalars cost in the generated step
         grid = (t0 + duration * np.arange(1, n_rec + 1) / n_rec).tolist()
-        kern = self.be.kernel() if hasattr(self.be, "kernel") else None
+        kern = self.be.kernel()
         native = None
         if method == "rk4" and not self.events:  # no event can fall: whole intervals at once
-            native = self.be.interval_kernel(hold) if hasattr(self.be, "interval_kernel") \
-                else None  # natively while nothing is near a limit
+            native = self.be.interval_kernel(hold)  # natively while nothing is near a limit
             if native is None and kern is not None:  # generated scalar code (stepgen)
                 native = kern.intervals(RK4, hold)
         if native is not None:
@@ -631,32 +621,35 @@ class Driver:
             while grid:
                 rows, chunk = [], grid[:defaults.NATIVE_CHUNK]
                 t0, x, k = native(t0, chunk, m, x, L, rows)
-                lamps.absorb(L)
                 for row in rows:
                     rec(row[0], None, row)  # column 0 is slot 0's place: t
                 grid = grid[k:]
                 if k < len(chunk):
                     break
+            lamps.absorb(L)
             x = np.array(x, dtype=float)
             if not grid:
                 return t0, x, False
-        if kern is None:
-            return self._segment(self._step, self._post, lamps, t0, np.asarray(x, float),
-                                 grid, hold, rec, method, h, interval)
-        L = lamps.lists()
-        step, post = kern.bind(METHODS[method], hold)
+        if kern is None:  # the numpy step on the backend's evaluation, lamps as arrays
+            step, post, L, x = self._step, self._post, lamps, np.asarray(x, dtype=float)
+        else:  # the generated scalar step (stepgen): states as tuples, lamps as lists
+            (step, post), L = kern.bind(METHODS[method], hold), lamps.lists()
+            x = tuple(float(v) for v in x)
         try:
-            t, x, stopped = self._segment(step, post, L, t0,
-                                          tuple(float(v) for v in x), grid, hold, rec,
-                                          method, h, interval)
+            t, x, stopped = self._segment(step, post, L, t0, x, grid, hold, rec, method, h,
+                                          interval)
         finally:
-            lamps.absorb(L)
-        return t, np.array(x, dtype=float), stopped
+            if L is not lamps:
+                lamps.absorb(L)
+        return t, np.asarray(x, dtype=float), stopped
 
     def _conv(self, xa):
         return xa if self._as_array else tuple(xa.tolist())
 
     def _segment(self, step, post, L, t0, x, grid, hold, rec, method, h, interval):
+        """The one step loop over the record grid: fixed steps (a whole number per interval;
+        with a batch each case its own, cases with fewer idling at h = 0 at the start of each
+        interval) or adaptive ones, events located on the way."""
         run = self.patch.run
         tab = METHODS[method]
         adaptive = tab.e is not None
@@ -669,10 +662,13 @@ class Driver:
             steps = 0
         t, tp = t0, t0
         k0, s1, _ = post(t, t, x, hold, None)
-        self._corners(t, x, self.be.signals(t, x) if s1 is None else s1)
-        steps_per = max(1, int(math.ceil(interval / h - 1e-9))) if not adaptive else 0
+        self._corners(t, x, s1)
+        per = np.maximum(1, np.ceil(interval / np.asarray(h) - 1e-9)).astype(int)
+        ragged = per.ndim > 0 and bool(np.any(per != per.max()))  # batch cases' own steps
+        per = per if ragged else int(per.max())
         for tg in grid:
-            m = steps_per
+            m = per
+            top = int(per.max()) if ragged else m
             hs = (tg - tp) / m if not adaptive else 0.0
             i = 0
             while True:
@@ -689,13 +685,15 @@ class Driver:
                     hh = min(interval, hs * min(5.0, max(0.2, fac)))
                     if not (e <= 1.0 or hs <= 1e-12):
                         continue
+                    hk = hs
                 else:
-                    if i >= m:
+                    if i >= top:
                         break
                     if self.events:
                         snap = _snapshot(L)
-                    xn, _ = step(tab, t, x, hs, hold, k0, L)
-                t1 = t + hs
+                    hk = np.where(i >= top - m, hs, 0.0) if ragged else hs
+                    xn, _ = step(tab, t, x, hk, hold, k0, L)
+                t1 = t + hk
                 if self.events:
                     k1, s1, ok = post(t, t1, xn, hold, None)
                     if not ok:
@@ -713,6 +711,7 @@ class Driver:
                         if not adaptive:  # the rest of the interval in whole steps
                             rest = max(1, int(math.ceil((tg - t) / h - 1e-9)))
                             m, hs = i + 1 + rest, (tg - t) / rest
+                            top = m
                         i += 1
                         continue
                     if self.sliding.any():
@@ -720,43 +719,15 @@ class Driver:
                         self._slide(t1, xa)
                         xn = self._conv(xa)
                     k1, s1, _ = post(t, t1, xn, hold, L)
-                    self._corners(t1, xn, s1 if s1 is not None else self.be.signals(t1, xn))
+                    self._corners(t1, xn, s1)
                 else:
                     k1, s1, ok = post(t, t1, xn, hold, L)
                     if not ok:
                         self.be.nan_error(t1, xn)
                 t, x, k0 = t1, xn, k1
                 i += 1
-            rec(tg, x, s1 if t == tg and s1 is not None else None)
+            rec(tg, x, s1 if s1 is not None and t == tg else None)
             t = tp = tg
-        return t, x, False
-
-    # -- batch: fixed steps per case ---------------------------------------------------------
-    def batch_segment(self, t0, x, duration, hold, lamps, rec, h):
-        """RK4 over the record grid for N cases with their own steps h (N,): cases with fewer
-        steps per interval idle (h = 0) at the start of each interval."""
-        run = self.patch.run
-        interval = float(getattr(run, "record_interval", None) or defaults.RECORD_INTERVAL)
-        n_rec = max(1, int(round(duration / interval)))
-        grid = t0 + duration * np.arange(1, n_rec + 1) / n_rec
-        m = np.maximum(1, np.ceil(interval / h - 1e-9)).astype(int)
-        M = int(m.max())
-        uniform = bool(np.all(m == M))
-        t, tp = t0, t0
-        k0 = self._post(t, t, x, hold, None)[0]
-        for tg in grid:
-            hs = (tg - tp) / m
-            for k in range(M):
-                hk = float(hs[0]) if uniform else np.where(k >= M - m, hs, 0.0)
-                xn, _ = self._step(RK4, t, x, hk, hold, k0, lamps)
-                t1 = t + hk
-                k0, _, ok = self._post(t, t1, xn, hold, lamps)
-                if not ok:
-                    self.be.nan_error(t1, xn)
-                t, x = t1, xn
-            t = tg
-            rec(t, x)
-            tp = tg
         return t, x, False
 
     # -- a whole run -------------------------------------------------------------------------
@@ -765,113 +736,92 @@ class Driver:
         (a list of Results with a batch axis). ``budget``: an object whose ``check(t)`` the
         driver calls at every record (once per record interval; it may raise an
         AnalogsimError to end the run, a wall-clock budget for instance)."""
-        patch = self.patch
-        run = patch.run
-        method = integration_method(patch, method)
+        run = self.patch.run
+        method = integration_method(self.patch, method)
         if self.N is not None and method != "rk4":
             raise RunError("a batch runs method rk4 only; run adaptive cases one by one")
         h = (np.full(self.N, float(step)) if self.N is not None else float(step)) if step \
             else self.be.auto_step()
-        lamps = self.new_lamps()
-        times, samples, cycles = [], [], []
+        lamps = Lamps(self.program, self.N)
+        rows, times, cycles = [], [], []
         stopped_by = None
-        cycles_n = int(getattr(run, "repop_cycles", 1) or 1)
         t, x = 0.0, None
-        for cycle in range(cycles_n):
-            self.be.begin_cycle(cycle)
-            x = self.be.reset(t, x if cycle else None)
-            self._arm(x)
-
-            def rec(tt, xx, s=None, cycle=cycle):
-                if budget is not None:
-                    budget.check(tt)
-                times.append(tt)
-                samples.append(np.array(self.be.signals(tt, xx)) if s is None else
-                               (s if isinstance(s, tuple) else s.copy()))
-                cycles.append(cycle)
-
-            rec(t, x)
-            raw, _ = self._f(t, x, False)
-            lamps.stage(t, raw)
-            lamps.prev = None
-            lamps.step(t, t, raw)
-            stopped = False
+        for cycle in range(int(getattr(run, "repop_cycles", 1) or 1)):
+            rec = self._recorder(rows, times, cycles, cycle, budget)
+            x = self._begin(cycle, t, x, lamps, rec)
             for hold, dur in mode_segments(run):
                 if dur <= 0:
                     if hold:
                         rec(t, x)
                     continue
-                if self.N is not None:
-                    t, x, stopped = self.batch_segment(t, x, dur, hold, lamps, rec, h)
-                else:
-                    t, x, stopped = self.segment(t, x, dur, hold, lamps, rec, method, h)
+                t, x, stopped = self.segment(t, x, dur, hold, lamps, rec, method, h)
                 if stopped:
                     stopped_by = self.hold_on
                     rec(t, x)
                     break
         self.be.final_state = x
-        return self.results(times, samples, cycles, lamps, stopped_by)
+        return self.results(rows, cycles, lamps, stopped_by, times)
 
-    def _arm(self, x):
+    def _recorder(self, rows, times=None, cycles=None, cycle=0, budget=None):
+        """rec(t, x, s=None): one record row, every signal by slot (s: the signals at (t, x)
+        when known); t goes to ``times``, or without them to the row's column 0 (slot 0's
+        place, the ground's)."""
+        def rec(t, x, s=None):
+            if budget is not None:
+                budget.check(t)
+            if times is None or not isinstance(s, (tuple, list)):  # an array: copied
+                s = np.array(self.be.signals(t, x) if s is None else s, dtype=float)
+            if times is None:
+                s[0] = t
+            else:
+                times.append(t)
+                cycles.append(cycle)
+            rows.append(s)
+        return rec
+
+    def _begin(self, cycle, t, x, lamps, rec):
+        """A cycle's start: its settings, RESET (from x after the first), the relays armed,
+        its first record, the lamps' first look. -> x."""
+        self.be.begin_cycle(cycle)
+        x = self.be.reset(t, x if cycle else None)
         n = len(self.relay_idx)
         self.sliding = np.zeros(n, dtype=bool)
         self.last_throw = np.full(n, -np.inf)
+        rec(t, x)
+        raw, _ = self._f(t, x, False)
+        lamps.stage(t, raw)
+        lamps.prev = None
+        lamps.step(t, t, raw)
+        return x
 
-    def new_lamps(self):
-        return Lamps(self.program, self.N)
-
-    def results(self, times, samples, cycles, lamps, stopped_by=None):
-        patch = self.patch
-        arr = np.array(samples)
-        tt = np.array(times, dtype=float)
+    def results(self, rows, cycles, lamps, stopped_by=None, times=None):
+        """One Result per case (the Result itself without a batch axis)."""
         names = self.program.slot_names
-        beta = float(getattr(patch, "beta", 1.0) or 1.0)
-        v_ref = self.be.v_ref
-        if self.N is None:
-            signals = {name: arr[:, i].copy() for i, name in enumerate(names) if i}
-            result = Result(t=tt, t_problem=tt / beta, signals=signals,
-                            overloads=lamps.report(), peaks=lamps.peaks(), patch=patch,
-                            cycle=np.array(cycles), stopped_by=stopped_by, v_ref=v_ref)
-            result.printouts = printouts(patch, result)
-            result.path = self.be.describe() if hasattr(self.be, "describe") else ""
-            return result
+        arr = np.array(rows).reshape(len(rows), len(names), -1)
+        tt = arr[:, 0, 0].copy() if times is None else np.array(times, dtype=float)
         out = []
         for c, p in enumerate(self.be.patches):
             signals = {name: arr[:, i, c].copy() for i, name in enumerate(names) if i}
+            case = None if self.N is None else c
             r = Result(t=tt.copy(), t_problem=tt / float(getattr(p, "beta", 1.0) or 1.0),
-                       signals=signals, overloads=lamps.report(c), peaks=lamps.peaks(c),
-                       patch=p, cycle=np.array(cycles), stopped_by=None, v_ref=v_ref)
+                       signals=signals, overloads=lamps.report(case), peaks=lamps.peaks(case),
+                       patch=p, cycle=np.array(cycles), stopped_by=stopped_by,
+                       v_ref=self.be.v_ref, path=self.be.describe())
             r.printouts = printouts(p, r)
-            r.path = f"batch of {self.N} cases, one array program"
             out.append(r)
-        return out
+        return out if self.N is not None else out[0]
 
     # -- a run made period by period (the mooring commands) ----------------------------------
     def start(self):
         """RESET at t = 0 and its record: -> (x, lamps, rec) for :meth:`advance`. ``rec`` is a
         list of rows (t, then every signal by slot: column i is slot i)."""
-        self.be.begin_cycle(0)
-        x = self.be.reset(0.0, None)
-        self._arm(x)
-        lamps = self.new_lamps()
-        rec = []
-        self._row(rec, 0.0, x)
-        raw, _ = self._f(0.0, x, False)
-        lamps.stage(0.0, raw)
-        lamps.step(0.0, 0.0, raw)
-        return x, lamps, rec
-
-    def _row(self, rec, t, x, s=None):
-        s = np.array(self.be.signals(t, x) if s is None else s, dtype=float)
-        s[0] = t
-        rec.append(s)
+        lamps, rec = Lamps(self.program, self.N), []
+        return self._begin(0, 0.0, None, lamps, self._recorder(rec)), lamps, rec
 
     def advance(self, t, x, duration, lamps, rec, h):
         """OPERATE from (t, x) for ``duration`` machine seconds, RK4 step h. -> (t, x)."""
-        t, x, _ = self.segment(t, x, duration, False, lamps,
-                               lambda tt, xx, s=None: self._row(rec, tt, xx, s), "rk4", h)
+        t, x, _ = self.segment(t, x, duration, False, lamps, self._recorder(rec), "rk4", h)
         return t, x
 
     def finish(self, lamps, rec):
-        arr = np.array(rec)
-        return self.results(arr[:, 0], arr, [0] * len(rec), lamps)
+        return self.results(rec, [0] * len(rec), lamps)
