@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import PatchError
-from .expr import UNBOUNDED, Renderer, bounds, lit  # noqa: F401  (lit: stepgen, vector)
+from .expr import UNBOUNDED, Renderer, bounds, lit, tuple_text as _tuple
 from . import newton
 
 
@@ -57,10 +57,6 @@ def declares_affine(comp):
     ``output`` without declaring again is not taken as affine)."""
     return bool(getattr(comp, "affine", False) and has_template(comp, "affine", "output") and
                 (comp.nstates == 0 or has_template(comp, "affine", "deriv")))
-
-
-def _tuple(names):
-    return "(" + "".join(f"{n}, " for n in names) + ")"
 
 
 def _zdef(name, unknowns, body, ret):

@@ -118,6 +118,11 @@ def lit(value):
     return repr(v)
 
 
+def tuple_text(names):
+    """Source text of a tuple of the given names (or expressions), a trailing comma each."""
+    return "(" + "".join(f"{n}, " for n in names) + ")"
+
+
 class Node:
     """One expression node (see the module notes); build with the functions below. The python
     operators build nodes (numbers become constants)."""

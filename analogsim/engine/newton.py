@@ -37,7 +37,7 @@ import numpy as np
 from .. import defaults
 from ..errors import LoopError
 from .compiler import loop_error
-from .expr import lit
+from .expr import lit, tuple_text as _tuple
 
 
 def shape(group):
@@ -182,10 +182,6 @@ BATCH = {"_bsolve": _bsolve}
 
 
 # -- the generated solver ------------------------------------------------------------------------
-def _tuple(names):
-    return "(" + "".join(f"{n}, " for n in names) + ")"
-
-
 def _maxabs(fmt, R):
     items = [f"abs({fmt.format(i)})" for i in R]
     return items[0] if len(items) == 1 else f"max({', '.join(items)})"

@@ -25,7 +25,7 @@ output, first time and time over of every limited state (``driver.Lamps`` order)
 """
 from __future__ import annotations
 
-from .codegen import lit
+from .expr import lit, tuple_text as _tuple
 
 
 def _clampx(gen, j, expr, target):
@@ -120,9 +120,9 @@ def step_source(gen, tab, hold):
     hw, hlines = _multiples(tab)
     body += _load([f"k0_{j}" for j in range(ns)], "K0") + hlines
     body += _step_body(gen, tab, hold) + _lamp_lists(gen, store=True)
-    err = "None" if tab.e is None else gen._tuple(_weighted(j, tab.e, "0.0", hw)
+    err = "None" if tab.e is None else _tuple(_weighted(j, tab.e, "0.0", hw)
                                                   for j in range(ns))
-    body.append(f"return {gen._tuple(f'n{j}' for j in range(ns))}, {err}")
+    body.append(f"return {_tuple(f'n{j}' for j in range(ns))}, {err}")
     return f + ["    " + ln for ln in body]
 
 
@@ -153,7 +153,7 @@ def intervals_source(gen, tab, hold):
     records, to the bit), with no call per step. One row (t, every signal from slot 1) is
     appended per interval. A state or signal that is not finite ends it at the start of that
     interval (the driver retakes it and names the component)."""
-    ns, nl, tup = gen.nstate, len(gen.lim), gen._tuple
+    ns, nl, tup = gen.nstate, len(gen.lim), _tuple
     bs, pv, raws = [f"b{j}" for j in range(ns)], [f"pv{k}" for k in range(nl)], \
         [f"r{s}" for s, _ in gen.lim]
     save = _lamp_lists(gen, store=True) + _store(pv, "_PV")
@@ -195,7 +195,7 @@ def post_source(gen, hold):
         body += ["    " + ln for ln in _load([f"pv{k}" for k in range(nl)], "_PV") +
                  _point_lamps(gen, "t0", "_FI[{}]") + _store([f"r{s}" for s, _ in gen.lim], "_PV")]
     body.append(f"return {gen._signals()}, {gen._raws()}, "
-                f"{gen._tuple(f'd{j}' for j in range(ns))}, _c - _c == 0.0")
+                f"{_tuple(f'd{j}' for j in range(ns))}, _c - _c == 0.0")
     return gen._prologue(f"kpost_{hold}", "t0, t1, X, P, L, lamp") + ["    " + ln for ln in body]
 
 
