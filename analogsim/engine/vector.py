@@ -41,7 +41,7 @@ import math
 import numpy as np
 
 from .. import defaults
-from .codegen import declares_affine
+from .codegen import _CLIPS, declares_affine, lit
 from .expr import Evaluator, leaves, state
 
 
@@ -195,7 +195,8 @@ class VectorPath:
                 used |= gen.params_used.get(id(b), set())
                 self.level_helpers |= gen.helpers.get(id(b), set())
             for s in raws:  # raw r<s>, clipped s<s> as the scalar program clips them
-                lines += [f"r{s} = {outs[slots.index(s)]}", gen._clip_line(s, clip[s], False)]
+                lines += [f"r{s} = {outs[slots.index(s)]}",
+                          _CLIPS[gen.scalar, False].format(s=s, L=lit(clip[s]))]
                 outs[slots.index(s)] = f"s{s}"
             outs += [f"r{s}" for s in raws]
             ins = sorted({int(q) for b in members for q in b.in_slots if int(q)})

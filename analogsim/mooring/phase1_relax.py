@@ -409,7 +409,6 @@ def _relax_rows(reqs, n, mode):
     settle = np.full(B, np.nan)
     diverged = np.zeros(B, dtype=bool)
     slack = np.zeros(B, dtype=bool)
-    y_out = np.zeros((B, n + 1))
     f0, _ = forces_lagged_s(coef, t1, np.zeros((B, n + 1)), sl, lagged)
     upd(f0, u, np.ones(B, dtype=bool))
     live = np.ones(B, dtype=bool)

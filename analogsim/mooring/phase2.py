@@ -1187,7 +1187,6 @@ def write_xy_loops(mr: MachineRun, path, dpi=100, reuse=False, stamp=None):
     whole record, the phase marks of the last period. ``reuse``: draw on this process's
     sheet of the same layout, if a study has built one (see ``_XY_SHEETS``); ``stamp``: a
     sentence drawn in red across the top (:func:`stamp_slack`)."""
-    from ..recorders import save_figure
     from ..recorders.xyplotter import _grid_shape, _interp_at, phase_mark_times
     loops = xy_loops(mr)
     d = mr.design
