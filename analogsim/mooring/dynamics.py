@@ -771,8 +771,9 @@ def run_periodic(cm: CaseModel, method="shooting", max_periods=40, min_periods=N
     points, default 64) - no time stepping, used for the fits.
     method='shooting' (default): ramp the excitation up (``ramp_periods``), run one more period,
     then solve Phi(z) = z for the state z at the start of a period by Newton's method, the
-    Jacobian of the period map Phi by finite differences integrated as one batch; converged
-    when |Phi(z) - z| < tol * (largest node displacement).  method='transient': integrate
+    Jacobian of the period map Phi by finite differences integrated as one batch (only when
+    the base states have not converged); converged when |Phi(z) - z| < tol * (largest node
+    displacement).  method='transient': integrate
     period after period until two successive periods agree within ``tol`` (relative).
     A batch of heights (``excitation.height`` an array of shape (B,)) is supported."""
     ex = cm.excitation
@@ -821,28 +822,29 @@ def run_periodic(cm: CaseModel, method="shooting", max_periods=40, min_periods=N
             t, y = t + P, ys[-1]
         k = k0
         t0 = t                                                    # excitation periodic from here
-        cmb = cm
-        Hcol = H
+        cmb = cm.with_excitation(height=np.repeat(H, ns))
         for it in range(newton_max):
             scale = np.maximum(np.max(np.abs(y[:2 * M]), axis=0), 1e-9)        # (B,)
             h = 1e-4 * scale
-            # batch: for each member b, the base state and ns perturbed states
-            Z = np.repeat(y[:, :, None], ns + 1, axis=2)                        # (ns, B, ns+1)
-            for j in range(ns):
-                Z[j, :, j + 1] += h
-            Zb = Z.reshape(ns, Bn * (ns + 1))
-            cmb = cm.with_excitation(height=np.repeat(Hcol, ns + 1)) if Bn > 1 or np.ndim(ex.height) else cm
-            _, ys = rk4(cmb, t0, Zb, dt, n, record_every=n)
-            Pz = ys[-1].reshape(ns, Bn, ns + 1)
-            F = Pz[:, :, 0] - y                                                 # (ns, B)
+            # the period map of the base states first: where they have converged, the ns
+            # perturbed runs per member (the Jacobian) are not needed (each column of a batch
+            # is integrated alone: the base's numbers do not depend on the batch)
+            _, ys = rk4(cm, t0, y, dt, n, record_every=n)
+            Pb = ys[-1]                                                         # (ns, B)
+            F = Pb - y
             k += 1
             change = np.max(np.abs(F[:2 * M]), axis=0) / scale
             conv = change < tol
             if np.all(conv):
-                y = Pz[:, :, 0]
+                y = Pb
                 break
+            Z = np.repeat(y[:, :, None], ns, axis=2)                            # (ns, B, ns)
+            for j in range(ns):
+                Z[j, :, j] += h
+            _, ys = rk4(cmb, t0, Z.reshape(ns, Bn * ns), dt, n, record_every=n)
+            Pz = ys[-1].reshape(ns, Bn, ns)
             for bb in range(Bn):
-                Jm = (Pz[:, bb, 1:] - Pz[:, bb, :1]) / h[bb]                     # dPhi/dz
+                Jm = (Pz[:, bb, :] - Pb[:, bb, None]) / h[bb]                    # dPhi/dz
                 y[:, bb] = y[:, bb] - np.linalg.solve(Jm - np.eye(ns), F[:, bb])
         t = t0
         ts, ys = rk4(cm, t, y, dt, n, record_every=rec)

@@ -44,51 +44,71 @@ def _buoy(t, P, ramp):
 
 
 def _deriv(cw, sw, r, y, out, H, ratio, sense, a, b, c, m00, m01, m11, sp, cp, kN, kT, Vc,
-           qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Y):
-    """d/dt of one run's state y = [x'_1..x'_M, y'_1..y'_M, x._1..x._M, y._1..y._M] into out,
-    the buoy at phase (cw, sw) = (cos, sin)(w t), ramp r."""
+           qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Y, G):
+    """d/dt of a batch of runs, column q of y (4M, B) the state [x'_1..x'_M, y'_1..y'_M,
+    x._1..x._M, y._1..y._M] of a run at height H[q], its buoy at phase (cw, sw)[q] = (cos,
+    sin)(w t), ramp r[q]; into out (4M, B). The batch is the innermost loop of every line (no
+    branch inside it): the compiler runs it over several columns at once (SIMD), every column
+    with the arithmetic of a run alone. X, Y (M+2, B), G (4, B): work space."""
     M = m00.shape[0]
-    X[0] = -0.5 * H * cw * r                                  # node 0: the buoy ellipse
-    Y[0] = sense * 0.5 * H / ratio * sw * r
+    B = y.shape[1]
+    for q in range(B):
+        X[0, q] = -0.5 * H[q] * cw[q] * r[q]                  # node 0: the buoy ellipse
+        Y[0, q] = sense * 0.5 * H[q] / ratio * sw[q] * r[q]
+        X[M + 1, q] = 0.0                                     # node N: the anchor
+        Y[M + 1, q] = 0.0
     for i in range(M):
-        X[i + 1] = y[i]
-        Y[i + 1] = y[M + i]
-    X[M + 1] = 0.0                                            # node N: the anchor
-    Y[M + 1] = 0.0
-    gy_up = 0.0
-    gx_up = 0.0
+        for q in range(B):
+            X[i + 1, q] = y[i, q]
+            Y[i + 1, q] = y[M + i, q]
     for j in range(M + 1):
-        dy = Y[j] - Y[j + 1]
-        dx = X[j + 1] - X[j]
-        gy = a[j] * dy + b[j] * dx
-        gx = -(b[j] * dy + c[j] * dx)
-        if j > 0:
-            i = j - 1
-            Fy = gy_up - gy
-            Fx = gx_up - gx
-            if i == 0 and node1:
-                dy0 = Y[0] - Y[1]
-                dx0 = X[1] - X[0]
+        # G[0], G[1]: gy, gx of segment j; G[2], G[3]: those of segment j - 1 (eqs. 73-74)
+        for q in range(B):
+            dy = Y[j, q] - Y[j + 1, q]
+            dx = X[j + 1, q] - X[j, q]
+            G[2, q] = G[0, q]
+            G[3, q] = G[1, q]
+            G[0, q] = a[j] * dy + b[j] * dx
+            G[1, q] = -(b[j] * dy + c[j] * dx)
+        if j == 0:
+            continue
+        i = j - 1
+        fy = out[2 * M + i]                                   # F_y, F_x of node j (eq. 40)
+        fx = out[3 * M + i]
+        for q in range(B):
+            fy[q] = G[2, q] - G[0, q]
+            fx[q] = G[3, q] - G[1, q]
+        if i == 0 and node1:
+            for q in range(B):
+                dy0 = Y[0, q] - Y[1, q]
+                dx0 = X[1, q] - X[0, q]
                 extra = k1 * dy0 * dy0 / (2.0 * s1 * s1)
                 Tp1 = k1 * (dy0 * sn1 + dx0 * cs1) / s1 + extra
                 thp1 = (dy0 * cs1 - dx0 * sn1) / s1
-                Fy += extra * sn1 + Tp1 * thp1 * cs1
-                Fx -= extra * cs1
-            if drag:
-                xd = y[2 * M + i]
-                yr = y[3 * M + i] - Vc[i]
+                fy[q] += extra * sn1 + Tp1 * thp1 * cs1
+                fx[q] -= extra * cs1
+        if drag:
+            for q in range(B):
+                xd = y[2 * M + i, q]
+                yr = y[3 * M + i, q] - Vc[i]
                 VT = yr * sp[i] - xd * cp[i]
                 VN = yr * cp[i] + xd * sp[i]
                 DN = kN[i] * abs(VN) * VN
                 DT = kT[i] * abs(VT) * VT
-                Fx += -DN * sp[i] + DT * cp[i] - qx0[i]
-                Fy += -DN * cp[i] - DT * sp[i] - qy0[i]
-            out[2 * M + i] = m01[i] * Fy + m11[i] * Fx
-            out[3 * M + i] = m00[i] * Fy + m01[i] * Fx
-        gy_up = gy
-        gx_up = gx
+                fx[q] += -DN * sp[i] + DT * cp[i] - qx0[i]
+                fy[q] += -DN * cp[i] - DT * sp[i] - qy0[i]
+        for q in range(B):
+            Fy = fy[q]
+            Fx = fx[q]
+            out[2 * M + i, q] = m01[i] * Fy + m11[i] * Fx     # eq. 61
+            out[3 * M + i, q] = m00[i] * Fy + m01[i] * Fx
     for i in range(2 * M):
-        out[i] = y[2 * M + i]
+        for q in range(B):
+            out[i, q] = y[2 * M + i, q]
+
+
+def _work(M, B):
+    return np.empty((M + 2, B)), np.empty((M + 2, B)), np.empty((4, B))
 
 
 def _rk4(t0, Y0, dt, nsteps, record_every, P, H, ratio, sense, ramp, a, b, c, m00, m01, m11,
@@ -100,58 +120,65 @@ def _rk4(t0, Y0, dt, nsteps, record_every, P, H, ratio, sense, ramp, a, b, c, m0
     M = m00.shape[0]
     nrec = nsteps // record_every + 1
     rec = np.empty((nrec, ns, B))
-    y = Y0.T.copy()                      # (B, ns): one run's state contiguous
-    yt = np.empty(ns)
-    ks = np.empty((4, ns))
-    X = np.empty(M + 2)
-    Yn = np.empty(M + 2)
+    y = Y0.copy()
+    yt = np.empty((ns, B))
+    ks = np.empty((4, ns, B))
+    X, Yn, G = _work(M, B)
+    cw = np.empty(B)
+    sw = np.empty(B)
+    rr = np.empty(B)
     rec[0] = Y0
     t = t0
     r = 1
     for k in range(1, nsteps + 1):
-        c1, s1_, r1 = _buoy(t, P, ramp)
-        c2, s2, r2 = _buoy(t + dt / 2, P, ramp)
-        c4, s4, r4 = _buoy(t + dt, P, ramp)
-        for col in range(B):
-            h = H[col]
-            yc = y[col]
-            for st in range(4):
-                if st == 0:
-                    cw, sw, rr = c1, s1_, r1
-                    for i in range(ns):
-                        yt[i] = yc[i]
-                elif st < 3:
-                    cw, sw, rr = c2, s2, r2
-                    for i in range(ns):
-                        yt[i] = yc[i] + dt / 2 * ks[st - 1, i]
-                else:
-                    cw, sw, rr = c4, s4, r4
-                    for i in range(ns):
-                        yt[i] = yc[i] + dt * ks[2, i]
-                _deriv(cw, sw, rr, yt, ks[st], h, ratio, sense, a, b, c, m00, m01, m11, sp,
-                       cp, kN, kT, Vc, qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Yn)
-            for i in range(ns):
-                yc[i] = yc[i] + dt / 6 * (ks[0, i] + 2 * ks[1, i] + 2 * ks[2, i] + ks[3, i])
+        for st in range(4):
+            if st == 0:
+                cs = _buoy(t, P, ramp)
+                for i in range(ns):
+                    for q in range(B):
+                        yt[i, q] = y[i, q]
+            elif st < 3:
+                cs = _buoy(t + dt / 2, P, ramp)
+                for i in range(ns):
+                    for q in range(B):
+                        yt[i, q] = y[i, q] + dt / 2 * ks[st - 1, i, q]
+            else:
+                cs = _buoy(t + dt, P, ramp)
+                for i in range(ns):
+                    for q in range(B):
+                        yt[i, q] = y[i, q] + dt * ks[2, i, q]
+            cw[:] = cs[0]
+            sw[:] = cs[1]
+            rr[:] = cs[2]
+            _deriv(cw, sw, rr, yt, ks[st], H, ratio, sense, a, b, c, m00, m01, m11, sp, cp, kN,
+                   kT, Vc, qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Yn, G)
+        for i in range(ns):
+            for q in range(B):
+                y[i, q] = y[i, q] + dt / 6 * (ks[0, i, q] + 2 * ks[1, i, q] + 2 * ks[2, i, q]
+                                              + ks[3, i, q])
         t = t0 + k * dt
         if k % record_every == 0:
-            rec[r] = y.T
+            rec[r] = y
             r += 1
     return rec
 
 
 def _rates(ts, S, P, H, ratio, sense, ramp, a, b, c, m00, m01, m11, sp, cp, kN, kT, Vc, qx0,
            qy0, drag, node1, s1, k1, sn1, cs1):
-    """d/dt of one run's state at each of the times ``ts``: rows of S (nt, ns) -> (nt, ns)."""
+    """d/dt of one run's state at each of the times ``ts``: rows of S (nt, ns) -> (nt, ns),
+    the times as the columns of one batch."""
     nt, ns = S.shape
     M = m00.shape[0]
-    out = np.empty((nt, ns))
-    X = np.empty(M + 2)
-    Yn = np.empty(M + 2)
+    out = np.empty((ns, nt))
+    X, Yn, G = _work(M, nt)
+    cw = np.empty(nt)
+    sw = np.empty(nt)
+    rr = np.empty(nt)
     for k in range(nt):
-        cw, sw, rr = _buoy(ts[k], P, ramp)
-        _deriv(cw, sw, rr, S[k], out[k], H, ratio, sense, a, b, c, m00, m01, m11, sp, cp, kN,
-               kT, Vc, qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Yn)
-    return out
+        cw[k], sw[k], rr[k] = _buoy(ts[k], P, ramp)
+    _deriv(cw, sw, rr, S.T.copy(), out, np.full(nt, H), ratio, sense, a, b, c, m00, m01, m11,
+           sp, cp, kN, kT, Vc, qx0, qy0, drag, node1, s1, k1, sn1, cs1, X, Yn, G)
+    return out.T.copy()
 
 
 # The stage functions inlined into the loop and numpy's division semantics (no zero checks:
@@ -160,6 +187,7 @@ def _rates(ts, S, P, H, ratio, sense, ramp, a, b, c, m00, m01, m11, sp, cp, kN, 
 if njit is not None:
     _buoy = njit(cache=True, nogil=True, error_model="numpy", inline="always")(_buoy)
     _deriv = njit(cache=True, nogil=True, error_model="numpy", inline="always")(_deriv)
+    _work = njit(cache=True, nogil=True, inline="always")(_work)
     _rk4 = njit(cache=True, nogil=True, error_model="numpy")(_rk4)
     _rates = njit(cache=True, nogil=True, error_model="numpy")(_rates)
 
