@@ -21,15 +21,26 @@ one-patch-per-case path.
 """
 from __future__ import annotations
 
+import functools
+import math
+import re
 from collections import ChainMap
 from dataclasses import replace
 
-from ..patch import COMPONENT_META_KEYS, evaluate_expression, is_expression, substitute
+from ..patch import (COMPONENT_META_KEYS, RESERVED_NAMES, evaluate_expression, is_expression,
+                     substitute)
 
 
 def _value(raw, scope):
-    """``raw`` with every ``=expr`` inside it evaluated in ``scope`` (lists, mappings)."""
+    """``raw`` with every ``=expr`` inside it evaluated in ``scope`` (lists, mappings). A plain
+    ``=name`` of a finite float or an int is that number (what the loader's evaluator returns for it,
+    without its parse); anything else goes through the loader's evaluator."""
     if is_expression(raw):
+        name = _plain_name(raw)
+        if name is not None:
+            v = scope.get(name)
+            if (type(v) is float and math.isfinite(v)) or (type(v) is int and abs(v) < 2 ** 63):
+                return v
         return evaluate_expression(raw, scope)
     if isinstance(raw, dict):
         return {k: _value(v, scope) for k, v in raw.items()}
@@ -38,29 +49,58 @@ def _value(raw, scope):
     return raw
 
 
-def _fields(entry, scope):
-    return {k: _value(v, scope) for k, v in entry.items() if k not in COMPONENT_META_KEYS}
+_NAME = re.compile(r"=\s*([A-Za-z_]\w*)\s*")
 
 
-def document_values(doc) -> dict:
-    """The values a patch document gives its components, run and recorders, evaluated as the
-    patch loader evaluates them: ``{"parameters", "components": {name: {field: value}},
-    "run": {field: value}, "beta", "recorders": {...}, "title"}``. Components of template
-    instances are named and valued from the instance's columns (``{10*n:03d}`` names)."""
+@functools.lru_cache(maxsize=8192)
+def _plain_name(raw):
+    """The name of an expression ``=name`` (not a reserved name such as ``pi``), else None."""
+    m = _NAME.fullmatch(raw.strip())
+    return m.group(1) if m and m.group(1) not in RESERVED_NAMES else None
+
+
+def _fields(entry):
+    return {k: v for k, v in entry.items() if k not in COMPONENT_META_KEYS}
+
+
+def document_layout(doc) -> list:
+    """The components of a patch document, template instances expanded, their values left
+    unevaluated (:func:`document_values` evaluates them): groups (raw template columns of one
+    instance member, or None for the document's own components; [(name, raw fields)]).
+    Component names are the structure of a case family: worked out with this document's
+    parameters, they hold for every patch of the family (the ``{10*n:03d}`` names are of the
+    instances' literal columns)."""
     par = dict(doc.get("parameters") or {})
-    comps = {name: _fields(entry, par) for name, entry in (doc.get("components") or {}).items()}
+    out = [(None, [(name, _fields(entry)) for name, entry in (doc.get("components") or {}).items()])]
     templates = doc.get("templates") or {}
     for inst in doc.get("instances") or []:
         template = templates[inst["template"]]
         declared = template.get("parameters") or {}
         declared = dict(declared) if isinstance(declared, dict) else {p: None for p in declared}
-        columns = {p: _value(inst.get(p, default), par) for p, default in declared.items()}
-        count = max((len(v) for v in columns.values() if isinstance(v, list)), default=1)
+        raws = {p: inst.get(p, default) for p, default in declared.items()}
+        count = max((len(v) for v in raws.values() if isinstance(v, list)), default=1)
         for j in range(count):
-            local = {p: (v[j] if isinstance(v, list) else v) for p, v in columns.items()}
-            scope = ChainMap(local, par)
-            for raw_name, entry in (template.get("components") or {}).items():
-                comps[substitute(raw_name, scope)] = _fields(entry, scope)
+            local = {p: (v[j] if isinstance(v, list) else v) for p, v in raws.items()}
+            scope = ChainMap({p: _value(v, par) for p, v in local.items()}, par)
+            out.append((local, [(substitute(raw_name, scope), _fields(entry))
+                                for raw_name, entry in (template.get("components") or {}).items()]))
+    return out
+
+
+def document_values(doc, layout=None) -> dict:
+    """The values a patch document gives its components, run and recorders, evaluated as the
+    patch loader evaluates them: ``{"parameters", "components": {name: {field: value}},
+    "run": {field: value}, "beta", "recorders": {...}, "title"}``. Components of template
+    instances are named and valued from the instance's columns (``{10*n:03d}`` names).
+    ``layout``: :func:`document_layout` of a document of the same family (default: this
+    one's)."""
+    par = dict(doc.get("parameters") or {})
+    comps = {}
+    for local, entries in layout if layout is not None else document_layout(doc):
+        scope = par if local is None else ChainMap({p: _value(v, par) for p, v in local.items()},
+                                                   par)
+        for name, fields in entries:
+            comps[name] = {k: _value(v, scope) for k, v in fields.items()}
     rec = doc.get("recorders") or {}
     charts = rec.get("stripchart") or []
     charts = [charts] if isinstance(charts, dict) else charts
@@ -73,14 +113,20 @@ def document_values(doc) -> dict:
             "title": doc.get("title")}
 
 
+def _skeleton(doc):
+    """A document without the numbers of its case: equal for two patches of one family."""
+    return {k: v for k, v in doc.items() if k not in ("parameters", "title")}
+
+
 #: run-section fields a case sets (the modes, method and rep-op are the family's)
 RUN_FIELDS = ("duration", "step", "record_interval")
 
 
-def apply_document(patch, doc):
+def apply_document(patch, doc, layout=None):
     """Set the values of patch document ``doc`` (of the loaded ``patch``'s family) on
-    ``patch``; a component setting is changed only where it differs. -> settings changed."""
-    vals = document_values(doc)
+    ``patch``; a component setting is changed only where it differs. -> settings changed.
+    ``layout``: :func:`document_layout` of the family (default: worked out from ``doc``)."""
+    vals = document_values(doc, layout)
     changed = 0
     for name, fields in vals["components"].items():
         comp = patch.components[name]
@@ -126,7 +172,11 @@ class SharedPrograms:
             from ..scaling import builder
             patch = phase2.load_design_patch(dsg, builder.document_text(
                 document, [], digits=phase2.PATCH_DIGITS))
-            got = self._programs[key] = (patch, compile_fast(patch))
+            got = self._programs[key] = (patch, compile_fast(patch), _skeleton(document),
+                                         document_layout(document))
         else:
-            apply_document(got[0], document)
-        return got
+            skeleton = _skeleton(document)
+            if skeleton != got[2]:              # not the family's structure: lay it out anew
+                got = self._programs[key] = got[:2] + (skeleton, document_layout(document))
+            apply_document(got[0], document, got[3])
+        return got[:2]
