@@ -1002,7 +1002,10 @@ def _record(cm, ts, ys, k, conv, change, steady=None):
     Y[:, 0] = np.broadcast_to(Y0, (nt, Bn))
     X[:, 1:-1] = ys[:, :M]
     Y[:, 1:-1] = ys[:, M:2 * M]
-    Tp = np.stack([tension_perturbation(cm, X[j], Y[j])[0] for j in range(nt)])
+    # every record time at once: nodes first, (time, member) as the columns
+    cols = lambda a: a.transpose(1, 0, 2).reshape(cm.N + 1, nt * Bn)  # noqa: E731
+    Tp = np.ascontiguousarray(tension_perturbation(cm, cols(X), cols(Y))[0].reshape(
+        cm.N, nt, Bn).transpose(1, 0, 2))
     return PeriodicRun(cm=cm, t=ts, x=X, y=Y, xd=ys[:, 2 * M:3 * M], yd=ys[:, 3 * M:], Tp=Tp,
                        periods=k, converged=conv, change=change)
 
