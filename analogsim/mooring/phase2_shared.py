@@ -24,7 +24,6 @@ from __future__ import annotations
 import functools
 import math
 import re
-from collections import ChainMap
 from dataclasses import replace
 
 from ..patch import (COMPONENT_META_KEYS, RESERVED_NAMES, evaluate_expression, is_expression,
@@ -63,6 +62,14 @@ def _fields(entry):
     return {k: v for k, v in entry.items() if k not in COMPONENT_META_KEYS}
 
 
+def _member_scope(local, par):
+    """The names a template instance's member sees: its columns (``local``, evaluated) over the
+    document's parameters."""
+    scope = dict(par)
+    scope.update((p, _value(v, par)) for p, v in local.items())
+    return scope
+
+
 def document_layout(doc) -> list:
     """The components of a patch document, template instances expanded, their values left
     unevaluated (:func:`document_values` evaluates them): groups (raw template columns of one
@@ -81,7 +88,7 @@ def document_layout(doc) -> list:
         count = max((len(v) for v in raws.values() if isinstance(v, list)), default=1)
         for j in range(count):
             local = {p: (v[j] if isinstance(v, list) else v) for p, v in raws.items()}
-            scope = ChainMap({p: _value(v, par) for p, v in local.items()}, par)
+            scope = _member_scope(local, par)
             out.append((local, [(substitute(raw_name, scope), _fields(entry))
                                 for raw_name, entry in (template.get("components") or {}).items()]))
     return out
@@ -97,8 +104,7 @@ def document_values(doc, layout=None) -> dict:
     par = dict(doc.get("parameters") or {})
     comps = {}
     for local, entries in layout if layout is not None else document_layout(doc):
-        scope = par if local is None else ChainMap({p: _value(v, par) for p, v in local.items()},
-                                                   par)
+        scope = par if local is None else _member_scope(local, par)
         for name, fields in entries:
             comps[name] = {k: _value(v, scope) for k, v in fields.items()}
     rec = doc.get("recorders") or {}
