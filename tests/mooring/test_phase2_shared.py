@@ -11,7 +11,8 @@ import pytest
 from analogsim import sweep
 from analogsim.mooring import multiplicity as mu
 from analogsim.mooring import phase2
-from analogsim.mooring.phase2_shared import SharedPrograms, apply_document
+from analogsim.mooring.phase2_shared import (SharedPrograms, apply_document, document_layout,
+                                              document_values)
 
 STUDY = Path(__file__).resolve().parents[2] / "patches" / "studies" / "multiplicity.yaml"
 #: the columns that time the case (wall and CPU seconds), not its result
@@ -41,6 +42,23 @@ def _design(values, heights):
     peaks = mu._prerun_entry(cm, P, heights)[H]
     return phase2.design("MULT", H, P, mu.SEGMENTS, cm=cm.with_excitation(height=H, period=P),
                          peaks=peaks, ic="prerun")
+
+
+def test_a_family_layout_gives_each_document_its_own_values():
+    """The 5-ft wave's document laid out once (``document_layout``); the 15-ft and 50-ft waves'
+    values evaluated on that layout equal those worked out from their own documents, and set
+    on the 5-ft wave's loaded patch they make the case's own patch, setting for setting."""
+    waves, heights = _seeded_waves(3)
+    first, *others = [_design(v, heights) for v in waves]
+    layout = document_layout(phase2.patch_document(first))
+    patch = phase2.load_design_patch(first)
+    for dsg in others:
+        doc = phase2.patch_document(dsg)
+        assert document_values(doc, layout) == document_values(doc)
+        apply_document(patch, doc, layout)
+        own = phase2.load_design_patch(dsg)
+        for name, comp in own.components.items():
+            assert patch.components[name].params == comp.params, name
 
 
 def test_values_set_on_a_loaded_patch_are_the_loaded_patch_of_the_case():
