@@ -2,9 +2,11 @@
 
 The pre-run integrates the perturbation equations of the lumped rope (the Appendix of TR65-79,
 eqs. 40, 48-60, 72-74, as :func:`dynamics.rhs` writes them) for whole wave periods, for a
-batch of runs at once (the Newton shooting's finite-difference Jacobian is 4M+1 runs). With
-numpy every RK stage is a handful of array calls on 36 x 37 numbers, and the per-call overhead
-dominates; here the stages, the steps and the batch columns run in one compiled loop. Per
+batch of runs at once (the Newton shooting's finite-difference Jacobian is 4M runs per wave
+height). With numpy every RK stage is a handful of array calls on 36 x 37 numbers, and the
+per-call overhead dominates; here the stages, the steps and the batch columns run in one
+compiled loop, the batch innermost in every line (several columns per instruction, each with
+the arithmetic of a run alone: a column's numbers do not depend on the batch it is in). Per
 moving node n (index i = n - 1) and segment n (index j = n - 1)::
 
     dy_j = y'_{n-1} - y'_n,   dx_j = x'_n - x'_{n-1}
@@ -183,7 +185,8 @@ def _rates(ts, S, P, H, ratio, sense, ramp, a, b, c, m00, m01, m11, sp, cp, kN, 
 
 # The stage functions inlined into the loop and numpy's division semantics (no zero checks:
 # every divisor is a period, a ratio or a segment length, never 0): twice as fast, and the
-# same arithmetic (no fastmath: every result bit for bit as before).
+# same arithmetic (no fastmath: every result bit for bit as before; the batch innermost, the
+# Newton's 108-column batches twice as fast again, the numbers unchanged).
 if njit is not None:
     _buoy = njit(cache=True, nogil=True, error_model="numpy", inline="always")(_buoy)
     _deriv = njit(cache=True, nogil=True, error_model="numpy", inline="always")(_deriv)
