@@ -32,8 +32,8 @@ from ..patch import (COMPONENT_META_KEYS, RESERVED_NAMES, evaluate_expression, i
 
 def _value(raw, scope):
     """``raw`` with every ``=expr`` inside it evaluated in ``scope`` (lists, mappings). A plain
-    ``=name`` of a finite float or an int is that number (what the loader's evaluator returns for it,
-    without its parse); anything else goes through the loader's evaluator."""
+    ``=name`` of a finite float or an int is that number (what the loader's evaluator returns
+    for it, without its parse); anything else goes through the loader's evaluator."""
     if is_expression(raw):
         name = _plain_name(raw)
         if name is not None:
@@ -78,7 +78,8 @@ def document_layout(doc) -> list:
     parameters, they hold for every patch of the family (the ``{10*n:03d}`` names are of the
     instances' literal columns)."""
     par = dict(doc.get("parameters") or {})
-    out = [(None, [(name, _fields(entry)) for name, entry in (doc.get("components") or {}).items()])]
+    own = doc.get("components") or {}
+    out = [(None, [(name, _fields(entry)) for name, entry in own.items()])]
     templates = doc.get("templates") or {}
     for inst in doc.get("instances") or []:
         template = templates[inst["template"]]
