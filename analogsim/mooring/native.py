@@ -63,23 +63,24 @@ def _deriv(cw, sw, r, y, out, H, ratio, sense, a, b, c, m00, m01, m11, sp, cp, k
         for q in range(B):
             X[i + 1, q] = y[i, q]
             Y[i + 1, q] = y[M + i, q]
-    for j in range(M + 1):
-        # G[0], G[1]: gy, gx of segment j; G[2], G[3]: those of segment j - 1 (eqs. 73-74)
-        for q in range(B):
-            dy = Y[j, q] - Y[j + 1, q]
-            dx = X[j + 1, q] - X[j, q]
-            G[2, q] = G[0, q]
-            G[3, q] = G[1, q]
-            G[0, q] = a[j] * dy + b[j] * dx
-            G[1, q] = -(b[j] * dy + c[j] * dx)
-        if j == 0:
-            continue
+    for q in range(B):                                        # segment 1 (eqs. 73-74)
+        dy = Y[0, q] - Y[1, q]
+        dx = X[1, q] - X[0, q]
+        G[0, q] = a[0] * dy + b[0] * dx
+        G[1, q] = -(b[0] * dy + c[0] * dx)
+    for j in range(1, M + 1):
         i = j - 1
         fy = out[2 * M + i]                                   # F_y, F_x of node j (eq. 40)
         fx = out[3 * M + i]
-        for q in range(B):
-            fy[q] = G[2, q] - G[0, q]
-            fx[q] = G[3, q] - G[1, q]
+        for q in range(B):                                    # G: segment j's, j - 1's on entry
+            dy = Y[j, q] - Y[j + 1, q]
+            dx = X[j + 1, q] - X[j, q]
+            gy = a[j] * dy + b[j] * dx
+            gx = -(b[j] * dy + c[j] * dx)
+            fy[q] = G[0, q] - gy
+            fx[q] = G[1, q] - gx
+            G[0, q] = gy
+            G[1, q] = gx
         if i == 0 and node1:
             for q in range(B):
                 dy0 = Y[0, q] - Y[1, q]
