@@ -25,7 +25,7 @@ from . import newton
 from .codegen import CodeGen, has_template
 from .compiler import compile_patch
 from .driver import METHODS, lamp_step
-from .expr import _interp, leaves
+from .expr import NAMESPACE, leaves
 from .runner import Backend
 from .stepgen import kernel_source
 
@@ -149,10 +149,9 @@ class _LazyNamespace(dict):
 
 
 def _namespace(gen, loops, N):
-    ns = {"abs": abs, "min": min, "max": max, "range": range, "len": len, "float": float,
-          "zip": zip, "tuple": tuple,  # builtins the generated code uses, found at once
-          "_np": np, "_m": math, "_INF": math.inf, "_NAN": math.nan, "_lstep": lamp_step,
-          "_interp": _interp, "_N": gen.N}
+    ns = dict(NAMESPACE, abs=abs, min=min, max=max, range=range, len=len, float=float,
+              zip=zip, tuple=tuple,  # builtins the generated code uses, found at once
+              _lstep=lamp_step, _N=gen.N)
     ns.update({f"_fb{k}": _fallback(m, N) for k, m in (("o", "output"), ("d", "deriv"),
                                                        ("r", "reset_state"))})
     ns.update(newton.SCALAR if N is None else newton.BATCH)
