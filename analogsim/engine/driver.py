@@ -56,6 +56,14 @@ class Tableau:
     e: tuple | None = None
     order: int = 4
 
+    def arrays(self):
+        """(A, b, c) as arrays: the coefficients square (zero above the diagonal), weights
+        and nodes (the native kernel's form)."""
+        A = np.zeros((len(self.c), len(self.c)))
+        for i, row in enumerate(self.a):
+            A[i, :len(row)] = row
+        return A, np.array(self.b, dtype=float), np.array(self.c, dtype=float)
+
 
 RK4 = Tableau("rk4", (0.0, 0.5, 0.5, 1.0), ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
               (1 / 6, 1 / 3, 1 / 3, 1 / 6))

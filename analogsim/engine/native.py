@@ -164,16 +164,7 @@ def _inside(xx, wx, lo, hi):
     return True
 
 
-def _tableau(tab):
-    """(TA, TB, TC): a tableau's coefficients (square, zero above the diagonal), weights and
-    nodes as the kernel's arrays."""
-    TA = np.zeros((len(tab.c), len(tab.c)))
-    for i, row in enumerate(tab.a):
-        TA[i, :len(row)] = row
-    return TA, np.array(tab.b, dtype=float), np.array(tab.c, dtype=float)
-
-
-_TABLEAU = _tableau(RK4)
+_TABLEAU = RK4.arrays()
 _lstep = lamp_step  # the driver's lamp step, compiled
 if numba is not None:
     _csr, _inside, _lstep = (numba.njit(cache=True, nogil=True)(f) for f in (_csr, _inside, _lstep))
