@@ -163,42 +163,23 @@ def _namespace(gen, loops, N):
 
 class _Kernel:
     """The driver's step and step-point functions for the generated scalar program (the
-    functions ``stepgen`` writes out): the same signatures as ``Driver._step``/``_post``."""
+    functions ``stepgen`` writes out, with the signatures of ``Driver._step``/``_post``)."""
 
-    def __init__(self, fast, gen):
-        self.fast = fast
-        n, m = len(gen.lim), len(gen.slim)
-        self.scratch = [[0.0] * n, [math.nan] * n, [0.0] * n, [0.0] * n, [math.nan] * m,
-                        [0.0] * m]
+    def __init__(self, ns):
+        self.ns = ns
 
     def bind(self, tab, hold):
-        """(step, post) for one segment of method ``tab`` in mode ``hold``, with the signatures
-        of ``Driver._step`` and ``Driver._post`` (each compiled on its first use)."""
-        ns, h = self.fast.ns, int(hold)
-        fn, pf = ns[f"kstep_{tab.name}_{h}"], ns[f"kpost_{h}"]
-        P, scratch = self.fast.P, self.scratch
-
-        def step(tab, t, x, h, hold, k0, L):
-            return fn(t, h, x, k0[1], k0[0], P, scratch if L is None else L)
-
-        def post(t0, t1, x, hold, L):
-            s, raw, d, ok = pf(t0, t1, x, P, scratch if L is None else L, L is not None)
-            return (raw, d), s, ok
-
-        return step, post
+        """(step, post) for one segment of method ``tab`` in mode ``hold`` (each compiled on
+        its first use)."""
+        return self.ns[f"kstep_{tab.name}_{int(hold)}"], self.ns[f"kpost_{int(hold)}"]
 
     def intervals(self, tab, hold):
         """Whole record intervals of fixed steps of ``tab`` (stepgen ``kint``), with the
         protocol of ``FastProgram.interval_kernel``, or None (no such function: adaptive)."""
         try:
-            fn = self.fast.ns[f"kint_{tab.name}_{int(hold)}"]
+            return self.ns[f"kint_{tab.name}_{int(hold)}"]
         except KeyError:
             return None
-        P = self.fast.P
-
-        def run(t0, grid, m, x, L, rows):
-            return fn(P, L, t0, grid, m, tuple(float(v) for v in x), rows)
-        return run
 
 
 class FastProgram(Backend):
@@ -259,7 +240,7 @@ class FastProgram(Backend):
                 self._kern = None  # the scalar steps, compiled on first use (kernel())
             P = [g.param_values for g in gens]
         if self.N is None:
-            self.P = list(P[0])
+            self.P = self.ns["P"] = list(P[0])  # the generated steps read it there
             return
         for name in self.gen.fallback:  # a batch calls a component without a template once
             comps = [p.blocks[int(name[2:])].comp for p in self.programs]  # when all agree
@@ -352,7 +333,10 @@ class FastProgram(Backend):
             return None
         if self._kern is None:  # its source is written on first use too
             self.ns.add(kernel_source(self.gen, METHODS.values()))
-            self._kern = _Kernel(self, self.gen)
+            n, m = len(self.gen.lim), len(self.gen.slim)  # a trial step's lamps (stepgen)
+            self.ns["_S"] = [[0.0] * n, [math.nan] * n, [0.0] * n, [0.0] * n, [math.nan] * m,
+                             [0.0] * m]
+            self._kern = _Kernel(self.ns)
         return self._kern
 
     #: the native backend (engine/native.py, numba) for the matrix form's segments: None =

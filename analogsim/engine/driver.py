@@ -624,7 +624,7 @@ class Driver:
             if native is None and kern is not None:  # generated scalar code (stepgen)
                 native = kern.intervals(RK4, hold)
         if native is not None:
-            L = lamps.lists()
+            L, x = lamps.lists(), np.asarray(x, dtype=float).tolist()  # plain floats
             m = max(1, int(math.ceil(interval / h - 1e-9)))
             while grid:
                 rows, chunk = [], grid[:defaults.NATIVE_CHUNK]

@@ -11,17 +11,19 @@ the step control, the events and the records: these functions take one step and 
 fall (no call per step). The arithmetic is the driver's, in its order (``(h * a) * k`` summed
 stage by stage), so they agree to the last bit on the same evaluation.
 
-* ``kstep_<method>_<hold>(t, h, X, K0, R0, P, L)`` -> (new state, error or None): one step from
-  (t, X) given the unclamped rates K0 and the raw limited outputs R0 there;
-* ``kpost_<hold>(t0, t1, X, P, L, lamp)`` -> (signals, raw, rates, finite): the evaluation at
-  the step point and, with ``lamp``, its overload-lamp step (``driver.lamp_step``);
-* ``kint_<method>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done): the
+* ``kstep_<method>_<hold>(tab, t, X, h, hold, k0, L)`` -> (new state, error or None): one step
+  from (t, X) given k0 = (raw limited outputs, unclamped rates) there (``Driver._step``);
+* ``kpost_<hold>(t0, t1, X, hold, L)`` -> ((raw, rates), signals, finite): the evaluation at
+  the step point and, with ``L``, its overload-lamp step (``driver.lamp_step``; ``Driver._post``);
+* ``kint_<method>_<hold>(t, grid, m, X, L, rows)`` -> (t, state, intervals done): the
   driver's ``interval_kernel`` protocol (``Driver.segment``, fixed steps where no event can
   fall), ``m`` steps and their step points per interval of ``grid``, one record row
   (t, signals) per interval.
 
-``L`` is the lamp record as lists: peak, first time, time over, previous |raw| of every limited
-output, first time and time over of every limited state (``driver.Lamps`` order).
+They read the parameters from the namespace's ``P`` (``FastProgram`` keeps it current). ``L``
+is the lamp record as lists: peak, first time, time over, previous raw of every limited
+output, first time and time over of every limited state (``driver.Lamps`` order); None in a
+trial step (the namespace's scratch ``_S`` takes the lamps then).
 """
 from __future__ import annotations
 
@@ -113,8 +115,9 @@ def _lamp_lists(gen, store=False):
 def step_source(gen, tab, hold):
     """``kstep_<tab.name>_<hold>`` for the CodeGen ``gen`` (scalar flavour)."""
     ns = gen.nstate
-    f = gen._prologue(f"kstep_{tab.name}_{hold}", "t, h, X, K0, R0, P, L")
-    body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen)
+    f = gen._prologue(f"kstep_{tab.name}_{hold}", "tab, t, X, h, hold, k0, L")
+    body = ["R0, K0 = k0", "_PK, _FI, _OV, _PV, _SF, _SO = _S if L is None else L"]
+    body += _lamp_lists(gen)
     body += _load([f"b{j}" for j in range(ns)], "X")
     body += _load([f"r{s}" for s, _ in gen.lim], "R0")
     hw, hlines = _multiples(tab)
@@ -147,7 +150,7 @@ def _point_lamps(gen, t0, first):
 
 
 def intervals_source(gen, tab, hold):
-    """``kint_<tab.name>_<hold>(P, L, t, grid, m, X, rows)`` -> (t, state, intervals done):
+    """``kint_<tab.name>_<hold>(t, grid, m, X, L, rows)`` -> (t, state, intervals done):
     whole record intervals of ``m`` fixed steps each, as the driver's fixed-step path takes
     them when no event can fall (``Driver.segment``: the same steps, step points, lamps and
     records, to the bit), with no call per step. One row (t, every signal from slot 1) is
@@ -180,23 +183,23 @@ def intervals_source(gen, tab, hold):
     rec += ["t = tp = tg", "rows.append((t, " + "".join(f"s{i}, " for i in range(1, gen.nslot))
             + "))", "_k += 1"]
     body += ["    " + ln for ln in rec] + save + [f"return t, {tup(bs)}, _k"]
-    f = gen._prologue(f"kint_{tab.name}_{hold}", "P, L, t, grid, m, X, rows")
+    f = gen._prologue(f"kint_{tab.name}_{hold}", "t, grid, m, X, L, rows")
     return f + ["    " + ln for ln in body]
 
 
 def post_source(gen, hold):
     """``kpost_<hold>``: the step-point evaluation at t1 (states X), its finiteness and, with
-    ``lamp``, the lamp step from t0 (the previous raw value kept with its sign: driver.Lamps
+    lamps ``L``, the lamp step from t0 (the previous raw value kept with its sign: driver.Lamps
     keeps |raw|)."""
     ns, nl = gen.nstate, len(gen.lim)
     body = _load([f"x{j}" for j in range(ns)], "X") + _point_eval(gen, hold, "t1")
     if nl:
-        body += ["if lamp:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
+        body += ["if L is not None:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
         body += ["    " + ln for ln in _load([f"pv{k}" for k in range(nl)], "_PV") +
                  _point_lamps(gen, "t0", "_FI[{}]") + _store([f"r{s}" for s, _ in gen.lim], "_PV")]
-    body.append(f"return {gen._signals()}, {gen._raws()}, "
-                f"{_tuple(f'd{j}' for j in range(ns))}, _c - _c == 0.0")
-    return gen._prologue(f"kpost_{hold}", "t0, t1, X, P, L, lamp") + ["    " + ln for ln in body]
+    body.append(f"return ({gen._raws()}, {_tuple(f'd{j}' for j in range(ns))}), "
+                f"{gen._signals()}, _c - _c == 0.0")
+    return gen._prologue(f"kpost_{hold}", "t0, t1, X, hold, L") + ["    " + ln for ln in body]
 
 
 def kernel_source(gen, tableaux):
