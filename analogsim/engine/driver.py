@@ -238,7 +238,7 @@ class Lamps:
         self.time_over = np.zeros((n,) + tail)
         self.s_first = np.full((m,) + tail, np.nan)
         self.s_over = np.zeros((m,) + tail)
-        self.prev = None
+        self.prev = np.zeros((n,) + tail)  # |raw| at the last step point
         self.lmin = float(np.min(self.limit)) if n else math.inf
         # every state limited alike (+-h): one reduction tells whether all lie strictly inside
         lo, hi = np.ravel(self.state_lo), np.ravel(self.state_hi)
@@ -267,8 +267,6 @@ class Lamps:
         a = np.abs(raw)
         b = self.prev
         self.prev = a
-        if b is None:
-            return
         near = (b > self.limit) | (a > self.limit)
         if not near.any():
             return
@@ -305,17 +303,21 @@ class Lamps:
                 dx[self.state_idx] = np.where(stop, 0.0, dx[self.state_idx])
         return dx
 
+    def __iter__(self):
+        """The record's rows, in the order the generated steps (stepgen) and the native
+        intervals read them: peak, first time, time over, |raw| at the last step point of
+        every limited output, first time and time over of every limited state."""
+        return iter((self.peak, self.first, self.time_over, self.prev, self.s_first,
+                     self.s_over))
+
     def lists(self):
-        """The record as lists (the generated scalar step's form, stepgen; a snapshot)."""
-        prev = self.prev if self.prev is not None else np.zeros(len(self.slots))
-        return [a.tolist() for a in (self.peak, self.first, self.time_over, prev,
-                                     self.s_first, self.s_over)]
+        """The rows as lists of floats (what the generated code computes fastest on)."""
+        return [a.tolist() for a in self]
 
     def absorb(self, L):
-        """The record from ``lists`` form (the generated step keeps the previous raw's sign)."""
-        (self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over) = \
-            [np.array(v, dtype=float) for v in L]
-        self.prev = np.abs(self.prev)
+        """The rows back from ``lists`` (or a snapshot)."""
+        for a, v in zip(self, L):
+            a[...] = v
 
     @staticmethod
     def _case(a, c):
@@ -355,15 +357,13 @@ def has_events(program):
 
 
 def _snapshot(L):
-    return L.lists() if isinstance(L, Lamps) else [list(v) for v in L]
+    """A copy of the lamp record's rows (``Lamps`` or its ``lists``)."""
+    return [v.copy() for v in L]
 
 
 def _restore(L, snap):
-    if isinstance(L, Lamps):
-        L.absorb(snap)
-    else:
-        for v, old in zip(L, snap):
-            v[:] = old
+    for v, old in zip(L, snap):
+        v[:] = old
 
 
 # =============================================================================================
@@ -798,8 +798,7 @@ class Driver:
         rec(t, x)
         raw, _ = self._f(t, x, False)
         lamps.stage(t, raw)
-        lamps.prev = None
-        lamps.step(t, t, raw)
+        lamps.prev = np.abs(raw)
         return x
 
     def results(self, rows, cycles, lamps, stopped_by=None, times=None):

@@ -21,9 +21,8 @@ stage by stage), so they agree to the last bit on the same evaluation.
   (t, signals) per interval.
 
 They read the parameters from the namespace's ``P`` (``FastProgram`` keeps it current). ``L``
-is the lamp record as lists: peak, first time, time over, previous raw of every limited
-output, first time and time over of every limited state (``driver.Lamps`` order); None in a
-trial step (the namespace's scratch ``_S`` takes the lamps then).
+is the lamp record's rows (``driver.Lamps``, as its ``lists``); None in a trial step (the
+namespace's scratch ``_S`` takes the lamps then).
 """
 from __future__ import annotations
 
@@ -159,7 +158,7 @@ def intervals_source(gen, tab, hold):
     ns, nl, tup = gen.nstate, len(gen.lim), _tuple
     bs, pv, raws = [f"b{j}" for j in range(ns)], [f"pv{k}" for k in range(nl)], \
         [f"r{s}" for s, _ in gen.lim]
-    save = _lamp_lists(gen, store=True) + _store(pv, "_PV")
+    save = _lamp_lists(gen, store=True) + _store([f"abs({p})" for p in pv], "_PV")
     body = ["_PK, _FI, _OV, _PV, _SF, _SO = L"] + _lamp_lists(gen) + _load(pv, "_PV")
     body += _load(bs, "X") + [f"x{j} = b{j}" for j in range(ns)]
     body += _point_eval(gen, hold, "t", "k0_{}")
@@ -189,14 +188,14 @@ def intervals_source(gen, tab, hold):
 
 def post_source(gen, hold):
     """``kpost_<hold>``: the step-point evaluation at t1 (states X), its finiteness and, with
-    lamps ``L``, the lamp step from t0 (the previous raw value kept with its sign: driver.Lamps
-    keeps |raw|)."""
+    lamps ``L``, the lamp step from t0."""
     ns, nl = gen.nstate, len(gen.lim)
     body = _load([f"x{j}" for j in range(ns)], "X") + _point_eval(gen, hold, "t1")
     if nl:
         body += ["if L is not None:", "    _FI, _OV, _PV = L[1], L[2], L[3]"]
         body += ["    " + ln for ln in _load([f"pv{k}" for k in range(nl)], "_PV") +
-                 _point_lamps(gen, "t0", "_FI[{}]") + _store([f"r{s}" for s, _ in gen.lim], "_PV")]
+                 _point_lamps(gen, "t0", "_FI[{}]") +
+                 _store([f"abs(r{s})" for s, _ in gen.lim], "_PV")]
     body.append(f"return ({gen._raws()}, {_tuple(f'd{j}' for j in range(ns))}), "
                 f"{gen._signals()}, _c - _c == 0.0")
     return gen._prologue(f"kpost_{hold}", "t0, t1, X, hold, L") + ["    " + ln for ln in body]
