@@ -56,6 +56,14 @@ class Tableau:
     e: tuple | None = None
     order: int = 4
 
+    def arrays(self):
+        """(A, b, c) as arrays: the coefficients square (zero above the diagonal), weights
+        and nodes (the native kernel's form)."""
+        A = np.zeros((len(self.c), len(self.c)))
+        for i, row in enumerate(self.a):
+            A[i, :len(row)] = row
+        return A, np.array(self.b, dtype=float), np.array(self.c, dtype=float)
+
 
 RK4 = Tableau("rk4", (0.0, 0.5, 0.5, 1.0), ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
               (1 / 6, 1 / 3, 1 / 3, 1 / 6))
@@ -230,7 +238,7 @@ class Lamps:
         self.time_over = np.zeros((n,) + tail)
         self.s_first = np.full((m,) + tail, np.nan)
         self.s_over = np.zeros((m,) + tail)
-        self.prev = None
+        self.prev = np.zeros((n,) + tail)  # |raw| at the last step point
         self.lmin = float(np.min(self.limit)) if n else math.inf
         # every state limited alike (+-h): one reduction tells whether all lie strictly inside
         lo, hi = np.ravel(self.state_lo), np.ravel(self.state_hi)
@@ -259,8 +267,6 @@ class Lamps:
         a = np.abs(raw)
         b = self.prev
         self.prev = a
-        if b is None:
-            return
         near = (b > self.limit) | (a > self.limit)
         if not near.any():
             return
@@ -297,17 +303,21 @@ class Lamps:
                 dx[self.state_idx] = np.where(stop, 0.0, dx[self.state_idx])
         return dx
 
+    def __iter__(self):
+        """The record's rows, in the order the generated steps (stepgen) and the native
+        intervals read them: peak, first time, time over, |raw| at the last step point of
+        every limited output, first time and time over of every limited state."""
+        return iter((self.peak, self.first, self.time_over, self.prev, self.s_first,
+                     self.s_over))
+
     def lists(self):
-        """The record as lists (the generated scalar step's form, stepgen; a snapshot)."""
-        prev = self.prev if self.prev is not None else np.zeros(len(self.slots))
-        return [a.tolist() for a in (self.peak, self.first, self.time_over, prev,
-                                     self.s_first, self.s_over)]
+        """The rows as lists of floats (what the generated code computes fastest on)."""
+        return [a.tolist() for a in self]
 
     def absorb(self, L):
-        """The record from ``lists`` form (the generated step keeps the previous raw's sign)."""
-        (self.peak, self.first, self.time_over, self.prev, self.s_first, self.s_over) = \
-            [np.array(v, dtype=float) for v in L]
-        self.prev = np.abs(self.prev)
+        """The rows back from ``lists`` (or a snapshot)."""
+        for a, v in zip(self, L):
+            a[...] = v
 
     @staticmethod
     def _case(a, c):
@@ -347,15 +357,13 @@ def has_events(program):
 
 
 def _snapshot(L):
-    return L.lists() if isinstance(L, Lamps) else [list(v) for v in L]
+    """A copy of the lamp record's rows (``Lamps`` or its ``lists``)."""
+    return [v.copy() for v in L]
 
 
 def _restore(L, snap):
-    if isinstance(L, Lamps):
-        L.absorb(snap)
-    else:
-        for v, old in zip(L, snap):
-            v[:] = old
+    for v, old in zip(L, snap):
+        v[:] = old
 
 
 # =============================================================================================
@@ -616,7 +624,7 @@ class Driver:
             if native is None and kern is not None:  # generated scalar code (stepgen)
                 native = kern.intervals(RK4, hold)
         if native is not None:
-            L = lamps.lists()
+            L, x = lamps.lists(), np.asarray(x, dtype=float).tolist()  # plain floats
             m = max(1, int(math.ceil(interval / h - 1e-9)))
             while grid:
                 rows, chunk = [], grid[:defaults.NATIVE_CHUNK]
@@ -790,8 +798,7 @@ class Driver:
         rec(t, x)
         raw, _ = self._f(t, x, False)
         lamps.stage(t, raw)
-        lamps.prev = None
-        lamps.step(t, t, raw)
+        lamps.prev = np.abs(raw)
         return x
 
     def results(self, rows, cycles, lamps, stopped_by=None, times=None):
