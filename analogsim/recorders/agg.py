@@ -12,12 +12,18 @@ bitmaps of unrotated antialiased text are kept too, by glyph and sub-pixel posit
 FreeType renders a glyph moved by whole pixels as the same bitmap, moved; rotated, slanted or
 unantialiased text is rendered as matplotlib renders it.
 
+Both canvases write a PNG with :func:`png_bytes` (the same pixels as Pillow's encoder, in
+half its time: one filter for every row instead of Pillow's choice of five per row).
+
 Where this matplotlib's renderer lacks the hooks used here (``_layout``, ``_prepare_font``,
-``_draw_text_glyphs_and_boxes``), :func:`canvas_class` gives the plain ``FigureCanvasAgg``.
+``_draw_text_glyphs_and_boxes``), :func:`canvas_class` gives :class:`PngCanvas`, matplotlib's
+``FigureCanvasAgg`` with that PNG writer.
 """
 from __future__ import annotations
 
 import functools
+import struct
+import zlib
 
 import numpy as np
 from matplotlib.backends import backend_agg
@@ -109,8 +115,59 @@ def _font_height_metrics(prop, dpi):
     return None, None, None
 
 
-class TextCacheCanvas(FigureCanvasAgg):
-    """``FigureCanvasAgg`` drawing with a :class:`TextCacheRenderer` (one per size and dpi,
+def _chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + \
+        struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)))
+
+
+def png_bytes(rgba, dpi, text=(), level=6):
+    """An 8-bit RGBA image (rows top first, ``(height, width, 4)``) as PNG bytes: the
+    ``text`` items (key, value) as tEXt chunks, ``dpi`` as the pixel size (pHYs), the rows
+    filtered "Up" (PNG filter 2: each byte less the byte above it, which makes the blank
+    paper and the straight lines of a plot runs of zeros) and deflated at zlib ``level``."""
+    rgba = np.asarray(rgba, dtype=np.uint8)
+    h, w = rgba.shape[:2]
+    rows = rgba.reshape(h, w * 4)
+    filtered = np.empty((h, w * 4 + 1), dtype=np.uint8)
+    filtered[:, 0] = 2
+    filtered[:1, 1:] = rows[:1]
+    np.subtract(rows[1:], rows[:-1], out=filtered[1:, 1:])
+    ppm = int(dpi / 0.0254 + 0.5)        # as Pillow writes the dpi matplotlib gives it
+    return b"".join([
+        b"\x89PNG\r\n\x1a\n",
+        _chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)),
+        *(_chunk(b"tEXt", key.encode("latin-1") + b"\0" + value.encode("latin-1"))
+          for key, value in text),
+        _chunk(b"pHYs", struct.pack(">IIB", ppm, ppm, 1)),
+        _chunk(b"IDAT", zlib.compress(filtered, level)),
+        _chunk(b"IEND", b"")])
+
+
+class PngCanvas(FigureCanvasAgg):
+    """``FigureCanvasAgg`` writing its PNGs with :func:`png_bytes` (matplotlib's metadata,
+    ``pil_kwargs`` of at most a ``compress_level``; anything else as matplotlib writes it)."""
+
+    def print_png(self, filename_or_obj, *, metadata=None, pil_kwargs=None, **_ignored):
+        # _ignored: what print_figure passes a third party's writer and applies itself (dpi,
+        # facecolor, edgecolor, orientation, bbox_inches_restore), as matplotlib's drops it
+        import matplotlib
+        from matplotlib import cbook
+        extra = dict(pil_kwargs or {})
+        level = extra.pop("compress_level", 6)
+        text = {"Software": f"Matplotlib version{matplotlib.__version__}, "
+                            "https://matplotlib.org/", **(metadata or {})}
+        text = {k: v for k, v in text.items() if v is not None}
+        if extra or not all(isinstance(v, str) and k.isascii() and v.isascii()
+                            for k, v in text.items()):
+            return super().print_png(filename_or_obj, metadata=metadata, pil_kwargs=pil_kwargs)
+        FigureCanvasAgg.draw(self)
+        data = png_bytes(self.buffer_rgba(), self.figure.dpi, text.items(), level)
+        with cbook.open_file_cm(filename_or_obj, "wb") as fh:
+            fh.write(data)
+
+
+class TextCacheCanvas(PngCanvas):
+    """:class:`PngCanvas` drawing with a :class:`TextCacheRenderer` (one per size and dpi,
     kept as matplotlib keeps its renderer)."""
 
     def get_renderer(self):
@@ -125,7 +182,7 @@ class TextCacheCanvas(FigureCanvasAgg):
 @functools.cache
 def canvas_class():
     """:class:`TextCacheCanvas` where this matplotlib has the renderer's hooks it relies on,
-    else ``FigureCanvasAgg``."""
+    else :class:`PngCanvas`."""
     import inspect
     from matplotlib import text
     hooks = all(hasattr(RendererAgg, name) for name in
@@ -135,5 +192,5 @@ def canvas_class():
             "_layout" in inspect.getsource(RendererAgg.draw_text)
         heights = "_get_font_height_metrics" in inspect.getsource(text.Text._get_layout)
     except (OSError, TypeError):          # matplotlib installed without its sources
-        return FigureCanvasAgg
-    return TextCacheCanvas if hooks and layout and heights else FigureCanvasAgg
+        return PngCanvas
+    return TextCacheCanvas if hooks and layout and heights else PngCanvas

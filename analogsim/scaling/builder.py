@@ -163,9 +163,15 @@ _SheetDumper.add_representer(Cords, lambda d, data: d.represent_sequence(
     "tag:yaml.org,2002:seq", list(data), flow_style=False))
 
 
+#: The dumper of a document that is not a sheet: libyaml's emitter where PyYAML was built with
+#: it (the same text as PyYAML's own, checked on every patch of the dynamic study, in a
+#: quarter of the time), else PyYAML's.
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
 def dump(doc, sheet=False):
     """YAML text of a document (insertion order kept, block style, short flow mappings)."""
-    return yaml.dump(doc, Dumper=_SheetDumper if sheet else yaml.SafeDumper, sort_keys=False,
+    return yaml.dump(doc, Dumper=_SheetDumper if sheet else _DUMPER, sort_keys=False,
                      default_flow_style=None, width=100, allow_unicode=True)
 
 

@@ -48,3 +48,32 @@ def test_redrawn_with_new_texts_and_limits_same_pixels():
     fax.set_ylim(-3.3, 7.1)
     assert np.array_equal(again, _pixels(fresh, FigureCanvasAgg))
     assert fig.canvas.get_renderer()._layouts            # the layouts were kept
+
+
+def test_png_writer_same_pixels_as_pillows(tmp_path):
+    """``PngCanvas`` (the recorders' PNG writer, agg.png_bytes) writes the pixels, the
+    metadata and the dpi that matplotlib's Agg canvas writes through Pillow."""
+    from PIL import Image
+    paths = {}
+    for name, canvas in (("plain", FigureCanvasAgg), ("ours", agg.PngCanvas),
+                         ("cached", agg.TextCacheCanvas)):
+        fig = _figure(0.37)[0]
+        canvas(fig)
+        paths[name] = tmp_path / f"{name}.png"
+        fig.savefig(paths[name], format="png", pil_kwargs={"compress_level": 1})
+    images = {name: Image.open(p) for name, p in paths.items()}
+    ref = images.pop("plain")
+    for im in images.values():
+        assert (im.mode, im.size, im.info) == (ref.mode, ref.size, ref.info)
+        assert np.array_equal(np.asarray(im), np.asarray(ref))
+
+
+def test_png_bytes_round_trip():
+    from io import BytesIO
+
+    from PIL import Image
+    rgba = np.random.default_rng(7).integers(0, 256, (5, 3, 4), dtype=np.uint8)
+    data = agg.png_bytes(rgba, 72, [("Title", "noise")], level=1)
+    im = Image.open(BytesIO(data))
+    assert im.info["Title"] == "noise" and round(im.info["dpi"][0]) == 72
+    assert np.array_equal(np.asarray(im), rgba)
