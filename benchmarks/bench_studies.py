@@ -19,8 +19,10 @@
   (``StudyCase.reuse_sheets = False``), each case's patch loaded and compiled
   (``StudyCase.share_programs = False``) with the compiled code cache emptied before each run
   (the native modules stay cached on disk, so the old way's native compile of a structure per
-  wave is not counted: the ratio understates the gain). Both ways write the PNGs at
-  ``defaults.PLOT_PNG_LEVEL`` and stamp a slack run's plots as they are drawn.
+  wave is not counted: the ratio understates the gain), each PNG written by Pillow (matplotlib's
+  own writer, not ``recorders.agg.png_bytes``) and each patch text by PyYAML's own emitter
+  (not libyaml's). Both ways write the PNGs at ``defaults.PLOT_PNG_LEVEL`` and stamp a slack
+  run's plots as they are drawn.
 * **multiplicity**: ``patches/studies/multiplicity.yaml`` (3^9 = 19,683 cases). The sample is
   whole static combinations (all nine waves of each, drawn by a seeded generator from the
   2,187), so that it shares rest states and pre-runs as the full study does; cases per second
@@ -35,6 +37,7 @@ mean more than the seconds. No study writes outside a temporary folder.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import random
 import resource
@@ -100,6 +103,23 @@ class OldStudyCase(_Afresh, phase2.StudyCase):
     pass
 
 
+@contextlib.contextmanager
+def _old_writers():
+    """The PNG and YAML writers before issue 11's second round: Pillow's PNG encoder (through
+    matplotlib's ``print_png``) and PyYAML's pure-Python emitter; the same pixels and text."""
+    import yaml
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from analogsim.recorders import agg
+    from analogsim.scaling import builder
+    saved = agg.PngCanvas.print_png, builder._DUMPER
+    agg.PngCanvas.print_png, builder._DUMPER = FigureCanvasAgg.print_png, yaml.SafeDumper
+    try:
+        yield
+    finally:
+        agg.PngCanvas.print_png, builder._DUMPER = saved
+
+
 def bench_static(n, jobs, relax, old=True):
     p1 = phase1
     pages = spread(p1.transcribed_pages(), n)
@@ -153,8 +173,9 @@ def bench_dynamic(n, jobs, plots=True, old=True):
            if len(pick) < len(allc) else "the whole study"}
     if old:
         with tempfile.TemporaryDirectory() as tmp:
-            orep, owall, ocpu = _timed(lambda: sweep.run_cases(
-                pick, OldStudyCase(tmp, plots=plots), tmp, jobs=jobs, progress=False))
+            with _old_writers():
+                orep, owall, ocpu = _timed(lambda: sweep.run_cases(
+                    pick, OldStudyCase(tmp, plots=plots), tmp, jobs=jobs, progress=False))
         out["old"] = {"wall_s": owall, "cpu_s": ocpu, "failed": orep.failed,
                       "same_rows": _same_rows(rep.rows, orep.rows)}
     return out
