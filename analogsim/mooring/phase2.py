@@ -1144,16 +1144,27 @@ def xy_loops(mr: MachineRun):
 _XY_SHEETS = {}
 
 
+def _kept(cache, key, build):
+    """``cache[key]`` (a sheet of one layout), built by ``build()`` and kept there where
+    missing; built anew every time without a cache."""
+    if cache is None:
+        return build()
+    if key not in cache:
+        cache[key] = build()
+    return cache[key]
+
+
 def _xy_sheet(rows, cols, panels, cache=None):
     """(figure, suptitle, [(axes, whole line, last-period line, [mark lines])]) of the sheet
     with ``panels`` (each panel's phase-mark labels, or None for no legend); from ``cache``
     (a dict) when it holds one of this layout, else built (and put there)."""
+    return _kept(cache, (rows, cols, panels), lambda: _new_xy_sheet(rows, cols, panels))
+
+
+def _new_xy_sheet(rows, cols, panels):
     from matplotlib.figure import Figure
 
     from ..recorders.xyplotter import SHEET_IN
-    key = (rows, cols, panels)
-    if cache is not None and key in cache:
-        return cache[key]
     fig = Figure(figsize=SHEET_IN, facecolor="white")
     title = fig.suptitle("", fontsize=11, fontweight="bold", y=0.985)
     gs = fig.add_gridspec(rows, cols, left=0.06, right=0.97, bottom=0.06, top=0.90,
@@ -1175,10 +1186,7 @@ def _xy_sheet(rows, cols, panels, cache=None):
         if marks is not None:
             ax.legend(fontsize=6, loc="upper right")
         axes.append((ax, whole, last, dots))
-    sheet = (fig, title, axes)
-    if cache is not None:
-        cache[key] = sheet
-    return sheet
+    return fig, title, axes
 
 
 def write_xy_loops(mr: MachineRun, path, dpi=100, reuse=False, stamp=None):
@@ -1238,9 +1246,11 @@ _STRIP_SHEETS = {}
 def _strip_sheet(rows, cache=None):
     """(figure, suptitle, [(axes, trace, mean line, mean label)]) of a strip chart of ``rows``
     channels; from ``cache`` (a dict) when it holds one, else built (and put there)."""
+    return _kept(cache, rows, lambda: _new_strip_sheet(rows))
+
+
+def _new_strip_sheet(rows):
     from matplotlib.figure import Figure
-    if cache is not None and rows in cache:
-        return cache[rows]
     fig = Figure(figsize=(11.0, 2.2 * rows + 0.8), facecolor="white")
     title = fig.suptitle("", fontsize=11, fontweight="bold")
     axes = []
@@ -1256,10 +1266,7 @@ def _strip_sheet(rows, cache=None):
     if rows:
         ax.set_xlabel("time (s)", fontsize=8)
     fig.subplots_adjust(right=0.88, hspace=0.6, top=0.88)
-    sheet = (fig, title, axes)
-    if cache is not None:
-        cache[rows] = sheet
-    return sheet
+    return fig, title, axes
 
 
 def write_tension_chart(mr: MachineRun, path, dpi=100, reuse=False, stamp=None):
